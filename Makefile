@@ -1,0 +1,39 @@
+# Every target sets up what it needs: a virtual environment in .venv with the
+# pinned dependencies of requirements.lock and dicpp installed in editable mode.
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.dicpp-installed
+
+.PHONY: all setup test lint bench maps reproduce clean
+
+all: test
+
+$(STAMP): pyproject.toml requirements.lock
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.lock
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	@touch $(STAMP)
+
+setup: $(STAMP)
+
+lint: $(STAMP)
+	$(PY) -m ruff check dicpp tests experiments
+
+test: $(STAMP) lint
+	$(PY) -m pytest -n 2 -q
+
+bench: $(STAMP)
+	$(PY) experiments/bench_foundations.py
+
+maps: $(STAMP)
+	$(PY) -m dicpp.world build
+
+reproduce: $(STAMP)
+	@echo "make reproduce: the thesis campaign is not implemented yet." >&2
+	@echo "Implemented so far: environments A, B, C, sensing, Art Gallery, Theta* (see README)." >&2
+	@echo "Missing: TSP engine (issue 3), planners (4), campaign runner (5), report (6)." >&2
+	@exit 1
+
+clean:
+	rm -rf $(VENV) .pytest_cache .ruff_cache

@@ -1,0 +1,23 @@
+"""Environment model, loaders, built-in maps and validation.
+
+Examples
+--------
+>>> from dicpp.world import Environment
+>>> import numpy as np
+>>> Environment(np.zeros((2, 3, 3), bool), [0, 2]).shape
+(3, 3)
+"""
+
+from dicpp.world.environment import Division, Environment, Zone, overhang_columns, slab_bounds
+from dicpp.world.validate import unreachable_voxels, unseen_ground_cells, validate
+
+__all__ = [
+    "Division",
+    "Environment",
+    "Zone",
+    "overhang_columns",
+    "slab_bounds",
+    "unreachable_voxels",
+    "unseen_ground_cells",
+    "validate",
+]
