@@ -9,13 +9,31 @@ Examples
 """
 
 from dicpp.world.environment import Division, Environment, Zone, overhang_columns, slab_bounds
+from dicpp.world.io import (
+    downsample,
+    downsample_labels,
+    environment_equal,
+    load,
+    read_label_image,
+    read_level_image,
+    save,
+    save_npz,
+)
 from dicpp.world.validate import unreachable_voxels, unseen_ground_cells, validate
 
 __all__ = [
     "Division",
     "Environment",
     "Zone",
+    "downsample",
+    "downsample_labels",
+    "environment_equal",
+    "load",
     "overhang_columns",
+    "read_label_image",
+    "read_level_image",
+    "save",
+    "save_npz",
     "slab_bounds",
     "unreachable_voxels",
     "unseen_ground_cells",

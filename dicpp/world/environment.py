@@ -198,7 +198,9 @@ class Environment:
     def __post_init__(self) -> None:
         occ = np.asarray(self.occ)
         if occ.ndim != 3:
-            raise LevelShapeError(f"occ: expected a (levels, rows, cols) array, got shape {occ.shape}")
+            raise LevelShapeError(
+                f"occ: expected a (levels, rows, cols) array, got shape {occ.shape}"
+            )
         if occ.dtype != bool:
             if not np.isin(occ, (0, 1)).all():
                 raise MapFormatError("occ: values must be boolean (0 = free, 1 = obstacle)")
@@ -226,7 +228,9 @@ class Environment:
             )
         cell_m = float(self.cell_m)
         if not (np.isfinite(cell_m) and cell_m > 0):
-            raise MapFormatError(f"cell_m: must be a positive number of metres, got {self.cell_m!r}")
+            raise MapFormatError(
+                f"cell_m: must be a positive number of metres, got {self.cell_m!r}"
+            )
         try:
             di, dj = (int(v) for v in self.depot)
         except (TypeError, ValueError):

@@ -144,9 +144,16 @@ def validate(
     unseen = unseen_ground_cells(env, alpha_deg)
     if unseen.size:
         i, j = (int(v) for v in unseen[0])
-        fov = "any field of view" if alpha_deg is None else f"alpha = {alpha_deg:g} deg"
+        if alpha_deg is None:
+            # Without an alpha the check must hold for every FOV, and a narrow cone
+            # sees a cell only from straight above it.
+            raise UncoverableCellError(
+                f"{prefix}free ground cell ({i}, {j}) lies under an obstacle at level 1, so "
+                f"a narrow field of view cannot see it from any viewpoint ({len(unseen)} "
+                "such cells); free the voxel above it or make the cell an obstacle"
+            )
         raise UncoverableCellError(
             f"{prefix}free ground cell ({i}, {j}) cannot be seen from any viewpoint of its "
-            f"zone with {fov} ({len(unseen)} such cells)"
+            f"zone with alpha = {alpha_deg:g} deg ({len(unseen)} such cells)"
         )
     return env

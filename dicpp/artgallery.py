@@ -1,0 +1,409 @@
+"""Art Gallery: greedy set cover of a zone's ground cells by viewpoints at one level.
+
+Thesis section 4.1.1, Algorithm 1: repeatedly pick the viewpoint that sees the most
+still-uncovered target ground cells, until no viewpoint adds anything.
+
+Tie rule (the thesis's "one is selected randomly", made reproducible)
+---------------------------------------------------------------------
+Before the first step, ``np.random.default_rng(seed).permutation(n)`` gives every
+row ``v`` of the matrix (every candidate set, whether allowed or not) a distinct
+priority ``priority[v]``; among the candidates of maximum gain the one with the
+*smallest* priority is taken. The priorities are drawn once, not at every step, so
+a plain brute-force greedy with the same rule reproduces the choice sequence
+exactly, and the same seed always gives the same answer.
+
+Two layers:
+
+* `greedy_set_cover` works on a plain boolean (candidates x elements) matrix.
+* `art_gallery` maps a zone footprint and a level's coverage sets
+  (a `dicpp.sensing.Coverage`) onto it and back to grid cells.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit
+
+from dicpp.errors import DicppError
+
+if TYPE_CHECKING:
+    from dicpp.sensing import Coverage
+
+__all__ = [
+    "ArtGalleryResult",
+    "CoverInputError",
+    "SetCoverResult",
+    "art_gallery",
+    "greedy_set_cover",
+]
+
+
+class CoverInputError(DicppError, ValueError):
+    """A set-cover or Art Gallery argument has the wrong shape or type."""
+
+
+@dataclass(frozen=True, eq=False)
+class SetCoverResult:
+    """Outcome of `greedy_set_cover`.
+
+    Attributes
+    ----------
+    chosen : ndarray of int64, shape (s,)
+        Row indices of the chosen sets, in choice order.
+    gains : ndarray of int64, shape (s,)
+        Number of targets newly covered by each choice (strictly decreasing is not
+        guaranteed, non-increasing is; every entry is >= 1).
+    covered : ndarray of bool, shape (m,)
+        Targets covered by the chosen sets (a subset of the targets: a non-target
+        column seen by a chosen set is not marked).
+    uncovered : ndarray of int64, shape (u,)
+        Column indices of the targets that no allowed candidate covers, ascending.
+        ``covered`` and ``uncovered`` partition the targets.
+    """
+
+    chosen: np.ndarray
+    gains: np.ndarray
+    covered: np.ndarray
+    uncovered: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.chosen.size)
+
+
+@dataclass(frozen=True, eq=False)
+class ArtGalleryResult:
+    """Outcome of `art_gallery` at one level.
+
+    Attributes
+    ----------
+    level : int
+        Level of the viewpoints.
+    viewpoints : ndarray of int64, shape (s, 3)
+        Chosen viewpoints as (level, row, col), in choice order.
+    indices : ndarray of int64, shape (s,)
+        The same viewpoints as row indices into ``cov.viewpoints`` / ``cov.matrix``.
+    gains : ndarray of int64, shape (s,)
+        Target ground cells newly covered by each choice.
+    uncovered : ndarray of int64, shape (u, 2)
+        (row, col) of the target ground cells that no viewpoint of this level inside
+        the zone can see, in row-major order (for TwoHeights: cover these at K).
+    covered : ndarray of bool, shape (R, C)
+        Target ground cells covered by the chosen viewpoints. Cells outside the
+        targets are False even when a chosen viewpoint sees them.
+    """
+
+    level: int
+    viewpoints: np.ndarray
+    indices: np.ndarray
+    gains: np.ndarray
+    uncovered: np.ndarray
+    covered: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.indices.size)
+
+
+def _as_csr(matrix) -> sp.csr_matrix:
+    if sp.issparse(matrix):
+        m = sp.csr_matrix(matrix, dtype=bool)
+    else:
+        a = np.asarray(matrix)
+        if a.ndim != 2:
+            raise CoverInputError(f"matrix: must be 2-D, got shape {a.shape}")
+        m = sp.csr_matrix(a.astype(bool, copy=False))
+    # Stored False entries or duplicate entries would be counted as coverage by the
+    # index arithmetic below; repair them on a copy, never on the caller's matrix.
+    if not m.has_canonical_format or (m.nnz and not m.data.all()):
+        m = m.copy()
+        m.sum_duplicates()
+        m.eliminate_zeros()
+    return m
+
+
+def _mask(mask, size: int, name: str) -> np.ndarray:
+    if mask is None:
+        return np.ones(size, dtype=bool)
+    a = np.asarray(mask)
+    if a.dtype != bool:
+        raise CoverInputError(f"{name}: must be a boolean mask, got dtype {a.dtype}")
+    if a.shape != (size,):
+        raise CoverInputError(f"{name}: must have shape ({size},), got {a.shape}")
+    return a
+
+
+def _gather_ranges(indptr: np.ndarray, indices: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """Concatenation of ``indices[indptr[c]:indptr[c + 1]]`` over ``cols``, vectorised."""
+    starts = indptr[cols].astype(np.int64)
+    lengths = indptr[cols + 1].astype(np.int64) - starts
+    total = int(lengths.sum())
+    if total == 0:
+        return np.empty(0, dtype=indices.dtype)
+    offsets = np.cumsum(lengths) - lengths
+    pos = np.repeat(starts - offsets, lengths) + np.arange(total, dtype=np.int64)
+    return indices[pos]
+
+
+def _greedy_reference(
+    indptr: np.ndarray,
+    indices: np.ndarray,
+    n_cols: int,
+    tgt: np.ndarray,
+    cand: np.ndarray,
+    priority: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Uncompiled numpy version of `_greedy_kernel`, kept as its test reference.
+
+    Gain and priority are packed into one integer key ``gain * n + (n - 1 - priority)``
+    so that one argmax applies the tie rule.
+    """
+    n = indptr.size - 1
+    if n == 0:
+        return np.empty(0, np.int64), np.empty(0, np.int64), tgt.copy()
+    csr = sp.csr_matrix((np.ones(indices.size, bool), indices, indptr), shape=(n, n_cols))
+    csc = csr.tocsc()
+    hits = np.concatenate(([0], np.cumsum(tgt[indices], dtype=np.int64)))
+    key = (hits[indptr[1:]] - hits[indptr[:-1]]) * n + (n - 1 - priority)
+    # Disallowed rows start so low that decrements keep them below every allowed row.
+    key[~cand] = -(n_cols + 2) * n
+    unc = tgt.copy()
+    chosen: list[int] = []
+    gains: list[int] = []
+    while True:
+        v = int(np.argmax(key))
+        if key[v] < n:  # best gain is 0
+            break
+        row = indices[indptr[v] : indptr[v + 1]]
+        new = row[unc[row]]
+        unc[new] = False
+        hit_rows = _gather_ranges(csc.indptr, csc.indices, new)
+        key -= np.bincount(hit_rows, minlength=n).astype(np.int64) * n
+        chosen.append(v)
+        gains.append(int(new.size))
+    return np.asarray(chosen, np.int64), np.asarray(gains, np.int64), unc
+
+
+@njit(cache=True)
+def _greedy_kernel(indptr, indices, n_cols, tgt, cand, priority):
+    """Compiled greedy: transpose the target entries, then choose and decrement.
+
+    Returns (chosen, gains, still-uncovered target mask); same rule as
+    `_greedy_reference`. Only entries in target columns are transposed, so a call
+    on a few leftover targets (TwoHeights at K) costs little beyond one pass.
+    """
+    n = indptr.size - 1
+    gain = np.zeros(n, np.int64)
+    cptr = np.zeros(n_cols + 1, np.int64)
+    for p in range(indices.size):
+        e = indices[p]
+        if tgt[e]:
+            cptr[e + 1] += 1
+    for e in range(n_cols):
+        cptr[e + 1] += cptr[e]
+    fill = cptr[:-1].copy()
+    crow = np.empty(cptr[n_cols], indices.dtype)
+    for v in range(n):
+        for p in range(indptr[v], indptr[v + 1]):
+            e = indices[p]
+            if tgt[e]:
+                crow[fill[e]] = v
+                fill[e] += 1
+                gain[v] += 1
+    unc = tgt.copy()
+    chosen = np.empty(n_cols, np.int64)
+    gains = np.empty(n_cols, np.int64)
+    k = 0
+    while True:
+        best = -1
+        for v in range(n):
+            if cand[v] and gain[v] > 0:
+                if (
+                    best < 0
+                    or gain[v] > gain[best]
+                    or (gain[v] == gain[best] and priority[v] < priority[best])
+                ):
+                    best = v
+        if best < 0:
+            break
+        g = 0
+        for p in range(indptr[best], indptr[best + 1]):
+            e = indices[p]
+            if unc[e]:
+                unc[e] = False
+                g += 1
+                for q in range(cptr[e], cptr[e + 1]):
+                    gain[crow[q]] -= 1
+        if g == 0:
+            # Unreachable while the gain bookkeeping is right; guards the writes below.
+            raise RuntimeError("greedy_set_cover: gain vector out of sync with coverage")
+        chosen[k] = best
+        gains[k] = g
+        k += 1
+    return chosen[:k].copy(), gains[:k].copy(), unc
+
+
+def greedy_set_cover(matrix, targets=None, candidates=None, *, seed: int = 0) -> SetCoverResult:
+    """Greedy set cover with a seeded, reproducible tie-break.
+
+    Repeatedly choose the allowed row covering the most still-uncovered targets;
+    among rows of equal gain take the one of smallest priority, where the priorities
+    are ``np.random.default_rng(seed).permutation(n)`` drawn once over all ``n``
+    rows. Stop when no allowed row covers a new target. The result has at most
+    H(d) times the optimal number of sets, d the largest number of targets in one
+    set (H the harmonic number, H(d) <= 1 + ln d).
+
+    Parameters
+    ----------
+    matrix : scipy sparse matrix or array_like of bool, shape (n, m)
+        ``matrix[v, e]`` is True when set ``v`` covers element ``e``.
+    targets : ndarray of bool, shape (m,), optional
+        Elements to cover (default: all).
+    candidates : ndarray of bool, shape (n,), optional
+        Sets that may be chosen (default: all).
+    seed : int
+        Seed of the tie-break priorities.
+
+    Returns
+    -------
+    SetCoverResult
+
+    Raises
+    ------
+    CoverInputError
+        If ``matrix`` is not 2-D or a mask has the wrong shape or dtype.
+
+    Notes
+    -----
+    Gains are kept in one vector and, after each choice, decremented through the
+    transposed (column-wise) entries of the newly covered elements only, so the total
+    update work is O(nnz); each step adds an O(n) argmax. The work runs in a numba
+    kernel (`_greedy_kernel`); `_greedy_reference` is the same algorithm in numpy.
+
+    Examples
+    --------
+    >>> m = np.array([[1, 1, 0, 0, 0], [0, 1, 1, 1, 0], [0, 0, 1, 0, 0]], bool)
+    >>> r = greedy_set_cover(m)
+    >>> r.chosen.tolist(), r.gains.tolist(), r.uncovered.tolist()
+    ([1, 0], [3, 1], [4])
+    """
+    csr = _as_csr(matrix)
+    n, m = csr.shape
+    tgt = _mask(targets, m, "targets")
+    cand = _mask(candidates, n, "candidates")
+    priority = np.random.default_rng(seed).permutation(n).astype(np.int64)
+    chosen, gains, unc = _greedy_kernel(
+        csr.indptr,
+        csr.indices,
+        m,
+        np.ascontiguousarray(tgt),
+        np.ascontiguousarray(cand),
+        priority,
+    )
+    return SetCoverResult(
+        chosen=chosen,
+        gains=gains,
+        covered=tgt & ~unc,
+        uncovered=np.flatnonzero(unc).astype(np.int64),
+    )
+
+
+def _cells_mask(cells: np.ndarray, mask: np.ndarray, name: str) -> np.ndarray:
+    cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+    r, c = mask.shape
+    if cells.size and (cells.min() < 0 or cells[:, 0].max() >= r or cells[:, 1].max() >= c):
+        raise CoverInputError(f"cov.{name}: some cells lie outside the {r} x {c} zone_mask")
+    return mask[cells[:, 0], cells[:, 1]]
+
+
+def art_gallery(
+    cov: Coverage, zone_mask: np.ndarray, *, targets: np.ndarray | None = None, seed: int = 0
+) -> ArtGalleryResult:
+    """Covering viewpoints at one level for the ground of one zone (thesis Algorithm 1).
+
+    Candidates are the free voxels of ``cov.level`` whose (row, col) lies inside
+    ``zone_mask``; targets are the free ground cells inside ``zone_mask`` (or, if
+    ``targets`` is given, those of them that are also True in ``targets``). Only
+    zone cells count as targets: a viewpoint near the border may also see ground
+    outside the zone, and that is neither rewarded in the gains nor reported in
+    ``covered``.
+
+    Parameters
+    ----------
+    cov : dicpp.sensing.Coverage
+        Coverage sets of one level: ``level``, ``viewpoints`` (n, 2), ``ground``
+        (m, 2) and the (n, m) boolean ``matrix``.
+    zone_mask : ndarray of bool, shape (R, C)
+        Footprint of the zone.
+    targets : ndarray of bool, shape (R, C), optional
+        Ground cells still to cover, e.g. what an upper level left uncovered
+        (TwoHeights calls ArtGallery at K this way). Intersected with the zone's
+        free ground; non-ground cells in it are ignored.
+    seed : int
+        Tie-break seed (see `greedy_set_cover`).
+
+    Returns
+    -------
+    ArtGalleryResult
+
+    Raises
+    ------
+    CoverInputError
+        If a mask has the wrong shape or dtype, or ``cov`` has cells outside the mask
+        or a matrix of the wrong shape.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> cov = SimpleNamespace(
+    ...     level=1,
+    ...     viewpoints=np.array([[0, 0], [0, 1]]),
+    ...     ground=np.array([[0, 0], [0, 1]]),
+    ...     matrix=sp.csr_matrix(np.array([[1, 0], [1, 1]], bool)),
+    ... )
+    >>> r = art_gallery(cov, np.ones((1, 2), bool))
+    >>> r.viewpoints.tolist(), r.uncovered.tolist()
+    ([[1, 0, 1]], [])
+    """
+    zone = np.asarray(zone_mask)
+    if zone.dtype != bool or zone.ndim != 2:
+        raise CoverInputError(
+            f"zone_mask: must be a 2-D boolean mask, got dtype {zone.dtype}, shape {zone.shape}"
+        )
+    ground = np.asarray(cov.ground, dtype=np.int64).reshape(-1, 2)
+    views = np.asarray(cov.viewpoints, dtype=np.int64).reshape(-1, 2)
+    if tuple(cov.matrix.shape) != (len(views), len(ground)):
+        raise CoverInputError(
+            f"cov.matrix: shape {tuple(cov.matrix.shape)} does not match "
+            f"{len(views)} viewpoints x {len(ground)} ground cells"
+        )
+    tgt = _cells_mask(ground, zone, "ground")
+    if targets is not None:
+        t = np.asarray(targets)
+        if t.dtype != bool or t.shape != zone.shape:
+            raise CoverInputError(
+                f"targets: must be a boolean mask of shape {zone.shape}, "
+                f"got dtype {t.dtype}, shape {t.shape}"
+            )
+        tgt &= t[ground[:, 0], ground[:, 1]]
+    cand = _cells_mask(views, zone, "viewpoints")
+
+    res = greedy_set_cover(cov.matrix, tgt, cand, seed=seed)
+
+    level = int(cov.level)
+    vp = np.empty((res.chosen.size, 3), dtype=np.int64)
+    vp[:, 0] = level
+    vp[:, 1:] = views[res.chosen]
+    covered = np.zeros(zone.shape, dtype=bool)
+    cg = ground[res.covered]
+    covered[cg[:, 0], cg[:, 1]] = True
+    return ArtGalleryResult(
+        level=level,
+        viewpoints=vp,
+        indices=res.chosen,
+        gains=res.gains,
+        uncovered=ground[res.uncovered],
+        covered=covered,
+    )

@@ -1,0 +1,100 @@
+"""Command line for maps: draw one, or regenerate the built-in map folders.
+
+Usage::
+
+    python -m dicpp.world show A [--out A.png] [--dpi 100]   # a built-in map
+    python -m dicpp.world show path/to/map_folder             # any map folder or .npz
+    python -m dicpp.world build [--check] [A B C]             # data/X/ from data/X.yaml
+
+``show`` prints the path of the figure it wrote (PNG, PDF or SVG by the suffix of
+``--out``; default ``<name>.png`` in the current folder). ``build --check`` writes
+nothing and exits 1 if a shipped folder differs from its description. Bad input
+(an unknown map, a damaged folder) is one line on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from dicpp.errors import DicppError
+
+_FORMATS = (".png", ".pdf", ".svg")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m dicpp.world", description=__doc__.split("\n")[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("show", help="draw the levels of a map with its division")
+    s.add_argument("map", help="a built-in map name (A, B, C) or a map folder / .npz file")
+    s.add_argument("--out", type=Path, help="output file (.png, .pdf, .svg); default <name>.png")
+    s.add_argument("--dpi", type=float, default=100.0, help="resolution (default 100)")
+    b = sub.add_parser("build", help="regenerate the built-in map folders from their descriptions")
+    b.add_argument("names", nargs="*", help="maps to build (default: all built-in maps)")
+    b.add_argument("--check", action="store_true", help="only compare; exit 1 if out of date")
+    return p
+
+
+def _load(spec: str):
+    from dicpp.world import io
+    from dicpp.world.builtin import BUILTIN_NAMES, load_builtin
+
+    if spec in BUILTIN_NAMES:
+        return load_builtin(spec)
+    p = Path(spec)
+    if p.exists():
+        return io.load(p)
+    raise DicppError(
+        f"{spec}: not a built-in map ({', '.join(BUILTIN_NAMES)}) nor an existing map "
+        "folder or .npz file"
+    )
+
+
+def _show(args) -> int:
+    env = _load(args.map)
+    out = args.out if args.out is not None else Path(f"{env.name}.png")
+    if out.suffix.lower() not in _FORMATS:
+        raise DicppError(f"--out {out}: unsupported format; use one of {', '.join(_FORMATS)}")
+    if not args.dpi > 0:
+        raise DicppError(f"--dpi: must be positive, got {args.dpi:g}")
+    from dicpp.world.figure import save_levels_figure
+
+    print(save_levels_figure(env, out, dpi=args.dpi))
+    return 0
+
+
+def _build(args) -> int:
+    from dicpp.world.builtin import BUILTIN_NAMES, check_builtin, write_builtin
+
+    names = args.names or list(BUILTIN_NAMES)
+    stale = 0
+    for name in names:
+        if name not in BUILTIN_NAMES:
+            raise DicppError(f"build: unknown built-in map {name!r}; known: {BUILTIN_NAMES}")
+        if args.check:
+            diffs = check_builtin(name)
+            stale += bool(diffs)
+            print(f"{name}: {'out of date' if diffs else 'up to date'}")
+            for d in diffs:
+                print(f"  {d}")
+        else:
+            print(f"{name}: wrote {write_builtin(name)}")
+    return 1 if stale else 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; return the exit status."""
+    args = _parser().parse_args(argv)
+    try:
+        return _show(args) if args.command == "show" else _build(args)
+    except DicppError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:
+        print(f"error: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,13 @@
+name: A
+heights_m: [0, 2, 4, 6, 8, 10]
+cell_m: 2
+depot: [0, 0]
+zones:
+- name: west
+  type: 1
+  rows: [0, 60]
+  cols: [0, 35]
+- name: east
+  type: 2
+  rows: [0, 60]
+  cols: [35, 70]

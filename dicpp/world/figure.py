@@ -1,0 +1,164 @@
+"""Drawing an environment level by level, like the thesis's Figure 5.2 and Appendix A.
+
+Matplotlib is imported here only, and this module is imported only by whoever
+draws, so loading maps and planning do not pay for it. No pyplot: figures are
+made with `matplotlib.figure.Figure`, which needs no GUI backend.
+
+Examples
+--------
+>>> import tempfile, pathlib, numpy as np
+>>> from dicpp.world import Environment
+>>> env = Environment(np.zeros((2, 4, 5), bool), [0, 2])
+>>> out = save_levels_figure(env, pathlib.Path(tempfile.mkdtemp()) / "m.png", dpi=20)
+>>> out.stat().st_size > 0
+True
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from matplotlib.collections import LineCollection
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from scipy import ndimage
+
+from dicpp.world.environment import Environment
+
+__all__ = ["FIGSIZE", "ZONE_COLOURS", "figure_pixels", "draw_levels", "save_levels_figure"]
+
+FIGSIZE = (12.0, 8.5)  # inches; fixed so that the pixel size is FIGSIZE * dpi
+ZONE_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:cyan")
+_NCOLS = 3
+
+
+def figure_pixels(dpi: float) -> tuple[int, int]:
+    """(width, height) in pixels of a PNG written by `save_levels_figure` at ``dpi``."""
+    return round(FIGSIZE[0] * dpi), round(FIGSIZE[1] * dpi)
+
+
+def _outline(mask: np.ndarray) -> np.ndarray:
+    """(N, 2, 2) unit segments (x, y) on the cell edges between ``mask`` and the rest."""
+    p = np.pad(mask, 1, constant_values=False)
+    inner = p[1:-1, 1:-1]
+    segs = []
+    # Horizontal edges: the top edge of cell (i, j) lies at y = i, from x = j to j + 1.
+    for i, j in np.argwhere(inner & ~p[:-2, 1:-1]):
+        segs.append(((j, i), (j + 1, i)))
+    for i, j in np.argwhere(inner & ~p[2:, 1:-1]):
+        segs.append(((j, i + 1), (j + 1, i + 1)))
+    for i, j in np.argwhere(inner & ~p[1:-1, :-2]):
+        segs.append(((j, i), (j, i + 1)))
+    for i, j in np.argwhere(inner & ~p[1:-1, 2:]):
+        segs.append(((j + 1, i), (j + 1, i + 1)))
+    return np.asarray(segs, dtype=float).reshape(-1, 2, 2)
+
+
+def _label_point(mask: np.ndarray) -> tuple[float, float]:
+    """(x, y) of the zone cell farthest from the zone's border: inside even for odd shapes."""
+    dist = ndimage.distance_transform_edt(np.pad(mask, 1))[1:-1, 1:-1]
+    i, j = np.unravel_index(int(np.argmax(dist)), mask.shape)
+    return j + 0.5, i + 0.5
+
+
+def draw_levels(env: Environment, fig: Figure | None = None) -> Figure:
+    """Draw every level of ``env`` in a grid of panels, three to a row.
+
+    Obstacles are black and free cells white; every zone of the division is
+    outlined in its own colour (the second and later zones dashed, so a shared
+    border shows both) and labelled "name (type N)"; the depot is a red star.
+
+    Parameters
+    ----------
+    env : Environment
+    fig : Figure, optional
+        Drawn into when given (it should be empty); else a new `FIGSIZE` figure.
+
+    Returns
+    -------
+    Figure
+    """
+    if fig is None:
+        fig = Figure(figsize=FIGSIZE)
+    n = env.n_levels
+    nrows = -(-n // _NCOLS)
+    axes = fig.subplots(nrows, _NCOLS, squeeze=False)
+    r, c = env.shape
+    zones = env.zones()
+    di, dj = env.depot
+    for k, ax in enumerate(axes.flat):
+        if k >= n:
+            ax.set_axis_off()
+            continue
+        free = (~env.occ[k]).astype(float)
+        ax.imshow(
+            free, cmap="gray", vmin=0, vmax=1, interpolation="nearest", extent=(0, c, r, 0)
+        )
+        for z_n, zone in enumerate(zones):
+            colour = ZONE_COLOURS[z_n % len(ZONE_COLOURS)]
+            ax.add_collection(
+                LineCollection(
+                    _outline(zone.mask),
+                    colors=colour,
+                    linewidths=2.2 if z_n == 0 else 1.6,
+                    linestyles="solid" if z_n == 0 else (0, (3, 2)),
+                )
+            )
+            x, y = _label_point(zone.mask)
+            ax.text(
+                x, y, f"{zone.name} (type {zone.type})", color=colour, fontsize=7,
+                ha="center", va="center",
+                bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": colour, "pad": 1.5},
+            )
+        ax.plot(dj + 0.5, di + 0.5, marker="*", color="red", markersize=9, markeredgecolor="k")
+        ax.set_xlim(0, c)
+        ax.set_ylim(r, 0)
+        ax.set_aspect("equal")
+        ax.set_title(f"h{k} = {env.heights_m[k]:g} m")
+        ax.tick_params(labelsize=7)
+    handles = [
+        Line2D([], [], color=ZONE_COLOURS[z_n % len(ZONE_COLOURS)],
+               linestyle="-" if z_n == 0 else "--", label=f"{z.name} (type {z.type})")
+        for z_n, z in enumerate(zones)
+    ]
+    handles.append(
+        Line2D([], [], marker="*", color="red", markeredgecolor="k", linestyle="none",
+               markersize=9, label=f"depot ({di}, {dj})")
+    )
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
+    fig.suptitle(
+        f"Environment {env.name}: {r} x {c} cells of {env.cell_m:g} m, "
+        f"{env.n_levels} levels (black = obstacle)"
+    )
+    fig.subplots_adjust(left=0.04, right=0.98, top=0.90, bottom=0.08, wspace=0.15, hspace=0.25)
+    return fig
+
+
+def save_levels_figure(env: Environment, path: str | Path, *, dpi: float = 100) -> Path:
+    """Draw ``env`` with `draw_levels` and save it; the format follows the suffix.
+
+    The size is fixed (no tight bounding box): a PNG is `figure_pixels` ``(dpi)``.
+    The file is written to a temporary name in the same folder, then renamed.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    path = Path(path)
+    fmt = path.suffix.lower().lstrip(".")
+    fig = draw_levels(env)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fig.savefig(fh, format=fmt, dpi=dpi)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
