@@ -49,7 +49,8 @@ def column_masks(occ: np.ndarray) -> np.ndarray:
 
 @njit(cache=True, inline="always")
 def _levels_mask(zlo, zhi, za, zb):
-    # Bits of the levels whose closed slab meets [za, zb] (za <= zb).
+    # Bits of the levels whose closed slab meets [za, zb] (za <= zb); a branch-free
+    # loop over the few levels compiles to faster code than an early-exit search.
     m = np.uint64(0)
     for k in range(zlo.shape[0]):
         if zhi[k] >= za - Z_EPS and zlo[k] <= zb + Z_EPS:
@@ -60,7 +61,7 @@ def _levels_mask(zlo, zhi, za, zb):
 @njit(cache=True, inline="always")
 def _cell_blocked(colmask, zlo, zhi, i, j, za, zb):
     cm = colmask[i, j]
-    if cm == 0:  # most cells of a map are free at every level: skip the z test
+    if cm == 0:  # most columns of a map are free at every level: skip the z test
         return False
     if za > zb:
         za, zb = zb, za

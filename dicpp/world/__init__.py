@@ -8,6 +8,7 @@ Examples
 (3, 3)
 """
 
+from dicpp.world.builtin import BUILTIN_NAMES, load_builtin
 from dicpp.world.environment import Division, Environment, Zone, overhang_columns, slab_bounds
 from dicpp.world.io import (
     downsample,
@@ -22,6 +23,7 @@ from dicpp.world.io import (
 from dicpp.world.validate import unreachable_voxels, unseen_ground_cells, validate
 
 __all__ = [
+    "BUILTIN_NAMES",
     "Division",
     "Environment",
     "Zone",
@@ -29,6 +31,7 @@ __all__ = [
     "downsample_labels",
     "environment_equal",
     "load",
+    "load_builtin",
     "overhang_columns",
     "read_label_image",
     "read_level_image",

@@ -30,7 +30,8 @@ __all__ = ["Zone", "Division", "Environment", "slab_bounds"]
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.ascontiguousarray(a)
+    # A private copy: freezing the caller's own array would surprise them.
+    a = np.array(a, order="C", copy=True)
     a.setflags(write=False)
     return a
 

@@ -1,0 +1,442 @@
+"""Compiled kernels of the 3D any-angle search: Basic Theta* and 26-connected Dijkstra.
+
+The public API is `dicpp.thetastar`; this module works on plain arrays so that
+numba can compile it. A plain-Python reference (heapq, exact segment test) lives
+in ``tests/test_thetastar.py`` and the tests compare the two.
+
+Grid representation
+-------------------
+Voxels are addressed by their flat index ``v = (k * R + i) * C + j`` into a
+(K, R, C) grid. ``moves[k, i, j]`` is a uint32 whose bit ``n`` is set when the
+straight move from voxel (k, i, j) to its ``n``-th neighbour (``OFFSETS[n]``) is
+free by `dicpp._kernels.segment_free`; it is computed once per grid and shared
+by every search, so a search never repeats the 26 neighbour segment tests.
+
+Search rule (Daniel et al. 2010, Basic Theta*, no goal, no heuristic)
+---------------------------------------------------------------------
+Expanding ``s`` with parent ``p``, each free neighbour ``t`` is offered
+``g(p) + |p t|`` when ``p`` sees ``t`` (path 2) and otherwise ``g(s) + |s t|``
+(path 1); the source has no parent and offers path 1. Two deliberate points:
+
+* Re-opening. Path 2 can give a neighbour a key below the key being expanded,
+  so vertices are not popped in order of their final ``g``. Any vertex whose
+  ``g`` strictly drops is pushed again, even after it was expanded. When the
+  queue empties, ``g(t) <= g(s) + |s t|`` holds for every free move, hence
+  ``g`` never exceeds the 26-connected Dijkstra distance.
+* Consistent lengths. A vertex keeps ``g(t) >= g(parent) + |parent t|``; the
+  inequality is strict only when the parent improved after ``t`` was labelled.
+  A final pass sets ``g`` to the exact length of the parent chain (never more
+  than before), so ``g`` is the length of the path that `parent` describes.
+
+Skipping line-of-sight tests: path 1 is never shorter than path 2 (triangle
+inequality), so if ``g(p) + |p t| >= g(t)`` neither path can improve ``t`` and
+the test is skipped. Heap ties are broken by the flat index, so the expansion
+order, and the result, is fully determined by the grid and the source.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from dicpp._kernels import Z_EPS, segment_free
+
+__all__ = [
+    "OFFSETS",
+    "level_tables",
+    "move_masks",
+    "theta_star_from",
+    "dijkstra26_from",
+    "theta_star_rows",
+    "dijkstra26_rows",
+    "path_chains",
+]
+
+
+def _offsets() -> np.ndarray:
+    out = [
+        (dk, di, dj)
+        for dk in (-1, 0, 1)
+        for di in (-1, 0, 1)
+        for dj in (-1, 0, 1)
+        if (dk, di, dj) != (0, 0, 0)
+    ]
+    return np.array(out, dtype=np.int64)
+
+
+OFFSETS = _offsets()
+"""(26, 3) int64 neighbour offsets (dk, di, dj); bit n of a move mask is OFFSETS[n]."""
+
+
+def level_tables(occ: np.ndarray) -> np.ndarray:
+    """(K, R + 1, C + 1) int32 summed-area tables of the occupied voxels of every level.
+
+    Examples
+    --------
+    >>> occ = np.zeros((2, 2, 3), bool); occ[1, 1, 2] = True
+    >>> int(level_tables(occ)[1, 2, 3]), int(level_tables(occ)[1, 1, 3])
+    (1, 0)
+    """
+    occ = np.asarray(occ, dtype=bool)
+    nk, nr, nc = occ.shape
+    sat = np.zeros((nk, nr + 1, nc + 1), dtype=np.int32)
+    sat[:, 1:, 1:] = occ.astype(np.int32).cumsum(axis=1).cumsum(axis=2)
+    return sat
+
+
+@njit(cache=True, inline="always")
+def _box_free(sat, zlo, zhi, i0, j0, z0, i1, j1, z1):
+    # True when no occupied voxel lies in the cell bounding box of the segment at any
+    # level its z range meets. Every voxel segment_free may test is in that set (the
+    # wider 2 * Z_EPS margin covers its own tolerance), so True implies segment_free
+    # is True: a free-segment fast path that never changes an answer.
+    za = min(z0, z1) - 2.0 * Z_EPS
+    zb = max(z0, z1) + 2.0 * Z_EPS
+    ia = min(i0, i1)
+    ib = max(i0, i1) + 1
+    ja = min(j0, j1)
+    jb = max(j0, j1) + 1
+    for k in range(zlo.shape[0]):
+        if zhi[k] >= za and zlo[k] <= zb:
+            if sat[k, ib, jb] - sat[k, ia, jb] - sat[k, ib, ja] + sat[k, ia, ja] != 0:
+                return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def _line_of_sight(colmask, sat, zlo, zhi, i0, j0, z0, i1, j1, z1):
+    if _box_free(sat, zlo, zhi, i0, j0, z0, i1, j1, z1):
+        return True
+    return segment_free(colmask, zlo, zhi, i0, j0, z0, i1, j1, z1)
+
+
+@njit(cache=True, parallel=True)
+def move_masks(colmask, zlo, zhi, free, z, offsets):
+    """(K, R, C) uint32: bit n set when the move to neighbour ``offsets[n]`` is free.
+
+    A move needs both voxels free and the segment between their centres free.
+    """
+    nk, nr, nc = free.shape
+    out = np.zeros((nk, nr, nc), dtype=np.uint32)
+    for ki in prange(nk * nr):
+        k = ki // nr
+        i = ki % nr
+        for j in range(nc):
+            if not free[k, i, j]:
+                continue
+            m = np.uint32(0)
+            for n in range(offsets.shape[0]):
+                k2 = k + offsets[n, 0]
+                i2 = i + offsets[n, 1]
+                j2 = j + offsets[n, 2]
+                if k2 < 0 or k2 >= nk or i2 < 0 or i2 >= nr or j2 < 0 or j2 >= nc:
+                    continue
+                if not free[k2, i2, j2]:
+                    continue
+                if segment_free(colmask, zlo, zhi, i, j, z[k], i2, j2, z[k2]):
+                    m |= np.uint32(1) << np.uint32(n)
+            out[k, i, j] = m
+    return out
+
+
+@njit(cache=True, inline="always")
+def _less(ka, va, kb, vb):
+    return ka < kb or (ka == kb and va < vb)
+
+
+@njit(cache=True)
+def _sift_up(hv, hk, pos, h):
+    v = hv[h]
+    key = hk[h]
+    while h > 0:
+        up = (h - 1) >> 1
+        if _less(key, v, hk[up], hv[up]):
+            hv[h] = hv[up]
+            hk[h] = hk[up]
+            pos[hv[h]] = h
+            h = up
+        else:
+            break
+    hv[h] = v
+    hk[h] = key
+    pos[v] = h
+
+
+@njit(cache=True)
+def _sift_down(hv, hk, pos, h, size):
+    v = hv[h]
+    key = hk[h]
+    while True:
+        c = 2 * h + 1
+        if c >= size:
+            break
+        if c + 1 < size and _less(hk[c + 1], hv[c + 1], hk[c], hv[c]):
+            c += 1
+        if _less(hk[c], hv[c], key, v):
+            hv[h] = hv[c]
+            hk[h] = hk[c]
+            pos[hv[h]] = h
+            h = c
+        else:
+            break
+    hv[h] = v
+    hk[h] = key
+    pos[v] = h
+
+
+@njit(cache=True)
+def _push_or_decrease(hv, hk, pos, size, v, key):
+    # Returns the new heap size; the key of a vertex only ever decreases.
+    h = pos[v]
+    if h < 0:
+        h = size
+        hv[h] = v
+        size += 1
+    hk[h] = key
+    _sift_up(hv, hk, pos, h)
+    return size
+
+
+@njit(cache=True)
+def _pop(hv, hk, pos, size):
+    # Returns (vertex, new size); the caller reads g itself.
+    v = hv[0]
+    pos[v] = -1
+    size -= 1
+    if size > 0:
+        hv[0] = hv[size]
+        hk[0] = hk[size]
+        pos[hv[0]] = 0
+        _sift_down(hv, hk, pos, 0, size)
+    return v, size
+
+
+@njit(cache=True, inline="always")
+def _dist(k0, i0, j0, k1, i1, j1, z):
+    # The same float operations as the reference, so that results agree bit for bit.
+    dx = float(j1 - j0)
+    dy = float(i1 - i0)
+    dz = z[k1] - z[k0]
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@njit(cache=True)
+def _chain_lengths(g, parent, nr, nc, z, source):
+    # g := exact length of each parent chain (see module docstring).
+    n = g.shape[0]
+    done = np.zeros(n, dtype=np.uint8)
+    done[source] = 1
+    stack = np.empty(n, dtype=np.int64)
+    rc = nr * nc
+    for v in range(n):
+        if done[v] or parent[v] < 0:
+            continue
+        top = 0
+        u = v
+        while not done[u]:
+            stack[top] = u
+            top += 1
+            u = parent[u]
+        while top > 0:
+            top -= 1
+            w = stack[top]
+            p = parent[w]
+            kp = p // rc
+            ip = (p % rc) // nc
+            jp = p % nc
+            kw = w // rc
+            iw = (w % rc) // nc
+            jw = w % nc
+            g[w] = g[p] + _dist(kp, ip, jp, kw, iw, jw, z)
+            done[w] = 1
+
+
+@njit(cache=True)
+def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent):
+    nk, nr, nc = moves.shape
+    mv = moves.reshape(-1)
+    n = mv.shape[0]
+    rc = nr * nc
+    n_off = offsets.shape[0]
+    step = np.empty(n_off, dtype=np.int64)
+    for o in range(n_off):
+        step[o] = offsets[o, 0] * rc + offsets[o, 1] * nc + offsets[o, 2]
+    hv = np.empty(n, dtype=np.int64)
+    hk = np.empty(n, dtype=np.float64)
+    pos = np.full(n, -1, dtype=np.int64)
+    g[:] = np.inf
+    parent[:] = -1
+    g[source] = 0.0
+    size = _push_or_decrease(hv, hk, pos, 0, source, 0.0)
+    while size > 0:
+        s, size = _pop(hv, hk, pos, size)
+        gs = g[s]
+        ks = s // rc
+        i_s = (s % rc) // nc
+        js = s % nc
+        p = parent[s]
+        gp = 0.0
+        kp = ip = jp = 0
+        if p >= 0:
+            gp = g[p]
+            kp = p // rc
+            ip = (p % rc) // nc
+            jp = p % nc
+        m = mv[s]
+        for o in range(n_off):
+            if not (m >> np.uint32(o)) & np.uint32(1):
+                continue
+            t = s + step[o]
+            kt = ks + offsets[o, 0]
+            it = i_s + offsets[o, 1]
+            jt = js + offsets[o, 2]
+            if p >= 0:
+                cand = gp + _dist(kp, ip, jp, kt, it, jt, z)
+                if cand >= g[t]:
+                    continue
+                if _line_of_sight(colmask, sat, zlo, zhi, ip, jp, z[kp], it, jt, z[kt]):
+                    g[t] = cand
+                    parent[t] = p
+                    size = _push_or_decrease(hv, hk, pos, size, t, cand)
+                    continue
+            cand = gs + _dist(ks, i_s, js, kt, it, jt, z)
+            if cand < g[t]:
+                g[t] = cand
+                parent[t] = s
+                size = _push_or_decrease(hv, hk, pos, size, t, cand)
+    _chain_lengths(g, parent, nr, nc, z, source)
+
+
+@njit(cache=True)
+def _dijkstra_search(moves, z, offsets, source, g, parent):
+    nk, nr, nc = moves.shape
+    mv = moves.reshape(-1)
+    n = mv.shape[0]
+    rc = nr * nc
+    n_off = offsets.shape[0]
+    step = np.empty(n_off, dtype=np.int64)
+    for o in range(n_off):
+        step[o] = offsets[o, 0] * rc + offsets[o, 1] * nc + offsets[o, 2]
+    hv = np.empty(n, dtype=np.int64)
+    hk = np.empty(n, dtype=np.float64)
+    pos = np.full(n, -1, dtype=np.int64)
+    g[:] = np.inf
+    parent[:] = -1
+    g[source] = 0.0
+    size = _push_or_decrease(hv, hk, pos, 0, source, 0.0)
+    while size > 0:
+        s, size = _pop(hv, hk, pos, size)
+        gs = g[s]
+        ks = s // rc
+        i_s = (s % rc) // nc
+        js = s % nc
+        m = mv[s]
+        for o in range(n_off):
+            if not (m >> np.uint32(o)) & np.uint32(1):
+                continue
+            t = s + step[o]
+            cand = gs + _dist(
+                ks, i_s, js, ks + offsets[o, 0], i_s + offsets[o, 1], js + offsets[o, 2], z
+            )
+            if cand < g[t]:
+                g[t] = cand
+                parent[t] = s
+                size = _push_or_decrease(hv, hk, pos, size, t, cand)
+
+
+@njit(cache=True)
+def theta_star_from(colmask, sat, zlo, zhi, moves, z, offsets, source_flat):
+    """Basic Theta* from one voxel: (g, parent) over the flat grid.
+
+    ``g`` is float64 (inf where unreachable), ``parent`` int32 flat indices
+    (-1 for the source and unreached voxels).
+    """
+    n = moves.size
+    g = np.empty(n, dtype=np.float64)
+    parent = np.empty(n, dtype=np.int32)
+    _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source_flat, g, parent)
+    return g, parent
+
+
+@njit(cache=True)
+def dijkstra26_from(moves, z, offsets, source_flat):
+    """26-connected Dijkstra over the same free moves: (g, parent) over the flat grid."""
+    n = moves.size
+    g = np.empty(n, dtype=np.float64)
+    parent = np.empty(n, dtype=np.int32)
+    _dijkstra_search(moves, z, offsets, source_flat, g, parent)
+    return g, parent
+
+
+@njit(cache=True, parallel=True)
+def theta_star_rows(colmask, sat, zlo, zhi, moves, z, offsets, sources, targets):
+    """Theta* from every source in parallel: D[a, b] = g_a(targets[b]) and the parents.
+
+    Returns ``D`` (len(sources), len(targets)) float64 and ``parents``
+    (len(sources), n_voxels) int32.
+    """
+    n = moves.size
+    m = sources.shape[0]
+    dist = np.empty((m, targets.shape[0]), dtype=np.float64)
+    parents = np.empty((m, n), dtype=np.int32)
+    for a in prange(m):
+        g = np.empty(n, dtype=np.float64)
+        _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, sources[a], g, parents[a])
+        for b in range(targets.shape[0]):
+            dist[a, b] = g[targets[b]]
+    return dist, parents
+
+
+@njit(cache=True, parallel=True)
+def dijkstra26_rows(moves, z, offsets, sources, targets):
+    """26-connected Dijkstra from every source in parallel (same outputs as theta_star_rows)."""
+    n = moves.size
+    m = sources.shape[0]
+    dist = np.empty((m, targets.shape[0]), dtype=np.float64)
+    parents = np.empty((m, n), dtype=np.int32)
+    for a in prange(m):
+        g = np.empty(n, dtype=np.float64)
+        _dijkstra_search(moves, z, offsets, sources[a], g, parents[a])
+        for b in range(targets.shape[0]):
+            dist[a, b] = g[targets[b]]
+    return dist, parents
+
+
+@njit(cache=True)
+def path_chains(parents, targets, keep):
+    """Parent chains target -> source of the kept (row a, target b) pairs.
+
+    ``keep[a, b]`` must be False where ``targets[b]`` is unreached from row a.
+    Returns ``counts`` (m, n) int64 (0 for pairs not kept) and the
+    concatenated chains ``nodes`` (int32 flat indices, each chain from the
+    target back to the source, row-major over (a, b)).
+    """
+    m = parents.shape[0]
+    nt = targets.shape[0]
+    counts = np.zeros((m, nt), dtype=np.int64)
+    total = 0
+    for a in range(m):
+        for b in range(nt):
+            if not keep[a, b]:
+                continue
+            c = 1
+            u = parents[a, targets[b]]
+            while u >= 0:
+                c += 1
+                u = parents[a, u]
+            counts[a, b] = c
+            total += c
+    nodes = np.empty(total, dtype=np.int32)
+    w = 0
+    for a in range(m):
+        for b in range(nt):
+            if counts[a, b] == 0:
+                continue
+            u = targets[b]
+            while u >= 0:
+                nodes[w] = u
+                w += 1
+                u = parents[a, u]
+    return counts, nodes

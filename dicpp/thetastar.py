@@ -1,0 +1,406 @@
+"""Theta*: any-angle shortest paths in the 3D voxel grid (thesis section 4.1.2).
+
+Basic Theta* (Daniel et al. 2010) on the 26-neighbourhood, single source and no
+goal, so one search fills a whole distance row (the thesis's "Distances with
+Theta*"). Geometry follows the design note, section 1:
+
+* a voxel (k, i, j) is the point (j + 0.5, i + 0.5, z[k]) in cell units; costs
+  are Euclidean lengths in cell units (levels may be unevenly spaced);
+* every move, including the 26 neighbour moves, and every line-of-sight shortcut
+  is allowed only when `dicpp._kernels.segment_free` says the straight segment
+  touches no occupied voxel (conservative at edges and corners), so each
+  returned polyline is flyable.
+
+Properties (tested): in free space the distance is the Euclidean distance; it
+is never shorter than the Euclidean distance and never longer than a
+26-connected Dijkstra on the same moves. The latter holds because vertices
+whose ``g`` drops after their expansion are re-opened (Basic Theta* can expand
+out of order; see `dicpp._theta_kernels`). ``g`` is exactly the length of the
+polyline that the parents describe.
+
+Theta* distances are slightly asymmetric (d(a, b) != d(b, a)); `distance_matrix`
+keeps the shorter direction of every pair and its path.
+
+Examples
+--------
+>>> import numpy as np
+>>> from dicpp.world import Environment
+>>> occ = np.zeros((2, 5, 5), bool); occ[:, 2, 2] = True      # one tall pillar
+>>> env = Environment(occ, [0, 2], cell_m=2.0)
+>>> res = theta_star(env, (1, 2, 0))
+>>> round(float(res.g[1, 2, 4]), 6) == round(2 * 5 ** 0.5, 6)  # around its corner
+True
+>>> res.path_to((1, 2, 4)).tolist()
+[[1, 2, 0], [1, 1, 2], [1, 2, 4]]
+"""
+
+from __future__ import annotations
+
+import time
+import weakref
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from dicpp import _kernels
+from dicpp import _theta_kernels as _tk
+from dicpp.errors import UnreachableCellError
+from dicpp.world.environment import Environment
+
+__all__ = [
+    "ThetaStarResult",
+    "DistanceMatrix",
+    "theta_star",
+    "distance_matrix",
+    "path_length",
+]
+
+# Sources per parallel call: bounds the memory of the parent arrays kept at once.
+_CHUNK = 32
+
+
+@dataclass(frozen=True, eq=False)
+class _Grid:
+    colmask: np.ndarray
+    sat: np.ndarray
+    zlo: np.ndarray
+    zhi: np.ndarray
+    z: np.ndarray
+    moves: np.ndarray
+    shape: tuple[int, int, int]
+
+
+_GRIDS: weakref.WeakKeyDictionary[Environment, _Grid] = weakref.WeakKeyDictionary()
+
+
+def _grid(env: Environment) -> _Grid:
+    # An Environment's arrays are read-only, so the move masks can be cached per object.
+    grid = _GRIDS.get(env)
+    if grid is None:
+        colmask = _kernels.column_masks(env.occ)
+        zlo = np.ascontiguousarray(env.zlo, dtype=np.float64)
+        zhi = np.ascontiguousarray(env.zhi, dtype=np.float64)
+        z = np.ascontiguousarray(env.z, dtype=np.float64)
+        moves = _tk.move_masks(colmask, zlo, zhi, ~env.occ, z, _tk.OFFSETS)
+        grid = _Grid(colmask, _tk.level_tables(env.occ), zlo, zhi, z, moves, env.occ.shape)
+        _GRIDS[env] = grid
+    return grid
+
+
+def _check_voxel(env: Environment, voxel, what: str) -> tuple[int, int, int]:
+    try:
+        k, i, j = (int(v) for v in np.asarray(voxel).reshape(-1))
+    except (TypeError, ValueError):
+        raise ValueError(f"{what}: expected a voxel (k, i, j), got {voxel!r}") from None
+    nk, nr, nc = env.occ.shape
+    if not (0 <= k < nk and 0 <= i < nr and 0 <= j < nc):
+        raise ValueError(f"{what}: voxel ({k}, {i}, {j}) is outside the {nk}x{nr}x{nc} grid")
+    if env.occ[k, i, j]:
+        raise ValueError(f"{what}: voxel ({k}, {i}, {j}) is inside an obstacle")
+    return k, i, j
+
+
+def _polyline(chain: np.ndarray, shape: tuple[int, int, int]) -> np.ndarray:
+    # chain: flat indices from the end back to the start.
+    k, i, j = np.unravel_index(chain[::-1].astype(np.int64), shape)
+    return np.stack([k, i, j], axis=1).astype(np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class ThetaStarResult:
+    """Distances and parents of one single-source Theta* search.
+
+    Attributes
+    ----------
+    g : ndarray of float, shape (K, R, C)
+        Length in cell units of the path from the source; inf where unreachable
+        (and on obstacles).
+    parent : ndarray of int32, shape (K, R, C)
+        Flat index (into ``g.ravel()``) of each voxel's predecessor on its path;
+        -1 for the source and for unreached voxels.
+    source : (int, int, int)
+        The source voxel (k, i, j).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> env = Environment(np.zeros((3, 4, 4), bool), [0, 2, 4], cell_m=2.0)
+    >>> res = theta_star(env, (0, 0, 0))
+    >>> float(res.g[2, 0, 2]) == 8 ** 0.5           # free space: Euclidean
+    True
+    >>> res.path_to((2, 0, 2)).tolist()
+    [[0, 0, 0], [2, 0, 2]]
+    """
+
+    g: np.ndarray
+    parent: np.ndarray
+    source: tuple[int, int, int]
+
+    def _voxel(self, target) -> tuple[int, int, int]:
+        try:
+            k, i, j = (int(v) for v in np.asarray(target).reshape(-1))
+        except (TypeError, ValueError):
+            raise ValueError(f"target: expected a voxel (k, i, j), got {target!r}") from None
+        nk, nr, nc = self.g.shape
+        if not (0 <= k < nk and 0 <= i < nr and 0 <= j < nc):
+            raise ValueError(f"target: voxel ({k}, {i}, {j}) is outside the {nk}x{nr}x{nc} grid")
+        return k, i, j
+
+    def distance(self, target) -> float:
+        """Path length to ``target`` (k, i, j); inf when unreachable."""
+        k, i, j = self._voxel(target)
+        return float(self.g[k, i, j])
+
+    def path_to(self, target) -> np.ndarray:
+        """(p, 3) int voxels (k, i, j) from the source to ``target``.
+
+        Consecutive voxels are joined by free straight segments; ``p == 1`` when
+        ``target`` is the source.
+
+        Raises
+        ------
+        UnreachableCellError
+            When ``target`` cannot be reached from the source.
+        """
+        k, i, j = self._voxel(target)
+        if not np.isfinite(self.g[k, i, j]):
+            raise UnreachableCellError(
+                f"target: voxel ({k}, {i}, {j}) is not reachable from {self.source}"
+            )
+        flat_parent = self.parent.reshape(-1)
+        chain = [int(np.ravel_multi_index((k, i, j), self.g.shape))]
+        while flat_parent[chain[-1]] >= 0:
+            chain.append(int(flat_parent[chain[-1]]))
+        return _polyline(np.asarray(chain), self.g.shape)
+
+
+def theta_star(env: Environment, source) -> ThetaStarResult:
+    """Basic Theta* from ``source`` (k, i, j) to every voxel of ``env``.
+
+    Parameters
+    ----------
+    env : Environment
+    source : (int, int, int)
+        A free voxel (k, i, j); the depot is (0, *env.depot).
+
+    Returns
+    -------
+    ThetaStarResult
+
+    Raises
+    ------
+    ValueError
+        If ``source`` is outside the grid or inside an obstacle.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> occ = np.zeros((2, 3, 5), bool); occ[:, :2, 2] = True  # a wall, gap in row 2
+    >>> env = Environment(occ, [0, 2], cell_m=2.0)
+    >>> res = theta_star(env, (1, 0, 0))
+    >>> res.path_to((1, 0, 4)).tolist()
+    [[1, 0, 0], [1, 2, 1], [1, 2, 3], [1, 0, 4]]
+    """
+    k, i, j = _check_voxel(env, source, "source")
+    grid = _grid(env)
+    src = int(np.ravel_multi_index((k, i, j), grid.shape))
+    g, parent = _tk.theta_star_from(
+        grid.colmask, grid.sat, grid.zlo, grid.zhi, grid.moves, grid.z, _tk.OFFSETS, src
+    )
+    g = g.reshape(grid.shape)
+    parent = parent.reshape(grid.shape)
+    g.setflags(write=False)
+    parent.setflags(write=False)
+    return ThetaStarResult(g=g, parent=parent, source=(k, i, j))
+
+
+def path_length(env: Environment, path) -> float:
+    """Euclidean length in cell units of a voxel polyline (p, 3) of (k, i, j).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> env = Environment(np.zeros((3, 2, 5), bool), [0, 2, 6], cell_m=2.0)  # z = 0, 1, 3
+    >>> path_length(env, [[0, 0, 0], [2, 0, 4]])
+    5.0
+    """
+    p = np.asarray(path)
+    if p.ndim != 2 or p.shape[1] != 3 or not np.issubdtype(p.dtype, np.integer):
+        raise ValueError(f"path: expected an integer (p, 3) array of voxels, got shape {p.shape}")
+    if len(p) < 2:
+        return 0.0
+    z = np.asarray(env.z, dtype=np.float64)
+    d = np.stack(
+        [
+            np.diff(p[:, 2]).astype(np.float64),
+            np.diff(p[:, 1]).astype(np.float64),
+            np.diff(z[p[:, 0]]),
+        ],
+        axis=1,
+    )
+    return float(np.sqrt((d * d).sum(axis=1)).sum())
+
+
+@dataclass(frozen=True, eq=False)
+class DistanceMatrix:
+    """Theta* distances and paths between a set of voxels.
+
+    Attributes
+    ----------
+    points : ndarray of int, shape (n, 3)
+        The voxels (k, i, j), in the order of the rows of ``D``.
+    D : ndarray of float, shape (n, n)
+        Path lengths in cell units; symmetric with a zero diagonal when
+        symmetrised; inf where a pair is not connected.
+    kept : ndarray of bool, shape (n, n)
+        ``kept[a, b]`` is True when the path between a and b comes from the
+        search started at a (so ``path(a, b)`` is that search's path and
+        ``path(b, a)`` its reverse).
+    seconds : float
+        Wall-clock time of the searches and path extraction.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0)
+    >>> dm = distance_matrix(env, [[0, 0, 0], [1, 2, 2]])
+    >>> float(dm.D[0, 1]) == 9 ** 0.5, dm.path(1, 0).tolist()
+    (True, [[1, 2, 2], [0, 0, 0]])
+    """
+
+    points: np.ndarray
+    D: np.ndarray
+    kept: np.ndarray
+    seconds: float
+    _shape: tuple[int, int, int]
+    _ptr: np.ndarray
+    _nodes: np.ndarray
+
+    def path(self, a: int, b: int) -> np.ndarray:
+        """(p, 3) int voxels (k, i, j) from ``points[a]`` to ``points[b]``.
+
+        The polyline's length is ``D[a, b]``; consecutive voxels are joined by
+        free straight segments.
+
+        Raises
+        ------
+        UnreachableCellError
+            When the two points are not connected.
+        """
+        n = len(self.points)
+        a, b = int(a), int(b)
+        if not (0 <= a < n and 0 <= b < n):
+            raise IndexError(f"point index out of range 0..{n - 1}: ({a}, {b})")
+        if not np.isfinite(self.D[a, b]):
+            raise UnreachableCellError(
+                f"points {a} {tuple(self.points[a])} and {b} {tuple(self.points[b])} "
+                "are not connected"
+            )
+        src, dst = (a, b) if self.kept[a, b] else (b, a)
+        q = src * n + dst
+        poly = _polyline(self._nodes[self._ptr[q] : self._ptr[q + 1]], self._shape)
+        return poly if src == a else poly[::-1].copy()
+
+
+def distance_matrix(
+    env: Environment, points, *, symmetrize: Literal["min", "none"] = "min"
+) -> DistanceMatrix:
+    """Theta* distances and paths between every pair of ``points``.
+
+    One goal-less search per point (in parallel over numba's threads).
+
+    Parameters
+    ----------
+    env : Environment
+    points : array_like of int, shape (n, 3)
+        Free voxels (k, i, j) at any level, e.g. covering points and the depot
+        ``(0, *env.depot)``.
+    symmetrize : {"min", "none"}
+        ``"min"`` keeps, for every pair, the shorter of the two directed
+        distances (both are lengths of real flyable paths) and its path;
+        ``"none"`` keeps the directed distances, row a from the search at a.
+
+    Returns
+    -------
+    DistanceMatrix
+
+    Raises
+    ------
+    ValueError
+        If a point is outside the grid or inside an obstacle (the message names it).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> occ = np.zeros((2, 5, 5), bool); occ[:, 2, 2] = True
+    >>> env = Environment(occ, [0, 2], cell_m=2.0)
+    >>> dm = distance_matrix(env, [[1, 2, 0], [1, 2, 4], [0, 0, 0]])
+    >>> bool((dm.D == dm.D.T).all()), round(float(dm.D[0, 1]), 4)
+    (True, 4.4721)
+    """
+    if symmetrize not in ("min", "none"):
+        raise ValueError(f"symmetrize: expected 'min' or 'none', got {symmetrize!r}")
+    pts = np.asarray(points)
+    integer = pts.size == 0 or np.issubdtype(pts.dtype, np.integer)
+    if pts.ndim != 2 or pts.shape[1] != 3 or not integer:
+        raise ValueError(f"points: expected an integer (n, 3) array of voxels, got {pts.shape}")
+    pts = np.array([_check_voxel(env, p, f"points[{n}]") for n, p in enumerate(pts)], np.int64)
+    pts = pts.reshape(-1, 3)
+    t0 = time.perf_counter()
+    grid = _grid(env)
+    n = len(pts)
+    flat = np.ravel_multi_index(tuple(pts.T), grid.shape).astype(np.int64)
+    directed = np.empty((n, n), dtype=np.float64)
+    chunks = []
+    for start in range(0, n, _CHUNK):
+        rows, parents = _tk.theta_star_rows(
+            grid.colmask,
+            grid.sat,
+            grid.zlo,
+            grid.zhi,
+            grid.moves,
+            grid.z,
+            _tk.OFFSETS,
+            flat[start : start + _CHUNK],
+            flat,
+        )
+        directed[start : start + len(rows)] = rows
+        chunks.append(parents)
+    if symmetrize == "min":
+        # Ties go to the lower-indexed source so that exactly one direction is kept.
+        upper = np.triu(np.ones((n, n), bool))
+        kept = np.where(upper, directed <= directed.T, directed < directed.T)
+        dist = np.minimum(directed, directed.T)
+    else:
+        kept = np.ones((n, n), bool)
+        dist = directed
+    kept &= np.isfinite(dist)
+    np.fill_diagonal(dist, 0.0)
+    counts = np.zeros((n, n), dtype=np.int64)
+    node_parts = []
+    for c, parents in enumerate(chunks):
+        rows = slice(c * _CHUNK, c * _CHUNK + len(parents))
+        cnt, nodes = _tk.path_chains(parents, flat, kept[rows])
+        counts[rows] = cnt
+        node_parts.append(nodes)
+    ptr = np.zeros(n * n + 1, dtype=np.int64)
+    np.cumsum(counts.reshape(-1), out=ptr[1:])
+    nodes = np.concatenate(node_parts) if node_parts else np.zeros(0, np.int32)
+    seconds = time.perf_counter() - t0
+    for a in (pts, dist, kept, ptr, nodes):
+        a.setflags(write=False)
+    return DistanceMatrix(
+        points=pts,
+        D=dist,
+        kept=kept,
+        seconds=seconds,
+        _shape=grid.shape,
+        _ptr=ptr,
+        _nodes=nodes,
+    )

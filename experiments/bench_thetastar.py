@@ -1,0 +1,186 @@
+"""Benchmark of Theta* on a 6 x 80 x 70 grid (built-in map B, or a synthetic stand-in).
+
+Prints median wall-clock times (numba compilation excluded by a warm-up):
+
+* one single-source Basic Theta* over the whole grid (target < 20 ms),
+* all pairs among 300 random free points at levels 1..5 plus the depot, on
+  2 threads, via `dicpp.thetastar.distance_matrix` (target < 3 s),
+* the same for the 26-connected Dijkstra, for comparison,
+* how much longer 26-connected paths are than Theta* paths, and how asymmetric
+  the raw Theta* distances are.
+
+Run: ``python experiments/bench_thetastar.py [--map B] [--points 300] [--repeats 3]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+
+import numba
+import numpy as np
+
+from dicpp import _theta_kernels as tk
+from dicpp.thetastar import _grid, distance_matrix, theta_star
+from dicpp.world import Environment
+
+
+def synthetic_map(seed: int = 0, shape=(6, 80, 70), ground_fill: float = 0.3) -> Environment:
+    """Random boxes on about ``ground_fill`` of the ground; level 1 equals level 0."""
+    rng = np.random.default_rng(seed)
+    nk, nr, nc = shape
+    occ = np.zeros(shape, bool)
+    while occ[0].mean() < ground_fill:
+        h, w = rng.integers(2, 10, size=2)
+        i, j = rng.integers(0, nr - h), rng.integers(0, nc - w)
+        top = rng.integers(2, nk + 1)
+        occ[:top, i : i + h, j : j + w] = True
+    occ[:, :2, :2] = False  # the depot corner
+    return Environment(occ, [2.0 * k for k in range(nk)], cell_m=2.0, name="synthetic")
+
+
+def load_map(name: str) -> Environment:
+    if name == "synthetic":
+        return synthetic_map()
+    try:
+        from dicpp.world.builtin import load_builtin
+    except ImportError:
+        return synthetic_map()
+    return load_builtin(name)
+
+
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def random_points(env: Environment, n: int, seed: int) -> np.ndarray:
+    """The depot (level 0) followed by ``n`` random free voxels at levels 1..K-1."""
+    rng = np.random.default_rng(seed)
+    free = np.argwhere(~env.occ[1:]) + [1, 0, 0]
+    pick = free[rng.choice(len(free), size=n, replace=False)]
+    return np.vstack([[0, *env.depot], pick]).astype(np.int64)
+
+
+def dijkstra_matrix(env: Environment, points: np.ndarray) -> np.ndarray:
+    grid = _grid(env)
+    flat = np.ravel_multi_index(tuple(points.T), grid.shape).astype(np.int64)
+    d, _ = tk.dijkstra26_rows(grid.moves, grid.z, tk.OFFSETS, flat, flat)
+    return d
+
+
+def median_time(fn, repeats: int) -> tuple[float, object]:
+    times, out = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times)), out
+
+
+def run(
+    map_name: str = "B", n_points: int = 300, repeats: int = 3, seed: int = 0, threads: int = 2
+) -> dict:
+    """Measure and return the figures (seconds, ratios) as a dict."""
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    env = load_map(map_name)
+    t0 = time.perf_counter()
+    grid = _grid(env)  # move masks: once per environment, cached
+    first_grid = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    _grid(env.replace())
+    grid_s = time.perf_counter() - t0
+    points = random_points(env, n_points, seed)
+    # Warm-up: compile (or load from cache) every kernel on the real grid.
+    theta_star(env, tuple(points[0]))
+    distance_matrix(env, points[:3])
+    dijkstra_matrix(env, points[:3])
+    grid_flat = np.ravel_multi_index(tuple(points[0]), grid.shape)
+    tk.dijkstra26_from(grid.moves, grid.z, tk.OFFSETS, grid_flat)
+
+    rng = np.random.default_rng(seed + 1)
+    sources = points[rng.choice(len(points), size=min(25, len(points)), replace=False)]
+    single, single_dij = [], []
+    for src in sources:
+        t0 = time.perf_counter()
+        theta_star(env, tuple(src))
+        single.append(time.perf_counter() - t0)
+        flat = np.ravel_multi_index(tuple(src), grid.shape)
+        t0 = time.perf_counter()
+        tk.dijkstra26_from(grid.moves, grid.z, tk.OFFSETS, flat)
+        single_dij.append(time.perf_counter() - t0)
+
+    all_pairs, dm = median_time(lambda: distance_matrix(env, points), repeats)
+    all_dij, d26 = median_time(lambda: dijkstra_matrix(env, points), repeats)
+    raw = distance_matrix(env, points, symmetrize="none").D
+
+    off = ~np.eye(len(points), dtype=bool) & np.isfinite(dm.D) & (dm.D > 0)
+    excess = d26[off] / dm.D[off] - 1.0
+    lo = np.minimum(raw, raw.T)[off]
+    asym = np.abs(raw - raw.T)[off] / lo
+    return {
+        "map": env.name,
+        "shape": env.occ.shape,
+        "free_voxels": int((~env.occ).sum()),
+        "points": len(points),
+        "threads": numba.get_num_threads(),
+        "grid_first_s": first_grid,
+        "grid_s": grid_s,
+        "single_theta_s": float(np.median(single)),
+        "single_dijkstra_s": float(np.median(single_dij)),
+        "all_pairs_theta_s": all_pairs,
+        "all_pairs_dijkstra_s": all_dij,
+        "excess_mean": float(excess.mean()),
+        "excess_max": float(excess.max()),
+        "excess_min": float(excess.min()),
+        "asym_mean": float(asym.mean()),
+        "asym_max": float(asym.max()),
+        "unreachable_pairs": int((~np.isfinite(dm.D)).sum()),
+        "path_nodes": int(dm._nodes.size),
+    }
+
+
+def report(r: dict) -> str:
+    return "\n".join(
+        [
+            f"machine: nproc={os.cpu_count()}, CPU {cpu_model()}, numba {numba.__version__}, "
+            f"{r['threads']} thread(s); load avg {os.getloadavg()[0]:.2f} (cores are shared)",
+            f"map {r['map']} {r['shape'][0]}x{r['shape'][1]}x{r['shape'][2]}, "
+            f"{r['free_voxels']} free voxels, {r['points']} points (depot + random at levels 1..)",
+            f"move masks (once per environment): {r['grid_s'] * 1e3:.1f} ms",
+            f"single-source Basic Theta*, median: {r['single_theta_s'] * 1e3:.1f} ms "
+            "(target < 20 ms)",
+            f"single-source Dijkstra26, median:   {r['single_dijkstra_s'] * 1e3:.1f} ms",
+            f"all pairs Theta* (distance_matrix, with paths), median: "
+            f"{r['all_pairs_theta_s']:.2f} s (target < 3 s)",
+            f"all pairs Dijkstra26, median: {r['all_pairs_dijkstra_s']:.2f} s",
+            f"Dijkstra26 path length over Theta*: mean +{r['excess_mean'] * 100:.1f} %, "
+            f"max +{r['excess_max'] * 100:.1f} %, min {r['excess_min'] * 100:+.2g} % "
+            "(>= 0 up to rounding: Theta* <= Dijkstra26)",
+            f"Theta* asymmetry |d(a,b) - d(b,a)| / min: mean {r['asym_mean'] * 100:.2f} %, "
+            f"max {r['asym_max'] * 100:.1f} %; unreachable pairs {r['unreachable_pairs']}",
+        ]
+    )
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--map", default="B", help="built-in map name, or 'synthetic'")
+    ap.add_argument("--points", type=int, default=300)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--threads", type=int, default=2)
+    args = ap.parse_args(argv)
+    print(report(run(args.map, args.points, args.repeats, args.seed, args.threads)))
+
+
+if __name__ == "__main__":
+    main()
