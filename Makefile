@@ -5,7 +5,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.dicpp-installed
 
-.PHONY: all setup test lint bench maps reproduce clean
+.PHONY: all setup test lint bench maps reproduce clean clean-cache
 
 all: test
 
@@ -35,5 +35,10 @@ reproduce: $(STAMP)
 	@echo "Missing: TSP engine (issue 3), planners (4), campaign runner (5), report (6)." >&2
 	@exit 1
 
-clean:
+# numba's cache keys a kernel on its own file only: after editing dicpp/_kernels.py,
+# kernels in other modules that inline it keep stale machine code until this runs.
+clean-cache:
+	find dicpp -name '*.nbi' -delete -o -name '*.nbc' -delete
+
+clean: clean-cache
 	rm -rf $(VENV) .pytest_cache .ruff_cache

@@ -1,0 +1,172 @@
+"""Shared pieces of the TSP engine: the result type, input checks, tour helpers."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from dicpp.errors import DicppError
+
+#: Relative tolerance under which ``cost - lower_bound`` counts as a proof of optimality.
+#: Distances are floats; exact engines stop at this relative gap.
+OPT_TOL = 1e-9
+
+#: Relative tolerance of the symmetry check on the distance matrix.
+SYM_TOL = 1e-9
+
+
+class TspInputError(DicppError):
+    """The distance matrix given to :func:`dicpp.tsp.solve_tsp` is malformed."""
+
+
+@dataclass(frozen=True)
+class TspResult:
+    """A tour with its cost and a certified lower bound.
+
+    Attributes
+    ----------
+    order : numpy.ndarray
+        Node indices of the tour, starting at the depot 0, each node once (the return
+        to 0 is implied).
+    cost : float
+        Length of the closed tour on the float matrix ``D``.
+    lower_bound : float
+        A proven lower bound on the optimal tour length (equal to ``cost`` when the
+        tour is proven optimal).
+    gap : float
+        ``(cost - lower_bound) / lower_bound``; 0 when proven optimal, never negative.
+    optimal : bool
+        Whether the tour is proven optimal (relative gap below ``OPT_TOL``).
+    solver : str
+        The engine that produced the tour (``"gurobi"``, ``"highs"``, ``"fast_tsp"``,
+        ``"local_search"``, ``"trivial"``).
+    status : str
+        What happened, including why an engine was skipped (e.g. licence limits).
+    seconds : float
+        Wall-clock time of the whole call.
+    """
+
+    order: np.ndarray
+    cost: float
+    lower_bound: float
+    gap: float
+    optimal: bool
+    solver: str
+    status: str
+    seconds: float
+
+
+@dataclass
+class Outcome:
+    """What one engine hands back to :func:`dicpp.tsp.solve_tsp` (internal)."""
+
+    order: np.ndarray | None
+    lower_bound: float
+    optimal: bool
+    status: str
+
+
+def gurobi_disabled() -> bool:
+    """True when ``DICPP_DISABLE_GUROBI`` is set to a non-empty value other than ``0``."""
+    return os.environ.get("DICPP_DISABLE_GUROBI", "").strip() not in ("", "0")
+
+
+def validate_matrix(D) -> np.ndarray:
+    """Check ``D`` and return it as a C-contiguous float64 array with a zero diagonal.
+
+    Raises
+    ------
+    TspInputError
+        If ``D`` is not a non-empty square matrix of finite, non-negative, symmetric
+        (within ``SYM_TOL`` relative to its largest entry) numbers.
+    """
+    try:
+        A = np.array(D, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise TspInputError(f"D: cannot be read as a float matrix ({exc})") from None
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or A.shape[0] == 0:
+        raise TspInputError(f"D: must be a non-empty square matrix, got shape {A.shape}")
+    if not np.all(np.isfinite(A)):
+        i, j = np.argwhere(~np.isfinite(A))[0]
+        raise TspInputError(f"D: entry ({i}, {j}) is {A[i, j]}, distances must be finite")
+    np.fill_diagonal(A, 0.0)
+    if np.any(A < 0):
+        i, j = np.argwhere(A < 0)[0]
+        raise TspInputError(f"D: entry ({i}, {j}) is {A[i, j]}, distances must be >= 0")
+    asym = np.abs(A - A.T)
+    scale = max(float(A.max()), 1.0)
+    if asym.max() > SYM_TOL * scale:
+        i, j = np.unravel_index(int(np.argmax(asym)), asym.shape)
+        raise TspInputError(
+            f"D: not symmetric, D[{i},{j}]={A[i, j]} but D[{j},{i}]={A[j, i]}; "
+            "symmetrise it first, e.g. (D + D.T) / 2"
+        )
+    # Make it exactly symmetric so that both triangles give the same costs.
+    A = np.ascontiguousarray(np.triu(A) + np.triu(A, 1).T)
+    return A
+
+
+def tour_cost(D: np.ndarray, order) -> float:
+    """Length of the closed tour ``order`` on ``D``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tour_cost(np.array([[0, 1, 2], [1, 0, 1], [2, 1, 0]]), [0, 1, 2])
+    4.0
+    """
+    o = np.asarray(order, dtype=np.int64)
+    if o.size < 2:
+        return 0.0
+    return float(np.sum(D[o, np.roll(o, -1)]))
+
+
+def canonical(order) -> np.ndarray:
+    """Rotate a cyclic order so that it starts at node 0."""
+    o = np.asarray(order, dtype=np.int64)
+    k = int(np.flatnonzero(o == 0)[0])
+    return np.concatenate([o[k:], o[:k]])
+
+
+def is_tour(order, n: int) -> bool:
+    """True when ``order`` starts at 0 and visits each of the ``n`` nodes once."""
+    o = np.asarray(order)
+    return o.shape == (n,) and o[0] == 0 and np.array_equal(np.sort(o), np.arange(n))
+
+
+def components(n: int, iu: np.ndarray, ju: np.ndarray, x: np.ndarray, tol: float = 1e-6):
+    """Connected components of the graph of edges ``(iu[e], ju[e])`` with ``x[e] > tol``.
+
+    Returns a list of integer arrays, one per component.
+    """
+    sel = x > tol
+    G = coo_matrix((np.ones(int(sel.sum())), (iu[sel], ju[sel])), shape=(n, n))
+    k, labels = connected_components(G, directed=False)
+    return [np.flatnonzero(labels == c) for c in range(k)]
+
+
+def cycle_from_edges(n: int, iu: np.ndarray, ju: np.ndarray, x: np.ndarray) -> np.ndarray | None:
+    """The Hamiltonian cycle formed by the edges with ``x > 0.5``, or None if they are not one."""
+    sel = x > 0.5
+    a, b = iu[sel], ju[sel]
+    if a.size != n:
+        return None
+    adj = [[] for _ in range(n)]
+    for p, q in zip(a.tolist(), b.tolist(), strict=True):
+        adj[p].append(q)
+        adj[q].append(p)
+    if any(len(v) != 2 for v in adj):
+        return None
+    order = [0]
+    prev, cur = -1, 0
+    for _ in range(n - 1):
+        nxt = adj[cur][0] if adj[cur][0] != prev else adj[cur][1]
+        prev, cur = cur, nxt
+        if cur == 0:
+            return None
+        order.append(cur)
+    return np.array(order, dtype=np.int64)

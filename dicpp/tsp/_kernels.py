@@ -1,0 +1,217 @@
+"""Compiled kernels of the TSP engine: 1-tree, Stoer–Wagner cuts, 2-opt/Or-opt.
+
+Each kernel has a plain-Python twin in :mod:`dicpp.tsp._reference` that follows the
+same steps in the same order; the tests check that both give the same answer.
+"""
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def one_tree(D, pi):
+    """Minimum 1-tree of ``D[i, j] + pi[i] + pi[j]`` with node 0 as the special node.
+
+    Returns ``(value, degree)`` where ``value`` is the Held–Karp dual value
+    ``w(1-tree) - 2 * sum(pi)`` and ``degree`` the node degrees in the tree.
+    """
+    n = D.shape[0]
+    degree = np.zeros(n, dtype=np.int64)
+    total = 0.0
+    # Prim's algorithm on nodes 1..n-1, dense because D is dense.
+    in_tree = np.zeros(n, dtype=np.bool_)
+    best = np.full(n, np.inf)
+    parent = np.full(n, -1, dtype=np.int64)
+    best[1] = 0.0
+    for _ in range(n - 1):
+        v = -1
+        bv = np.inf
+        for u in range(1, n):
+            if not in_tree[u] and best[u] < bv:
+                bv = best[u]
+                v = u
+        in_tree[v] = True
+        if parent[v] >= 0:
+            total += bv
+            degree[v] += 1
+            degree[parent[v]] += 1
+        for u in range(1, n):
+            if not in_tree[u]:
+                w = D[v, u] + pi[v] + pi[u]
+                if w < best[u]:
+                    best[u] = w
+                    parent[u] = v
+    # The two cheapest edges from the special node close the 1-tree.
+    a = -1
+    b = -1
+    wa = np.inf
+    wb = np.inf
+    for u in range(1, n):
+        w = D[0, u] + pi[0] + pi[u]
+        if w < wa:
+            b = a
+            wb = wa
+            a = u
+            wa = w
+        elif w < wb:
+            b = u
+            wb = w
+    total += wa + wb
+    degree[0] += 2
+    degree[a] += 1
+    degree[b] += 1
+    total -= 2.0 * pi.sum()
+    return total, degree
+
+
+@njit(cache=True)
+def stoer_wagner_cuts(W, threshold):
+    """Stoer–Wagner minimum cut, also collecting every cut of a phase below ``threshold``.
+
+    Every cut of a phase is a genuine cut of the input graph, so each one lighter than
+    ``threshold`` is a violated subtour constraint for the separation routine.
+
+    Returns ``(min_value, min_mask, masks, values, count)``: the global minimum cut
+    (as a membership mask of one side), and the first ``count`` rows of
+    ``masks``/``values`` hold the phase cuts lighter than ``threshold``.
+    """
+    n = W.shape[0]
+    A = W.copy()
+    group = np.arange(n)
+    active = np.ones(n, dtype=np.bool_)
+    masks = np.zeros((max(n - 1, 1), n), dtype=np.bool_)
+    values = np.zeros(max(n - 1, 1))
+    count = 0
+    min_value = np.inf
+    min_mask = np.zeros(n, dtype=np.bool_)
+    for phase in range(n - 1):
+        m = n - phase
+        w = np.zeros(n)
+        added = np.zeros(n, dtype=np.bool_)
+        prev = -1
+        last = -1
+        cut = 0.0
+        for k in range(m):
+            v = -1
+            bv = -np.inf
+            for u in range(n):
+                if active[u] and not added[u] and w[u] > bv:
+                    bv = w[u]
+                    v = u
+            added[v] = True
+            prev = last
+            last = v
+            if k == m - 1:
+                cut = bv
+            for u in range(n):
+                if active[u] and not added[u]:
+                    w[u] += A[v, u]
+        side = group == last
+        if cut < min_value:
+            min_value = cut
+            min_mask[:] = side
+        if cut < threshold:
+            masks[count, :] = side
+            values[count] = cut
+            count += 1
+        for u in range(n):
+            A[prev, u] += A[last, u]
+            A[u, prev] = A[prev, u]
+        A[prev, prev] = 0.0
+        active[last] = False
+        for u in range(n):
+            if group[u] == last:
+                group[u] = prev
+    return min_value, min_mask, masks, values, count
+
+
+@njit(cache=True)
+def _tour_cost(D, tour):
+    n = tour.shape[0]
+    c = 0.0
+    for k in range(n):
+        c += D[tour[k], tour[(k + 1) % n]]
+    return c
+
+
+@njit(cache=True)
+def _two_opt_pass(D, t, eps):
+    n = t.shape[0]
+    for i in range(n - 2):
+        a = t[i]
+        b = t[i + 1]
+        for j in range(i + 2, n):
+            if i == 0 and j == n - 1:
+                continue
+            c = t[j]
+            d = t[(j + 1) % n]
+            delta = D[a, c] + D[b, d] - D[a, b] - D[c, d]
+            if delta < -eps:
+                t[i + 1 : j + 1] = t[i + 1 : j + 1][::-1].copy()
+                return True
+    return False
+
+
+@njit(cache=True)
+def _or_opt_pass(D, t, eps):
+    n = t.shape[0]
+    for L in range(1, 4):
+        if L > n - 3:
+            break
+        for i in range(n):
+            # Segment t[i], ..., t[i+L-1] (cyclically), moved between two other nodes.
+            p = t[(i - 1) % n]
+            s0 = t[i]
+            s1 = t[(i + L - 1) % n]
+            nx = t[(i + L) % n]
+            gain = D[p, s0] + D[s1, nx] - D[p, nx]
+            # Insertion between u = t[i+L+k] and v = t[i+L+k+1]; the pair (p, nx) that
+            # exists only after removal is where the segment came from, so it is skipped.
+            for k in range(n - L - 1):
+                u = t[(i + L + k) % n]
+                v = t[(i + L + k + 1) % n]
+                fwd = D[u, s0] + D[s1, v] - D[u, v]
+                rev = D[u, s1] + D[s0, v] - D[u, v]
+                best = fwd if fwd <= rev else rev
+                if best - gain < -eps:
+                    seg = np.empty(L, dtype=t.dtype)
+                    for q in range(L):
+                        seg[q] = t[(i + q) % n]
+                    if rev < fwd:
+                        seg = seg[::-1].copy()
+                    rest = np.empty(n - L, dtype=t.dtype)
+                    for q in range(n - L):
+                        rest[q] = t[(i + L + q) % n]
+                    out = np.empty(n, dtype=t.dtype)
+                    pos = 0
+                    for q in range(n - L):
+                        out[pos] = rest[q]
+                        pos += 1
+                        if q == k:
+                            for r in range(L):
+                                out[pos] = seg[r]
+                                pos += 1
+                    t[:] = out
+                    return True
+    return False
+
+
+@njit(cache=True)
+def local_search(D, tour, eps):
+    """2-opt and Or-opt (segments of 1-3 nodes, both orientations), first improvement.
+
+    Works in place on ``tour`` until no move improves the cost by more than ``eps``;
+    returns the number of moves made.
+    """
+    moves = 0
+    if tour.shape[0] < 5:
+        return moves
+    while True:
+        if _two_opt_pass(D, tour, eps):
+            moves += 1
+            continue
+        if _or_opt_pass(D, tour, eps):
+            moves += 1
+            continue
+        break
+    return moves

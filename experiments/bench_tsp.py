@@ -1,0 +1,146 @@
+"""Benchmark of the TSP engines: time and certified gap per method, as a Markdown table.
+
+Instances: random Euclidean points in a 70 x 70 square, and "grid" instances shaped
+like dicpp's covering points: free cells of an 80 x 70 grid with rectangular buildings,
+distances = 8-connected shortest paths around the buildings (many equal distances).
+
+Run:  .venv/bin/python experiments/bench_tsp.py [--seeds 3] [--highs-limit 60]
+Writes experiments/results/bench_tsp.md (atomically) and prints the same table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components, dijkstra
+
+from dicpp.tsp import DEFAULT_AUTO_BUDGET, solve_tsp
+
+SIZES = (30, 63, 100, 150, 250, 400)
+OUT = Path(__file__).resolve().parent / "results" / "bench_tsp.md"
+
+
+def euclid_instance(n: int, seed: int) -> np.ndarray:
+    P = np.random.default_rng(seed).random((n, 2)) * 70.0
+    return np.linalg.norm(P[:, None] - P[None], axis=-1)
+
+
+def grid_instance(n: int, seed: int, rows: int = 70, cols: int = 80) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    occ = np.zeros((rows, cols), dtype=bool)
+    for _ in range(14):
+        h, w = rng.integers(4, 14, size=2)
+        i, j = rng.integers(0, rows - h), rng.integers(0, cols - w)
+        occ[i : i + h, j : j + w] = True
+    occ[0, 0] = False  # the depot cell
+    idx = -np.ones((rows, cols), dtype=np.int64)
+    free = np.argwhere(~occ)
+    idx[free[:, 0], free[:, 1]] = np.arange(len(free))
+    src, dst, w = [], [], []
+    for di, dj in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        for i, j in free:
+            a, b = i + di, j + dj
+            if 0 <= a < rows and 0 <= b < cols and not occ[a, b]:
+                # diagonal moves only when both side cells are free (no corner cutting)
+                if di and dj and (occ[i, b] or occ[a, j]):
+                    continue
+                src.append(idx[i, j])
+                dst.append(idx[a, b])
+                w.append(np.hypot(di, dj))
+    G = coo_matrix((w, (src, dst)), shape=(len(free),) * 2).tocsr()
+    _, lab = connected_components(G, directed=False)
+    pool = np.flatnonzero(lab == lab[idx[0, 0]])
+    pool = pool[pool != idx[0, 0]]
+    nodes = np.concatenate([[idx[0, 0]], rng.choice(pool, size=n - 1, replace=False)])
+    D = dijkstra(G, directed=False, indices=nodes)[:, nodes]
+    return (D + D.T) / 2
+
+
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def run(seeds: int, highs_limit: float, sizes) -> str:
+    methods = [
+        ("gurobi", dict(method="gurobi")),
+        ("highs", dict(method="highs", time_limit=highs_limit)),
+        ("heuristic", dict(method="heuristic")),
+        ("auto", dict(method="auto")),
+    ]
+    lines = [
+        f"Machine: {os.cpu_count()} cores, {cpu_model()}, Python {platform.python_version()}; "
+        "other jobs shared the cores while this ran.",
+        f"Medians over {seeds} seeds of wall time (s) and certified gap "
+        "((cost - bound) / bound, %); `opt` = proven optimal / runs. "
+        f"`highs` capped at {highs_limit:g} s; `auto` uses its default budget "
+        f"({DEFAULT_AUTO_BUDGET:g} s). `gurobi` beyond the pip licence (n >= 64) falls back "
+        "to the heuristic tour with its bound.",
+        "",
+        "| instance | n | " + " | ".join(f"{m} s | {m} gap % | {m} opt" for m, _ in methods) + " |",
+        "|---|---|" + "---|---|---|" * len(methods),
+    ]
+    for shape, make in (("euclid", euclid_instance), ("grid", grid_instance)):
+        for n in sizes:
+            cells = []
+            for name, kw in methods:
+                ts, gaps, opts = [], [], 0
+                for s in range(seeds):
+                    D = make(n, 1000 * n + s)
+                    r = solve_tsp(D, seed=s, **kw)
+                    ts.append(r.seconds)
+                    gaps.append(100 * r.gap)
+                    opts += r.optimal
+                    print(
+                        f"  {shape} n={n} seed={s} {name}: {r.seconds:.2f} s, "
+                        f"gap {100 * r.gap:.3f} %, {r.solver}, {r.status}",
+                        flush=True,
+                    )
+                cells += [
+                    f"{statistics.median(ts):.2f}",
+                    f"{statistics.median(gaps):.3f}",
+                    f"{opts}/{seeds}",
+                ]
+            lines.append(f"| {shape} | {n} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def write_atomic(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+    os.chmod(tmp, 0o644)  # mkstemp creates 0600; results are meant to be shared
+    os.replace(tmp, path)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--highs-limit", type=float, default=60.0)
+    ap.add_argument("--sizes", type=int, nargs="*", default=list(SIZES))
+    ap.add_argument("--out", type=Path, default=OUT)
+    a = ap.parse_args()
+    t0 = time.perf_counter()
+    table = run(a.seeds, a.highs_limit, a.sizes)
+    table += f"\nTotal benchmark time: {time.perf_counter() - t0:.0f} s.\n"
+    write_atomic(a.out, table)
+    print()
+    print(table)
+
+
+if __name__ == "__main__":
+    main()
