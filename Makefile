@@ -5,7 +5,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.dicpp-installed
 
-.PHONY: all setup test lint bench maps reproduce clean clean-cache
+.PHONY: all setup test lint bench bench-tsp maps reproduce clean clean-cache
 
 all: test
 
@@ -25,6 +25,9 @@ test: $(STAMP) lint
 
 bench: $(STAMP)
 	$(PY) experiments/bench_foundations.py
+
+bench-tsp: $(STAMP)
+	$(PY) experiments/bench_tsp.py --seeds 3 --highs-limit 60
 
 maps: $(STAMP)
 	$(PY) -m dicpp.world build
