@@ -126,10 +126,21 @@ def tour_cost(D: np.ndarray, order) -> float:
 
 
 def canonical(order) -> np.ndarray:
-    """Rotate a cyclic order so that it starts at node 0."""
+    """Rotate a cyclic order so that it starts at node 0, and orient it so that its
+    second node is smaller than its last: a symmetric tour then has one spelling, so
+    the same tour found twice is reported identically.
+
+    Examples
+    --------
+    >>> canonical([2, 0, 3, 1]).tolist()
+    [0, 2, 1, 3]
+    """
     o = np.asarray(order, dtype=np.int64)
     k = int(np.flatnonzero(o == 0)[0])
-    return np.concatenate([o[k:], o[:k]])
+    o = np.concatenate([o[k:], o[:k]])
+    if o.size > 2 and o[1] > o[-1]:
+        o[1:] = o[1:][::-1].copy()
+    return o
 
 
 def is_tour(order, n: int) -> bool:

@@ -8,7 +8,14 @@ import time
 import numpy as np
 
 from dicpp.tsp import _gurobi, _highs
-from dicpp.tsp._common import OPT_TOL, TspInputError, TspResult, tour_cost, validate_matrix
+from dicpp.tsp._common import (
+    OPT_TOL,
+    TspInputError,
+    TspResult,
+    canonical,
+    tour_cost,
+    validate_matrix,
+)
 from dicpp.tsp.bound import held_karp_bound
 from dicpp.tsp.heuristic import default_budget, heuristic_tour
 
@@ -21,6 +28,7 @@ DEFAULT_AUTO_BUDGET = 10.0
 
 
 def _result(A, order, lb, optimal, solver, status, t0) -> TspResult:
+    order = canonical(order) if len(order) else np.asarray(order, dtype=np.int64)
     cost = tour_cost(A, order)
     tol = OPT_TOL * max(abs(cost), 1.0)
     lb = min(float(lb), cost)
