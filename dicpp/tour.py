@@ -11,6 +11,9 @@ covering point.
 of covering points; the planners index into it instead of searching again, so the
 merges' double loops never run Theta* (issue: "no Theta* inside the double loop").
 
+`validate` checks a finished tour against the occupancy grid alone (coverage,
+free segments, depot, order, length), independently of the caches that built it.
+
 Examples
 --------
 >>> import numpy as np
@@ -30,10 +33,22 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dicpp import _kernels
+from dicpp import _tour_kernels as _tk
+from dicpp.errors import DicppError
 from dicpp.thetastar import DistanceMatrix, distance_matrix
 from dicpp.world.environment import Environment
 
-__all__ = ["KIND_DEPOT", "KIND_COVER", "KIND_VIA", "Tour", "PointTable", "tour_from_sequence"]
+__all__ = [
+    "KIND_DEPOT",
+    "KIND_COVER",
+    "KIND_VIA",
+    "Tour",
+    "PointTable",
+    "tour_from_sequence",
+    "TourValidationError",
+    "validate",
+]
 
 KIND_DEPOT = 0
 KIND_COVER = 1
@@ -208,3 +223,219 @@ def tour_from_sequence(
         tsp_gap=float(tsp_gap),
         tsp_optimal=bool(tsp_optimal),
     )
+
+
+class TourValidationError(DicppError):
+    """A tour that fails one of the checks of `validate`; the message names it."""
+
+
+def _vox(v) -> str:
+    return "(" + ", ".join(str(int(c)) for c in v) + ")"
+
+
+def validate(
+    env: Environment,
+    tour: Tour,
+    ground_cells,
+    *,
+    alpha_deg: float,
+    atol: float = 1e-6,
+) -> None:
+    """Check a tour against the occupancy grid alone; raise on the first failure.
+
+    Everything is recomputed from ``env.occ`` with `dicpp._kernels.segment_free`
+    (own ray casts, not the planner's coverage matrices or distance table):
+
+    1. the covering points are voxels of the map at a flight level (>= 1), free,
+       and at one of ``tour.levels`` when that is given;
+    2. the polyline lies in the map on free voxels, every segment between
+       consecutive vertices is free, and consecutive vertices differ unless they
+       are the same stop (both cover or both depot);
+    3. it starts and ends at the depot voxel ``(0, *env.depot)``, marked
+       `KIND_DEPOT`, and no other vertex is marked depot;
+    4. the `KIND_COVER` vertices are the covering points, in order (a stop listed
+       twice in a row may appear once, as `tour_from_sequence` builds it);
+    5. ``tour.length`` is the recomputed polyline length and ``tour.cost`` that
+       length + P x n, both within ``atol`` relative to the value (absolute
+       below 1);
+    6. every required ground cell is seen by some covering point under the
+       sensing rule (design note section 2): horizontal distance between cell
+       centres <= z_k tan(alpha) + 1e-9 and the segment from the viewpoint to the
+       ground point (j' + 0.5, i' + 0.5, 0) free.
+
+    Parameters
+    ----------
+    env : Environment
+    tour : Tour
+    ground_cells : array_like of bool, shape (R, C)
+        Cells the tour must cover, e.g. a zone's mask. Cells that are obstacles
+        at the ground are ignored: there is no ground there to see.
+    alpha_deg : float
+        Half apex angle of the camera, degrees, 0 < alpha < 90.
+    atol : float
+        Tolerance of the length and cost checks.
+
+    Raises
+    ------
+    TourValidationError
+        Naming the check and the offending cell, point, vertex or segment.
+
+    Examples
+    --------
+    >>> from dicpp.world import Environment
+    >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0)
+    >>> table = PointTable.build(env, [[1, 1, 1]])
+    >>> tour = tour_from_sequence(table, [1], zone="all")
+    >>> validate(env, tour, np.ones((3, 3), bool), alpha_deg=60.0)   # r = 1.73 cells
+    >>> validate(env, tour, np.ones((3, 3), bool), alpha_deg=45.0)
+    Traceback (most recent call last):
+    ...
+    dicpp.tour.TourValidationError: tour all: ground cell (0, 0) is not covered by any of its \
+1 covering points (0 within range, 4 required cells uncovered)
+    """
+    if not (0.0 < float(alpha_deg) < 90.0):
+        raise ValueError(f"alpha_deg (half apex angle) must be in (0, 90) degrees, got {alpha_deg}")
+    ground = np.asarray(ground_cells, dtype=bool)
+    if ground.shape != env.shape:
+        raise ValueError(f"ground_cells: shape {ground.shape} is not the map's {env.shape}")
+    prefix = f"tour {tour.zone}: " if tour.zone else "tour: "
+
+    def fail(msg: str):
+        raise TourValidationError(prefix + msg)
+
+    points = np.asarray(tour.points)
+    poly = np.asarray(tour.polyline)
+    kinds = np.asarray(tour.kinds)
+    if points.ndim != 2 or points.shape[1] != 3:
+        fail(f"points: expected shape (n, 3), got {points.shape}")
+    if poly.ndim != 2 or poly.shape[1] != 3 or len(poly) == 0:
+        fail(f"polyline: expected shape (p, 3) with p >= 1, got {poly.shape}")
+    if kinds.shape != (len(poly),):
+        fail(f"kinds: shape {kinds.shape} does not match the {len(poly)} polyline vertices")
+    points = points.astype(np.int64)
+    poly = poly.astype(np.int64)
+    occ = env.occ
+    _check_points(env, points, tour.levels, fail)
+    _check_polyline(env, poly, kinds, fail)
+
+    # 2. free segments (bounds were checked, so the kernel never reads outside the grid)
+    colmask = _kernels.column_masks(occ)
+    zz = np.ascontiguousarray(env.z[poly[:, 0]], dtype=np.float64)
+    ii = np.ascontiguousarray(poly[:, 1])
+    jj = np.ascontiguousarray(poly[:, 2])
+    s = int(_tk.first_blocked_segment(colmask, env.zlo, env.zhi, ii, jj, zz))
+    if s >= 0:
+        fail(f"segment {s} from {_vox(poly[s])} to {_vox(poly[s + 1])} crosses an obstacle")
+
+    # 4. cover vertices = covering points, in order
+    _check_order(points, poly, kinds, fail)
+
+    # 5. length and cost
+    xyz = np.stack([jj + 0.5, ii + 0.5, zz], axis=1)
+    length = float(np.sqrt((np.diff(xyz, axis=0) ** 2).sum(axis=1)).sum())
+    if not abs(float(tour.length) - length) <= atol * max(1.0, length):
+        fail(f"length {float(tour.length)!r} differs from the polyline's length {length!r}")
+    if not np.isfinite(tour.perception):
+        fail(f"perception {tour.perception!r} is not finite")
+    cost = length + float(tour.perception) * len(points)
+    if not abs(float(tour.cost) - cost) <= atol * max(1.0, abs(cost)):
+        fail(f"cost {float(tour.cost)!r} differs from length + P x n = {cost!r}")
+
+    # 6. coverage, with own ray casts
+    required = np.ascontiguousarray(ground & env.free_ground)
+    zs = np.ascontiguousarray(env.z[points[:, 0]], dtype=np.float64)
+    radii = zs * np.tan(np.radians(float(alpha_deg)))
+    pts = np.ascontiguousarray(points[:, 1:])
+    covered = _tk.covered_mask(colmask, env.zlo, env.zhi, pts, zs, radii, required)
+    missing = np.argwhere(required & ~covered)
+    if len(missing):
+        i, j = (int(v) for v in missing[0])
+        near = int((np.hypot(pts[:, 0] - i, pts[:, 1] - j) <= radii + _tk.R_EPS).sum())
+        what = f"{near} within range, all blocked" if near else "0 within range"
+        fail(
+            f"ground cell ({i}, {j}) is not covered by any of its {len(points)} covering points "
+            f"({what}, {len(missing)} required cells uncovered)"
+        )
+
+
+def _check_points(env: Environment, points: np.ndarray, levels, fail) -> None:
+    k_n, r_n, c_n = env.occ.shape
+    for q, (k, i, j) in enumerate(points.tolist()):
+        if not (0 <= i < r_n and 0 <= j < c_n):
+            fail(f"covering point {q} {_vox((k, i, j))} is outside the {r_n}x{c_n} map")
+        if not 1 <= k < k_n:
+            fail(f"covering point {q} {_vox((k, i, j))} is not at a flight level 1..{k_n - 1}")
+        if env.occ[k, i, j]:
+            fail(f"covering point {q} {_vox((k, i, j))} is inside an obstacle")
+        if levels and k not in levels:
+            fail(
+                f"covering point {q} {_vox((k, i, j))} is not at one of the tour's levels "
+                f"{tuple(levels)}"
+            )
+
+
+def _check_polyline(env: Environment, poly: np.ndarray, kinds: np.ndarray, fail) -> None:
+    k_n, r_n, c_n = env.occ.shape
+    bad = np.nonzero(~np.isin(kinds, (KIND_DEPOT, KIND_COVER, KIND_VIA)))[0]
+    if bad.size:
+        fail(f"kinds: vertex {int(bad[0])} has unknown kind {int(kinds[bad[0]])}")
+    inside = (
+        (poly[:, 0] >= 0)
+        & (poly[:, 0] < k_n)
+        & (poly[:, 1] >= 0)
+        & (poly[:, 1] < r_n)
+        & (poly[:, 2] >= 0)
+        & (poly[:, 2] < c_n)
+    )
+    if not inside.all():
+        v = int(np.argmin(inside))
+        fail(f"polyline vertex {v} {_vox(poly[v])} is outside the {k_n}x{r_n}x{c_n} grid")
+    blocked = np.nonzero(env.occ[poly[:, 0], poly[:, 1], poly[:, 2]])[0]
+    if blocked.size:
+        v = int(blocked[0])
+        fail(f"polyline vertex {v} {_vox(poly[v])} is inside an obstacle")
+    depot = np.array([0, *env.depot], dtype=np.int64)
+    for v, where in ((0, "starts"), (len(poly) - 1, "ends")):
+        if not (poly[v] == depot).all():
+            fail(f"the polyline {where} at {_vox(poly[v])}, not at the depot {_vox(depot)}")
+        if kinds[v] != KIND_DEPOT:
+            fail(
+                f"polyline vertex {v} is the depot but is marked kind {int(kinds[v])}, "
+                f"not KIND_DEPOT"
+            )
+    inner = np.nonzero(kinds[1:-1] == KIND_DEPOT)[0]
+    if inner.size:
+        fail(
+            f"polyline vertex {int(inner[0]) + 1} is marked depot; only the first and last "
+            "vertices may be"
+        )
+    same = np.nonzero((poly[1:] == poly[:-1]).all(axis=1))[0]
+    for s in same.tolist():
+        if kinds[s] != kinds[s + 1] or kinds[s] == KIND_VIA:
+            fail(f"segment {s} repeats vertex {_vox(poly[s])} and is not a repeated stop")
+
+
+def _dedup_consecutive(a: np.ndarray) -> np.ndarray:
+    # Indices of the rows that differ from the row before them.
+    if len(a) == 0:
+        return np.zeros(0, dtype=np.int64)
+    keep = np.ones(len(a), dtype=bool)
+    keep[1:] = (a[1:] != a[:-1]).any(axis=1)
+    return np.nonzero(keep)[0]
+
+
+def _check_order(points: np.ndarray, poly: np.ndarray, kinds: np.ndarray, fail) -> None:
+    cv = np.nonzero(kinds == KIND_COVER)[0]
+    cv = cv[_dedup_consecutive(poly[cv])]
+    pq = _dedup_consecutive(points)
+    for q, v in zip(pq.tolist(), cv.tolist(), strict=False):
+        if not (points[q] == poly[v]).all():
+            fail(
+                f"covering point {q} {_vox(points[q])} is not the next cover vertex of the "
+                f"polyline (vertex {v} is {_vox(poly[v])})"
+            )
+    if len(pq) != len(cv):
+        fail(
+            f"the polyline has {len(cv)} cover stops but the tour lists {len(pq)} "
+            "(repeats in a row counted once)"
+        )
