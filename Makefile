@@ -5,7 +5,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.dicpp-installed
 
-.PHONY: all setup test lint bench bench-tsp maps reproduce clean clean-cache
+.PHONY: all setup test test-no-gurobi lint bench bench-tsp maps reproduce clean clean-cache
 
 all: test
 
@@ -22,6 +22,10 @@ lint: $(STAMP)
 
 test: $(STAMP) lint
 	$(PY) -m pytest -n 2 -q
+
+# The suite again as if gurobipy were not installed (the licence-free path).
+test-no-gurobi: $(STAMP)
+	DICPP_DISABLE_GUROBI=1 $(PY) -m pytest -n 2 -q -m "not slow"
 
 bench: $(STAMP)
 	$(PY) experiments/bench_foundations.py
