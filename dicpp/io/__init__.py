@@ -1,9 +1,35 @@
-"""Files dicpp writes for other tools: tour waypoints (CSV, JSON).
+"""Files dicpp writes for other tools: tour waypoints (CSV, JSON), result tables
+(Parquet) and per-job MCAP logs for Foxglove.
 
 Every writer is atomic (a temp file in the target folder, then ``os.replace``), so
 an interrupted run never leaves a half-written file in place of a good one.
 """
 
+from dicpp.io.atomic import atomic_file, is_temp, write_bytes_atomic, write_text_atomic
+from dicpp.io.mcap_log import (
+    McapLog,
+    McapLogError,
+    McapTour,
+    read_config,
+    read_grids,
+    read_logs,
+    read_timings,
+    read_tours,
+)
+from dicpp.io.results import (
+    ROW_COLUMNS,
+    ROW_SCHEMA,
+    WAYPOINT_COLUMNS,
+    WAYPOINT_SCHEMA,
+    ResultsFileError,
+    read_rows,
+    read_waypoints,
+    rows_frame,
+    tour_from_waypoints,
+    tour_waypoints_frame,
+    write_rows,
+    write_waypoints,
+)
 from dicpp.io.waypoints import (
     COLUMNS,
     FRAME,
@@ -24,4 +50,31 @@ __all__ = [
     "write_waypoints_json",
     "read_waypoints_csv",
     "read_waypoints_json",
+    # atomic writes
+    "atomic_file",
+    "is_temp",
+    "write_bytes_atomic",
+    "write_text_atomic",
+    # result tables (Parquet)
+    "ROW_SCHEMA",
+    "ROW_COLUMNS",
+    "WAYPOINT_SCHEMA",
+    "WAYPOINT_COLUMNS",
+    "ResultsFileError",
+    "rows_frame",
+    "write_rows",
+    "read_rows",
+    "tour_waypoints_frame",
+    "write_waypoints",
+    "read_waypoints",
+    "tour_from_waypoints",
+    # MCAP logs
+    "McapLog",
+    "McapLogError",
+    "McapTour",
+    "read_tours",
+    "read_grids",
+    "read_logs",
+    "read_timings",
+    "read_config",
 ]

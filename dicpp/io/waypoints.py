@@ -59,12 +59,12 @@ import io
 import json
 import math
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from dicpp.errors import DicppError
+from dicpp.io.atomic import write_text_atomic
 from dicpp.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour, TourValidationError
 from dicpp.world.environment import Environment
 
@@ -171,19 +171,6 @@ def _metadata(env: Environment, tour: Tour, n_waypoints: int) -> dict:
     }
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def _csv_text(rows: list[dict]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
@@ -196,7 +183,7 @@ def _csv_text(rows: list[dict]) -> str:
 
 def write_waypoints_csv(env: Environment, tour: Tour, path: str | os.PathLike) -> None:
     """Write `waypoint_rows` as CSV with the header `COLUMNS`, atomically."""
-    _write_atomic(Path(path), _csv_text(waypoint_rows(env, tour)))
+    write_text_atomic(Path(path), _csv_text(waypoint_rows(env, tour)))
 
 
 def write_waypoints_json(env: Environment, tour: Tour, path: str | os.PathLike) -> None:
@@ -208,7 +195,7 @@ def write_waypoints_json(env: Environment, tour: Tour, path: str | os.PathLike) 
         "metadata": _metadata(env, tour, len(rows)),
         "waypoints": rows,
     }
-    _write_atomic(Path(path), json.dumps(doc, indent=1, allow_nan=False) + "\n")
+    write_text_atomic(Path(path), json.dumps(doc, indent=1, allow_nan=False) + "\n")
 
 
 def _typed_row(path: Path, n: int, raw: dict) -> dict:

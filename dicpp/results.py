@@ -1,0 +1,93 @@
+"""Gather the results of every job of a results folder into one table.
+
+A campaign writes ``results/runs/<campaign>/<job>/rows.parquet`` (and
+``waypoints.parquet``) per job; `load` finds every ``rows.parquet`` below the
+folder, at any depth, and concatenates them in path order. Temporary files of
+interrupted writes (`dicpp.io.atomic.is_temp`) and anything under a hidden
+folder (such as Hydra's ``.hydra``) are skipped.
+
+Examples
+--------
+>>> import tempfile
+>>> df = load(tempfile.mkdtemp())
+>>> len(df), list(df.columns[:3])
+(0, ['row_key', 'campaign', 'job'])
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pandas as pd
+
+from dicpp.io.atomic import is_temp
+from dicpp.io.results import (
+    ROW_COLUMNS,
+    WAYPOINT_COLUMNS,
+    ResultsFileError,
+    empty_rows,
+    empty_waypoints,
+    read_rows,
+    read_waypoints,
+    tour_from_waypoints,
+)
+
+__all__ = [
+    "ROW_COLUMNS",
+    "WAYPOINT_COLUMNS",
+    "ResultsFileError",
+    "find_files",
+    "load",
+    "load_waypoints",
+    "tour_from_waypoints",
+]
+
+ROWS_FILE = "rows.parquet"
+WAYPOINTS_FILE = "waypoints.parquet"
+
+
+def find_files(results_dir: str | os.PathLike, name: str) -> list[Path]:
+    """Every file called ``name`` below ``results_dir``, sorted, skipping temp and hidden ones.
+
+    Raises
+    ------
+    ResultsFileError
+        When ``results_dir`` is not a folder (a typo would otherwise look like no results).
+    """
+    root = Path(results_dir)
+    if not root.is_dir():
+        raise ResultsFileError(f"{root}: results folder does not exist")
+    out = []
+    for p in root.rglob(name):
+        rel = p.relative_to(root).parts
+        if is_temp(p) or any(part.startswith(".") for part in rel) or not p.is_file():
+            continue
+        out.append(p)
+    return sorted(out)
+
+
+def load(results_dir: str | os.PathLike = "results") -> pd.DataFrame:
+    """All result rows below ``results_dir`` as one DataFrame (schema of `dicpp.io.results`).
+
+    Returns an empty DataFrame with the schema's columns when there are none.
+
+    Raises
+    ------
+    ResultsFileError
+        When the folder does not exist or a ``rows.parquet`` is not a result table.
+    """
+    frames = [read_rows(p) for p in find_files(results_dir, ROWS_FILE)]
+    frames = [f for f in frames if len(f)]
+    if not frames:
+        return empty_rows()
+    return pd.concat(frames, ignore_index=True)
+
+
+def load_waypoints(results_dir: str | os.PathLike = "results") -> pd.DataFrame:
+    """All waypoint tables below ``results_dir`` as one DataFrame (see `load`)."""
+    frames = [read_waypoints(p) for p in find_files(results_dir, WAYPOINTS_FILE)]
+    frames = [f for f in frames if len(f)]
+    if not frames:
+        return empty_waypoints()
+    return pd.concat(frames, ignore_index=True)
