@@ -1,0 +1,3 @@
+# built-in environment A (README, Maps)
+name: A
+path: null

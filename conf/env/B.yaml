@@ -1,0 +1,3 @@
+# built-in environment B (README, Maps)
+name: B
+path: null

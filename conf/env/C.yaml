@@ -1,0 +1,3 @@
+# built-in environment C (README, Maps)
+name: C
+path: null

@@ -1,0 +1,2 @@
+# Merge 1 (thesis Algorithm 5)
+method: merge1

@@ -1,0 +1,2 @@
+# baseline: TwoHeights over the undivided map ("CPP on the entire map")
+method: whole_map

@@ -1,0 +1,3 @@
+# Gurobi DFJ; the pip licence stops at 63 nodes, larger solves fall back to the heuristic
+method: gurobi
+time_limit: 10.0

@@ -1,0 +1,320 @@
+"""Stage caching on disk with `joblib.Memory`, shared by every job of a campaign.
+
+Three kinds of entries, each keyed by a content hash of its real inputs (the map's
+arrays, not its name on the command line; the source code of ``dicpp``; every
+option that changes the answer):
+
+* ``coverage``: the coverage sets of one level, per (environment, alpha, level);
+* ``zone stage``: the `dicpp.coverage.PlanningContext` of one (environment, alpha,
+  levels, K, P, seed, TSP settings) after every zone plan has been made -- the
+  covering sets, the Theta* table over all of them, every zone tour. Merge 1,
+  Merge 2 and the TSP over the union of one (environment, alpha) all start from
+  it, so the zone tours are computed once for the four methods, within and across
+  jobs. The zone tours of one configuration share one Theta* table (the merges
+  index into it), which is why they are cached together and not one by one.
+* ``whole map``: the `dicpp.plan.BaselineRow` of the undivided map.
+
+An entry stores the seconds its computation took (the stage seconds inside the
+plans are those of the cold computation), so a job that reads it reports the same
+times as the job that made it. `StageCache.cold` collects the stages computed in
+this process. Two processes asking for the same zone stage take a file lock, so
+the second waits and reads the first one's entry instead of computing it again.
+
+The cache folder is ``cache_dir``, else ``$DICPP_CACHE``, else ``results/cache``.
+
+Examples
+--------
+>>> import tempfile
+>>> import numpy as np
+>>> from dicpp.world import Environment
+>>> env = Environment(np.zeros((3, 4, 4), bool), [0, 2, 4], cell_m=2.0)
+>>> cache = StageCache(tempfile.mkdtemp())
+>>> cov, sec = cache.coverage(env, 60.0, 1)
+>>> sorted(cache.cold), cov.matrix.shape
+(['sensing'], (16, 16))
+>>> cache.cold.clear()
+>>> cov2, sec2 = cache.coverage(env, 60.0, 1)         # from disk, same seconds
+>>> sorted(cache.cold), sec2 == sec, (cov2.matrix != cov.matrix).nnz
+([], True, 0)
+"""
+
+from __future__ import annotations
+
+import fcntl
+import hashlib
+import os
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from functools import lru_cache
+from pathlib import Path
+
+import joblib
+import numpy as np
+
+from dicpp.coverage import PlanningContext
+from dicpp.plan import BaselineRow, plan_configuration, whole_map_row
+from dicpp.sensing import Coverage, coverage
+from dicpp.world.environment import Environment
+
+__all__ = ["CachedContext", "StageCache", "cache_dir", "code_hash", "env_hash"]
+
+ZONE_STAGES = ("art_gallery", "theta_star", "tsp")
+
+
+def cache_dir(path: str | os.PathLike | None = None) -> Path:
+    """The cache folder: ``path``, else ``$DICPP_CACHE``, else ``results/cache``."""
+    if path is not None:
+        return Path(path)
+    env = os.environ.get("DICPP_CACHE")
+    return Path(env) if env else Path("results") / "cache"
+
+
+def env_hash(env: Environment) -> str:
+    """SHA-256 (16 hex digits) of everything planning reads from ``env``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> a = Environment(np.zeros((2, 3, 3), bool), [0, 2])
+    >>> occ = np.zeros((2, 3, 3), bool); occ[1, 0, 2] = True
+    >>> env_hash(a) == env_hash(Environment(np.zeros((2, 3, 3), bool), [0, 2]))
+    True
+    >>> env_hash(a) == env_hash(Environment(occ, [0, 2]))
+    False
+    """
+    h = hashlib.sha256()
+
+    def put(*parts) -> None:
+        for p in parts:
+            h.update(repr(p).encode() if not isinstance(p, bytes) else p)
+            h.update(b"\0")
+
+    occ = np.ascontiguousarray(env.occ, dtype=bool)
+    put(env.name, occ.shape, np.packbits(occ).tobytes())
+    put(np.asarray(env.heights_m, np.float64).tobytes(), float(env.cell_m), tuple(env.depot))
+    if env.division is not None:
+        for z in env.division:
+            put(z.name, int(z.type), np.packbits(np.asarray(z.mask, bool)).tobytes())
+    return h.hexdigest()[:16]
+
+
+#: What the cached stages run: the top-level modules except the campaign's own, the
+#: TSP engine and the world model. Not dicpp/io or dicpp/report: they never change a plan.
+PLANNING_SOURCES = ("*.py", "tsp/*.py", "world/*.py")
+_NOT_PLANNING = {"campaign.py", "config.py", "results.py"}
+
+
+@lru_cache(maxsize=4)
+def code_hash(
+    patterns: tuple[str, ...] = PLANNING_SOURCES, exclude: frozenset = frozenset(_NOT_PLANNING)
+) -> str:
+    """SHA-256 (16 hex digits) of the ``dicpp`` sources matching ``patterns``.
+
+    Part of every cache key (default: the planning sources) and of the resume check
+    (`dicpp.campaign.code_version` adds the modules that build and write the rows),
+    so editing the code, committed or not, never serves a stale result.
+    """
+    root = Path(__file__).resolve().parent
+    files = sorted({p for pat in patterns for p in root.glob(pat)} - {root / x for x in exclude})
+    h = hashlib.sha256()
+    for p in files:
+        h.update(str(p.relative_to(root)).encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
+
+
+class CachedContext(PlanningContext):
+    """A `PlanningContext` whose coverage sets come from a `StageCache`.
+
+    Coverage seconds are the cached entry's (the cold computation's) seconds.
+    """
+
+    def __init__(self, env: Environment, alpha_deg: float, stages: StageCache | None) -> None:
+        super().__init__(env, alpha_deg)
+        self.stages = stages
+
+    def coverage(self, level: int) -> Coverage:
+        k = self.check_level(level)
+        if k not in self.coverage_seconds and self.stages is not None:
+            cov, sec = self.stages.coverage(self.env, self.alpha_deg, k)
+            # PlanningContext has no public setter for a precomputed level (reported).
+            self._coverage[k] = cov
+            self.coverage_seconds[k] = sec
+        return super().coverage(k)
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state["stages"] = None  # the cache handle is per process, never stored
+        return state
+
+
+# -- the cached computations (module level: joblib keys them on their own code too) ----
+
+
+def _coverage_entry(key: dict, env: Environment, cold: set) -> tuple[Coverage, float]:
+    cold.add("sensing")
+    t0 = time.perf_counter()
+    cov = coverage(env, key["level"], key["alpha_deg"])
+    return cov, time.perf_counter() - t0
+
+
+def _zone_stage_entry(
+    key: dict, env: Environment, cold: set, stages: StageCache, progress
+) -> tuple[CachedContext, float]:
+    cold.update(ZONE_STAGES)
+    t0 = time.perf_counter()
+    ctx = CachedContext(env, key["alpha_deg"], stages)
+    say = progress or (lambda _line: None)
+    # Merge 1 is the cheapest merge; running it makes plan_configuration do steps 1-3
+    # (covering sets, one Theta* table, one TSP per zone plan) exactly as it always does.
+    plan_configuration(
+        env,
+        key["alpha_deg"],
+        "merge1",
+        levels=key["levels"],
+        K=key["K"],
+        perception=key["perception"],
+        tsp_method=key["tsp_method"],
+        tsp_time_limit=key["tsp_time_limit"],
+        seed=key["seed"],
+        progress=lambda line: None if "merged tours" in line else say(line),
+        ctx=ctx,
+    )
+    return ctx, time.perf_counter() - t0
+
+
+def _whole_map_entry(
+    key: dict, env: Environment, cold: set, stages: StageCache, progress
+) -> tuple[BaselineRow, float]:
+    cold.update(ZONE_STAGES)
+    t0 = time.perf_counter()
+    row = whole_map_row(
+        env,
+        key["alpha_deg"],
+        levels=key["levels"],
+        K=key["K"],
+        perception=key["perception"],
+        tsp_method=key["tsp_method"],
+        tsp_time_limit=key["tsp_time_limit"],
+        seed=key["seed"],
+        progress=progress,
+        ctx=CachedContext(env, key["alpha_deg"], stages),
+    )
+    return row, time.perf_counter() - t0
+
+
+class StageCache:
+    """Disk cache of the planning stages (module docstring).
+
+    Parameters
+    ----------
+    path : path-like, optional
+        Cache folder (default: `cache_dir`).
+
+    Attributes
+    ----------
+    path : Path
+    cold : set of str
+        Stages ("sensing", "art_gallery", "theta_star", "tsp") computed by this object
+        since it was made (or since the caller cleared it).
+    """
+
+    def __init__(self, path: str | os.PathLike | None = None) -> None:
+        self.path = cache_dir(path)
+        self.path.mkdir(parents=True, exist_ok=True)
+        self.memory = joblib.Memory(self.path, verbose=0)
+        ignore = ["env", "cold", "stages", "progress"]
+        self._coverage = self.memory.cache(_coverage_entry, ignore=["env", "cold"])
+        self._zone_stage = self.memory.cache(_zone_stage_entry, ignore=ignore)
+        self._whole_map = self.memory.cache(_whole_map_entry, ignore=ignore)
+        self.cold: set[str] = set()
+
+    @contextmanager
+    def _lock(self, stage: str, key: dict) -> Iterator[None]:
+        locks = self.path / "locks"
+        locks.mkdir(exist_ok=True)
+        with open(locks / f"{stage}-{joblib.hash(key)}.lock", "a") as fh:
+            fcntl.flock(fh, fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                fcntl.flock(fh, fcntl.LOCK_UN)
+
+    @staticmethod
+    def _base(env: Environment, alpha_deg: float) -> dict:
+        return {"env": env_hash(env), "alpha_deg": float(alpha_deg), "code": code_hash()}
+
+    def coverage(self, env: Environment, alpha_deg: float, level: int) -> tuple[Coverage, float]:
+        """Coverage sets of ``level`` and the seconds their computation took."""
+        key = {**self._base(env, alpha_deg), "level": int(level)}
+        with self._lock("coverage", key):
+            return self._coverage(key, env, self.cold)
+
+    def _plan_key(self, env, alpha_deg, levels, K, perception, tsp_method, tsp_time_limit, seed):
+        return {
+            **self._base(env, alpha_deg),
+            "levels": None if levels is None else [int(v) for v in levels],
+            "K": int(K),
+            "perception": float(perception),
+            "tsp_method": str(tsp_method),
+            "tsp_time_limit": None if tsp_time_limit is None else float(tsp_time_limit),
+            "seed": int(seed),
+        }
+
+    def zone_stage(
+        self,
+        env: Environment,
+        alpha_deg: float,
+        *,
+        levels: Sequence[int] | None = None,
+        K: int = 1,
+        perception: float = 0.0,
+        tsp_method: str = "auto",
+        tsp_time_limit: float | None = None,
+        seed: int = 0,
+        progress: Callable[[str], None] | None = None,
+    ) -> tuple[CachedContext, float]:
+        """The planning context of a divided configuration with every zone plan made.
+
+        Pass its ``env`` (``ctx.env``) and the context itself to
+        `dicpp.plan.plan_configuration` for each merge method: the zone plans come
+        from the context, only the merges run. When ``levels`` is a subset and the
+        entry for all levels is already on disk, that entry is used (its zone tours
+        at those levels are the same: sub-seeds depend on the zone and level only).
+
+        Returns
+        -------
+        ctx : CachedContext
+        seconds : float
+            Wall seconds of the cold computation.
+        """
+        args = (env, alpha_deg, levels, K, perception, tsp_method, tsp_time_limit, seed)
+        key = self._plan_key(*args)
+        if levels is not None:
+            full = self._plan_key(env, alpha_deg, None, *args[3:])
+            if self._zone_stage.check_call_in_cache(full, env, None, None, None):
+                key = full
+        with self._lock("zone", key):
+            ctx, sec = self._zone_stage(key, env, self.cold, self, progress)
+        ctx.stages = self
+        return ctx, sec
+
+    def whole_map(
+        self,
+        env: Environment,
+        alpha_deg: float,
+        *,
+        levels: Sequence[int] | None = None,
+        K: int = 1,
+        perception: float = 0.0,
+        tsp_method: str = "auto",
+        tsp_time_limit: float | None = None,
+        seed: int = 0,
+        progress: Callable[[str], None] | None = None,
+    ) -> tuple[BaselineRow, float]:
+        """`dicpp.plan.whole_map_row` through the cache; parameters as there."""
+        key = self._plan_key(env, alpha_deg, levels, K, perception, tsp_method, tsp_time_limit,
+                             seed)
+        with self._lock("whole_map", key):
+            return self._whole_map(key, env, self.cold, self, progress)

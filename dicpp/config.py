@@ -1,0 +1,235 @@
+"""The schema of one campaign job, as plain dataclasses (no configuration framework).
+
+`run.py` registers these classes as Hydra structured configs, so every field's name
+and type is checked when the configuration is composed; `JobConfig.check` adds the
+checks a type cannot express (a custom map needs a path, a level pair must exist).
+The library itself only ever sees a `JobConfig`.
+
+One job is one (environment, field of view, method) configuration over its height
+pairs, or over the one pair that ``heights.single`` / ``heights.two`` select.
+
+Examples
+--------
+>>> cfg = JobConfig(env=EnvConfig(name="B"), fov=FovConfig(alpha_deg=85.0),
+...                 merge=MergeConfig(method=MergeMethod.merge2))
+>>> cfg.job_name
+'B-fov85-merge2'
+>>> len(config_hash(cfg)), config_hash(cfg) == config_hash(JobConfig(**vars(cfg)))
+(16, True)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+from dicpp.errors import DicppError
+
+__all__ = [
+    "BUILTIN_ENVS",
+    "CampaignConfig",
+    "ConfigError",
+    "EnvConfig",
+    "FovConfig",
+    "HeightsConfig",
+    "JobConfig",
+    "MergeConfig",
+    "MergeMethod",
+    "TspConfig",
+    "TspMethod",
+    "config_dict",
+    "config_hash",
+    "job_name",
+]
+
+BUILTIN_ENVS = ("A", "B", "C")
+
+
+class ConfigError(DicppError, ValueError):
+    """A job configuration that is well typed but cannot be run (names the field)."""
+
+
+class MergeMethod(Enum):
+    """The methods of one sweep: three ways of joining zone tours and the undivided baseline."""
+
+    merge1 = "merge1"
+    merge2 = "merge2"
+    tsp_union = "tsp_union"
+    whole_map = "whole_map"
+
+
+class TspMethod(Enum):
+    """`dicpp.tsp.solve_tsp` methods."""
+
+    auto = "auto"
+    gurobi = "gurobi"
+    highs = "highs"
+    heuristic = "heuristic"
+
+
+@dataclass
+class EnvConfig:
+    """Which environment: a built-in map ("A", "B", "C") or a map folder (``path``).
+
+    ``name`` labels the results; for a custom map it defaults to the folder's name.
+    """
+
+    name: str = "B"
+    path: str | None = None
+
+
+@dataclass
+class FovConfig:
+    """Half apex angle of the camera cone, degrees (thesis: 60 or 85)."""
+
+    alpha_deg: float = 60.0
+
+
+@dataclass
+class MergeConfig:
+    method: MergeMethod = MergeMethod.merge2
+
+
+@dataclass
+class HeightsConfig:
+    """Which height pairs to plan.
+
+    ``single``: the SingleHeight level of the type-1 zone (None: every flight level);
+    ``two``: the h of the TwoHeights pair (h, K) of the type-2 zone (None: every
+    level; h == K is "h1"). ``K`` is TwoHeights' fixed level (thesis: 1).
+    The whole-map baseline uses ``two`` only.
+    """
+
+    single: int | None = None
+    two: int | None = None
+    K: int = 1
+
+
+@dataclass
+class TspConfig:
+    """TSP engine and the time limit of each solve, seconds (None: the engine's default)."""
+
+    method: TspMethod = TspMethod.auto
+    time_limit: float | None = 2.0
+
+
+@dataclass
+class CampaignConfig:
+    """Name of the campaign: results go to ``results/runs/<name>/<job>``."""
+
+    name: str = "default"
+
+
+@dataclass
+class JobConfig:
+    """Everything one job depends on.
+
+    ``seed`` drives every random choice; ``force`` recomputes a job whose results are
+    up to date (it does not enter the config hash); ``perception`` is the cost P per
+    covering point (thesis eq. 3.1); ``cache_dir`` overrides the stage cache folder
+    (default: ``$DICPP_CACHE`` or ``results/cache``).
+    """
+
+    env: EnvConfig = field(default_factory=EnvConfig)
+    fov: FovConfig = field(default_factory=FovConfig)
+    merge: MergeConfig = field(default_factory=MergeConfig)
+    heights: HeightsConfig = field(default_factory=HeightsConfig)
+    tsp: TspConfig = field(default_factory=TspConfig)
+    campaign: CampaignConfig = field(default_factory=CampaignConfig)
+    seed: int = 0
+    force: bool = False
+    perception: float = 0.0
+    cache_dir: str | None = None
+
+    @property
+    def job_name(self) -> str:
+        return job_name(
+            self.env.name, self.fov.alpha_deg, self.merge.method, self.heights.single,
+            self.heights.two,
+        )
+
+    def check(self) -> JobConfig:
+        """Checks beyond the types; returns self.
+
+        Raises
+        ------
+        ConfigError
+            Naming the field at fault.
+        """
+        e = self.env
+        if e.path is None and e.name not in BUILTIN_ENVS:
+            raise ConfigError(
+                f"env.name: {e.name!r} is not a built-in map {BUILTIN_ENVS}; "
+                "use env=custom env.path=DIR for a map folder"
+            )
+        if e.path is not None and not os.path.exists(e.path):
+            raise ConfigError(f"env.path: {e.path!r} does not exist")
+        if not 0.0 < float(self.fov.alpha_deg) < 90.0:
+            raise ConfigError(
+                f"fov.alpha_deg: must be in (0, 90) degrees, got {self.fov.alpha_deg}"
+            )
+        for name in ("single", "two", "K"):
+            v = getattr(self.heights, name)
+            if v is not None and v < 1:
+                raise ConfigError(f"heights.{name}: flight levels start at 1, got {v}")
+        if self.tsp.time_limit is not None and not self.tsp.time_limit > 0:
+            raise ConfigError(
+                f"tsp.time_limit: must be positive or null, got {self.tsp.time_limit}"
+            )
+        if self.seed < 0:
+            raise ConfigError(f"seed: must be a non-negative integer, got {self.seed}")
+        if self.perception < 0:
+            raise ConfigError(f"perception: must be non-negative, got {self.perception}")
+        return self
+
+
+def _plain(v: Any) -> str:
+    return v.value if isinstance(v, Enum) else str(v)
+
+
+def job_name(env: str, alpha_deg: float, method, single=None, two=None) -> str:
+    """Folder name of a job: ``{env}-fov{alpha:g}-{method}`` (+ ``-s{single}-t{two}``).
+
+    Examples
+    --------
+    >>> job_name("A", 60.0, "whole_map", None, 3)
+    'A-fov60-whole_map-t3'
+    """
+    name = f"{env}-fov{float(alpha_deg):g}-{_plain(method)}"
+    if single is not None and _plain(method) != "whole_map":
+        name += f"-s{int(single)}"
+    if two is not None:
+        name += f"-t{int(two)}"
+    return name
+
+
+def _jsonable(v: Any) -> Any:
+    if isinstance(v, Enum):
+        return v.value
+    if isinstance(v, dict):
+        return {k: _jsonable(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_jsonable(x) for x in v]
+    return v
+
+
+def config_dict(cfg: JobConfig) -> dict:
+    """The configuration as plain JSON-able data (enums by value)."""
+    return _jsonable(dataclasses.asdict(cfg))
+
+
+def config_hash(cfg: JobConfig) -> str:
+    """16 hex digits of SHA-256 over the configuration, without ``force`` and ``cache_dir``.
+
+    Those two change how a job runs, not what it computes.
+    """
+    d = config_dict(cfg)
+    d.pop("force")
+    d.pop("cache_dir")
+    text = json.dumps(d, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]

@@ -1,0 +1,36 @@
+"""The report stage: the thesis's tables, charts and tour figures from stored results.
+
+``python -m dicpp.report RESULTS_DIR [--out DIR]`` (or `write_report`) reads only
+what a campaign stored (`dicpp.results.load`, `dicpp.results.load_waypoints`,
+each job's ``done.json`` and configuration) and writes ``RESULTS_DIR/report/``:
+README, comparison with the thesis, Tables 5.2-5.10 in Markdown and LaTeX,
+computational-time bar charts and Appendix-B style tour figures (see
+`dicpp.report.build`). Matplotlib is used through `matplotlib.figure.Figure`
+only (no pyplot state), so it needs no display.
+
+Modules: `data` (labels, computational time, best rows), `tables`, `charts`,
+`tours`, `thesis` (the published numbers, ``thesis_tables.yaml``), `findings`,
+`comparison`, `readme`, `build`.
+
+Examples
+--------
+>>> from dicpp.report import load_thesis
+>>> load_thesis().table_ref[("B", 60.0)]
+'5.4'
+"""
+
+from dicpp.report.build import Report, write_report
+from dicpp.report.data import ReportInputError, computational_time
+from dicpp.report.findings import Finding, check_findings
+from dicpp.report.thesis import ThesisData, load_thesis
+
+__all__ = [
+    "Finding",
+    "Report",
+    "ReportInputError",
+    "ThesisData",
+    "check_findings",
+    "computational_time",
+    "load_thesis",
+    "write_report",
+]

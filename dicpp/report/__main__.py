@@ -1,0 +1,52 @@
+"""Command line of the report stage.
+
+Usage::
+
+    python -m dicpp.report RESULTS_DIR [--out DIR] [--dpi 150] [--tour-dpi 110] [--no-tours]
+
+Reads the stored results below RESULTS_DIR (nothing is recomputed) and writes the
+report into DIR (default RESULTS_DIR/report); prints the README's path and the
+number of files. Bad input (no results, a damaged table) is one line on stderr
+and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from dicpp.errors import DicppError
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m dicpp.report",
+                                description=__doc__.split("\n")[0])
+    p.add_argument("results_dir", type=Path, help="folder holding the campaign's job folders")
+    p.add_argument("--out", type=Path, default=None,
+                   help="output folder (default RESULTS_DIR/report)")
+    p.add_argument("--dpi", type=float, default=150.0, help="resolution of the charts")
+    p.add_argument("--tour-dpi", type=float, default=110.0, help="resolution of the tour figures")
+    p.add_argument("--no-tours", action="store_true", help="skip the tour figures")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    # Imported here so that --help does not load matplotlib and pandas.
+    from dicpp.report.build import write_report
+
+    try:
+        rep = write_report(args.results_dir, args.out, dpi=args.dpi, tour_dpi=args.tour_dpi,
+                           tours=not args.no_tours)
+    except DicppError as e:
+        print(f"python -m dicpp.report: {e}", file=sys.stderr)
+        return 2
+    print(f"{rep.files['readme'][0]} ({len(rep.all_files)} files)")
+    for n in rep.notes:
+        print(f"note: {n}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

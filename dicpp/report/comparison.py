@@ -1,0 +1,134 @@
+"""The comparison with the thesis: its numbers next to ours, and the six findings on both.
+
+Examples
+--------
+>>> import pandas as pd
+>>> from dicpp.report.findings import check_findings
+>>> ours = pd.DataFrame(columns=["env", "alpha_deg", "method", "cost", "single_level",
+...                              "two_level", "heights", "n_points", "seconds"])
+>>> text = comparison_markdown(ours, [], check_findings(ours))
+>>> "re-creations" in text and "Table 5.8" in text
+True
+"""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from dicpp.report.data import METHOD_LABELS, alpha_label, fmt_cost, fmt_seconds, two_label
+from dicpp.report.findings import Finding, check_findings
+from dicpp.report.tables import ConfigTable, markdown_table
+from dicpp.report.thesis import ThesisData, load_thesis
+
+__all__ = ["INTRO", "comparison_markdown", "findings_markdown"]
+
+INTRO = (
+    "The thesis's maps are published only as pictures; dicpp's environments A, B and C "
+    "are re-creations of them (same sizes, heights, division and zone types, buildings "
+    "drawn from descriptions), and the planners differ in details the thesis leaves open "
+    "(design note). The costs are therefore not expected to match the thesis's. What can "
+    "be compared are the thesis's findings, checked below on its numbers and on ours."
+)
+
+
+def findings_markdown(ours: list[Finding], theirs: list[Finding] | None = None) -> str:
+    """A verdict table (claim, thesis, ours) followed by one line per finding with numbers."""
+    out = []
+    if theirs is not None:
+        out += ["| # | Finding | Thesis's numbers | Our numbers |", "|---:|---|---|---|"]
+        for a, b in zip(theirs, ours, strict=True):
+            out.append(f"| {b.number} | {b.claim} | {a.verdict} | {b.verdict} |")
+        out.append("")
+    out.append("Our numbers:")
+    out.append("")
+    out += [f.line() for f in ours]
+    if theirs is not None:
+        out += ["", "The thesis's numbers (costs and heights from Tables 5.2-5.7, times "
+                "from Tables 5.8-5.10):", ""]
+        out += [f.line() for f in theirs]
+    return "\n".join(out)
+
+
+def _heights(single: int, two: int) -> str:
+    if single < 0 and two < 0:
+        return "—"
+    if single < 0:
+        return f"Two {two_label(two)}"
+    return f"Single h{single}, Two {two_label(two)}"
+
+
+def _summary_vs(th: ThesisData, ours: pd.DataFrame) -> list[str]:
+    out = []
+    for method in ("merge1", "merge2", "tsp_union"):
+        ref = th.summary_ref(method)
+        out += [f"### {METHOD_LABELS[method]} (thesis Table {ref})", "",
+                "| Environment | α | Thesis cost | Thesis heights | Thesis time (s) "
+                "| Our cost | Our heights | Our time (s) |",
+                "|---|---|---:|---|---:|---:|---|---:|"]
+        ts = th.summaries[th.summaries["method"] == method]
+        keys = {(r.env, r.alpha_deg) for r in ts.itertuples(index=False)}
+        mine = ours[ours["method"] == method] if len(ours) else ours
+        keys |= {(str(r.env), float(r.alpha_deg)) for r in mine.itertuples(index=False)}
+        for env, a in sorted(keys):
+            t = ts[(ts["env"] == env) & (ts["alpha_deg"] == a)]
+            o = mine[(mine["env"].astype(str) == env) & (mine["alpha_deg"] == a)] if len(
+                mine) else mine
+            tc = [fmt_cost(t["cost"].iloc[0]), _heights(int(t["single_level"].iloc[0]),
+                  int(t["two_level"].iloc[0])), fmt_seconds(t["seconds"].iloc[0])] if len(
+                t) else ["—", "—", "—"]
+            oc = [fmt_cost(o["cost"].iloc[0]), str(o["heights"].iloc[0]),
+                  fmt_seconds(o["seconds"].iloc[0])] if len(o) else ["—", "—", "—"]
+            out.append(f"| {env} | {alpha_label(a)} | " + " | ".join(tc + oc) + " |")
+        out.append("")
+    return out
+
+
+def comparison_markdown(
+    ours: pd.DataFrame,
+    our_tables: list[ConfigTable],
+    our_findings: list[Finding],
+    thesis: ThesisData | None = None,
+) -> str:
+    """The whole comparison page (Markdown).
+
+    Parameters
+    ----------
+    ours : DataFrame
+        Our best tours (`dicpp.report.tables.summary_frame`).
+    our_tables : list of ConfigTable
+        Our Tables 5.2-5.7 layout (`dicpp.report.tables.config_tables`).
+    our_findings : list of Finding
+        `check_findings` of ``ours``.
+    thesis : ThesisData, optional
+        Default `load_thesis`.
+    """
+    th = thesis or load_thesis()
+    theirs = check_findings(th.findings_frame())
+    out = ["# Comparison with the thesis", "", INTRO, "",
+           "Costs are in cell units, as in the thesis; times are the computational "
+           "time of the minimum-cost tour (ours: the sum of the stage seconds that tour "
+           "needed, see README; the thesis: Matlab on a 2.4 GHz Core i5).", "",
+           "## The six findings", "", findings_markdown(our_findings, theirs), "",
+           "## Minimum-cost tours (Tables 5.8-5.10)", ""]
+    out += _summary_vs(th, ours)
+    out += ["## Cost grids (Tables 5.2-5.7)", ""]
+    mine = {(t.env, t.alpha_deg): t for t in our_tables}
+    for key in sorted(set(th.grids) | set(mine)):
+        env, a = key
+        out += [f"### Environment {env}, α = {alpha_label(a)}", ""]
+        if key in th.grids:
+            out += [f"Thesis, Table {th.table_ref[key]}:", "", markdown_table(th.grids[key]), ""]
+        else:
+            out += ["The thesis has no table for this environment x FOV.", ""]
+        if key in mine:
+            out += ["Ours:", "", markdown_table(mine[key]), ""]
+        else:
+            out += ["Not in our results.", ""]
+    out += ["## Inconsistencies in the thesis's own tables", "",
+            "Summary entries (Tables 5.8, 5.9) that do not match the grid they summarise; "
+            "both are kept as printed in the data file, and the findings on the thesis's "
+            "numbers use the grids for costs and heights.", ""]
+    out += [f"- {line}" for line in th.inconsistencies()] or ["- none"]
+    out += ["", "## Published results not available as numbers", ""]
+    out += [f"- {m['what']}: {m['why']}" for m in th.missing]
+    return "\n".join(out) + "\n"

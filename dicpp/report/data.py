@@ -1,0 +1,171 @@
+"""What every part of the report reads from the result rows: labels, usable rows, best tours.
+
+Computational time (the thesis's "ct", Tables 5.8-5.10 and Figures 5.4, 5.10,
+5.13) is defined here once: for a result row, the sum of the stage seconds
+``sec_sensing + sec_art_gallery + sec_theta_star + sec_tsp + sec_merge`` of
+everything that row's tour needed (coverage sets of its levels, Art Gallery and
+TSP of its zone tours, the Theta* table, and the merge itself). Cached stages
+count with the seconds their cold computation took (issue 5), so the number does
+not depend on what an earlier job had already computed. A missing (NaN) stage
+counts as 0.
+
+Examples
+--------
+>>> import pandas as pd
+>>> df = pd.DataFrame({"sec_sensing": [1.0], "sec_art_gallery": [2.0], "sec_theta_star": [3.0],
+...                    "sec_tsp": [4.0], "sec_merge": [float("nan")]})
+>>> computational_time(df).tolist()
+[10.0]
+>>> two_label(1), two_label(4), single_label(3)
+('h1', 'h1,4', 'h3')
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from dicpp.errors import DicppError
+
+__all__ = [
+    "METHODS",
+    "METHOD_LABELS",
+    "STAGES",
+    "ReportInputError",
+    "alpha_label",
+    "best_rows",
+    "computational_time",
+    "config_tag",
+    "configurations",
+    "fmt_cost",
+    "fmt_seconds",
+    "prepare",
+    "single_label",
+    "two_label",
+    "usable",
+]
+
+METHODS: tuple[str, ...] = ("whole_map", "merge1", "merge2", "tsp_union")
+METHOD_LABELS: dict[str, str] = {
+    "whole_map": "Whole map",
+    "merge1": "Merge 1",
+    "merge2": "Merge 2",
+    "tsp_union": "TSP over the union",
+}
+STAGES: tuple[str, ...] = ("sensing", "art_gallery", "theta_star", "tsp", "merge")
+_NEEDED = ("row_key", "env", "alpha_deg", "method", "single_level", "two_level", "cost",
+           "feasible", "status", "n_points", "seed") + tuple(f"sec_{s}" for s in STAGES)
+
+
+class ReportInputError(DicppError):
+    """The result table given to the report lacks what the report needs."""
+
+
+def single_label(level: int) -> str:
+    """Column/row label of a SingleHeight level: ``h3``."""
+    return f"h{int(level)}"
+
+
+def two_label(level: int, K: int = 1) -> str:
+    """Label of the TwoHeights pair (K, level): ``h1`` when level == K, else ``h1,4``."""
+    level = int(level)
+    return f"h{K}" if level == K else f"h{min(K, level)},{max(K, level)}"
+
+
+def alpha_label(alpha: float) -> str:
+    """``60°``."""
+    return f"{alpha:g}°"
+
+
+def config_tag(env: str, alpha: float) -> str:
+    """File-name stem of an environment x FOV: ``A_fov60`` (unsafe characters replaced)."""
+    safe = "".join(c if c.isalnum() or c in "-_" else "-" for c in str(env))
+    return f"{safe}_fov{alpha:g}"
+
+
+def computational_time(df: pd.DataFrame) -> pd.Series:
+    """Seconds of every stage the row's tour needed (module docstring), one value per row."""
+    cols = [f"sec_{s}" for s in STAGES]
+    return df[cols].astype(float).fillna(0.0).sum(axis=1)
+
+
+def prepare(df: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
+    """Check the columns, keep one seed and one row per row key, add ``ct`` and ``ok``.
+
+    Returns
+    -------
+    frame : DataFrame
+        The rows, with ``ct`` (`computational_time`) and ``ok`` (status ok, feasible
+        and a finite cost).
+    notes : list of str
+        What was dropped and why (for the README).
+
+    Raises
+    ------
+    ReportInputError
+        When a needed column is missing.
+    """
+    missing = [c for c in _NEEDED if c not in df.columns]
+    if missing:
+        raise ReportInputError(f"result rows: missing column {missing[0]!r}")
+    notes: list[str] = []
+    out = df.copy()
+    dup = out["row_key"].duplicated(keep="last")
+    if dup.any():
+        notes.append(f"{int(dup.sum())} rows repeat a row key of a later file; the later kept")
+        out = out[~dup]
+    seeds = sorted(int(s) for s in out["seed"].unique())
+    if len(seeds) > 1:
+        notes.append(f"rows of seeds {seeds}; the report shows seed {seeds[0]} only")
+        out = out[out["seed"] == seeds[0]]
+    out = out.reset_index(drop=True)
+    out["alpha_deg"] = out["alpha_deg"].astype(float)
+    out["ct"] = computational_time(out)
+    cost = out["cost"].astype(float).to_numpy()
+    out["ok"] = (
+        (out["status"].astype(str) == "ok").to_numpy()
+        & out["feasible"].astype(bool).to_numpy()
+        & np.isfinite(cost)
+    )
+    return out, notes
+
+
+def usable(df: pd.DataFrame) -> pd.DataFrame:
+    """The rows with a stored, feasible tour (``ok``; see `prepare`)."""
+    return df[df["ok"]]
+
+
+def configurations(df: pd.DataFrame) -> list[tuple[str, float]]:
+    """Sorted (env, alpha_deg) pairs present in ``df``."""
+    pairs = {(str(e), float(a)) for e, a in zip(df["env"], df["alpha_deg"], strict=True)}
+    return sorted(pairs)
+
+
+def best_rows(df: pd.DataFrame) -> pd.DataFrame:
+    """The minimum-cost usable row of every (env, alpha_deg, method), in a stable order.
+
+    Ties are broken by the lower SingleHeight level, then the lower TwoHeights
+    level, so the choice does not depend on the row order.
+    """
+    ok = usable(df).sort_values(
+        ["env", "alpha_deg", "method", "cost", "single_level", "two_level"], kind="stable"
+    )
+    best = ok.groupby(["env", "alpha_deg", "method"], sort=True).head(1)
+    order = {m: n for n, m in enumerate(METHODS)}
+    best = best.assign(_m=best["method"].map(lambda m: order.get(m, len(order))))
+    best = best.sort_values(["env", "alpha_deg", "_m"], kind="stable").drop(columns="_m")
+    return best.reset_index(drop=True)
+
+
+def fmt_cost(value: float, digits: int = 4) -> str:
+    """A cost with ``digits`` decimals, or "—" when not finite."""
+    return f"{value:.{digits}f}" if value is not None and math.isfinite(value) else "—"
+
+
+def fmt_seconds(value: float) -> str:
+    """Seconds with a precision that suits their size."""
+    if value is None or not math.isfinite(value):
+        return "—"
+    return f"{value:.3f}" if value < 10 else f"{value:.1f}"

@@ -1,0 +1,237 @@
+"""The thesis's six findings (issue 6), checked against a table of best tours.
+
+`check_findings` reads one row per (env, alpha_deg, method) with the columns
+env, alpha_deg, method, cost, single_level, two_level, seconds, n_points (the
+minimum-cost tour of that method; `dicpp.report.tables.summary_frame` for our
+results, `dicpp.report.thesis.ThesisData.findings_frame` for the thesis's), and
+returns one `Finding` per claim. A claim is a set of comparisons; its verdict is
+"holds" when every comparison agrees with it, "fails" when none does, "partly
+(k of n)" otherwise, and "not testable" when the data has none (a method or a
+second FOV missing, or times not published).
+
+The comparisons:
+
+1. per environment x FOV: best Merge 2 cost <= best Merge 1 cost;
+2. per environment x FOV: Merge 1's time < Merge 2's time (times of the best tours);
+3. per environment x FOV and merge: the merge's time < the whole-map time;
+4. per environment and method, narrowest vs widest FOV: the wider one has fewer
+   covering points (when known) and takes less time;
+5. per environment, merge and FOV: with the narrowest FOV (60 deg in the thesis)
+   both heights of the best tour are high, with the widest (85 deg) both are low
+   or middle. With flight levels 1..L, "high" means above (L + 1) / 2 (levels 4
+   and 5 of 1..5), "low or middle" the others;
+6. per environment x FOV: the TSP over the union costs less than both merges.
+
+Examples
+--------
+>>> import pandas as pd
+>>> s = pd.DataFrame({"env": ["A", "A"], "alpha_deg": [60.0, 60.0],
+...                   "method": ["merge1", "merge2"], "cost": [10.0, 9.0],
+...                   "single_level": [5, 5], "two_level": [4, 4],
+...                   "seconds": [1.0, 2.0], "n_points": [7, 7]})
+>>> f = check_findings(s)
+>>> f[0].verdict, f[1].verdict, f[2].verdict
+('holds', 'holds', 'not testable')
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import pandas as pd
+
+from dicpp.report.data import METHOD_LABELS, alpha_label, fmt_cost, fmt_seconds, two_label
+
+__all__ = ["CLAIMS", "Finding", "check_findings", "verdict"]
+
+CLAIMS: tuple[str, ...] = (
+    "Merge 2 costs no more than Merge 1 for every environment x FOV",
+    "Merge 1 is faster than Merge 2",
+    "Dividing the map is faster than planning the whole map",
+    "The larger FOV needs fewer covering points and less time",
+    "With 60° the best heights are high; with 85° they are low or middle",
+    "The TSP over the union costs less than either merge",
+)
+_MERGES = ("merge1", "merge2")
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One claim of the thesis and what the numbers say about it.
+
+    Attributes
+    ----------
+    number : int
+        1..6, the order of issue 6.
+    claim : str
+    verdict : str
+        "holds", "fails", "partly (k of n)" or "not testable".
+    evidence : list of str
+        One entry per comparison, marked "✓" (agrees) or "✗" (contradicts), or the
+        reason the claim could not be tested.
+    """
+
+    number: int
+    claim: str
+    verdict: str
+    evidence: list[str] = field(default_factory=list)
+
+    def line(self) -> str:
+        """``3. claim: **holds**. A 60°: ...; B 60°: ...``"""
+        ev = "; ".join(self.evidence)
+        return f"{self.number}. {self.claim}: **{self.verdict}**." + (f" {ev}" if ev else "")
+
+
+def verdict(results: list[bool]) -> str:
+    """Verdict of a list of comparisons (module docstring).
+
+    Examples
+    --------
+    >>> verdict([True, True]), verdict([False]), verdict([True, False, False]), verdict([])
+    ('holds', 'fails', 'partly (1 of 3)', 'not testable')
+    """
+    if not results:
+        return "not testable"
+    k = sum(bool(r) for r in results)
+    if k == len(results):
+        return "holds"
+    if k == 0:
+        return "fails"
+    return f"partly ({k} of {len(results)})"
+
+
+def _mark(ok: bool) -> str:
+    return "✓" if ok else "✗"
+
+
+def _finite(v) -> bool:
+    return v is not None and isinstance(v, int | float) and math.isfinite(v)
+
+
+def _index(summary: pd.DataFrame) -> dict[tuple[str, float, str], dict]:
+    out = {}
+    for r in summary.to_dict("records"):
+        out[(str(r["env"]), float(r["alpha_deg"]), str(r["method"]))] = r
+    return out
+
+
+def _configs(idx) -> list[tuple[str, float]]:
+    return sorted({(e, a) for e, a, _ in idx})
+
+
+def _finding(n: int, results: list[tuple[bool, str]], why_none: str) -> Finding:
+    ok = [r for r, _ in results]
+    ev = [f"{_mark(r)} {t}" for r, t in results] if results else [why_none]
+    return Finding(n, CLAIMS[n - 1], verdict(ok), ev)
+
+
+def _f1(idx) -> Finding:
+    res = []
+    for env, a in _configs(idx):
+        m1, m2 = idx.get((env, a, "merge1")), idx.get((env, a, "merge2"))
+        if m1 and m2 and _finite(m1["cost"]) and _finite(m2["cost"]):
+            res.append((m2["cost"] <= m1["cost"] + 1e-9,
+                        f"{env} {alpha_label(a)}: Merge 2 {fmt_cost(m2['cost'])} vs "
+                        f"Merge 1 {fmt_cost(m1['cost'])}"))
+    return _finding(1, res, "no environment x FOV has feasible tours of both merges")
+
+
+def _f2(idx) -> Finding:
+    res = []
+    for env, a in _configs(idx):
+        m1, m2 = idx.get((env, a, "merge1")), idx.get((env, a, "merge2"))
+        if m1 and m2 and _finite(m1["seconds"]) and _finite(m2["seconds"]):
+            res.append((m1["seconds"] < m2["seconds"],
+                        f"{env} {alpha_label(a)}: Merge 1 {fmt_seconds(m1['seconds'])} s vs "
+                        f"Merge 2 {fmt_seconds(m2['seconds'])} s"))
+    return _finding(2, res, "no environment x FOV has times of both merges")
+
+
+def _f3(idx) -> Finding:
+    res = []
+    for env, a in _configs(idx):
+        w = idx.get((env, a, "whole_map"))
+        if not (w and _finite(w["seconds"])):
+            continue
+        for m in _MERGES:
+            r = idx.get((env, a, m))
+            if r and _finite(r["seconds"]):
+                res.append((r["seconds"] < w["seconds"],
+                            f"{env} {alpha_label(a)}: {METHOD_LABELS[m]} "
+                            f"{fmt_seconds(r['seconds'])} s vs whole map "
+                            f"{fmt_seconds(w['seconds'])} s"))
+    return _finding(3, res, "no whole-map time next to a merge time (the thesis publishes "
+                            "no whole-map time)")
+
+
+def _f4(idx) -> Finding:
+    res = []
+    alphas = sorted({a for _, a, _ in idx})
+    if len(alphas) >= 2:
+        lo, hi = alphas[0], alphas[-1]
+        envs = sorted({e for e, _, _ in idx})
+        methods = sorted({m for _, _, m in idx}, key=list(METHOD_LABELS).index)
+        for env in envs:
+            for m in methods:
+                n, w = idx.get((env, lo, m)), idx.get((env, hi, m))
+                if not (n and w and _finite(n["seconds"]) and _finite(w["seconds"])):
+                    continue
+                pts = n["n_points"] >= 0 and w["n_points"] >= 0
+                ok = w["seconds"] < n["seconds"]
+                text = f"{env} {METHOD_LABELS[m]}: "
+                if pts:
+                    ok = ok and w["n_points"] < n["n_points"]
+                    text += (f"{alpha_label(hi)} {w['n_points']} points, "
+                             f"{fmt_seconds(w['seconds'])} s vs {alpha_label(lo)} "
+                             f"{n['n_points']} points, {fmt_seconds(n['seconds'])} s")
+                else:
+                    text += (f"{alpha_label(hi)} {fmt_seconds(w['seconds'])} s vs "
+                             f"{alpha_label(lo)} {fmt_seconds(n['seconds'])} s "
+                             "(points not known)")
+                res.append((ok, text))
+    return _finding(4, res, "needs two FOVs with times of the same method")
+
+
+def _f5(idx) -> Finding:
+    res = []
+    alphas = sorted({a for _, a, _ in idx})
+    levels = [max(r["single_level"], r["two_level"]) for r in idx.values()
+              if _finite(r["cost"])]
+    if len(alphas) >= 2 and levels:
+        top = max(levels)
+        cut = (top + 1) / 2
+        lo, hi = alphas[0], alphas[-1]
+        for env, a in _configs(idx):
+            if a not in (lo, hi):
+                continue
+            for m in _MERGES:
+                r = idx.get((env, a, m))
+                if not (r and _finite(r["cost"])):
+                    continue
+                hs = [r["single_level"], r["two_level"]]
+                ok = all(h > cut for h in hs) if a == lo else all(h <= cut for h in hs)
+                want = "high" if a == lo else "low/middle"
+                res.append((ok, f"{env} {alpha_label(a)} {METHOD_LABELS[m]}: Single "
+                                f"h{r['single_level']}, Two {two_label(r['two_level'])} "
+                                f"(want {want})"))
+    return _finding(5, res, "needs two FOVs with feasible merged tours")
+
+
+def _f6(idx) -> Finding:
+    res = []
+    for env, a in _configs(idx):
+        t = idx.get((env, a, "tsp_union"))
+        ms = [idx.get((env, a, m)) for m in _MERGES]
+        if not (t and _finite(t["cost"])) or not all(m and _finite(m["cost"]) for m in ms):
+            continue
+        res.append((all(t["cost"] < m["cost"] for m in ms),
+                    f"{env} {alpha_label(a)}: TSP {fmt_cost(t['cost'])} vs Merge 1 "
+                    f"{fmt_cost(ms[0]['cost'])}, Merge 2 {fmt_cost(ms[1]['cost'])}"))
+    return _finding(6, res, "no environment x FOV has feasible tours of the TSP and both merges")
+
+
+def check_findings(summary: pd.DataFrame) -> list[Finding]:
+    """The six findings of issue 6 on a table of best tours (module docstring)."""
+    idx = _index(summary)
+    return [_f1(idx), _f2(idx), _f3(idx), _f4(idx), _f5(idx), _f6(idx)]

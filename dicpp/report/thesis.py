@@ -1,0 +1,166 @@
+"""The thesis's published numbers (Tables 5.2-5.10), from the package data file.
+
+``thesis_tables.yaml`` beside this module was transcribed once from the thesis's
+Chapter 5 (its header says how); this module only reads it. `load_thesis` gives
+
+* ``grids``: per (env, alpha) the whole-map row and the Merge 1 / Merge 2 grids
+  of Tables 5.2-5.7, as a `dicpp.report.tables.ConfigTable` so that they print
+  in the same layout as ours;
+* ``summaries``: Tables 5.8-5.10 (method, cost, heights, seconds) as printed;
+* ``missing``: what the thesis publishes only as figures (no numbers in the text).
+
+`ThesisData.findings_frame` is the thesis side of the findings check: costs and
+heights from the grids (the complete data), seconds from the summary tables,
+the TSP over the union from Table 5.10 (it has no grid). `ThesisData.inconsistencies`
+lists the summary entries that disagree with their own grid.
+
+Examples
+--------
+>>> th = load_thesis()
+>>> t = th.grids[("A", 85.0)]
+>>> t.blocks["merge1"][0, 2], th.table_ref[("A", 85.0)]
+(np.float64(350.8713), '5.3')
+>>> sorted(th.summaries["table"].unique())
+['5.10', '5.8', '5.9']
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cache
+from importlib import resources
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from dicpp.report.data import METHOD_LABELS, alpha_label, single_label, two_label
+from dicpp.report.tables import ConfigTable
+
+__all__ = ["DATA_FILE", "ThesisData", "load_thesis"]
+
+DATA_FILE = "thesis_tables.yaml"
+
+
+@dataclass(frozen=True, eq=False)
+class ThesisData:
+    """The thesis's Chapter 5 numbers (see the module docstring)."""
+
+    source: str
+    grids: dict[tuple[str, float], ConfigTable]
+    table_ref: dict[tuple[str, float], str]
+    summaries: pd.DataFrame
+    missing: list[dict] = field(default_factory=list)
+
+    def summary_ref(self, method: str) -> str | None:
+        """Table number of the summary of ``method`` ("5.8" for merge1), or None."""
+        t = self.summaries.loc[self.summaries["method"] == method, "table"]
+        return str(t.iloc[0]) if len(t) else None
+
+    def findings_frame(self) -> pd.DataFrame:
+        """Best tour per (env, alpha, method) in the columns `dicpp.report.findings` reads.
+
+        Columns: env, alpha_deg, method, cost, single_level, two_level, seconds,
+        n_points (-1: not published).
+        """
+        rows = []
+        for (env, alpha), t in sorted(self.grids.items()):
+            for m, a in t.blocks.items():
+                i, j = np.unravel_index(int(np.nanargmin(a)), a.shape)
+                single = -1 if m == "whole_map" else t.single_levels[i]
+                s = self.summaries[(self.summaries["env"] == env)
+                                   & (self.summaries["alpha_deg"] == alpha)
+                                   & (self.summaries["method"] == m)]
+                rows.append(dict(env=env, alpha_deg=alpha, method=m, cost=float(a[i, j]),
+                                 single_level=int(single), two_level=int(t.two_levels[j]),
+                                 seconds=float(s["seconds"].iloc[0]) if len(s) else math.nan,
+                                 n_points=-1))
+        tsp = self.summaries[self.summaries["method"] == "tsp_union"]
+        for r in tsp.itertuples(index=False):
+            rows.append(dict(env=r.env, alpha_deg=r.alpha_deg, method="tsp_union",
+                             cost=r.cost, single_level=r.single_level, two_level=r.two_level,
+                             seconds=r.seconds, n_points=-1))
+        return pd.DataFrame(rows)
+
+    def inconsistencies(self) -> list[str]:
+        """Summary entries (Tables 5.8, 5.9) that disagree with their grid (Tables 5.2-5.7).
+
+        An entry agrees when its cost is the grid's minimum and sits at the heights it
+        names (costs compared to the 4 printed decimals).
+        """
+        out = []
+        for r in self.summaries.itertuples(index=False):
+            t = self.grids.get((r.env, r.alpha_deg))
+            if t is None or r.method not in t.blocks:
+                continue
+            a = t.blocks[r.method]
+            ref = f"Table {r.table} ({r.env}, {alpha_label(r.alpha_deg)})"
+            grid = f"Table {self.table_ref[(r.env, r.alpha_deg)]}"
+            i = t.single_levels.index(r.single_level)
+            j = t.two_levels.index(r.two_level)
+            at = float(a[i, j])
+            lo = float(np.nanmin(a))
+            where = np.argwhere(np.isclose(a, r.cost, atol=5e-5, rtol=0))
+            heights = f"Single {single_label(r.single_level)}, Two {two_label(r.two_level)}"
+            if abs(at - r.cost) <= 5e-5 and abs(lo - r.cost) <= 5e-5:
+                continue
+            if abs(lo - r.cost) <= 5e-5:
+                ii, jj = where[0]
+                out.append(
+                    f"{ref}: {METHOD_LABELS[r.method]} {r.cost:.10g} is the minimum of {grid}, "
+                    f"but at Single {single_label(t.single_levels[ii])}, Two "
+                    f"{two_label(t.two_levels[jj])}, not {heights} as printed"
+                )
+            elif len(where):
+                out.append(
+                    f"{ref}: {METHOD_LABELS[r.method]} {r.cost:.10g} is in {grid} but is not its "
+                    f"minimum ({lo:.10g})"
+                )
+            else:
+                others = [
+                    f"Table {self.table_ref[k]}" for k, g in sorted(self.grids.items())
+                    if any(np.isclose(b, r.cost, atol=5e-5, rtol=0).any()
+                           for b in g.blocks.values())
+                ]
+                found = f"; the value appears in {', '.join(others)}" if others else ""
+                out.append(
+                    f"{ref}: {METHOD_LABELS[r.method]} {r.cost:.10g} does not occur in {grid} "
+                    f"(its minimum is {lo:.10g}){found}"
+                )
+            sec = r.seconds
+            hits = [f"Table {self.table_ref[k]}" for k, g in sorted(self.grids.items())
+                    if any(np.isclose(b, sec, atol=5e-5, rtol=0).any() for b in g.blocks.values())]
+            if hits:
+                out[-1] += f"; its time {sec:.10g} s equals a cost in {', '.join(hits)}"
+        return out
+
+
+def _grid(entry: dict, levels: tuple[int, ...]) -> ConfigTable:
+    blocks = {"whole_map": np.asarray([entry["whole_map"]], dtype=float)}
+    for m in ("merge1", "merge2"):
+        blocks[m] = np.asarray(entry[m], dtype=float)
+        if blocks[m].shape != (len(levels), len(levels)):
+            raise ValueError(f"{DATA_FILE}: Table {entry['table']} {m} is not 5 x 5")
+    return ConfigTable(str(entry["env"]), float(entry["alpha_deg"]), levels, levels, blocks)
+
+
+@cache
+def load_thesis() -> ThesisData:
+    """Read the package's ``thesis_tables.yaml`` (cached; treat the result as read-only)."""
+    text = resources.files("dicpp.report").joinpath(DATA_FILE).read_text(encoding="utf-8")
+    d = yaml.safe_load(text)
+    levels = tuple(int(v) for v in d["levels"])
+    grids, refs = {}, {}
+    for e in d["grids"]:
+        key = (str(e["env"]), float(e["alpha_deg"]))
+        grids[key] = _grid(e, levels)
+        refs[key] = str(e["table"])
+    rows = []
+    for s in d["summaries"]:
+        for r in s["rows"]:
+            rows.append(dict(table=str(s["table"]), method=s["method"], env=str(r["env"]),
+                             alpha_deg=float(r["alpha_deg"]), cost=float(r["cost"]),
+                             single_level=int(r["single_level"]),
+                             two_level=int(r["two_level"]), seconds=float(r["seconds"])))
+    return ThesisData(str(d["source"]), grids, refs, pd.DataFrame(rows), list(d["missing"]))
