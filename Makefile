@@ -5,7 +5,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.dicpp-installed
 
-.PHONY: all setup test test-no-gurobi lint bench bench-tsp maps reproduce clean clean-cache
+.PHONY: all setup test test-no-gurobi lint bench bench-tsp maps reproduce report clean clean-cache
 
 all: test
 
@@ -18,7 +18,7 @@ $(STAMP): pyproject.toml requirements.lock
 setup: $(STAMP)
 
 lint: $(STAMP)
-	$(PY) -m ruff check dicpp tests experiments
+	$(PY) -m ruff check dicpp tests experiments run.py
 
 test: $(STAMP) lint
 	$(PY) -m pytest -n 2 -q
@@ -36,11 +36,15 @@ bench-tsp: $(STAMP)
 maps: $(STAMP)
 	$(PY) -m dicpp.world build
 
+# The whole thesis campaign (24 jobs on two joblib workers), then the report from the
+# stored results. Finished jobs are skipped on a re-run (resume); `make report` alone
+# rebuilds results/report/ in seconds.
 reproduce: $(STAMP)
-	@echo "make reproduce: the thesis campaign is not implemented yet." >&2
-	@echo "Implemented so far: environments A, B, C, sensing, Art Gallery, Theta* (see README)." >&2
-	@echo "Missing: TSP engine (issue 3), planners (4), campaign runner (5), report (6)." >&2
-	@exit 1
+	$(PY) run.py -m campaign=thesis
+	$(PY) -m dicpp.report results/runs/thesis --out results/report
+
+report: $(STAMP)
+	$(PY) -m dicpp.report results/runs/thesis --out results/report
 
 # numba's cache keys a kernel on its own file only: after editing dicpp/_kernels.py,
 # kernels in other modules that inline it keep stale machine code until this runs.

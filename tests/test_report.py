@@ -440,3 +440,21 @@ def test_missing_custom_map_draws_without_background(stored, tmp_path):
     n = sub[sub["kind"] == "cover"]["level"].nunique()
     im = Image.open(tmp_path / "out" / "tours" / f"tiny_fov{r.alpha_deg:g}_{r.method}.png")
     assert im.size == tour_pixels(n, TOUR_DPI, shape)
+
+
+def test_findings_compare_table_times_when_present():
+    """Claims 2-4 use the whole-table time when the summary has it (see findings.py)."""
+    import pandas as pd
+
+    from dicpp.report.findings import check_findings
+
+    base = {"env": "A", "alpha_deg": 60.0, "single_level": 5, "two_level": 4, "n_points": 7}
+    rows = [
+        # per-tour seconds say Merge 2 is faster, table times say Merge 1 is.
+        {**base, "method": "merge1", "cost": 10.0, "seconds": 2.0, "table_seconds": 5.0},
+        {**base, "method": "merge2", "cost": 9.0, "seconds": 1.0, "table_seconds": 6.0},
+    ]
+    f = check_findings(pd.DataFrame(rows))
+    assert f[1].verdict == "holds"
+    no_table = pd.DataFrame(rows).drop(columns="table_seconds")
+    assert check_findings(no_table)[1].verdict == "fails"

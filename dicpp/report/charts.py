@@ -1,8 +1,10 @@
 """Bar charts of computational time (thesis Figures 5.4, 5.10, 5.13).
 
 One chart per environment: a group of bars per FOV, side by side, one bar per
-method (whole map, Merge 1, Merge 2, TSP over the union) giving the
-computational time of that method's minimum-cost tour
+method (whole map, Merge 1, Merge 2, TSP over the union) giving the time the
+method needed for its whole table of that environment x FOV (``table_seconds``:
+every stage once, cached stages at their cold cost) when the summary has it, else
+the computational time of the minimum-cost tour
 (`dicpp.report.data.computational_time`). Bars are grey with a different hatch
 per method, so the chart reads in greyscale; a method without a feasible tour is
 marked "n/a" at the base of its slot.
@@ -66,18 +68,20 @@ def time_chart(summary: pd.DataFrame, env: str) -> Figure:
     Figure
     """
     sub = summary[summary["env"].astype(str) == str(env)]
+    per_table = "table_seconds" in sub.columns and sub["table_seconds"].notna().any()
+    col = "table_seconds" if per_table else "seconds"
     alphas = sorted(float(a) for a in sub["alpha_deg"].unique())
     methods = [m for m in METHODS if (sub["method"] == m).any()]
     fig = Figure(figsize=CHART_SIZE)
     ax = fig.add_subplot()
     width = 0.8 / max(len(methods), 1)
-    top = float(np.nanmax(sub["seconds"].to_numpy(dtype=float))) if len(sub) else 0.0
+    top = float(np.nanmax(sub[col].to_numpy(dtype=float))) if len(sub) else 0.0
     top = top if math.isfinite(top) and top > 0 else 1.0
     for n, m in enumerate(methods):
         xs, hs = [], []
         for g, a in enumerate(alphas):
             r = sub[(sub["alpha_deg"] == a) & (sub["method"] == m)]
-            v = float(r["seconds"].iloc[0]) if len(r) else math.nan
+            v = float(r[col].iloc[0]) if len(r) else math.nan
             x = g + (n - (len(methods) - 1) / 2) * width
             if math.isfinite(v):
                 xs.append(x)
@@ -93,8 +97,8 @@ def time_chart(summary: pd.DataFrame, env: str) -> Figure:
     ax.set_ylim(0, top * 1.15)
     ax.set_xlabel("Field of view (half apex angle α)")
     ax.set_ylabel("Computational time (s)")
-    fig.suptitle(f"Environment {env}: computational time of the minimum-cost tour",
-                 fontsize=11)
+    what = "the whole table" if per_table else "the minimum-cost tour"
+    fig.suptitle(f"Environment {env}: computational time of {what}", fontsize=11)
     # Above the axes, so that no bar can hide behind it.
     fig.legend(*ax.get_legend_handles_labels(), loc="upper center", ncol=len(methods),
                fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.93))

@@ -12,7 +12,7 @@ second FOV missing, or times not published).
 The comparisons:
 
 1. per environment x FOV: best Merge 2 cost <= best Merge 1 cost;
-2. per environment x FOV: Merge 1's time < Merge 2's time (times of the best tours);
+2. per environment x FOV: Merge 1's time < Merge 2's time;
 3. per environment x FOV and merge: the merge's time < the whole-map time;
 4. per environment and method, narrowest vs widest FOV: the wider one has fewer
    covering points (when known) and takes less time;
@@ -21,6 +21,14 @@ The comparisons:
    or middle. With flight levels 1..L, "high" means above (L + 1) / 2 (levels 4
    and 5 of 1..5), "low or middle" the others;
 6. per environment x FOV: the TSP over the union costs less than both merges.
+
+Times (claims 2-4): when the summary has a ``table_seconds`` column (our results:
+the job's time for its whole grid, every stage once, cached stages at their cold
+cost) that is what is compared, because it is what a method costs to produce its
+table; a single best tour's time is mostly its shares of stages that every method
+shares (sensing, Theta*), so comparing it would compare noise. Without that column
+(the thesis publishes only the best tours' times, Tables 5.8-5.10) the best tour's
+``seconds`` are compared.
 
 Examples
 --------
@@ -137,14 +145,20 @@ def _f1(idx) -> Finding:
     return _finding(1, res, "no environment x FOV has feasible tours of both merges")
 
 
+def _t(row: dict) -> float:
+    """The time compared for claims 2-4 (see the module docstring)."""
+    t = row.get("table_seconds", math.nan)
+    return float(t) if _finite(t) else float(row["seconds"])
+
+
 def _f2(idx) -> Finding:
     res = []
     for env, a in _configs(idx):
         m1, m2 = idx.get((env, a, "merge1")), idx.get((env, a, "merge2"))
-        if m1 and m2 and _finite(m1["seconds"]) and _finite(m2["seconds"]):
-            res.append((m1["seconds"] < m2["seconds"],
-                        f"{env} {alpha_label(a)}: Merge 1 {fmt_seconds(m1['seconds'])} s vs "
-                        f"Merge 2 {fmt_seconds(m2['seconds'])} s"))
+        if m1 and m2 and _finite(_t(m1)) and _finite(_t(m2)):
+            res.append((_t(m1) < _t(m2),
+                        f"{env} {alpha_label(a)}: Merge 1 {fmt_seconds(_t(m1))} s vs "
+                        f"Merge 2 {fmt_seconds(_t(m2))} s"))
     return _finding(2, res, "no environment x FOV has times of both merges")
 
 
@@ -152,15 +166,15 @@ def _f3(idx) -> Finding:
     res = []
     for env, a in _configs(idx):
         w = idx.get((env, a, "whole_map"))
-        if not (w and _finite(w["seconds"])):
+        if not (w and _finite(_t(w))):
             continue
         for m in _MERGES:
             r = idx.get((env, a, m))
-            if r and _finite(r["seconds"]):
-                res.append((r["seconds"] < w["seconds"],
+            if r and _finite(_t(r)):
+                res.append((_t(r) < _t(w),
                             f"{env} {alpha_label(a)}: {METHOD_LABELS[m]} "
-                            f"{fmt_seconds(r['seconds'])} s vs whole map "
-                            f"{fmt_seconds(w['seconds'])} s"))
+                            f"{fmt_seconds(_t(r))} s vs whole map "
+                            f"{fmt_seconds(_t(w))} s"))
     return _finding(3, res, "no whole-map time next to a merge time (the thesis publishes "
                             "no whole-map time)")
 
@@ -175,19 +189,19 @@ def _f4(idx) -> Finding:
         for env in envs:
             for m in methods:
                 n, w = idx.get((env, lo, m)), idx.get((env, hi, m))
-                if not (n and w and _finite(n["seconds"]) and _finite(w["seconds"])):
+                if not (n and w and _finite(_t(n)) and _finite(_t(w))):
                     continue
                 pts = n["n_points"] >= 0 and w["n_points"] >= 0
-                ok = w["seconds"] < n["seconds"]
+                ok = _t(w) < _t(n)
                 text = f"{env} {METHOD_LABELS[m]}: "
                 if pts:
                     ok = ok and w["n_points"] < n["n_points"]
                     text += (f"{alpha_label(hi)} {w['n_points']} points, "
-                             f"{fmt_seconds(w['seconds'])} s vs {alpha_label(lo)} "
-                             f"{n['n_points']} points, {fmt_seconds(n['seconds'])} s")
+                             f"{fmt_seconds(_t(w))} s vs {alpha_label(lo)} "
+                             f"{n['n_points']} points, {fmt_seconds(_t(n))} s")
                 else:
-                    text += (f"{alpha_label(hi)} {fmt_seconds(w['seconds'])} s vs "
-                             f"{alpha_label(lo)} {fmt_seconds(n['seconds'])} s "
+                    text += (f"{alpha_label(hi)} {fmt_seconds(_t(w))} s vs "
+                             f"{alpha_label(lo)} {fmt_seconds(_t(n))} s "
                              "(points not known)")
                 res.append((ok, text))
     return _finding(4, res, "needs two FOVs with times of the same method")

@@ -24,15 +24,17 @@ from dicpp.report.data import METHOD_LABELS, METHODS, alpha_label
 __all__ = ["run_metadata", "render_readme", "TIME_DEFINITION"]
 
 TIME_DEFINITION = (
-    "**Computational time** of a tour (summary tables, bar charts, findings 2-4) is the "
+    "**Computational time** of a tour (summary tables) is the "
     "sum of the stage seconds of everything that tour needed: coverage sets of its "
     "levels (`sec_sensing`), Art Gallery (`sec_art_gallery`), the Theta* table "
     "(`sec_theta_star`), the TSP of its zone tours (`sec_tsp`) and the merge itself "
     "(`sec_merge`; for the TSP over the union this is its TSP). A stage served from the "
     "cache counts with the seconds its computation took, so the number does not depend on "
-    "what an earlier job had already computed. **Table time** (summary tables only) is "
-    "the sum of the job's `stage_seconds` in `done.json`: everything the method needed "
-    "for the whole grid of that environment x FOV, each computation once."
+    "what an earlier job had already computed. **Table time** (summary tables, bar "
+    "charts, findings 2-4) is the sum of the job's `stage_seconds` in `done.json`: "
+    "everything the method needed for the whole grid of that environment x FOV, each "
+    "computation once. The findings and charts compare table times because a single "
+    "tour's time is mostly its share of stages every method shares (sensing, Theta*)."
 )
 
 
