@@ -503,6 +503,9 @@ def run_job(
         say(f"{n_err} tours failed validation and were not stored")
 
     # Files: rows and waypoints, the log, then done.json (present = everything is there).
+    # Planning is over, so a failure from here on is in the writing; dropping the old
+    # done.json first makes a half-replaced folder count as not done (resume reruns it).
+    paths["done"].unlink(missing_ok=True)
     write_rows(maker.rows, paths["rows"])
     write_waypoints(
         [tour_waypoints_frame(plan_env, t, k) for k, t in maker.tours.items()], paths["waypoints"]
