@@ -155,6 +155,30 @@ class JobOutcome:
 # -- environment, code, machine ---------------------------------------------------------
 
 
+@lru_cache(maxsize=1)
+def warm_up_kernels() -> float:
+    """Load every compiled kernel once in this process; returns the seconds it took.
+
+    numba loads (or compiles) a kernel on its first call, which would otherwise be
+    charged to the first stage that uses it (0.2-0.3 s, more than all the coverage
+    sets at 60 deg). A job calls this before it starts its clocks.
+    """
+    from dicpp.coverage import single_height
+    from dicpp.world.environment import Division, Zone
+
+    t0 = time.perf_counter()
+    occ = np.zeros((3, 4, 5), bool)
+    occ[:2, 1, 2] = True
+    west = np.zeros((4, 5), bool)
+    west[:, :2] = True
+    div = Division((Zone("w", 1, west), Zone("e", 1, ~west)))
+    env = Environment(occ, [0, 2, 4], cell_m=2.0, division=div)
+    plan = single_height(env, "w", 1, 60.0)
+    if plan.feasible:
+        validate(env, plan.tour, west & env.free_ground, alpha_deg=60.0)
+    return time.perf_counter() - t0
+
+
 def load_env(cfg: JobConfig) -> Environment:
     """The environment of ``cfg.env``: a built-in map, or the map folder ``cfg.env.path``.
 
@@ -458,6 +482,7 @@ def run_job(
             stage_seconds=done.get("stage_seconds", {}),
         )
 
+    warm_up_kernels()
     stages = StageCache(cache_dir if cache_dir is not None else cfg.cache_dir)
     stages.cold.clear()
     h = cfg.heights
