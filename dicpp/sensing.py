@@ -87,15 +87,18 @@ class Coverage:
 
     def ground_index(self, shape: tuple[int, int]) -> np.ndarray:
         """(R, C) int64: column of ``matrix`` for each free ground cell, -1 elsewhere."""
-        g = np.full(shape, -1, dtype=np.int64)
-        g[self.ground[:, 0], self.ground[:, 1]] = np.arange(len(self.ground))
-        return g
+        return _index_grid(self.ground, shape)
 
     def viewpoint_index(self, shape: tuple[int, int]) -> np.ndarray:
         """(R, C) int64: row of ``matrix`` for each free voxel of the level, -1 elsewhere."""
-        v = np.full(shape, -1, dtype=np.int64)
-        v[self.viewpoints[:, 0], self.viewpoints[:, 1]] = np.arange(len(self.viewpoints))
-        return v
+        return _index_grid(self.viewpoints, shape)
+
+
+def _index_grid(cells: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """(R, C) int64 grid holding n at ``cells[n]`` and -1 elsewhere."""
+    g = np.full(shape, -1, dtype=np.int64)
+    g[cells[:, 0], cells[:, 1]] = np.arange(len(cells))
+    return g
 
 
 def coverage(
@@ -131,8 +134,7 @@ def coverage(
         dense = coverage_ref(env.occ, env.zlo, env.zhi, level, zv, radius)
         matrix = sp.csr_matrix(dense, shape=shape, dtype=bool)
     elif kernel == "numba":
-        gidx = np.full(env.shape, -1, dtype=np.int64)
-        gidx[ground[:, 0], ground[:, 1]] = np.arange(len(ground))
+        gidx = _index_grid(ground, env.shape)
         colmask = _kernels.column_masks(env.occ)
         indptr, indices = _kernels.coverage_csr(
             colmask, env.zlo, env.zhi, viewpoints, zv, radius, gidx

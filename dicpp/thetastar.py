@@ -258,8 +258,9 @@ class DistanceMatrix:
         symmetrised; inf where a pair is not connected.
     kept : ndarray of bool, shape (n, n)
         ``kept[a, b]`` is True when the path between a and b comes from the
-        search started at a (so ``path(a, b)`` is that search's path and
-        ``path(b, a)`` its reverse).
+        search started at a (with ``symmetrize="min"``, ``path(a, b)`` is then that
+        search's path and ``path(b, a)`` its reverse; with ``"none"`` every pair is
+        kept and ``path(b, a)`` comes from the search started at b).
     seconds : float
         Wall-clock time of the searches and path extraction.
 
@@ -347,7 +348,9 @@ def distance_matrix(
     if symmetrize not in ("min", "none"):
         raise ValueError(f"symmetrize: expected 'min' or 'none', got {symmetrize!r}")
     pts = np.asarray(points)
-    integer = pts.size == 0 or np.issubdtype(pts.dtype, np.integer)
+    if pts.size == 0:
+        pts = pts.reshape(0, 3).astype(np.int64)
+    integer = np.issubdtype(pts.dtype, np.integer)
     if pts.ndim != 2 or pts.shape[1] != 3 or not integer:
         raise ValueError(f"points: expected an integer (n, 3) array of voxels, got {pts.shape}")
     pts = np.array([_check_voxel(env, p, f"points[{n}]") for n, p in enumerate(pts)], np.int64)

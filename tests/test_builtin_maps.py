@@ -351,3 +351,13 @@ def test_cli_errors_are_one_line_exit_2(args, message, tmp_path, monkeypatch, ca
 def test_build_check_cli_reports_up_to_date(capsys):
     assert main(["build", "--check"]) == 0
     assert capsys.readouterr().out.splitlines() == [f"{n}: up to date" for n in BUILTIN_NAMES]
+
+
+def test_empty_zone_error_names_the_description():
+    # The rest zone gets no cell because the first zone already takes the whole map.
+    zones = [
+        {"name": "all", "type": 1, "rows": [0, 4], "cols": [0, 5]},
+        {"name": "rest", "type": 2, "rest": True},
+    ]
+    with pytest.raises(MapFormatError, match=r"^tiny\.yaml: zone 'rest': the zone is empty"):
+        build_environment(_desc([], zones=zones))

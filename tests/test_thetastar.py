@@ -432,3 +432,9 @@ def test_path_length_uses_level_altitudes():
     assert path_length(env, [[1, 1, 1]]) == 0.0
     with pytest.raises(ValueError, match="path"):
         path_length(env, [[0.5, 0, 0], [1, 0, 0]])
+
+
+def test_distance_matrix_of_no_points_is_empty():
+    env = Environment(np.zeros((2, 3, 3), bool), [0, 2])
+    dm = distance_matrix(env, [])
+    assert dm.D.shape == (0, 0) and dm.points.shape == (0, 3)

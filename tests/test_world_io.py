@@ -694,7 +694,10 @@ def test_downsampled_depot_on_obstacle(make_map):
     folder = make_map(occ)
     with pytest.raises(DepotError) as e:
         load(folder, max_size=10)
-    assert one_line(e) == f"{folder / 'map.yaml'}: depot: (0, 0) is on an obstacle at the ground"
+    assert one_line(e) == (
+        f"{folder / 'map.yaml'}: depot: (0, 0) falls in block (0, 0) of the map downsampled "
+        "by 10 (majority rule), which is an obstacle; move the depot or change `downsample`"
+    )
 
 
 def test_downsampled_depot_outside_names_file_coordinates(make_map):
@@ -956,3 +959,15 @@ def test_npz_downsampled_only_when_asked(tmp_path):
     assert load(tmp_path / "b.npz", max_size=3).shape == (25, 32)
     small = load(tmp_path / "b.npz", downsample=True, rule="any")
     assert np.array_equal(small.occ, downsample(occ, 10, "any")) and small.depot == (2, 0)
+
+
+def test_depot_on_an_obstacle_only_after_downsampling_names_file_coordinates(make_map):
+    occ = np.zeros((2, 30, 30), bool)
+    occ[:, :10, :10] = True
+    occ[:, 5, 5] = False  # the depot's own cell is free, its 10x10 block is not
+    folder = make_map(occ, depot=[5, 5])
+    with pytest.raises(DepotError) as err:
+        load(folder, max_size=20)
+    msg = str(err.value)
+    assert msg.startswith(f"{folder / 'map.yaml'}: depot: (5, 5) falls in block (0, 0)")
+    assert "downsampled by 10 (majority rule)" in msg

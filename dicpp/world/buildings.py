@@ -501,9 +501,12 @@ def build_environment(desc: Description, *, check: bool = True) -> Environment:
     """
     src = desc.source or desc.name
     occ = description_voxels(desc)
-    zones = [
-        Zone(z.name, z.type, m) for z, m in zip(desc.zones, zone_masks(desc), strict=True)
-    ]
+    try:
+        zones = [
+            Zone(z.name, z.type, m) for z, m in zip(desc.zones, zone_masks(desc), strict=True)
+        ]
+    except DicppError as e:
+        raise type(e)(f"{src}: {e}") from None
     for n, s in enumerate(desc.structures):
         if not isinstance(s, Shed):
             continue

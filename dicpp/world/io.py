@@ -615,7 +615,14 @@ def load(
         occ = _downsample(occ, ds_factor, ds_rule)
         if labels is not None:
             labels = downsample_labels(labels, ds_factor)
+        file_depot = depot
         depot = (depot[0] // ds_factor, depot[1] // ds_factor)
+        if occ[0, depot[0], depot[1]]:
+            raise DepotError(
+                f"{yaml_path}: depot: ({file_depot[0]}, {file_depot[1]}) falls in block "
+                f"{depot} of the map downsampled by {ds_factor} ({ds_rule} rule), which is "
+                "an obstacle; move the depot or change `downsample`"
+            )
     try:
         division = None
         if labels is not None:
