@@ -180,10 +180,11 @@ class PlanningContext:
       records how long each took.
     * Art Gallery results per (zone, level, targets), with the seconds of each call.
     * One `PointTable` over the depot and every covering point asked for so far
-      (`ensure_points`): Theta* rows are computed once per distinct point. When new
-      points appear the table is rebuilt over the union (``n_builds`` counts
-      builds, ``theta_seconds`` sums their time), so callers that know all their
-      points first (as `dicpp.plan.plan_configuration` does) build it once.
+      (`ensure_points`). Points already in the table cost nothing; when new points
+      appear the whole table is rebuilt over the union, rerunning Theta* from every
+      point, old ones included (``n_builds`` counts builds, ``theta_seconds`` sums
+      their time), so callers that know all their points first (as
+      `dicpp.plan.plan_configuration` does) build it once.
     * Finished `ZonePlan` objects per (algorithm, zone, levels, options, seed), so a
       plan asked for twice is the same object with the same `Tour`.
 
@@ -447,7 +448,9 @@ def _plan(
     seconds = dict(cs.seconds)
     seconds["theta_star"] = (len(rows) + 1) * ctx.row_seconds()
     if not np.isfinite(D).all():
-        bad = int(np.nonzero(~np.isfinite(D).all(axis=1))[0][-1])
+        # Row 0 is the depot: its first infinite entry is a point the depot cannot reach.
+        cut = np.flatnonzero(~np.isfinite(D[0]))
+        bad = int(cut[0]) if cut.size else int(np.argwhere(~np.isfinite(D))[0][1])
         plan = ZonePlan(
             feasible=False,
             tour=None,

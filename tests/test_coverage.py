@@ -255,3 +255,23 @@ def test_bad_inputs_raise_plan_input_errors(hand):
         PlanningContext(env, 90.0)
     with pytest.raises(PlanInputError, match="mask"):
         single_height(env, Zone("small", 1, np.ones((3, 3), bool)), 2, 85.0, ctx=ctx)
+
+
+def test_unreachable_covering_point_is_named_in_the_reason():
+    """A 1 x 9 map whose columns 3 and 5 are walls at every level (a closed box over
+    column 4): built directly, without validation, so free cells east of column 3
+    cannot be reached from the depot (0, 0). The reason must name one of those."""
+    occ = np.zeros((3, 1, 9), bool)
+    occ[:, 0, 3] = True
+    occ[:, 0, 5] = True
+    occ[2, 0, 4] = True
+    env = Environment(occ, [0, 2, 4], cell_m=2.0)
+    zone = Zone("all", 2, np.ones((1, 9), bool))
+    plan = single_height(env, zone, 1, 30.0, ctx=PlanningContext(env, 30.0))
+    assert not plan.feasible
+    assert "is not connected to the depot" in plan.reason
+    named = plan.reason.split("covering point (")[1].split(")")[0]
+    level, row, col = (int(v) for v in named.split(","))
+    assert (level, row) == (1, 0)
+    assert col > 3  # behind the wall at column 3, so truly cut off from the depot
+    assert not occ[level, row, col]

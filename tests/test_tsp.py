@@ -1,10 +1,12 @@
 """solve_tsp and its engines: brute force on tiny cases, agreement, fallbacks, bounds."""
 
 import sys
+import tracemalloc
 
 import numpy as np
 import pytest
 
+import dicpp.tsp._solve as solve_module
 from dicpp.errors import DicppError
 from dicpp.tsp import (
     METHODS,
@@ -16,8 +18,15 @@ from dicpp.tsp import (
     solve_tsp,
     tour_cost,
 )
-from dicpp.tsp._common import validate_matrix
-from dicpp.tsp.heuristic import _nearest_neighbour
+from dicpp.tsp._common import (
+    Outcome,
+    canonical,
+    degree_matrix,
+    edge_data,
+    validate_matrix,
+)
+from dicpp.tsp.bound import OneTreeBound
+from dicpp.tsp.heuristic import _nearest_neighbour, heuristic_tour
 
 GUROBI = _gurobi.available()
 needs_gurobi = pytest.mark.skipif(
@@ -240,3 +249,105 @@ def test_fast_tsp_missing_falls_back_to_local_search(monkeypatch):
     assert a.optimal
     assert h.cost >= a.cost * (1 - 1e-9)
     assert h.lower_bound <= a.cost * (1 + 1e-9)
+
+
+def _record_bound_calls(monkeypatch):
+    calls = []
+    real = solve_module.held_karp_bound
+
+    def spy(D, **kw):
+        calls.append(kw)
+        return real(D, **kw)
+
+    monkeypatch.setattr(solve_module, "held_karp_bound", spy)
+    return calls
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_zero_time_limit_caps_the_bound(monkeypatch, method):
+    calls = _record_bound_calls(monkeypatch)
+    D = _euclid(30, 11)
+    r = solve_tsp(D, method=method, time_limit=0.0)
+    _check(r, 30, D)
+    assert len(calls) == 1
+    assert calls[0]["time_limit"] is not None  # 0 s is a budget, not "no limit"
+
+
+def test_no_time_limit_leaves_the_bound_uncapped(monkeypatch):
+    calls = _record_bound_calls(monkeypatch)
+    solve_tsp(_euclid(30, 11), method="highs", time_limit=None)
+    assert calls[0]["time_limit"] is None
+
+
+def _weak_bound(D, **kw):
+    """A valid but useless bound, so that solve_tsp has to call the exact engine."""
+    return OneTreeBound(0.0, np.zeros(len(D)), 0, False)
+
+
+@pytest.mark.parametrize("engine", ["gurobi", "highs"])
+@pytest.mark.parametrize("same", [True, False])
+def test_solver_label_compares_tours_not_spellings(monkeypatch, engine, same):
+    """An exact engine that hands back the heuristic tour reversed (and rotated) found
+    nothing new, so the heuristic keeps the credit; a genuinely different tour does not."""
+    D = _euclid(8, 5)
+    heur, heur_engine = heuristic_tour(D, seed=0)
+    if same:
+        back = np.roll(heur[::-1], 3)
+        assert not np.array_equal(back, heur)
+    else:
+        back = _nearest_neighbour(validate_matrix(D))[::-1]
+        if np.array_equal(canonical(back), canonical(heur)):
+            back = np.array([0, 2, 1, *range(3, 8)])
+    seen = []
+
+    def fake(A, start, **kw):
+        seen.append(np.asarray(start).copy())
+        return Outcome(np.asarray(back, dtype=np.int64), 0.0, True, "optimal (fake)")
+
+    monkeypatch.setattr(solve_module, "held_karp_bound", _weak_bound)
+    monkeypatch.setattr(_gurobi if engine == "gurobi" else _highs, f"solve_{engine}", fake)
+    if engine == "highs":
+        monkeypatch.setenv("DICPP_DISABLE_GUROBI", "1")
+    r = solve_tsp(D, method=engine, seed=0)
+    assert len(seen) == 1 and np.array_equal(seen[0], heur)
+    assert np.array_equal(r.order, canonical(back))
+    assert r.solver == (heur_engine if same else engine)
+
+
+def test_degree_matrix_is_the_dense_incidence_matrix():
+    for n in range(2, 9):
+        iu, ju, colmap = edge_data(n)
+        dense = np.zeros((n, iu.size))
+        for e, (i, j) in enumerate(zip(iu, ju, strict=True)):
+            assert i < j and colmap[i, j] == colmap[j, i] == e
+            dense[i, e] = dense[j, e] = 1.0
+        M = degree_matrix(n, iu, ju)
+        assert M.shape == (n, n * (n - 1) // 2) and M.nnz == n * (n - 1)
+        assert M.has_sorted_indices
+        assert np.array_equal(M.toarray(), dense)
+        assert np.all(np.diag(colmap) == -1)
+
+
+@needs_gurobi
+def test_gurobi_model_over_the_licence_is_refused_without_a_dense_matrix(monkeypatch):
+    """At n = 400 a dense n x n(n-1)/2 incidence matrix is 255 MB; the sparse one is a
+    few MB, so Python's peak allocation while Gurobi refuses the model stays small."""
+    monkeypatch.setattr(_gurobi, "_refused_at", None)  # really build the model
+    n = 400
+    A = validate_matrix(_euclid(n, 1))
+    tracemalloc.start()
+    try:
+        out = _gurobi.solve_gurobi(A, np.arange(n))
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    if "10010" not in out.status:
+        pytest.skip(f"this Gurobi licence did not refuse n = {n}: {out.status}")
+    assert out.order is None
+    assert peak < 100e6, f"peak Python allocation {peak / 1e6:.0f} MB"
+
+
+@pytest.mark.parametrize("n", [3, 6])
+def test_unknown_heuristic_engine_is_a_tsp_input_error(n):
+    with pytest.raises(TspInputError, match="engine: unknown heuristic engine 'lkh'"):
+        heuristic_tour(_euclid(n, 0), engine="lkh")

@@ -116,3 +116,26 @@ def test_heuristic_engines_give_tours(engine):
     assert not _two_opt_improvable(D, list(order), 1e-9)  # always polished by 2-opt
     if engine == "fast_tsp":  # fast_tsp solves n <= 20 exactly
         assert tour_cost(D, order) == pytest.approx(opt, rel=1e-9)
+
+
+def test_local_search_reaches_the_optimum_at_n4_from_every_start():
+    """Four nodes have three tours and each is one 2-opt move from the other two."""
+    for seed in range(20):
+        D = _euclid(4, 500 + seed)
+        _, opt = brute_force_tsp(D)
+        for perm in itertools.permutations(range(4)):
+            t_fast = np.array(perm, dtype=np.int64)
+            t_ref = t_fast.copy()
+            mv = _kernels.local_search(D, t_fast, 1e-12)
+            assert mv == _reference.local_search(D, t_ref, 1e-12)
+            assert np.array_equal(t_fast, t_ref)
+            assert np.array_equal(np.sort(t_fast), np.arange(4))
+            assert tour_cost(D, t_fast) == pytest.approx(opt, rel=1e-12)
+
+
+def test_local_search_engine_is_optimal_at_n4():
+    for seed in range(100):
+        D = _euclid(4, seed)
+        order, used = heuristic_tour(D, engine="local_search", time_limit=0.01, seed=seed)
+        assert used == "local_search"
+        assert tour_cost(D, order) == pytest.approx(brute_force_tsp(D)[1], rel=1e-12)

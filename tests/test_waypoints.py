@@ -167,3 +167,30 @@ def test_tour_from_another_environment_is_rejected(case):
     small = Environment(np.zeros((2, 3, 3), bool), [0, 2])
     with pytest.raises(TourValidationError, match="is outside the 2x3x3 grid"):
         waypoint_rows(small, tour)
+
+
+PNG_BYTES = b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x00\x01"
+
+
+@pytest.mark.parametrize("reader", [read_waypoints_csv, read_waypoints_json])
+def test_binary_file_is_a_waypoint_file_error(tmp_path, reader):
+    p = tmp_path / "picture.png"
+    p.write_bytes(PNG_BYTES)
+    with pytest.raises(WaypointFileError, match=r"picture\.png: not UTF-8") as info:
+        reader(p)
+    assert "\n" not in str(info.value)
+
+
+def test_undecodable_row_after_a_good_header_is_a_waypoint_file_error(tmp_path):
+    p = tmp_path / "late.csv"
+    p.write_bytes((",".join(COLUMNS) + "\n").encode() + b"\xff\xfe,1,2\n")
+    with pytest.raises(WaypointFileError, match=r"late\.csv: not UTF-8"):
+        read_waypoints_csv(p)
+
+
+def test_csv_parser_error_is_a_waypoint_file_error(tmp_path):
+    # A field over csv's field size limit makes the csv module itself raise csv.Error.
+    p = tmp_path / "huge.csv"
+    p.write_text(",".join(COLUMNS) + "\n" + "0," + "x" * (csv.field_size_limit() + 1) + "\n")
+    with pytest.raises(WaypointFileError, match=r"huge\.csv: not a waypoint CSV"):
+        read_waypoints_csv(p)

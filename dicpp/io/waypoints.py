@@ -215,7 +215,13 @@ def _typed_row(path: Path, n: int, raw: dict) -> dict:
 
 
 def read_waypoints_csv(path: str | os.PathLike) -> list[dict]:
-    """Rows of a waypoint CSV, typed as `waypoint_rows` returns them."""
+    """Rows of a waypoint CSV, typed as `waypoint_rows` returns them.
+
+    Raises
+    ------
+    WaypointFileError
+        When the file cannot be read, is not UTF-8 text or not a waypoint CSV.
+    """
     path = Path(path)
     try:
         with open(path, encoding="utf-8", newline="") as fh:
@@ -227,15 +233,27 @@ def read_waypoints_csv(path: str | os.PathLike) -> list[dict]:
             return [_typed_row(path, n, raw) for n, raw in enumerate(reader)]
     except OSError as e:
         raise WaypointFileError(f"{path}: cannot read: {e.strerror or e}") from None
+    except UnicodeDecodeError as e:
+        raise WaypointFileError(f"{path}: not UTF-8 text (byte {e.start}): not a CSV") from None
+    except csv.Error as e:
+        raise WaypointFileError(f"{path}: not a waypoint CSV: {e}") from None
 
 
 def read_waypoints_json(path: str | os.PathLike) -> tuple[dict, list[dict]]:
-    """``(metadata, waypoints)`` of a waypoint JSON file."""
+    """``(metadata, waypoints)`` of a waypoint JSON file.
+
+    Raises
+    ------
+    WaypointFileError
+        When the file cannot be read, is not UTF-8 JSON or not a waypoint file.
+    """
     path = Path(path)
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
     except OSError as e:
         raise WaypointFileError(f"{path}: cannot read: {e.strerror or e}") from None
+    except UnicodeDecodeError as e:
+        raise WaypointFileError(f"{path}: not UTF-8 text (byte {e.start}): not JSON") from None
     except json.JSONDecodeError as e:
         raise WaypointFileError(f"{path}: not JSON: {e}") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:

@@ -3,7 +3,8 @@
 ``solve_tsp(D, method=...)`` orders covering points (node 0 is the depot) with one of:
 
 - ``gurobi``: DFJ with lazy subtour cuts (thesis §4.1.3), when gurobipy and a licence
-  that takes the model are present (the pip licence stops at n = 63);
+  that takes the model are present: the pip licence accepts up to n = 63
+  (refuses n >= 64);
 - ``highs``: licence-free branch and cut on HiGHS;
 - ``heuristic``: fast_tsp or a built-in 2-opt/Or-opt search, certified by the
   Held–Karp 1-tree bound;

@@ -6,7 +6,7 @@ import os
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix
+from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from dicpp.errors import DicppError
@@ -141,6 +141,45 @@ def canonical(order) -> np.ndarray:
     if o.size > 2 and o[1] > o[-1]:
         o[1:] = o[1:][::-1].copy()
     return o
+
+
+def edge_data(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Column indexing of the ``n (n - 1) / 2`` undirected edges shared by the exact engines.
+
+    Returns ``(iu, ju, colmap)``: edge ``e`` joins ``iu[e] < ju[e]`` (upper-triangle
+    order), and ``colmap[i, j] == colmap[j, i]`` is the edge of ``i != j`` (-1 on the
+    diagonal).
+
+    Examples
+    --------
+    >>> iu, ju, colmap = edge_data(3)
+    >>> iu.tolist(), ju.tolist(), int(colmap[2, 0])
+    ([0, 0, 1], [1, 2, 2], 1)
+    """
+    iu, ju = np.triu_indices(n, 1)
+    colmap = np.full((n, n), -1, dtype=np.int64)
+    colmap[iu, ju] = np.arange(iu.size)
+    colmap[ju, iu] = np.arange(iu.size)
+    return iu, ju, colmap
+
+
+def degree_matrix(n: int, iu: np.ndarray, ju: np.ndarray) -> csr_matrix:
+    """Sparse node-edge incidence matrix (n x m, two ones per column) of the degree rows.
+
+    Built from index arrays: a dense n x n(n-1)/2 array would take ~900 MB at n = 600.
+
+    Examples
+    --------
+    >>> iu, ju, _ = edge_data(3)
+    >>> degree_matrix(3, iu, ju).toarray().astype(int).tolist()
+    [[1, 1, 0], [1, 0, 1], [0, 1, 1]]
+    """
+    m = iu.size
+    cols = np.arange(m)
+    rows = np.concatenate([iu, ju])
+    M = coo_matrix((np.ones(2 * m), (rows, np.concatenate([cols, cols]))), shape=(n, m)).tocsr()
+    M.sort_indices()
+    return M
 
 
 def is_tour(order, n: int) -> bool:

@@ -17,6 +17,8 @@ from dicpp.tsp._common import (
     Outcome,
     components,
     cycle_from_edges,
+    degree_matrix,
+    edge_data,
     gurobi_disabled,
     tour_cost,
 )
@@ -62,7 +64,7 @@ def solve_gurobi(
         return Outcome(None, lower_bound, False, why)
     global _refused_at
     n = A.shape[0]
-    iu, ju = np.triu_indices(n, 1)
+    iu, ju, colmap = edge_data(n)
     if _refused_at is not None and iu.size >= _refused_at:
         why = _too_large(n, iu.size) + ", known from an earlier try"
         return Outcome(None, lower_bound, False, why)
@@ -73,21 +75,13 @@ def solve_gurobi(
         env.start()
         model = gp.Model("dfj", env=env)
         x = model.addMVar(iu.size, vtype=gp.GRB.BINARY, obj=A[iu, ju])
-        inc = np.zeros((n, iu.size))
-        inc[iu, np.arange(iu.size)] = 1.0
-        inc[ju, np.arange(iu.size)] = 1.0
-        import scipy.sparse as sp
-
-        model.addMConstr(sp.csr_matrix(inc), x, "=", np.full(n, 2.0))
+        model.addMConstr(degree_matrix(n, iu, ju), x, "=", np.full(n, 2.0))
         model.Params.LazyConstraints = 1
         model.Params.MIPGap = OPT_TOL
         model.Params.Threads = 1
         model.Params.Seed = int(seed) % 2_000_000_000
         if time_limit is not None:
             model.Params.TimeLimit = max(float(time_limit), 0.0)
-        colmap = np.full((n, n), -1, dtype=np.int64)
-        colmap[iu, ju] = np.arange(iu.size)
-        colmap[ju, iu] = np.arange(iu.size)
         start_x = np.zeros(iu.size)
         start_x[colmap[start, np.roll(start, -1)]] = 1.0
         x.Start = start_x

@@ -23,7 +23,14 @@ import time
 
 import numpy as np
 
-from dicpp.tsp._common import OPT_TOL, Outcome, components, cycle_from_edges, tour_cost
+from dicpp.tsp._common import (
+    OPT_TOL,
+    Outcome,
+    components,
+    cycle_from_edges,
+    edge_data,
+    tour_cost,
+)
 from dicpp.tsp._kernels import stoer_wagner_cuts
 
 _banner_silenced = False
@@ -128,14 +135,6 @@ def _separate(n, iu, ju, x, known: set) -> list[np.ndarray]:
     return out
 
 
-def _edge_data(n: int):
-    iu, ju = np.triu_indices(n, 1)
-    colmap = np.full((n, n), -1, dtype=np.int64)
-    colmap[iu, ju] = np.arange(iu.size)
-    colmap[ju, iu] = np.arange(iu.size)
-    return iu, ju, colmap
-
-
 def _load_model(h, cost, lower, upper, iu, ju, n, integer: bool):
     import highspy
 
@@ -169,7 +168,7 @@ def solve_highs(
     t0 = time.perf_counter()
     deadline = math.inf if time_limit is None else t0 + float(time_limit)
     n = A.shape[0]
-    iu, ju, colmap = _edge_data(n)
+    iu, ju, colmap = edge_data(n)
     cost = A[iu, ju].copy()
     best = np.asarray(start, dtype=np.int64)
     ub = tour_cost(A, best)
@@ -187,7 +186,6 @@ def solve_highs(
     # 1. Subtour LP.
     h = _new_highs()
     _load_model(h, cost, np.zeros(cost.size), np.ones(cost.size), iu, ju, n, integer=False)
-    lp_solved = False
     while True:
         left = deadline - time.perf_counter()
         if left <= 0:
@@ -203,7 +201,6 @@ def solve_highs(
         lb = max(lb, h.getInfo().objective_function_value)
         new = _separate(n, iu, ju, x, known)
         if not new:
-            lp_solved = True
             break
         cuts.extend(new)
         _add_cuts(h, new, colmap)
@@ -217,7 +214,7 @@ def solve_highs(
     # 2. Reduced-cost fixing against the start tour.
     rc = np.asarray(h.getSolution().col_dual)
     slack = ub - lb + 1e-6 * max(abs(ub), 1.0)
-    keep = rc <= slack if lp_solved else np.ones(cost.size, dtype=bool)
+    keep = rc <= slack
     tour_edges = colmap[best, np.roll(best, -1)]
     keep[tour_edges] = True
     one = (rc < -slack) & keep
@@ -268,8 +265,6 @@ def solve_highs(
             lb = max(lb, dual)
         if ub - lb <= tol:
             return done(f"optimal ({note}, {rounds} MIP rounds)", True)
-        if st == highspy.HighsModelStatus.kTimeLimit:
-            return done(f"time limit in the MIP ({note}, {rounds} rounds)")
         if st == highspy.HighsModelStatus.kTimeLimit:
             return done(f"time limit in the MIP ({note}, {rounds} rounds)")
         if st != highspy.HighsModelStatus.kOptimal:

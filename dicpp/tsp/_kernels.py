@@ -126,15 +126,6 @@ def stoer_wagner_cuts(W, threshold):
 
 
 @njit(cache=True)
-def _tour_cost(D, tour):
-    n = tour.shape[0]
-    c = 0.0
-    for k in range(n):
-        c += D[tour[k], tour[(k + 1) % n]]
-    return c
-
-
-@njit(cache=True)
 def _two_opt_pass(D, t, eps):
     n = t.shape[0]
     for i in range(n - 2):
@@ -204,7 +195,8 @@ def local_search(D, tour, eps):
     returns the number of moves made.
     """
     moves = 0
-    if tour.shape[0] < 5:
+    # n <= 3 has a single tour; at n = 4 a tour's two 2-opt moves give the other two.
+    if tour.shape[0] < 4:
         return moves
     while True:
         if _two_opt_pass(D, tour, eps):

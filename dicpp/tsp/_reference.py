@@ -92,7 +92,7 @@ def local_search(D: np.ndarray, tour: np.ndarray, eps: float) -> int:
     """Reference :func:`dicpp.tsp._kernels.local_search` (in place on ``tour``)."""
     n = len(tour)
     moves = 0
-    if n < 5:
+    if n < 4:
         return 0
     t = [int(x) for x in tour]
     while True:

@@ -48,6 +48,11 @@ def _result(A, order, lb, optimal, solver, status, t0) -> TspResult:
     )
 
 
+def _same_tour(a, b) -> bool:
+    """Whether two orders spell the same cyclic tour (either direction, any rotation)."""
+    return np.array_equal(canonical(a), canonical(b))
+
+
 def solve_tsp(D, *, method: str = "auto", time_limit: float | None = None, seed: int = 0):
     """Shortest closed tour through all nodes of ``D``, from and back to the depot 0.
 
@@ -110,7 +115,9 @@ def solve_tsp(D, *, method: str = "auto", time_limit: float | None = None, seed:
     order, engine = heuristic_tour(A, time_limit=h_budget, seed=seed)
     cost = tour_cost(A, order)
     left = deadline - time.perf_counter()
-    bnd = held_karp_bound(A, upper_bound=cost, time_limit=max(left, 0.05) if budget else None)
+    bnd = held_karp_bound(
+        A, upper_bound=cost, time_limit=max(left, 0.05) if budget is not None else None
+    )
     lb = bnd.value
     if cost - lb <= OPT_TOL * max(cost, 1.0):
         return _result(A, order, lb, True, engine, "optimal (Held-Karp bound meets the tour)", t0)
@@ -129,7 +136,7 @@ def solve_tsp(D, *, method: str = "auto", time_limit: float | None = None, seed:
             seed=seed,
         )
         if out.order is not None:
-            solver = "gurobi" if not np.array_equal(out.order, order) else engine
+            solver = "gurobi" if not _same_tour(out.order, order) else engine
             return _result(A, out.order, out.lower_bound, out.optimal, solver, out.status, t0)
         notes.append(out.status)
         if method == "gurobi":
@@ -142,6 +149,6 @@ def solve_tsp(D, *, method: str = "auto", time_limit: float | None = None, seed:
     out = _highs.solve_highs(
         A, order, time_limit=None if budget is None else max(left, 0.0), lower_bound=lb
     )
-    solver = "highs" if not np.array_equal(out.order, order) else engine
+    solver = "highs" if not _same_tour(out.order, order) else engine
     notes.append(f"highs: {out.status}")
     return _result(A, out.order, out.lower_bound, out.optimal, solver, "; ".join(notes), t0)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dicpp.tsp._common import validate_matrix
+from dicpp.tsp._common import tour_cost, validate_matrix
 from dicpp.tsp._kernels import one_tree
 
 
@@ -77,9 +77,7 @@ def held_karp_bound(
     n = A.shape[0]
     if n <= 3:
         # At most one tour exists; its length is the bound.
-        ring = np.arange(n)
-        value = float(np.sum(A[ring, np.roll(ring, -1)])) if n > 1 else 0.0
-        return OneTreeBound(value, np.zeros(n), 0, True)
+        return OneTreeBound(tour_cost(A, np.arange(n)), np.zeros(n), 0, True)
     t0 = time.perf_counter()
     if max_iter is None:
         max_iter = min(3000, max(100, 10 * n))

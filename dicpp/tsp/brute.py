@@ -6,7 +6,7 @@ import itertools
 
 import numpy as np
 
-from dicpp.tsp._common import TspInputError, validate_matrix
+from dicpp.tsp._common import TspInputError, tour_cost, validate_matrix
 
 #: Largest n accepted: (n-1)! / 2 tours, about 180,000 at n = 10.
 MAX_N = 10
@@ -30,7 +30,7 @@ def brute_force_tsp(D) -> tuple[np.ndarray, float]:
         raise TspInputError(f"D: brute force is limited to n <= {MAX_N}, got n = {n}")
     if n <= 3:
         order = np.arange(n, dtype=np.int64)
-        return order, float(np.sum(A[order, np.roll(order, -1)])) if n > 1 else 0.0
+        return order, tour_cost(A, order)
     perms = np.array(list(itertools.permutations(range(1, n))), dtype=np.int64)
     tours = np.concatenate([np.zeros((len(perms), 1), np.int64), perms], axis=1)
     costs = A[tours, np.roll(tours, -1, axis=1)].sum(axis=1)

@@ -14,10 +14,12 @@ import time
 
 import numpy as np
 
-from dicpp.tsp._common import canonical, tour_cost, validate_matrix
+from dicpp.tsp._common import TspInputError, canonical, tour_cost, validate_matrix
 from dicpp.tsp._kernels import local_search
 
 _SCALE_MAX = 60000  # fast_tsp takes uint16 distances; keep headroom below 65535
+
+ENGINES = ("auto", "fast_tsp", "local_search")
 
 
 def default_budget(n: int) -> float:
@@ -60,6 +62,11 @@ def heuristic_tour(
     order : numpy.ndarray
     engine : str
 
+    Raises
+    ------
+    TspInputError
+        If ``D`` is malformed or ``engine`` unknown.
+
     Examples
     --------
     >>> import numpy as np
@@ -69,6 +76,10 @@ def heuristic_tour(
     >>> float(tour_cost(D, order))
     8.0
     """
+    if engine not in ENGINES:
+        raise TspInputError(
+            f"engine: unknown heuristic engine {engine!r}, expected one of {ENGINES}"
+        )
     A = validate_matrix(D)
     n = A.shape[0]
     if n <= 3:
@@ -89,8 +100,6 @@ def heuristic_tour(
         tour = perm[t]
         local_search(A, tour, eps)
         return canonical(tour), "fast_tsp"
-    if engine != "local_search":
-        raise ValueError(f"engine: unknown heuristic engine {engine!r}")
     return canonical(_iterated_local_search(A, budget, rng, eps)), "local_search"
 
 
