@@ -92,6 +92,17 @@ def _report(out: JobOutcome, multirun: bool) -> None:
     print("\n".join(lines), flush=True)
 
 
+def config_error_line(e: OmegaConfBaseException) -> str:
+    """One ``error:`` line for a configuration OmegaConf refused, naming the key when known.
+
+    A missing mandatory value says only "Missing mandatory value: path"; the dotted
+    ``full_key`` (``env.path``) tells the user which group it belongs to.
+    """
+    first = (str(e).splitlines() or [type(e).__name__])[0]
+    key = getattr(e, "full_key", None)
+    return f"error: {key}: {first}" if key else f"error: {first}"
+
+
 @hydra.main(version_base="1.3", config_path="conf", config_name="config")
 def main(cfg: DictConfig) -> None:
     hc = HydraConfig.get()
@@ -99,7 +110,7 @@ def main(cfg: DictConfig) -> None:
     try:
         job: JobConfig = OmegaConf.to_object(cfg)
     except OmegaConfBaseException as e:  # e.g. env=custom without env.path
-        print(f"error: {str(e).splitlines()[0]}", file=sys.stderr, flush=True)
+        print(config_error_line(e), file=sys.stderr, flush=True)
         if multirun:
             raise
         sys.exit(2)

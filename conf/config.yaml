@@ -17,9 +17,10 @@ force: false     # true: recompute jobs whose results are up to date
 perception: 0.0  # perception cost P per covering point (thesis eq. 3.1)
 cache_dir: null  # stage cache; null: $DICPP_CACHE, else results/cache
 
+# <job> = dicpp.config.job_name: a suffix for each non-default seed, K, P and TSP setting
 hydra:
   run:
-    dir: results/runs/${campaign.name}/${dicpp_job:${env.name},${fov.alpha_deg},${merge.method},${heights.single},${heights.two}}
+    dir: results/runs/${campaign.name}/${dicpp_job:${env.name},${fov.alpha_deg},${merge.method},${heights.single},${heights.two},${seed},${heights.K},${perception},${tsp.method},${tsp.time_limit}}
   sweep:
     dir: results/runs/${campaign.name}
-    subdir: ${dicpp_job:${env.name},${fov.alpha_deg},${merge.method},${heights.single},${heights.two}}
+    subdir: ${dicpp_job:${env.name},${fov.alpha_deg},${merge.method},${heights.single},${heights.two},${seed},${heights.K},${perception},${tsp.method},${tsp.time_limit}}

@@ -1,17 +1,20 @@
 """Stage caching on disk with `joblib.Memory`, shared by every job of a campaign.
 
-Three kinds of entries, each keyed by a content hash of its real inputs (the map's
-arrays, not its name on the command line; the source code of ``dicpp``; every
-option that changes the answer):
+Three kinds of entries, each keyed by a hash of their real inputs: the map's
+content (`env_hash`: its name, arrays, heights, cell size, depot and zones -- not
+the folder it was read from), the planning source code of ``dicpp``, alpha, and for
+the planning entries the levels, K, the perception cost P, the seed, the TSP method
+and time limit and whether Gurobi is usable (`gurobi_used`):
 
 * ``coverage``: the coverage sets of one level, per (environment, alpha, level);
 * ``zone stage``: the `dicpp.coverage.PlanningContext` of one (environment, alpha,
   levels, K, P, seed, TSP settings) after every zone plan has been made -- the
   covering sets, the Theta* table over all of them, every zone tour. Merge 1,
   Merge 2 and the TSP over the union of one (environment, alpha) all start from
-  it, so the zone tours are computed once for the four methods, within and across
-  jobs. The zone tours of one configuration share one Theta* table (the merges
-  index into it), which is why they are cached together and not one by one.
+  it, so the zone tours are computed once for these three methods, within and
+  across jobs; the whole-map baseline shares only the coverage sets. The zone tours
+  of one configuration share one Theta* table (the merges index into it), which is
+  why they are cached together and not one by one.
 * ``whole map``: the `dicpp.plan.BaselineRow` of the undivided map.
 
 An entry stores the seconds its computation took (the stage seconds inside the
@@ -55,9 +58,10 @@ import numpy as np
 from dicpp.coverage import PlanningContext
 from dicpp.plan import BaselineRow, plan_configuration, whole_map_row
 from dicpp.sensing import Coverage, coverage
+from dicpp.tsp import _gurobi
 from dicpp.world.environment import Environment
 
-__all__ = ["CachedContext", "StageCache", "cache_dir", "code_hash", "env_hash"]
+__all__ = ["CachedContext", "StageCache", "cache_dir", "code_hash", "env_hash", "gurobi_used"]
 
 ZONE_STAGES = ("art_gallery", "theta_star", "tsp")
 
@@ -98,6 +102,21 @@ def env_hash(env: Environment) -> str:
         for z in env.division:
             put(z.name, int(z.type), np.packbits(np.asarray(z.mask, bool)).tobytes())
     return h.hexdigest()[:16]
+
+
+def gurobi_used(tsp_method: str) -> bool:
+    """Whether a TSP solve with ``tsp_method`` may run Gurobi in this process.
+
+    True for ``auto`` and ``gurobi`` when gurobipy is importable and not disabled by
+    ``DICPP_DISABLE_GUROBI``; those methods fall back to other engines otherwise,
+    so this is part of every planning cache key and of a job's resume record.
+
+    Examples
+    --------
+    >>> gurobi_used("heuristic")
+    False
+    """
+    return str(tsp_method) in ("auto", "gurobi") and _gurobi.available()
 
 
 #: What the cached stages run: the top-level modules except the campaign's own, the
@@ -260,6 +279,7 @@ class StageCache:
             "tsp_method": str(tsp_method),
             "tsp_time_limit": None if tsp_time_limit is None else float(tsp_time_limit),
             "seed": int(seed),
+            "gurobi": gurobi_used(tsp_method),
         }
 
     def zone_stage(

@@ -13,9 +13,12 @@ row, never a stored tour), and writes into the job's folder, each file atomicall
   timings and the configuration, for Foxglove (`dicpp.io.mcap_log`);
 * ``done.json`` last: the configuration hash and code version the results are for.
 
-Resume: a job whose ``done.json`` names the same configuration hash, map content and
-code (version, git revision, source hash) is not run again unless ``force``; its
-outcome is read back from ``rows.parquet`` with status ``skipped``.
+Resume: a job whose ``done.json`` names the same configuration hash, map content,
+code (version and source hash) and Gurobi availability is not run again unless
+``force``; its outcome is read back from ``rows.parquet`` with status ``skipped``.
+The git revision is recorded (rows and ``done.json``) but not compared: a commit
+that touches only documentation changes it, while the source hash already covers
+every module that can change a result.
 
 Reported seconds are those of the computation that produced each stage, also when
 it came from the cache; the ``cold_stages`` column names the stages this run
@@ -60,12 +63,22 @@ import pandas as pd
 import yaml
 
 from dicpp import __version__
-from dicpp.cache import PLANNING_SOURCES, StageCache, code_hash, env_hash
-from dicpp.config import BUILTIN_ENVS, ConfigError, JobConfig, config_dict, config_hash
+from dicpp.cache import PLANNING_SOURCES, StageCache, code_hash, env_hash, gurobi_used
+from dicpp.config import ConfigError, JobConfig, config_dict, config_hash
 from dicpp.errors import DicppError
 from dicpp.io.atomic import write_text_atomic
 from dicpp.io.mcap_log import McapLog
-from dicpp.io.results import read_rows, tour_waypoints_frame, write_rows, write_waypoints
+from dicpp.io.results import (
+    DONE_FILE,
+    MCAP_FILE,
+    ROWS_FILE,
+    WAYPOINTS_FILE,
+    read_rows,
+    rows_frame,
+    tour_waypoints_frame,
+    write_rows,
+    write_waypoints,
+)
 from dicpp.plan import plan_configuration
 from dicpp.tour import Tour, validate
 from dicpp.world import load, load_builtin
@@ -75,11 +88,6 @@ __all__ = ["STAGES", "JobOutcome", "grid_table", "load_env", "machine", "code_ve
 
 #: Stage names, in pipeline order (row columns ``sec_<stage>``).
 STAGES = ("sensing", "art_gallery", "theta_star", "tsp", "merge")
-
-ROWS_FILE = "rows.parquet"
-WAYPOINTS_FILE = "waypoints.parquet"
-MCAP_FILE = "log.mcap"
-DONE_FILE = "done.json"
 
 
 @dataclass(frozen=True, eq=False)
@@ -183,13 +191,14 @@ def load_env(cfg: JobConfig) -> Environment:
     """The environment of ``cfg.env``: a built-in map, or the map folder ``cfg.env.path``.
 
     The environment is named ``cfg.env.name`` (the results' ``env`` column).
+
+    Raises
+    ------
+    ConfigError
+        From ``cfg.check()``: an unknown built-in name or a missing map folder.
     """
-    if cfg.env.path is None:
-        if cfg.env.name not in BUILTIN_ENVS:
-            raise ConfigError(f"env.name: {cfg.env.name!r} is not a built-in map {BUILTIN_ENVS}")
-        env = load_builtin(cfg.env.name)
-    else:
-        env = load(cfg.env.path)
+    cfg.check()
+    env = load_builtin(cfg.env.name) if cfg.env.path is None else load(cfg.env.path)
     if env.name != cfg.env.name:
         env = env.replace(name=cfg.env.name)
     return env
@@ -378,19 +387,34 @@ def grid_table(rows: pd.DataFrame, title: str = "") -> str:
 # -- resume -----------------------------------------------------------------------------
 
 
-def _done_record(chash: str, ehash: str) -> dict:
-    return {"config_hash": chash, "env_hash": ehash, **code_version()}
+#: Recorded in ``done.json`` for provenance but not compared on resume (module docstring).
+_NOT_COMPARED = ("git_rev",)
 
 
-def _up_to_date(out_dir: Path, record: dict) -> bool:
-    done = out_dir / DONE_FILE
-    if not done.is_file() or not (out_dir / ROWS_FILE).is_file():
-        return False
+def _done_record(cfg: JobConfig, chash: str, ehash: str) -> dict:
+    return {
+        "config_hash": chash,
+        "env_hash": ehash,
+        "gurobi": gurobi_used(cfg.tsp.method.value),
+        **code_version(),
+    }
+
+
+def _read_done(out_dir: Path) -> dict | None:
     try:
-        data = json.loads(done.read_text())
+        data = json.loads((out_dir / DONE_FILE).read_text())
     except (OSError, ValueError):
-        return False
-    return data.get("status") == "done" and all(data.get(k) == v for k, v in record.items())
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def _up_to_date(out_dir: Path, record: dict) -> dict | None:
+    """The parsed ``done.json`` when the job's results match ``record``, else None."""
+    data = _read_done(out_dir)
+    if data is None or not (out_dir / ROWS_FILE).is_file() or data.get("status") != "done":
+        return None
+    same = all(data.get(k) == v for k, v in record.items() if k not in _NOT_COMPARED)
+    return data if same else None
 
 
 # -- the job ------------------------------------------------------------------------------
@@ -461,7 +485,7 @@ def run_job(
                 f"{n}; use merge=whole_map"
             )
     chash, ehash = config_hash(cfg), env_hash(env)
-    record = _done_record(chash, ehash)
+    record = _done_record(cfg, chash, ehash)
     paths = {
         "rows": out_dir / ROWS_FILE,
         "waypoints": out_dir / WAYPOINTS_FILE,
@@ -472,9 +496,9 @@ def run_job(
         f"{env.name}, alpha {float(cfg.fov.alpha_deg):g} deg, {method} "
         f"(cost in cells of {env.cell_m:g} m; * = minimum)"
     )
-    if not force and _up_to_date(out_dir, record):
+    done = None if force else _up_to_date(out_dir, record)
+    if done is not None:
         rows = read_rows(paths["rows"])
-        done = json.loads(paths["done"].read_text())
         return JobOutcome(
             job=job, status="skipped", out_dir=out_dir, rows=rows, tours={},
             table=grid_table(rows, title), paths=paths,
@@ -482,6 +506,11 @@ def run_job(
             stage_seconds=done.get("stage_seconds", {}),
         )
 
+    old = _read_done(out_dir)
+    if old is not None and old.get("config_hash") not in (None, chash):
+        # job names are unique per configuration, so this is another map of the same
+        # name or a hand-edited folder: every file below is replaced, none is merged
+        say(f"replacing the results of configuration {old['config_hash']} in {out_dir}")
     warm_up_kernels()
     stages = StageCache(cache_dir if cache_dir is not None else cfg.cache_dir)
     stages.cold.clear()
@@ -522,8 +551,8 @@ def run_job(
                 maker.add(s, t, res.tours.get((s, t)), plans, merged=True)
         stage_seconds = {s: float(res.seconds.get(s, 0.0)) for s in STAGES}
     cold = tuple(s for s in STAGES if s in stages.cold or (s == "merge" and method != "whole_map"))
-    rows_df = pd.DataFrame(maker.rows)
-    n_err = int((rows_df["status"] == "error").sum())
+    rows = rows_frame(maker.rows)  # checked against the schema before any file changes
+    n_err = int((rows["status"] == "error").sum())
     if n_err:
         say(f"{n_err} tours failed validation and were not stored")
 
@@ -531,11 +560,10 @@ def run_job(
     # Planning is over, so a failure from here on is in the writing; dropping the old
     # done.json first makes a half-replaced folder count as not done (resume reruns it).
     paths["done"].unlink(missing_ok=True)
-    write_rows(maker.rows, paths["rows"])
+    write_rows(rows, paths["rows"])
     write_waypoints(
         [tour_waypoints_frame(plan_env, t, k) for k, t in maker.tours.items()], paths["waypoints"]
     )
-    rows = read_rows(paths["rows"])
     table = grid_table(rows, title)
     with McapLog(paths["mcap"]) as log:
         log.add_environment(plan_env)
@@ -552,22 +580,21 @@ def run_job(
         for r in maker.rows:
             log.timings({f"sec_{s}": r[f"sec_{s}"] for s in (*STAGES, "total")}, key=r["row_key"])
         log.attach_config(yaml.safe_dump(config_dict(cfg), sort_keys=False))
-    seconds = time.perf_counter() - t_wall
-    counts = {s: int((rows["status"] == s).sum()) for s in ("ok", "infeasible", "error")}
+    outcome = JobOutcome(
+        job=job, status="done", out_dir=out_dir, rows=rows, tours=dict(maker.tours),
+        table=table, paths=paths, seconds=time.perf_counter() - t_wall, cold_stages=cold,
+        stage_seconds=stage_seconds,
+    )
     done = {
         **record,
         "status": "done",
         "job": job,
         "campaign": cfg.campaign.name,
-        "counts": counts,
+        "counts": outcome.counts(),
         "cold_stages": list(cold),
         "stage_seconds": stage_seconds,
-        "wall_seconds": seconds,
+        "wall_seconds": outcome.seconds,
         "finished": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
     }
     write_text_atomic(paths["done"], json.dumps(done, indent=2) + "\n")
-    return JobOutcome(
-        job=job, status="done", out_dir=out_dir, rows=rows, tours=dict(maker.tours),
-        table=table, paths=paths, seconds=seconds, cold_stages=cold,
-        stage_seconds=stage_seconds,
-    )
+    return outcome

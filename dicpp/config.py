@@ -14,6 +14,8 @@ Examples
 ...                 merge=MergeConfig(method=MergeMethod.merge2))
 >>> cfg.job_name
 'B-fov85-merge2'
+>>> JobConfig(seed=1, tsp=TspConfig(TspMethod.highs, 30.0)).job_name
+'B-fov60-merge2-tsp_highs-tl30-seed1'
 >>> len(config_hash(cfg)), config_hash(cfg) == config_hash(JobConfig(**vars(cfg)))
 (16, True)
 """
@@ -23,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import math
 import os
 from dataclasses import dataclass, field
 from enum import Enum
@@ -40,6 +43,7 @@ __all__ = [
     "JobConfig",
     "MergeConfig",
     "MergeMethod",
+    "NAME_DEFAULTS",
     "TspConfig",
     "TspMethod",
     "config_dict",
@@ -148,9 +152,12 @@ class JobConfig:
 
     @property
     def job_name(self) -> str:
+        """The job's folder name (`job_name`), with a suffix for each non-default setting."""
+        h, t = self.heights, self.tsp
         return job_name(
-            self.env.name, self.fov.alpha_deg, self.merge.method, self.heights.single,
-            self.heights.two,
+            self.env.name, self.fov.alpha_deg, self.merge.method, h.single, h.two,
+            seed=self.seed, K=h.K, perception=self.perception, tsp_method=t.method,
+            time_limit=t.time_limit,
         )
 
     def check(self) -> JobConfig:
@@ -169,6 +176,7 @@ class JobConfig:
             )
         if e.path is not None and not os.path.exists(e.path):
             raise ConfigError(f"env.path: {e.path!r} does not exist")
+        # written so that nan and inf fail too
         if not 0.0 < float(self.fov.alpha_deg) < 90.0:
             raise ConfigError(
                 f"fov.alpha_deg: must be in (0, 90) degrees, got {self.fov.alpha_deg}"
@@ -177,14 +185,16 @@ class JobConfig:
             v = getattr(self.heights, name)
             if v is not None and v < 1:
                 raise ConfigError(f"heights.{name}: flight levels start at 1, got {v}")
-        if self.tsp.time_limit is not None and not self.tsp.time_limit > 0:
+        tl = self.tsp.time_limit
+        if tl is not None and not (math.isfinite(float(tl)) and tl > 0):
             raise ConfigError(
-                f"tsp.time_limit: must be positive or null, got {self.tsp.time_limit}"
+                f"tsp.time_limit: must be a positive finite number of seconds or null, got {tl}"
             )
         if self.seed < 0:
             raise ConfigError(f"seed: must be a non-negative integer, got {self.seed}")
-        if self.perception < 0:
-            raise ConfigError(f"perception: must be non-negative, got {self.perception}")
+        p = float(self.perception)
+        if not (math.isfinite(p) and p >= 0):
+            raise ConfigError(f"perception: must be a finite non-negative number, got {p}")
         return self
 
 
@@ -192,19 +202,61 @@ def _plain(v: Any) -> str:
     return v.value if isinstance(v, Enum) else str(v)
 
 
-def job_name(env: str, alpha_deg: float, method, single=None, two=None) -> str:
-    """Folder name of a job: ``{env}-fov{alpha:g}-{method}`` (+ ``-s{single}-t{two}``).
+def _num(x) -> str:
+    # shortest text that reads back as the same float, so two values never share a name
+    text = repr(float(x))
+    return text[:-2] if text.endswith(".0") else text
+
+
+#: The values `job_name` leaves out of the name (the configuration defaults).
+NAME_DEFAULTS = {"seed": 0, "K": 1, "perception": 0.0, "tsp_method": "auto", "time_limit": 2.0}
+
+
+def job_name(
+    env: str,
+    alpha_deg: float,
+    method,
+    single=None,
+    two=None,
+    seed=0,
+    K=1,
+    perception=0.0,
+    tsp_method="auto",
+    time_limit=2.0,
+) -> str:
+    """Folder name of a job: ``{env}-fov{alpha:g}-{method}`` and a suffix per non-default.
+
+    Suffixes, in this order: ``-s{single}`` (not for ``whole_map``), ``-t{two}``,
+    ``-K{K}``, ``-P{perception}``, ``-tsp_{tsp_method}``, ``-tl{time_limit}``
+    (``-tlnone`` for None), ``-seed{seed}``; a value equal to its default in
+    `NAME_DEFAULTS` adds nothing. So two jobs of one map name, campaign and field of
+    view that compute different things do not share a folder. The arguments after
+    ``two`` may be given positionally, as the ``dicpp_job`` resolver of conf/ does.
 
     Examples
     --------
     >>> job_name("A", 60.0, "whole_map", None, 3)
     'A-fov60-whole_map-t3'
+    >>> job_name("B", 85.0, "merge2", seed=1, K=2, perception=0.5, time_limit=None)
+    'B-fov85-merge2-K2-P0.5-tlnone-seed1'
     """
     name = f"{env}-fov{float(alpha_deg):g}-{_plain(method)}"
     if single is not None and _plain(method) != "whole_map":
         name += f"-s{int(single)}"
     if two is not None:
         name += f"-t{int(two)}"
+    if int(K) != NAME_DEFAULTS["K"]:
+        name += f"-K{int(K)}"
+    if float(perception) != NAME_DEFAULTS["perception"]:
+        name += f"-P{_num(perception)}"
+    if _plain(tsp_method) != NAME_DEFAULTS["tsp_method"]:
+        name += f"-tsp_{_plain(tsp_method)}"
+    if time_limit is None:
+        name += "-tlnone"
+    elif float(time_limit) != NAME_DEFAULTS["time_limit"]:
+        name += f"-tl{_num(time_limit)}"
+    if int(seed) != NAME_DEFAULTS["seed"]:
+        name += f"-seed{int(seed)}"
     return name
 
 

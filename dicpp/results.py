@@ -4,7 +4,9 @@ A campaign writes ``results/runs/<campaign>/<job>/rows.parquet`` (and
 ``waypoints.parquet``) per job; `load` finds every ``rows.parquet`` below the
 folder, at any depth, and concatenates them in path order. Temporary files of
 interrupted writes (`dicpp.io.atomic.is_temp`) and anything under a hidden
-folder (such as Hydra's ``.hydra``) are skipped.
+folder (such as Hydra's ``.hydra``) are skipped. With ``done_only=True`` only the
+job folders whose ``done.json`` says ``"status": "done"`` are read: a job that is
+running, or was interrupted while writing, is left out.
 
 Examples
 --------
@@ -16,6 +18,7 @@ Examples
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
@@ -23,8 +26,12 @@ import pandas as pd
 
 from dicpp.io.atomic import is_temp
 from dicpp.io.results import (
+    DONE_FILE,
+    MCAP_FILE,
     ROW_COLUMNS,
+    ROWS_FILE,
     WAYPOINT_COLUMNS,
+    WAYPOINTS_FILE,
     ResultsFileError,
     empty_rows,
     empty_waypoints,
@@ -34,17 +41,19 @@ from dicpp.io.results import (
 )
 
 __all__ = [
+    "DONE_FILE",
+    "MCAP_FILE",
+    "ROWS_FILE",
     "ROW_COLUMNS",
     "WAYPOINT_COLUMNS",
+    "WAYPOINTS_FILE",
     "ResultsFileError",
     "find_files",
+    "is_done",
     "load",
     "load_waypoints",
     "tour_from_waypoints",
 ]
-
-ROWS_FILE = "rows.parquet"
-WAYPOINTS_FILE = "waypoints.parquet"
 
 
 def find_files(results_dir: str | os.PathLike, name: str) -> list[Path]:
@@ -67,26 +76,52 @@ def find_files(results_dir: str | os.PathLike, name: str) -> list[Path]:
     return sorted(out)
 
 
-def load(results_dir: str | os.PathLike = "results") -> pd.DataFrame:
+def is_done(job_dir: str | os.PathLike) -> bool:
+    """True when ``job_dir/done.json`` is readable JSON with ``"status": "done"``.
+
+    `dicpp.campaign.run_job` removes it before rewriting a job's files and writes it
+    after them, so a job without it is running, interrupted or failed.
+    """
+    try:
+        data = json.loads((Path(job_dir) / DONE_FILE).read_text())
+    except (OSError, ValueError):
+        return False
+    return isinstance(data, dict) and data.get("status") == "done"
+
+
+def _job_files(results_dir, name: str, done_only: bool) -> list[Path]:
+    files = find_files(results_dir, name)
+    return [p for p in files if is_done(p.parent)] if done_only else files
+
+
+def load(results_dir: str | os.PathLike = "results", *, done_only: bool = False) -> pd.DataFrame:
     """All result rows below ``results_dir`` as one DataFrame (schema of `dicpp.io.results`).
 
     Returns an empty DataFrame with the schema's columns when there are none.
 
+    Parameters
+    ----------
+    results_dir : path-like
+    done_only : bool
+        Read only the job folders whose ``done.json`` says done (`is_done`).
+
     Raises
     ------
     ResultsFileError
-        When the folder does not exist or a ``rows.parquet`` is not a result table.
+        When the folder does not exist or a ``rows.parquet`` read is not a result table.
     """
-    frames = [read_rows(p) for p in find_files(results_dir, ROWS_FILE)]
+    frames = [read_rows(p) for p in _job_files(results_dir, ROWS_FILE, done_only)]
     frames = [f for f in frames if len(f)]
     if not frames:
         return empty_rows()
     return pd.concat(frames, ignore_index=True)
 
 
-def load_waypoints(results_dir: str | os.PathLike = "results") -> pd.DataFrame:
+def load_waypoints(
+    results_dir: str | os.PathLike = "results", *, done_only: bool = False
+) -> pd.DataFrame:
     """All waypoint tables below ``results_dir`` as one DataFrame (see `load`)."""
-    frames = [read_waypoints(p) for p in find_files(results_dir, WAYPOINTS_FILE)]
+    frames = [read_waypoints(p) for p in _job_files(results_dir, WAYPOINTS_FILE, done_only)]
     frames = [f for f in frames if len(f)]
     if not frames:
         return empty_waypoints()

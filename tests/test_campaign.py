@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import dicpp.campaign as campaign
-from dicpp.campaign import grid_table, run_job
+from dicpp.cache import StageCache
+from dicpp.campaign import grid_table, load_env, run_job
 from dicpp.config import (
     ConfigError,
     EnvConfig,
@@ -21,6 +22,7 @@ from dicpp.config import (
     JobConfig,
     MergeConfig,
     MergeMethod,
+    config_hash,
 )
 from dicpp.io.mcap_log import read_config, read_tours
 from dicpp.io.results import ROW_COLUMNS, read_rows, read_waypoints, tour_from_waypoints
@@ -165,6 +167,68 @@ def test_bad_jobs_raise_before_writing(map_dir, tmp_path):
     with pytest.raises(ConfigError, match="whole_map"):
         run_job(cfg, tmp_path / "j", cache_dir=tmp_path / "c")
     assert not (tmp_path / "j").exists()
+
+
+def test_jobs_differing_in_seed_get_their_own_folders(map_dir, tmp_path):
+    cache, runs = tmp_path / "cache", tmp_path / "runs"
+    cfg0 = cfg_for(map_dir, "merge2", single=3, two=2)
+    cfg1 = cfg_for(map_dir, "merge2", single=3, two=2)
+    cfg1.seed = 1
+    assert (cfg0.job_name, cfg1.job_name) == ("small-fov85-merge2-s3-t2",
+                                              "small-fov85-merge2-s3-t2-seed1")  # fmt: skip
+    assert run_job(cfg0, runs / cfg0.job_name, cache_dir=cache).status == "done"
+    assert run_job(cfg1, runs / cfg1.job_name, cache_dir=cache).status == "done"
+    for cfg in (cfg0, cfg1):  # neither overwrote the other
+        rows = read_rows(runs / cfg.job_name / "rows.parquet")
+        assert list(rows.seed) == [cfg.seed] and list(rows.job) == [cfg.job_name]
+        assert run_job(cfg, runs / cfg.job_name, cache_dir=cache).status == "skipped"
+    assert {r.job for r in load(runs, done_only=True).itertuples()} == {
+        cfg0.job_name, cfg1.job_name
+    }
+    # a folder holding another configuration's results is replaced whole, and says so
+    said = []
+    out = run_job(cfg1, runs / cfg0.job_name, cache_dir=cache, progress=said.append)
+    assert out.status == "done" and any("replacing the results of" in s for s in said)
+    assert set(read_rows(out.paths["rows"]).config_hash) == {config_hash(cfg1)}
+    assert json.loads(out.paths["done"].read_text())["config_hash"] == config_hash(cfg1)
+
+
+def test_disabling_gurobi_changes_cache_key_and_resume_record(map_dir, tmp_path, monkeypatch):
+    monkeypatch.delenv("DICPP_DISABLE_GUROBI", raising=False)
+    env = small_env()
+    stages = StageCache(tmp_path / "cache")
+    args = (env, 85.0, None, 1, 0.0)
+    keys = {m: stages._plan_key(*args, m, 2.0, 0) for m in ("auto", "gurobi", "heuristic")}
+    record = campaign._done_record(cfg_for(map_dir, "merge1"), "h", "e")
+    cfg = cfg_for(map_dir, "merge1", single=2, two=2)
+    assert run_job(cfg, tmp_path / "job", cache_dir=tmp_path / "cache").status == "done"
+    monkeypatch.setenv("DICPP_DISABLE_GUROBI", "1")
+    for m in ("auto", "gurobi"):
+        assert stages._plan_key(*args, m, 2.0, 0) != keys[m]
+    assert stages._plan_key(*args, "heuristic", 2.0, 0) == keys["heuristic"]  # never uses it
+    assert campaign._done_record(cfg_for(map_dir, "merge1"), "h", "e") != record
+    again = run_job(cfg, tmp_path / "job", cache_dir=tmp_path / "cache")
+    assert again.status == "done" and "tsp" in again.cold_stages  # not served the old tours
+
+
+def test_resume_ignores_git_rev_but_not_source_hash(map_dir, tmp_path, monkeypatch):
+    cfg = cfg_for(map_dir, "merge1", single=1, two=1)
+    job, cache = tmp_path / "job", tmp_path / "cache"
+    first = run_job(cfg, job, cache_dir=cache)
+    rev = json.loads(first.paths["done"].read_text())["git_rev"]
+    assert set(first.rows.git_rev) == {rev}  # still recorded as provenance
+    monkeypatch.setattr(campaign, "_git_rev", lambda: "0123456789ab")  # e.g. a README commit
+    assert run_job(cfg, job, cache_dir=cache).status == "skipped"
+    real = campaign.code_version()
+    monkeypatch.setattr(campaign, "code_version", lambda: {**real, "source_hash": "0" * 16})
+    redone = run_job(cfg, job, cache_dir=cache)
+    assert redone.status == "done"
+    assert json.loads(redone.paths["done"].read_text())["git_rev"] == "0123456789ab"
+
+
+def test_load_env_rejects_an_unknown_builtin():
+    with pytest.raises(ConfigError, match="env.name"):
+        load_env(JobConfig(env=EnvConfig(name="Q")))
 
 
 def test_grid_table_marks_the_minimum():

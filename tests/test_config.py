@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import importlib.util
 import itertools
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -17,8 +19,11 @@ from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 from dicpp.config import (
     ConfigError,
     EnvConfig,
+    FovConfig,
+    HeightsConfig,
     JobConfig,
     MergeMethod,
+    TspConfig,
     TspMethod,
     config_hash,
     job_name,
@@ -223,6 +228,80 @@ def test_job_name_and_hash():
     assert config_hash(a) == config_hash(JobConfig(force=True, cache_dir="/elsewhere"))
     assert config_hash(a) != config_hash(JobConfig(seed=1))
     assert config_hash(a) != config_hash(JobConfig(tsp=type(a.tsp)(time_limit=5.0)))
+
+
+def test_job_name_suffixes_for_non_defaults():
+    base = JobConfig(env=EnvConfig(name="B"), fov=FovConfig(85.0))
+    assert base.job_name == "B-fov85-merge2"
+    assert job_name("B", 85.0, "merge2", None, None, 0, 1, 0.0, "auto", 2.0) == "B-fov85-merge2"
+    variants = {
+        "seed": (JobConfig(env=base.env, fov=base.fov, seed=1), "-seed1"),
+        "K": (JobConfig(env=base.env, fov=base.fov, heights=HeightsConfig(K=2)), "-K2"),
+        "P": (JobConfig(env=base.env, fov=base.fov, perception=0.5), "-P0.5"),
+        "method": (JobConfig(env=base.env, fov=base.fov, tsp=TspConfig(TspMethod.highs)),
+                   "-tsp_highs"),
+        "limit": (JobConfig(env=base.env, fov=base.fov, tsp=TspConfig(time_limit=10.0)), "-tl10"),
+        "none": (JobConfig(env=base.env, fov=base.fov, tsp=TspConfig(time_limit=None)),
+                 "-tlnone"),
+    }
+    for cfg, suffix in variants.values():
+        assert cfg.job_name == "B-fov85-merge2" + suffix
+    # the positional form (the conf/ resolver's) agrees with the keywords
+    assert job_name("A", 60.0, "whole_map", None, 3, 4, 2, 0.25, "heuristic", 1.0) == (
+        "A-fov60-whole_map-t3-K2-P0.25-tsp_heuristic-tl1-seed4"
+    )
+    # different configurations of one map get different folders, even close floats
+    cfgs = [base] + [c for c, _ in variants.values()] + [
+        JobConfig(env=base.env, fov=base.fov, perception=0.1 + 0.2),
+        JobConfig(env=base.env, fov=base.fov, perception=0.3),
+        JobConfig(env=base.env, fov=base.fov, seed=1, perception=0.5),
+    ]
+    assert len({c.job_name for c in cfgs}) == len({config_hash(c) for c in cfgs}) == len(cfgs)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "suffix"),
+    [
+        (["seed=1"], "-seed1"),
+        (["heights.K=2"], "-K2"),
+        (["perception=0.5"], "-P0.5"),
+        (["tsp=highs"], "-tsp_highs-tl30"),
+        (["tsp.time_limit=10"], "-tl10"),
+        (["tsp.time_limit=null"], "-tlnone"),
+        (["tsp=heuristic", "seed=3", "heights.two=2"], "-t2-tsp_heuristic-tl1-seed3"),
+    ],
+)
+def test_output_dirs_name_non_default_settings(hydra_conf, overrides, suffix):
+    cfg = compose(config_name="config", overrides=overrides, return_hydra_config=True)
+    assert cfg.hydra.run.dir == "results/runs/default/B-fov85-merge2" + suffix
+    assert cfg.hydra.sweep.subdir == "B-fov85-merge2" + suffix
+    assert job(overrides).job_name == "B-fov85-merge2" + suffix
+
+
+@pytest.mark.parametrize(
+    ("field", "kwargs"),
+    [
+        ("perception", {"perception": float("nan")}),
+        ("perception", {"perception": float("inf")}),
+        ("fov.alpha_deg", {"fov": FovConfig(float("inf"))}),
+        ("fov.alpha_deg", {"fov": FovConfig(float("nan"))}),
+        ("tsp.time_limit", {"tsp": TspConfig(time_limit=float("inf"))}),
+        ("tsp.time_limit", {"tsp": TspConfig(time_limit=float("nan"))}),
+    ],
+)
+def test_check_rejects_non_finite_numbers(field, kwargs):
+    with pytest.raises(ConfigError, match=f"^{field}: "):
+        JobConfig(**kwargs).check()
+
+
+def test_missing_value_error_names_the_dotted_key(hydra_conf):
+    with pytest.raises(OmegaConfBaseException) as info:
+        job(["env=custom"])
+    assert RUN.config_error_line(info.value).startswith("error: env.path: ")
+    res = subprocess.run([sys.executable, "run.py", "env=custom"], cwd=ROOT, capture_output=True,
+                         text=True, timeout=60)  # fmt: skip
+    assert res.returncode == 2
+    assert res.stderr.strip().splitlines()[-1].startswith("error: env.path: ")
 
 
 def test_yaml_errors_are_omegaconf_errors(hydra_conf):

@@ -219,6 +219,31 @@ def test_load_gathers_all_jobs_and_skips_temp_files(tmp_path, case):
         np.testing.assert_array_equal(kinds, tour.kinds)
 
 
+def test_load_done_only_reads_finished_jobs(tmp_path, case):
+    env, tours = case
+    tour = next(iter(tours.values()))
+    runs = tmp_path / "runs" / "camp"
+    status = {"done": '{"status": "done", "config_hash": "x"}', "running": '{"status": "running"}',
+              "broken": '{"status": "do', "missing": None}  # fmt: skip
+    for n, (job, text) in enumerate(status.items()):
+        key = f"A|60|merge1|1|{n + 1}|0"
+        write_rows([make_row(key, job=job)], runs / job / results.ROWS_FILE)
+        wp_file = runs / job / results.WAYPOINTS_FILE
+        write_waypoints([tour_waypoints_frame(env, tour, key)], wp_file)
+        if text is not None:
+            (runs / job / results.DONE_FILE).write_text(text)
+    assert results.load(tmp_path)["job"].tolist() == ["broken", "done", "missing", "running"]
+    done = results.load(tmp_path, done_only=True)
+    assert done["job"].tolist() == ["done"] and tuple(done.columns) == ROW_COLUMNS
+    wp = results.load_waypoints(tmp_path, done_only=True)
+    assert wp["row_key"].unique().tolist() == ["A|60|merge1|1|1|0"]
+    assert len(results.load_waypoints(tmp_path)["row_key"].unique()) == 4
+    # a done.json that is valid JSON but not an object is not done either
+    (runs / "done" / results.DONE_FILE).write_text("[1, 2]")
+    assert len(results.load(tmp_path, done_only=True)) == 0
+    assert len(results.load_waypoints(tmp_path, done_only=True)) == 0
+
+
 def test_load_of_an_empty_folder_has_the_schema(tmp_path):
     df = results.load(tmp_path)
     assert len(df) == 0 and tuple(df.columns) == ROW_COLUMNS

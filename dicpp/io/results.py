@@ -44,6 +44,10 @@ from dicpp.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour
 from dicpp.world.environment import Environment
 
 __all__ = [
+    "DONE_FILE",
+    "MCAP_FILE",
+    "ROWS_FILE",
+    "WAYPOINTS_FILE",
     "ROW_SCHEMA",
     "ROW_COLUMNS",
     "WAYPOINT_SCHEMA",
@@ -59,6 +63,13 @@ __all__ = [
     "read_waypoints",
     "tour_from_waypoints",
 ]
+
+#: The files of one job's folder (`dicpp.campaign.run_job` writes them, `dicpp.results`
+#: and the report read them); ``done.json`` is written last.
+ROWS_FILE = "rows.parquet"
+WAYPOINTS_FILE = "waypoints.parquet"
+MCAP_FILE = "log.mcap"
+DONE_FILE = "done.json"
 
 # Name -> pandas dtype, in column order (ISSUE5_DESIGN.md, "Result row schema").
 ROW_SCHEMA: dict[str, str] = {
