@@ -330,11 +330,11 @@ def test_findings_fov_and_heights():
                        lv=(5, 4))
     wide = _cfg_rows("A", 85.0, 8.0, 7.0, t1=1.0, t2=2.0, tw=3.0, pts=(10, 10), pw=20,
                      lv=(2, 1))
-    f = check_findings(summary(narrow + wide))
+    f = check_findings(summary(narrow + wide), levels=5)
     assert f[3].verdict == "holds"           # fewer points and less time at 85
     assert f[4].verdict == "holds"           # (5, 4) high at 60; (2, 1) low at 85
     wide_bad = _cfg_rows("A", 85.0, 8.0, 7.0, t1=1.0, t2=2.0, tw=3.0, pts=(40, 40), lv=(4, 4))
-    f = check_findings(summary(narrow + wide_bad))
+    f = check_findings(summary(narrow + wide_bad), levels={"A": 5})
     assert f[3].verdict == "partly (1 of 3)"  # only the whole map (20 < 50 points) agrees
     assert f[4].verdict == "partly (2 of 4)"  # 85 deg bests at h4 are high
 
@@ -458,3 +458,172 @@ def test_findings_compare_table_times_when_present():
     assert f[1].verdict == "holds"
     no_table = pd.DataFrame(rows).drop(columns="table_seconds")
     assert check_findings(no_table)[1].verdict == "fails"
+
+
+# -- review 3 fixes -------------------------------------------------------------------------
+
+
+def _reviewer_f5_rows() -> pd.DataFrame:
+    """/tmp/review3_f5.py: no best tour uses level 5, the best at 60° is at h3 and h4."""
+    rows = []
+    for a, (sl, tl) in ((60.0, (3, 4)), (85.0, (2, 2))):
+        for m in ("merge1", "merge2"):
+            rows.append(dict(env="A", alpha_deg=a, method=m, cost=100.0, single_level=sl,
+                             two_level=tl, seconds=1.0, n_points=5))
+    return pd.DataFrame(rows)
+
+
+def test_finding5_high_is_relative_to_the_maps_levels_not_the_best_tours():
+    s = _reviewer_f5_rows()
+    # Levels 1..5: high is 4 and 5 (above 3), so h3 at 60° is not high; 85° (2, 2) is low.
+    for levels in (5, {"A": 5}):
+        f5 = check_findings(s, levels=levels)[4]
+        assert f5.verdict == "partly (2 of 4)"
+        assert f5.evidence[0] == "✗ A 60° Merge 1: Single h3, Two h1,4 (want high of h1..h5)"
+    # Levels 1..4: high is 3 and 4 (above 2.5), so every comparison agrees.
+    assert check_findings(s, levels=4)[4].verdict == "holds"
+    # Without the map's levels the claim cannot be judged.
+    assert check_findings(s)[4].verdict == "not testable"
+    assert check_findings(s, levels={"B": 5})[4].verdict == "not testable"
+
+
+def test_thesis_findings_use_its_five_levels():
+    th = load_thesis()
+    assert th.n_levels == 5
+    frame = th.findings_frame()
+    assert [f.verdict for f in th.findings()] == [
+        f.verdict for f in check_findings(frame, levels=5)]
+    # Claim 2 on the thesis's per-tour times, counted here from Tables 5.8 and 5.9.
+    s = th.summaries
+    t = {(r.env, r.alpha_deg, r.method): r.seconds for r in s.itertuples(index=False)}
+    k = [t[(e, a, "merge1")] < t[(e, a, "merge2")] for e, a, m in t if m == "merge1"]
+    assert th.findings()[1].verdict == ("holds" if all(k) else f"partly ({sum(k)} of {len(k)})")
+
+
+def test_finding2_compares_the_merge_stage_in_milliseconds():
+    base = {"env": "A", "alpha_deg": 60.0, "single_level": 5, "two_level": 4, "n_points": 7,
+            "cost": 10.0, "seconds": 2.0}
+    rows = [
+        # Table times differ by noise in the shared stages; the merge stage says Merge 1.
+        {**base, "method": "merge1", "table_seconds": 22.5104, "merge_seconds": 0.0498538},
+        {**base, "method": "merge2", "table_seconds": 22.5101, "merge_seconds": 0.1061404},
+    ]
+    f2 = check_findings(pd.DataFrame(rows))[1]
+    assert f2.verdict == "holds"
+    assert f2.evidence == ["✓ A 60°: merge stage Merge 1 49.854 ms vs Merge 2 106.140 ms"]
+    # Without merge seconds (the thesis's data) the other times are compared.
+    no_merge = pd.DataFrame(rows).drop(columns="merge_seconds")
+    assert check_findings(no_merge)[1].verdict == "fails"
+
+
+def _done(d: Path) -> dict:
+    import json
+
+    return json.loads((d / "done.json").read_text())
+
+
+def test_pipeline_findings_use_merge_stage_and_map_levels(stored):
+    rep = stored["report"]
+    merge = {}
+    for d in (stored["results"] / "runs" / "test").iterdir():
+        rows = results.load(d)
+        (m,), (a,) = rows["method"].unique(), rows["alpha_deg"].unique()
+        merge[(float(a), m)] = _done(d)["stage_seconds"].get("merge")
+    for a in ALPHAS:
+        s1, s2 = merge[(a, "merge1")], merge[(a, "merge2")]
+        mark = "✓" if s1 < s2 else "✗"
+        want = (f"{mark} tiny {a:g}°: merge stage Merge 1 {1e3 * s1:.3f} ms vs Merge 2 "
+                f"{1e3 * s2:.3f} ms")
+        assert want in rep.findings[1].evidence
+    # Finding 5 with the map's flight levels 1..3: high is level 3 only.
+    top = stored["env"].n_levels - 1
+    assert rep.levels == {"tiny": top}
+    ok = []
+    for r in rep.summary.itertuples(index=False):
+        if r.method in ("merge1", "merge2"):
+            hs = (r.single_level, r.two_level)
+            ok.append(all(h > (top + 1) / 2 for h in hs) if r.alpha_deg == 60.0
+                      else all(h <= (top + 1) / 2 for h in hs))
+    k = sum(ok)
+    assert rep.findings[4].verdict == {4: "holds", 0: "fails"}.get(k, f"partly ({k} of 4)")
+
+
+def test_unfinished_job_folders_are_skipped_and_named(stored, tmp_path):
+    import json
+
+    from dicpp.io.results import write_rows
+
+    res = tmp_path / "results"
+    shutil.copytree(stored["results"], res)
+    runs = res / "runs" / "test"
+    src = next(d for d in sorted(runs.iterdir()) if d.name.endswith("merge1"))
+    # A re-run interrupted after its rows: same row keys, lower costs, no done.json.
+    part = runs / "zz-partial"
+    shutil.copytree(src, part)
+    (part / "done.json").unlink()
+    rows = results.load(part)
+    write_rows(rows.assign(cost=rows["cost"] / 2, cost_m=rows["cost_m"] / 2),
+               part / "rows.parquet")
+    # A job that crashed before writing rows, and the lower costs again with a done.json
+    # that is not "done".
+    (runs / "crashed").mkdir()
+    shutil.copy(src / "log.mcap", runs / "crashed" / "log.mcap")
+    running = runs / "zz-running"
+    shutil.copytree(part, running)
+    (running / "done.json").write_text(json.dumps({**_done(src), "status": "running"}))
+
+    rep = write_report(res, tmp_path / "out", dpi=DPI, tours=False)
+    pd.testing.assert_frame_equal(rep.summary, stored["report"].summary)
+    note = rep.notes[0]
+    assert note.startswith("3 unfinished job folders")
+    for name in ("runs/test/crashed", "runs/test/zz-partial", "runs/test/zz-running"):
+        assert name in note
+    assert f"- {note}" in (tmp_path / "out" / "README.md").read_text()
+
+    only = tmp_path / "only"
+    shutil.copytree(part, only / "zz-partial")
+    with pytest.raises(ReportInputError, match="1 unfinished job folders"):
+        write_report(only)
+
+
+def _meta_rows(**per_env) -> pd.DataFrame:
+    rows = []
+    for env, (cell_m, solvers) in per_env.items():
+        for n, sol in enumerate(solvers):
+            rows.append(base_row(env=env, single_level=n + 1, cost=10.0 + n,
+                                 cost_m=(10.0 + n) * cell_m, tsp_solver=sol))
+    return rows_frame(rows)
+
+
+def test_readme_cell_size_comes_from_the_rows(tmp_path):
+    from dicpp.report.readme import render_readme, run_metadata
+
+    def text(df):
+        return render_readme(run_metadata(df, {}), tmp_path, {}, {}, "", [], [])
+
+    one = _meta_rows(A=(3.0, ["x", "x"]), B=(3.0, ["x"]))
+    assert "multiply by the cell size, 3 m, for metres" in text(one)
+    two = _meta_rows(A=(2.0, ["x"]), B=(0.5, ["x"]))
+    assert "multiply by the cell size per environment (A 2 m, B 0.5 m) for metres" in text(two)
+
+
+def test_readme_counts_tsp_solvers_per_stored_tour(tmp_path):
+    from dicpp.report.readme import render_readme, run_metadata
+
+    df = _meta_rows(A=(2.0, ["a+a", "a+b", "c"]))
+    meta = run_metadata(df, {})
+    assert meta["tsp_solvers"] == {"a": 2, "b": 1, "c": 1}  # "a+a" is one tour using a
+    text = render_readme(meta, tmp_path, {}, {}, "", [], [])
+    assert "stored tours whose zone or union TSP used each): a (2), b (1), c (1)" in text
+
+
+def test_chart_file_names_use_the_shared_name_cleaning(tmp_path):
+    from dicpp.report.charts import save_time_charts
+    from dicpp.report.data import config_tag, safe_name
+
+    env = "x y/z"
+    s = pd.DataFrame({"env": [env], "alpha_deg": [60.0], "method": ["merge1"],
+                      "seconds": [1.0]})
+    paths = save_time_charts(s, tmp_path, dpi=20)
+    assert [p.name for p in paths] == ["time_x-y-z.png", "time_x-y-z.pdf"]
+    assert config_tag(env, 60.0) == f"{safe_name(env)}_fov60" == "x-y-z_fov60"

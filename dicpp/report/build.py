@@ -1,9 +1,13 @@
 """The report stage: read the stored results, write every table, chart and figure.
 
-`write_report` reads only what the campaign stored below ``results_dir``: the
-result rows and waypoints (`dicpp.results.load`, `dicpp.results.load_waypoints`),
-and, when present, each job's ``done.json`` (wall and stage seconds) and
-configuration (to find a custom map). It writes, each file atomically, into
+`write_report` reads only what the campaign stored below ``results_dir``, and only
+of finished jobs: those whose ``done.json`` exists with ``"status": "done"`` (the
+campaign writes it last, so a job folder without it was interrupted or is still
+running and its files may be partial or stale). Of those it reads the result rows
+and waypoints (`dicpp.results.load`, `dicpp.results.load_waypoints` with
+``done_only=True``), each job's ``done.json`` (wall and stage seconds) and its
+configuration (to find a custom map). The skipped job folders are named in the
+README's notes. It writes, each file atomically, into
 ``out_dir`` (default ``results_dir/report``)::
 
     README.md                      what was run, machine, how long, links, findings
@@ -24,7 +28,7 @@ Examples
 ...     write_report(tempfile.mkdtemp())
 ... except ReportInputError as e:
 ...     print(str(e).split(": ", 1)[1])
-no result rows (rows.parquet) below it
+no result rows (rows.parquet) of a finished job below it
 """
 
 from __future__ import annotations
@@ -82,11 +86,14 @@ class Report:
         By category: "tables", "summaries", "charts", "tours", "comparison", "readme".
     summary : DataFrame
         The minimum-cost tour of every env x FOV x method (`summary_frame` plus
-        ``table_seconds``).
+        ``table_seconds`` and ``merge_seconds``, see `_job_times`).
     findings : list of Finding
         The six findings on our numbers.
     notes : list of str
-        Everything the README lists under "Notes" (dropped rows, missing maps).
+        Everything the README lists under "Notes" (skipped unfinished jobs, dropped
+        rows, missing maps).
+    levels : dict of str to int
+        Number L of flight levels 1..L of each environment (finding 5).
     """
 
     out_dir: Path
@@ -94,10 +101,26 @@ class Report:
     summary: pd.DataFrame
     findings: list[Finding]
     notes: list[str] = field(default_factory=list)
+    levels: dict[str, int] = field(default_factory=dict)
 
     @property
     def all_files(self) -> list[Path]:
         return [p for ps in self.files.values() for p in ps]
+
+
+def _unfinished(results_dir: Path) -> list[Path]:
+    """Job folders (holding any file a job writes) that are not finished, sorted."""
+    dirs = {p.parent for name in (results.ROWS_FILE, results.WAYPOINTS_FILE,
+                                  results.MCAP_FILE, results.DONE_FILE)
+            for p in results.find_files(results_dir, name)}
+    return sorted(d for d in dirs if not results.is_done(d))
+
+
+def _skipped_note(results_dir: Path, dirs: list[Path], limit: int = 20) -> str:
+    names = [d.relative_to(results_dir).as_posix() or "." for d in dirs]
+    more = f" and {len(names) - limit} more" if len(names) > limit else ""
+    return (f"{len(names)} unfinished job folders (no done.json with status done) were "
+            f"skipped: {', '.join(names[:limit])}{more}")
 
 
 def _job_dirs(results_dir: Path) -> dict[tuple[str, str], Path]:
@@ -106,6 +129,8 @@ def _job_dirs(results_dir: Path) -> dict[tuple[str, str], Path]:
     out: dict[tuple[str, str], Path] = {}
     for p in results.find_files(results_dir, results.ROWS_FILE):
         d = p.parent
+        if not results.is_done(d):
+            continue
         out[(d.parent.name, d.name)] = d
         out.setdefault(("", d.name), d)
     return out
@@ -119,7 +144,7 @@ def _done_records(df: pd.DataFrame, dirs) -> dict[tuple[str, str], dict]:
     out = {}
     for campaign, job in df[["campaign", "job"]].drop_duplicates().itertuples(index=False):
         d = _job_dir(dirs, str(campaign), str(job))
-        f = d / "done.json" if d is not None else None
+        f = d / results.DONE_FILE if d is not None else None
         if f is None or not f.is_file():
             continue
         try:
@@ -138,7 +163,7 @@ def _job_config(d: Path | None) -> dict | None:
             return yaml.safe_load(hydra.read_text(encoding="utf-8"))
         except (OSError, yaml.YAMLError):
             pass
-    mcap = d / "log.mcap"
+    mcap = d / results.MCAP_FILE
     if mcap.is_file():
         try:
             from dicpp.io.mcap_log import read_config
@@ -161,6 +186,43 @@ def _environment(name: str, d: Path | None) -> tuple[Environment | None, str]:
     if name in BUILTIN_NAMES:
         return load_builtin(name), ""
     return None, f"map of {name!r} not found (not built in, no env.path in the job's config)"
+
+
+def _job_times(summary: pd.DataFrame, df: pd.DataFrame, jobs) -> dict[str, list[float]]:
+    """``table_seconds`` and ``merge_seconds`` of the job of every summary row.
+
+    Table time: the sum of the job's ``stage_seconds`` (nan without ``done.json``).
+    Merge time: its ``stage_seconds["merge"]``, else the sum of ``sec_merge`` over the
+    job's rows (the merge stage is computed once per row). Both nan for a summary row
+    without a feasible tour.
+    """
+    table, merge = [], []
+    for r in summary.itertuples(index=False):
+        if not r.row_key:
+            table.append(float("nan"))
+            merge.append(float("nan"))
+            continue
+        row = df[df["row_key"] == r.row_key].iloc[0]
+        key = (str(row["campaign"]), str(row["job"]))
+        st = (jobs.get(key) or {}).get("stage_seconds") or {}
+        table.append(sum(float(v) for v in st.values()) if st else float("nan"))
+        if "merge" in st:
+            merge.append(float(st["merge"]))
+        else:
+            mine = df[(df["campaign"].astype(str) == key[0]) & (df["job"].astype(str) == key[1])]
+            merge.append(float(mine["sec_merge"].astype(float).fillna(0.0).sum()))
+    return {"table_seconds": table, "merge_seconds": merge}
+
+
+def _flight_levels(df: pd.DataFrame) -> dict[str, int]:
+    """L of the flight levels 1..L of each environment: the top level of any of its rows.
+
+    Every row counts, not only the best tours (which may all avoid the top level). A
+    campaign's grid runs every flight level of the map; with the heights restricted in
+    the configuration, L is the top level that was run.
+    """
+    top = df[["single_level", "two_level"]].astype(int).max(axis=1)
+    return {str(e): int(v) for e, v in top.groupby(df["env"].astype(str)).max().items()}
 
 
 def _clean_stale(out_dir: Path, written: set[Path]) -> None:
@@ -208,10 +270,15 @@ def write_report(
     """
     results_dir = Path(results_dir)
     out_dir = Path(out_dir) if out_dir is not None else results_dir / "report"
-    raw = results.load(results_dir)
+    raw = results.load(results_dir, done_only=True)
+    skipped = _unfinished(results_dir)
     if raw.empty:
-        raise ReportInputError(f"{results_dir}: no result rows (rows.parquet) below it")
+        why = f" ({_skipped_note(results_dir, skipped)})" if skipped else ""
+        raise ReportInputError(f"{results_dir}: no result rows (rows.parquet) of a finished "
+                               f"job below it{why}")
     df, notes = prepare(raw)
+    if skipped:
+        notes.insert(0, _skipped_note(results_dir, skipped))
     dirs = _job_dirs(results_dir)
     jobs = _done_records(df, dirs)
     files: dict[str, list[Path]] = {k: [] for k in
@@ -235,15 +302,7 @@ def write_report(
 
     # Tables 5.8-5.10 layout, with the job's table time beside the tour time.
     summary = summary_frame(df)
-    table_sec = []
-    for r in summary.itertuples(index=False):
-        rec = None
-        if r.row_key:
-            row = df[df["row_key"] == r.row_key].iloc[0]
-            rec = jobs.get((str(row["campaign"]), str(row["job"])))
-        st = (rec or {}).get("stage_seconds")
-        table_sec.append(sum(float(v) for v in st.values()) if st else float("nan"))
-    summary = summary.assign(table_seconds=table_sec)
+    summary = summary.assign(**_job_times(summary, df, jobs))
     summaries_md = {}
     for m in METHODS:
         if not (summary["method"] == m).any():
@@ -260,7 +319,7 @@ def write_report(
 
     # Tour figures of the optimal tours.
     if tours:
-        wp_all = results.load_waypoints(results_dir)
+        wp_all = results.load_waypoints(results_dir, done_only=True)
         groups = dict(tuple(wp_all.groupby("row_key", sort=False))) if len(wp_all) else {}
         envs: dict[tuple[str, Path | None], tuple[Environment | None, str]] = {}
         for r in summary.itertuples(index=False):
@@ -283,7 +342,8 @@ def write_report(
             path = out_dir / "tours" / f"{config_tag(r.env, r.alpha_deg)}_{r.method}.png"
             files["tours"].append(save_tour_figure(wp, env, path, title=title, dpi=tour_dpi))
 
-    findings = check_findings(summary)
+    levels = _flight_levels(df)
+    findings = check_findings(summary, levels=levels)
     comp = out_dir / "comparison.md"
     write_text_atomic(comp, comparison_markdown(summary, grids, findings, thesis))
     files["comparison"] = [comp]
@@ -293,8 +353,8 @@ def write_report(
     readme = out_dir / "README.md"
     files["readme"] = [readme]
     text = render_readme(meta, out_dir, files, summaries_md,
-                         findings_markdown(findings, check_findings(thesis.findings_frame())),
+                         findings_markdown(findings, thesis.findings()),
                          notes, errors)
     write_text_atomic(readme, text)
     _clean_stale(out_dir, {p.resolve() for ps in files.values() for p in ps})
-    return Report(out_dir, files, summary, findings, notes)
+    return Report(out_dir, files, summary, findings, notes, levels)

@@ -32,7 +32,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from dicpp.io.atomic import atomic_file
-from dicpp.report.data import METHOD_LABELS, METHODS, alpha_label
+from dicpp.report.data import METHOD_LABELS, METHODS, alpha_label, safe_name
 
 __all__ = ["CHART_SIZE", "chart_pixels", "save_figure", "save_time_charts", "time_chart"]
 
@@ -115,7 +115,7 @@ def save_time_charts(summary: pd.DataFrame, out_dir: str | Path, *, dpi: float =
     written = []
     for env in sorted(summary["env"].astype(str).unique()):
         fig = time_chart(summary, env)
-        stem = "".join(c if c.isalnum() or c in "-_" else "-" for c in env)
+        stem = safe_name(env)
         for ext in ("png", "pdf"):
             written.append(save_figure(fig, out_dir / f"time_{stem}.{ext}", dpi=dpi))
     return written

@@ -16,7 +16,7 @@ from __future__ import annotations
 import pandas as pd
 
 from dicpp.report.data import METHOD_LABELS, alpha_label, fmt_cost, fmt_seconds, two_label
-from dicpp.report.findings import Finding, check_findings
+from dicpp.report.findings import Finding
 from dicpp.report.tables import ConfigTable, markdown_table
 from dicpp.report.thesis import ThesisData, load_thesis
 
@@ -103,7 +103,7 @@ def comparison_markdown(
         Default `load_thesis`.
     """
     th = thesis or load_thesis()
-    theirs = check_findings(th.findings_frame())
+    theirs = th.findings()
     out = ["# Comparison with the thesis", "", INTRO, "",
            "Costs are in cell units, as in the thesis; times are the computational "
            "time of the minimum-cost tour (ours: the sum of the stage seconds that tour "

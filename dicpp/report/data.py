@@ -42,6 +42,7 @@ __all__ = [
     "fmt_cost",
     "fmt_seconds",
     "prepare",
+    "safe_name",
     "single_label",
     "two_label",
     "usable",
@@ -79,10 +80,18 @@ def alpha_label(alpha: float) -> str:
     return f"{alpha:g}°"
 
 
+def safe_name(name: str) -> str:
+    """``name`` usable in a file name: every character but letters, digits, - and _ -> "-".
+
+    >>> safe_name("B/2 x")
+    'B-2-x'
+    """
+    return "".join(c if c.isalnum() or c in "-_" else "-" for c in str(name))
+
+
 def config_tag(env: str, alpha: float) -> str:
-    """File-name stem of an environment x FOV: ``A_fov60`` (unsafe characters replaced)."""
-    safe = "".join(c if c.isalnum() or c in "-_" else "-" for c in str(env))
-    return f"{safe}_fov{alpha:g}"
+    """File-name stem of an environment x FOV: ``A_fov60`` (`safe_name` of the env)."""
+    return f"{safe_name(env)}_fov{alpha:g}"
 
 
 def computational_time(df: pd.DataFrame) -> pd.Series:

@@ -7,7 +7,8 @@ results, `dicpp.report.thesis.ThesisData.findings_frame` for the thesis's), and
 returns one `Finding` per claim. A claim is a set of comparisons; its verdict is
 "holds" when every comparison agrees with it, "fails" when none does, "partly
 (k of n)" otherwise, and "not testable" when the data has none (a method or a
-second FOV missing, or times not published).
+second FOV missing, times not published, or the number of flight levels not
+given).
 
 The comparisons:
 
@@ -18,17 +19,28 @@ The comparisons:
    covering points (when known) and takes less time;
 5. per environment, merge and FOV: with the narrowest FOV (60 deg in the thesis)
    both heights of the best tour are high, with the widest (85 deg) both are low
-   or middle. With flight levels 1..L, "high" means above (L + 1) / 2 (levels 4
-   and 5 of 1..5), "low or middle" the others;
+   or middle. With flight levels 1..L of that environment (``levels``), "high"
+   means above (L + 1) / 2 (levels 4 and 5 of 1..5), "low or middle" the others.
+   L is a property of the map, not of the best tours: it must be given, because
+   the best tours may all avoid the top level;
 6. per environment x FOV: the TSP over the union costs less than both merges.
 
-Times (claims 2-4): when the summary has a ``table_seconds`` column (our results:
+Times of claim 2: when the summary has a ``merge_seconds`` column (our results:
+the merge stage of the job, ``done.json`` ``stage_seconds["merge"]``) the two
+merges' stage times are compared, printed in milliseconds. The Merge 1 and Merge 2
+jobs of one environment x FOV share every other stage (coverage sets, Art Gallery,
+Theta*, the zone TSPs) through the stage cache, and cached stages count at their
+cold cost, so their whole-table times differ only by the merge stage: a few
+milliseconds in tens of seconds, which a whole-table comparison would print as
+"22.5 s vs 22.5 s". Without it (the thesis publishes only the best tours' times,
+Tables 5.8-5.10) the times of claims 3-4 are compared.
+
+Times of claims 3-4: when the summary has a ``table_seconds`` column (our results:
 the job's time for its whole grid, every stage once, cached stages at their cold
 cost) that is what is compared, because it is what a method costs to produce its
 table; a single best tour's time is mostly its shares of stages that every method
 shares (sensing, Theta*), so comparing it would compare noise. Without that column
-(the thesis publishes only the best tours' times, Tables 5.8-5.10) the best tour's
-``seconds`` are compared.
+the best tour's ``seconds`` are compared.
 
 Examples
 --------
@@ -37,9 +49,9 @@ Examples
 ...                   "method": ["merge1", "merge2"], "cost": [10.0, 9.0],
 ...                   "single_level": [5, 5], "two_level": [4, 4],
 ...                   "seconds": [1.0, 2.0], "n_points": [7, 7]})
->>> f = check_findings(s)
->>> f[0].verdict, f[1].verdict, f[2].verdict
-('holds', 'holds', 'not testable')
+>>> f = check_findings(s, levels=5)
+>>> f[0].verdict, f[1].verdict, f[2].verdict, f[4].verdict
+('holds', 'holds', 'not testable', 'not testable')
 """
 
 from __future__ import annotations
@@ -146,16 +158,28 @@ def _f1(idx) -> Finding:
 
 
 def _t(row: dict) -> float:
-    """The time compared for claims 2-4 (see the module docstring)."""
+    """The time compared for claims 3-4, and 2 without merge seconds (module docstring)."""
     t = row.get("table_seconds", math.nan)
     return float(t) if _finite(t) else float(row["seconds"])
+
+
+def _merge_t(row: dict) -> float:
+    """The merge stage's seconds of claim 2, nan when not known (module docstring)."""
+    t = row.get("merge_seconds", math.nan)
+    return float(t) if _finite(t) else math.nan
 
 
 def _f2(idx) -> Finding:
     res = []
     for env, a in _configs(idx):
         m1, m2 = idx.get((env, a, "merge1")), idx.get((env, a, "merge2"))
-        if m1 and m2 and _finite(_t(m1)) and _finite(_t(m2)):
+        if not (m1 and m2):
+            continue
+        s1, s2 = _merge_t(m1), _merge_t(m2)
+        if math.isfinite(s1) and math.isfinite(s2):
+            res.append((s1 < s2, f"{env} {alpha_label(a)}: merge stage Merge 1 "
+                                 f"{1e3 * s1:.3f} ms vs Merge 2 {1e3 * s2:.3f} ms"))
+        elif _finite(_t(m1)) and _finite(_t(m2)):
             res.append((_t(m1) < _t(m2),
                         f"{env} {alpha_label(a)}: Merge 1 {fmt_seconds(_t(m1))} s vs "
                         f"Merge 2 {fmt_seconds(_t(m2))} s"))
@@ -207,18 +231,25 @@ def _f4(idx) -> Finding:
     return _finding(4, res, "needs two FOVs with times of the same method")
 
 
-def _f5(idx) -> Finding:
+def _levels_of(levels: dict[str, int] | int | None, env: str) -> int | None:
+    if levels is None:
+        return None
+    if isinstance(levels, dict):
+        v = levels.get(env)
+        return None if v is None else int(v)
+    return int(levels)
+
+
+def _f5(idx, levels: dict[str, int] | int | None) -> Finding:
     res = []
     alphas = sorted({a for _, a, _ in idx})
-    levels = [max(r["single_level"], r["two_level"]) for r in idx.values()
-              if _finite(r["cost"])]
-    if len(alphas) >= 2 and levels:
-        top = max(levels)
-        cut = (top + 1) / 2
+    if len(alphas) >= 2:
         lo, hi = alphas[0], alphas[-1]
         for env, a in _configs(idx):
-            if a not in (lo, hi):
+            top = _levels_of(levels, env)
+            if a not in (lo, hi) or top is None:
                 continue
+            cut = (top + 1) / 2
             for m in _MERGES:
                 r = idx.get((env, a, m))
                 if not (r and _finite(r["cost"])):
@@ -228,8 +259,10 @@ def _f5(idx) -> Finding:
                 want = "high" if a == lo else "low/middle"
                 res.append((ok, f"{env} {alpha_label(a)} {METHOD_LABELS[m]}: Single "
                                 f"h{r['single_level']}, Two {two_label(r['two_level'])} "
-                                f"(want {want})"))
-    return _finding(5, res, "needs two FOVs with feasible merged tours")
+                                f"(want {want} of h1..h{top})"))
+    why = ("needs two FOVs with feasible merged tours" if levels is not None
+           else "the number of flight levels of the environments was not given")
+    return _finding(5, res, why)
 
 
 def _f6(idx) -> Finding:
@@ -245,7 +278,24 @@ def _f6(idx) -> Finding:
     return _finding(6, res, "no environment x FOV has feasible tours of the TSP and both merges")
 
 
-def check_findings(summary: pd.DataFrame) -> list[Finding]:
-    """The six findings of issue 6 on a table of best tours (module docstring)."""
+def check_findings(
+    summary: pd.DataFrame, *, levels: dict[str, int] | int | None = None
+) -> list[Finding]:
+    """The six findings of issue 6 on a table of best tours (module docstring).
+
+    Parameters
+    ----------
+    summary : DataFrame
+        One best tour per (env, alpha_deg, method) (module docstring); optional
+        columns ``merge_seconds`` (claim 2) and ``table_seconds`` (claims 3-4).
+    levels : dict of str to int, or int, optional
+        Number L of flight levels (1..L) of each environment, or one L for all;
+        claim 5 needs it (an environment missing from the dict is not tested).
+
+    Returns
+    -------
+    list of Finding
+        Claims 1..6 in order.
+    """
     idx = _index(summary)
-    return [_f1(idx), _f2(idx), _f3(idx), _f4(idx), _f5(idx), _f6(idx)]
+    return [_f1(idx), _f2(idx), _f3(idx), _f4(idx), _f5(idx, levels), _f6(idx)]

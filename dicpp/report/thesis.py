@@ -11,7 +11,8 @@ Chapter 5 (its header says how); this module only reads it. `load_thesis` gives
 
 `ThesisData.findings_frame` is the thesis side of the findings check: costs and
 heights from the grids (the complete data), seconds from the summary tables,
-the TSP over the union from Table 5.10 (it has no grid). `ThesisData.inconsistencies`
+the TSP over the union from Table 5.10 (it has no grid); `ThesisData.findings`
+checks them with the 5 flight levels of the thesis's tables. `ThesisData.inconsistencies`
 lists the summary entries that disagree with their own grid.
 
 Examples
@@ -36,6 +37,7 @@ import pandas as pd
 import yaml
 
 from dicpp.report.data import METHOD_LABELS, alpha_label, single_label, two_label
+from dicpp.report.findings import Finding, check_findings
 from dicpp.report.tables import ConfigTable
 
 __all__ = ["DATA_FILE", "ThesisData", "load_thesis"]
@@ -52,6 +54,16 @@ class ThesisData:
     table_ref: dict[tuple[str, float], str]
     summaries: pd.DataFrame
     missing: list[dict] = field(default_factory=list)
+    levels: tuple[int, ...] = (1, 2, 3, 4, 5)
+
+    @property
+    def n_levels(self) -> int:
+        """Number L of flight levels 1..L of the thesis's maps (5; finding 5 needs it)."""
+        return max(self.levels)
+
+    def findings(self) -> list[Finding]:
+        """The six findings on the thesis's numbers (`findings_frame`, `n_levels`)."""
+        return check_findings(self.findings_frame(), levels=self.n_levels)
 
     def summary_ref(self, method: str) -> str | None:
         """Table number of the summary of ``method`` ("5.8" for merge1), or None."""
@@ -163,4 +175,5 @@ def load_thesis() -> ThesisData:
                              alpha_deg=float(r["alpha_deg"]), cost=float(r["cost"]),
                              single_level=int(r["single_level"]),
                              two_level=int(r["two_level"]), seconds=float(r["seconds"])))
-    return ThesisData(str(d["source"]), grids, refs, pd.DataFrame(rows), list(d["missing"]))
+    return ThesisData(str(d["source"]), grids, refs, pd.DataFrame(rows), list(d["missing"]),
+                      levels)
