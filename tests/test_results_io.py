@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 from mcap.reader import make_reader
 
-import dicpp.io.atomic as atomic_module
+import dicpp._atomic as atomic_module
 from dicpp import results
 from dicpp.io import (
     ROW_COLUMNS,

@@ -16,8 +16,6 @@ True
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +24,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from scipy import ndimage
 
+from dicpp._atomic import atomic_file
 from dicpp.world.environment import Environment
 
 __all__ = ["FIGSIZE", "ZONE_COLOURS", "figure_pixels", "draw_levels", "save_levels_figure"]
@@ -151,14 +150,6 @@ def save_levels_figure(env: Environment, path: str | Path, *, dpi: float = 100) 
     path = Path(path)
     fmt = path.suffix.lower().lstrip(".")
     fig = draw_levels(env)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fig.savefig(fh, format=fmt, dpi=dpi)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_file(path, "wb") as fh:
+        fig.savefig(fh, format=fmt, dpi=dpi)
     return path

@@ -53,6 +53,7 @@ import numpy as np
 import yaml
 from PIL import Image, UnidentifiedImageError
 
+from dicpp._atomic import atomic_file
 from dicpp.errors import (
     DepotError,
     DicppError,
@@ -682,16 +683,8 @@ def save_npz(env: Environment, path: str | os.PathLike) -> None:
         arrays["zone_labels"] = env.division.labels()
         arrays["zone_types"] = np.array([z.type for z in env.division], dtype=np.int64)
         arrays["zone_names"] = np.array([z.name for z in env.division], dtype=np.str_)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez_compressed(fh, **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_file(path, "wb") as fh:
+        np.savez_compressed(fh, **arrays)
 
 
 def _load_npz(path, validate, unreachable, downsample_mode, rule, max_size, factor):
