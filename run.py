@@ -6,7 +6,7 @@
     python run.py env=custom env.path=DIR merge=whole_map heights.two=3
 
 Configuration: conf/ (groups env, fov, merge, heights, tsp, campaign; schema
-dicpp.config.JobConfig). Results: results/runs/<campaign>/<job>/ (README,
+dicpp.campaign.config.JobConfig). Results: results/runs/<campaign>/<job>/ (README,
 "Running campaigns").
 """
 
@@ -24,8 +24,8 @@ from hydra.types import RunMode
 from omegaconf import MISSING, DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from dicpp.campaign import JobOutcome, run_job
-from dicpp.config import EnvConfig, JobConfig, job_name
+from dicpp.campaign.config import EnvConfig, JobConfig, job_name
+from dicpp.campaign.job import JobOutcome, run_job
 from dicpp.errors import DicppError
 
 log = logging.getLogger("dicpp.run")
@@ -58,7 +58,7 @@ def _basename(path) -> str:
 
 
 def register_configs() -> None:
-    """Register the schema (`dicpp.config.JobConfig`) and the resolvers conf/ uses.
+    """Register the schema (`dicpp.campaign.config.JobConfig`) and the resolvers conf/ uses.
 
     Safe to call more than once.
     """

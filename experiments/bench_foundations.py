@@ -18,8 +18,8 @@ import time
 import numba
 import numpy as np
 
-from dicpp.sensing import coverage_levels
-from dicpp.thetastar import distance_matrix, theta_star
+from dicpp.geometry.sensing import coverage_levels
+from dicpp.geometry.thetastar import distance_matrix, theta_star
 from dicpp.world.builtin import load_builtin
 
 

@@ -4,7 +4,7 @@ Prints median wall-clock times (numba compilation excluded by a warm-up):
 
 * one single-source Basic Theta* over the whole grid (target < 20 ms),
 * all pairs among 300 random free points at levels 1..5 plus the depot, on
-  2 threads, via `dicpp.thetastar.distance_matrix` (target < 3 s),
+  2 threads, via `dicpp.geometry.thetastar.distance_matrix` (target < 3 s),
 * the same for the 26-connected Dijkstra, for comparison,
 * how much longer 26-connected paths are than Theta* paths, and how asymmetric
   the raw Theta* distances are.
@@ -22,8 +22,8 @@ import time
 import numba
 import numpy as np
 
-from dicpp import _theta_kernels as tk
-from dicpp.thetastar import _grid, distance_matrix, theta_star
+from dicpp.geometry import _theta_kernels as tk
+from dicpp.geometry.thetastar import _grid, distance_matrix, theta_star
 from dicpp.world import Environment
 
 

@@ -4,7 +4,7 @@ For every configuration (environment, alpha): the whole-map TwoHeights row ("CPP
 the entire map"), the zone tours, and one table per merge method (rows SingleHeight
 h1..h5 of the type-1 zone, columns TwoHeights h1, h1,2 .. h1,5 of the type-2 zone),
 then the stage seconds. Every tour (zone tours, merged tours, whole-map tours) is
-checked with `dicpp.tour.validate` against the ground it must cover; the last line
+checked with `dicpp.planning.tour.validate` against the ground it must cover; the last line
 says how many were.
 
 Run:  .venv/bin/python experiments/plan_tables.py [--envs A B C] [--alphas 60 85]
@@ -29,9 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-from dicpp.coverage import PlanningContext
-from dicpp.plan import plan_configuration, whole_map_row
-from dicpp.tour import validate
+from dicpp.planning.configuration import plan_configuration, whole_map_row
+from dicpp.planning.tour import validate
+from dicpp.planning.zones import PlanningContext
 from dicpp.world import load_builtin
 
 

@@ -1,4 +1,4 @@
-"""Tests of dicpp.artgallery: greedy set cover and the Art Gallery wrapper.
+"""Tests of dicpp.planning.artgallery: greedy set cover and the Art Gallery wrapper.
 
 Expected answers come from a plainly written brute-force greedy (every gain recomputed
 from scratch at every step), exhaustive search over subsets for the optimum, and
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from dicpp.artgallery import (
+from dicpp.planning.artgallery import (
     CoverInputError,
     _greedy_kernel,
     _greedy_reference,
@@ -318,7 +318,7 @@ def test_art_gallery_bad_inputs():
 
 
 def test_art_gallery_on_real_coverage_sets_if_sensing_is_present():
-    sensing = pytest.importorskip("dicpp.sensing")
+    sensing = pytest.importorskip("dicpp.geometry.sensing")
     from dicpp.world import Environment
 
     occ = np.zeros((3, 8, 9), bool)

@@ -10,7 +10,8 @@ import pytest
 from PIL import Image
 
 from dicpp.errors import MapFormatError, UnreachableCellError, ZoneTypeError
-from dicpp.world import io, validate
+from dicpp.world import mapfolder as io
+from dicpp.world import validate
 from dicpp.world.__main__ import main
 from dicpp.world.buildings import (
     Box,

@@ -11,10 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import dicpp.campaign as campaign
-from dicpp.cache import StageCache
-from dicpp.campaign import grid_table, load_env, run_job
-from dicpp.config import (
+import dicpp.campaign.job as campaign
+from dicpp.campaign.cache import StageCache
+from dicpp.campaign.config import (
     ConfigError,
     EnvConfig,
     FovConfig,
@@ -24,10 +23,11 @@ from dicpp.config import (
     MergeMethod,
     config_hash,
 )
+from dicpp.campaign.job import grid_table, load_env, run_job
+from dicpp.campaign.store import load
 from dicpp.io.mcap_log import read_config, read_tours
 from dicpp.io.results import ROW_COLUMNS, read_rows, read_waypoints, tour_from_waypoints
-from dicpp.results import load
-from dicpp.tour import TourValidationError, validate
+from dicpp.planning.tour import TourValidationError, validate
 from dicpp.world import Division, Environment, Zone, save
 
 ROOT = Path(__file__).resolve().parent.parent

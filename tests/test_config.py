@@ -16,7 +16,7 @@ from hydra.errors import ConfigCompositionException, MissingConfigException
 from omegaconf import OmegaConf
 from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 
-from dicpp.config import (
+from dicpp.campaign.config import (
     ConfigError,
     EnvConfig,
     FovConfig,

@@ -22,7 +22,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dicpp.coverage import (
+from dicpp.planning.tour import validate
+from dicpp.planning.zones import (
     PlanInputError,
     PlanningContext,
     single_height,
@@ -30,7 +31,6 @@ from dicpp.coverage import (
     two_heights,
     whole_map,
 )
-from dicpp.tour import validate
 from dicpp.world import Division, Environment, Zone
 from dicpp.world import validate as validate_env
 

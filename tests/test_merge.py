@@ -1,4 +1,4 @@
-"""Merge 1, Merge 2, the TSP over the union and pairwise zone merging (dicpp.merge)."""
+"""Merge 1, Merge 2, the TSP over the union and pairwise zone merging (dicpp.planning.merge)."""
 
 from __future__ import annotations
 
@@ -7,10 +7,10 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from dicpp._reference import segment_free_ref
 from dicpp.errors import DicppError
-from dicpp.merge import MergeInputError, merge1, merge2, merge_zones, tsp_union
-from dicpp.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, PointTable, tour_from_sequence
+from dicpp.geometry._segment_reference import segment_free_ref
+from dicpp.planning.merge import MergeInputError, merge1, merge2, merge_zones, tsp_union
+from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, PointTable, tour_from_sequence
 from dicpp.world import Environment
 
 # -- fixtures ---------------------------------------------------------------------------

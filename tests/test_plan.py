@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from test_coverage import DEPOT, C, R, hand_env, shed_env, xyz  # tests/ is on sys.path
 
-import dicpp.merge as merge_mod
-from dicpp import coverage as coverage_mod
-from dicpp.coverage import PlanInputError, PlanningContext
-from dicpp.plan import NotDividedError, plan_configuration, whole_map_row
-from dicpp.tour import validate
+import dicpp.planning.merge as merge_mod
+from dicpp.planning import zones as coverage_mod
+from dicpp.planning.configuration import NotDividedError, plan_configuration, whole_map_row
+from dicpp.planning.tour import validate
+from dicpp.planning.zones import PlanInputError, PlanningContext
 from dicpp.world import Division, Zone
 
 EVERYTHING = np.ones((R, C), bool)

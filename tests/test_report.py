@@ -18,8 +18,15 @@ import pandas as pd
 import pytest
 from PIL import Image
 
-from dicpp import results
-from dicpp.config import CampaignConfig, EnvConfig, FovConfig, JobConfig, MergeConfig, MergeMethod
+from dicpp.campaign import store as results
+from dicpp.campaign.config import (
+    CampaignConfig,
+    EnvConfig,
+    FovConfig,
+    JobConfig,
+    MergeConfig,
+    MergeMethod,
+)
 from dicpp.io.results import rows_frame
 from dicpp.report import ReportInputError, check_findings, load_thesis, write_report
 from dicpp.report.__main__ import main
@@ -59,7 +66,7 @@ def stored(tmp_path_factory):
             cfg = JobConfig(env=EnvConfig(name="tiny", path=str(root / "maps" / "tiny")),
                             fov=FovConfig(alpha_deg=a), merge=MergeConfig(MergeMethod(m)),
                             campaign=CampaignConfig("test"))
-            from dicpp.campaign import run_job
+            from dicpp.campaign.job import run_job
 
             run_job(cfg, res / "runs" / "test" / cfg.job_name, cache_dir=root / "cache")
     rep = write_report(res, root / "out", dpi=DPI, tour_dpi=TOUR_DPI)

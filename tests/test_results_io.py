@@ -13,7 +13,8 @@ import pytest
 from mcap.reader import make_reader
 
 import dicpp._atomic as atomic_module
-from dicpp import results
+from dicpp._atomic import atomic_file
+from dicpp.campaign import store as results
 from dicpp.io import (
     ROW_COLUMNS,
     ROW_SCHEMA,
@@ -34,9 +35,8 @@ from dicpp.io import (
     write_rows,
     write_waypoints,
 )
-from dicpp.io.atomic import atomic_file
 from dicpp.io.mcap_log import SCHEMAS, tour_topic
-from dicpp.tour import KIND_COVER, KIND_VIA, PointTable, tour_from_sequence
+from dicpp.planning.tour import KIND_COVER, KIND_VIA, PointTable, tour_from_sequence
 from dicpp.world import Environment
 
 KIND_NAMES = {0: "depot", 1: "cover", 2: "via"}

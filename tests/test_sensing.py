@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from dicpp import _kernels
-from dicpp._reference import segment_free_ref
-from dicpp.sensing import coverage, ground_radius
+from dicpp.geometry import _segment_kernels as _kernels
+from dicpp.geometry._segment_reference import segment_free_ref
+from dicpp.geometry.sensing import coverage, ground_radius
 from dicpp.world import Environment
 
 

@@ -15,11 +15,11 @@ import pytest
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
-from dicpp import _kernels
-from dicpp import _theta_kernels as tk
-from dicpp._reference import segment_free_ref
 from dicpp.errors import UnreachableCellError
-from dicpp.thetastar import distance_matrix, path_length, theta_star
+from dicpp.geometry import _segment_kernels as _kernels
+from dicpp.geometry import _theta_kernels as tk
+from dicpp.geometry._segment_reference import segment_free_ref
+from dicpp.geometry.thetastar import distance_matrix, path_length, theta_star
 from dicpp.world import Environment
 
 NEIGHBOURS = [
@@ -72,7 +72,7 @@ class RefGrid:
 
 
 def theta_star_ref(grid: RefGrid, source):
-    """Basic Theta* with re-opening and chain-length g (see dicpp._theta_kernels)."""
+    """Basic Theta* with re-opening and chain-length g (see dicpp.geometry._theta_kernels)."""
     source = tuple(int(v) for v in source)
     g = {source: 0.0}
     parent = {source: None}

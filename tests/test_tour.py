@@ -1,7 +1,7 @@
-"""Tests of dicpp.tour.validate and its kernels (dicpp._tour_kernels).
+"""Tests of dicpp.planning.tour.validate and its kernels (dicpp.planning._tour_kernels).
 
 Expected answers: coverage of a tiny map worked out by hand (the geometry is in the
-comments), the exact rational segment test of dicpp._reference for everything
+comments), the exact rational segment test of dicpp.geometry._segment_reference for everything
 else, and tours corrupted one way at a time, each of which must be rejected by the
 check that names it.
 """
@@ -13,11 +13,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from dicpp import _kernels
-from dicpp import _tour_kernels as tk
-from dicpp.artgallery import art_gallery
-from dicpp.sensing import coverage
-from dicpp.tour import (
+from dicpp.geometry import _segment_kernels as _kernels
+from dicpp.geometry.sensing import coverage
+from dicpp.planning import _tour_kernels as tk
+from dicpp.planning.artgallery import art_gallery
+from dicpp.planning.tour import (
     KIND_COVER,
     KIND_DEPOT,
     KIND_VIA,

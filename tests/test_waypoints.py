@@ -20,7 +20,7 @@ from dicpp.io import (
     write_waypoints_csv,
     write_waypoints_json,
 )
-from dicpp.tour import PointTable, TourValidationError, tour_from_sequence
+from dicpp.planning.tour import PointTable, TourValidationError, tour_from_sequence
 from dicpp.world import Environment
 
 

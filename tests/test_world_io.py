@@ -1,4 +1,4 @@
-"""Map folders, .npz files, block downsampling and save/load round trips (dicpp.world.io)."""
+"""Map folders, .npz files, block downsampling and save/load round trips (dicpp.world.mapfolder)."""
 
 from __future__ import annotations
 

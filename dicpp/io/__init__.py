@@ -5,7 +5,6 @@ Every writer is atomic (a temp file in the target folder, then ``os.replace``), 
 an interrupted run never leaves a half-written file in place of a good one.
 """
 
-from dicpp.io.atomic import atomic_file, is_temp, write_bytes_atomic, write_text_atomic
 from dicpp.io.mcap_log import (
     McapLog,
     McapLogError,
@@ -50,11 +49,6 @@ __all__ = [
     "write_waypoints_json",
     "read_waypoints_csv",
     "read_waypoints_json",
-    # atomic writes
-    "atomic_file",
-    "is_temp",
-    "write_bytes_atomic",
-    "write_text_atomic",
     # result tables (Parquet)
     "ROW_SCHEMA",
     "ROW_COLUMNS",

@@ -47,7 +47,7 @@ Examples
 >>> import tempfile, pathlib
 >>> import numpy as np
 >>> from dicpp.world import Environment
->>> from dicpp.tour import PointTable, tour_from_sequence
+>>> from dicpp.planning.tour import PointTable, tour_from_sequence
 >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0, name="tiny")
 >>> tour = tour_from_sequence(PointTable.build(env, [[1, 2, 2]]), [1], zone="all")
 >>> path = pathlib.Path(tempfile.mkdtemp()) / "log.mcap"
@@ -81,10 +81,10 @@ from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
 from dicpp import __version__
+from dicpp._atomic import atomic_file
 from dicpp.errors import DicppError
-from dicpp.io.atomic import atomic_file
 from dicpp.io.waypoints import waypoint_rows
-from dicpp.tour import Tour
+from dicpp.planning.tour import Tour
 from dicpp.world.environment import Environment
 
 __all__ = [

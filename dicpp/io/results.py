@@ -7,7 +7,7 @@ per polyline vertex of every stored tour, keyed by the result row's ``row_key``;
 it is built from `dicpp.io.waypoints.waypoint_rows`, so the CSV/JSON exports and
 the Parquet table agree vertex for vertex.
 
-Every writer is atomic (`dicpp.io.atomic`): a failed write leaves the earlier
+Every writer is atomic (`dicpp._atomic`): a failed write leaves the earlier
 file, if any, untouched.
 
 Examples
@@ -15,7 +15,7 @@ Examples
 >>> import tempfile, pathlib
 >>> import numpy as np
 >>> from dicpp.world import Environment
->>> from dicpp.tour import PointTable, tour_from_sequence
+>>> from dicpp.planning.tour import PointTable, tour_from_sequence
 >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0, name="tiny")
 >>> tour = tour_from_sequence(PointTable.build(env, [[1, 2, 2]]), [1], zone="all")
 >>> wp = tour_waypoints_frame(env, tour, "tiny|60|merge1|1|1|0")
@@ -37,10 +37,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from dicpp._atomic import atomic_file
 from dicpp.errors import DicppError
-from dicpp.io.atomic import atomic_file
 from dicpp.io.waypoints import waypoint_rows
-from dicpp.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour
+from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour
 from dicpp.world.environment import Environment
 
 __all__ = [
@@ -64,7 +64,7 @@ __all__ = [
     "tour_from_waypoints",
 ]
 
-#: The files of one job's folder (`dicpp.campaign.run_job` writes them, `dicpp.results`
+#: The files of one job's folder (`dicpp.campaign.run_job` writes them, `dicpp.campaign.store`
 #: and the report read them); ``done.json`` is written last.
 ROWS_FILE = "rows.parquet"
 WAYPOINTS_FILE = "waypoints.parquet"

@@ -38,7 +38,7 @@ Examples
 >>> import csv, json, tempfile, pathlib
 >>> import numpy as np
 >>> from dicpp.world import Environment
->>> from dicpp.tour import PointTable, tour_from_sequence
+>>> from dicpp.planning.tour import PointTable, tour_from_sequence
 >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0, name="tiny")
 >>> tour = tour_from_sequence(PointTable.build(env, [[1, 2, 2]]), [1], zone="all")
 >>> [(w["kind"], w["x_m"], w["y_m"], w["z_m"], w["cover"]) for w in waypoint_rows(env, tour)]
@@ -63,9 +63,9 @@ from pathlib import Path
 
 import numpy as np
 
+from dicpp._atomic import write_text_atomic
 from dicpp.errors import DicppError
-from dicpp.io.atomic import write_text_atomic
-from dicpp.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour, TourValidationError
+from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour, TourValidationError
 from dicpp.world.environment import Environment
 
 __all__ = [

@@ -1,7 +1,7 @@
 """The report stage: the thesis's tables, charts and tour figures from stored results.
 
 ``python -m dicpp.report RESULTS_DIR [--out DIR]`` (or `write_report`) reads only
-what a campaign stored (`dicpp.results.load`, `dicpp.results.load_waypoints`,
+what a campaign stored (`dicpp.campaign.store.load`, `dicpp.campaign.store.load_waypoints`,
 each job's ``done.json`` and configuration) and writes ``RESULTS_DIR/report/``:
 README, comparison with the thesis, Tables 5.2-5.10 in Markdown and LaTeX,
 computational-time bar charts and Appendix-B style tour figures (see

@@ -4,7 +4,7 @@
 of finished jobs: those whose ``done.json`` exists with ``"status": "done"`` (the
 campaign writes it last, so a job folder without it was interrupted or is still
 running and its files may be partial or stale). Of those it reads the result rows
-and waypoints (`dicpp.results.load`, `dicpp.results.load_waypoints` with
+and waypoints (`dicpp.campaign.store.load`, `dicpp.campaign.store.load_waypoints` with
 ``done_only=True``), each job's ``done.json`` (wall and stage seconds) and its
 configuration (to find a custom map). The skipped job folders are named in the
 README's notes. It writes, each file atomically, into
@@ -41,9 +41,9 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from dicpp import results
+from dicpp._atomic import is_temp, write_text_atomic
+from dicpp.campaign import store as results
 from dicpp.errors import DicppError
-from dicpp.io.atomic import is_temp, write_text_atomic
 from dicpp.report.charts import save_time_charts
 from dicpp.report.comparison import comparison_markdown, findings_markdown
 from dicpp.report.data import (
@@ -265,7 +265,7 @@ def write_report(
     ------
     ReportInputError
         When there are no result rows.
-    dicpp.results.ResultsFileError
+    dicpp.campaign.store.ResultsFileError
         When the folder does not exist or a stored table is damaged.
     """
     results_dir = Path(results_dir)

@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from dicpp.io.atomic import atomic_file
+from dicpp._atomic import atomic_file
 from dicpp.report.data import METHOD_LABELS, METHODS, alpha_label, safe_name
 
 __all__ = ["CHART_SIZE", "chart_pixels", "save_figure", "save_time_charts", "time_chart"]

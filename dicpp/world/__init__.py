@@ -10,7 +10,7 @@ Examples
 
 from dicpp.world.builtin import BUILTIN_NAMES, load_builtin
 from dicpp.world.environment import Division, Environment, Zone, overhang_columns, slab_bounds
-from dicpp.world.io import (
+from dicpp.world.mapfolder import (
     downsample,
     downsample_labels,
     environment_equal,

@@ -37,7 +37,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _load(spec: str):
-    from dicpp.world import io
+    from dicpp.world import mapfolder as io
     from dicpp.world.builtin import BUILTIN_NAMES, load_builtin
 
     if spec in BUILTIN_NAMES:

@@ -33,7 +33,7 @@ import numpy as np
 import yaml
 
 from dicpp.errors import DicppError, MapFormatError
-from dicpp.world import io
+from dicpp.world import mapfolder as io
 from dicpp.world.buildings import build_environment, read_description
 from dicpp.world.environment import Environment
 

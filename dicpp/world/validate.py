@@ -79,7 +79,7 @@ def unseen_ground_cells(env: Environment, alpha_deg: float | None = None) -> np.
     suspects = env.free_ground & env.occ[1]
     if alpha_deg is None or not suspects.any():
         return np.argwhere(suspects)
-    from dicpp.sensing import coverage  # deferred: sensing imports the world model
+    from dicpp.geometry.sensing import coverage  # deferred: sensing imports the world model
 
     seen = np.zeros(env.shape, dtype=bool)
     labels = env.division.labels() if env.division is not None else np.zeros(env.shape, int)

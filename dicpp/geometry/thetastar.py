@@ -7,7 +7,7 @@ Theta*"). Geometry follows the design note, section 1:
 * a voxel (k, i, j) is the point (j + 0.5, i + 0.5, z[k]) in cell units; costs
   are Euclidean lengths in cell units (levels may be unevenly spaced);
 * every move, including the 26 neighbour moves, and every line-of-sight shortcut
-  is allowed only when `dicpp._kernels.segment_free` says the straight segment
+  is allowed only when `dicpp.geometry._segment_kernels.segment_free` says the straight segment
   touches no occupied voxel (conservative at edges and corners), so each
   returned polyline is flyable.
 
@@ -15,7 +15,7 @@ Properties (tested): in free space the distance is the Euclidean distance; it
 is never shorter than the Euclidean distance and never longer than a
 26-connected Dijkstra on the same moves. The latter holds because vertices
 whose ``g`` drops after their expansion are re-opened (Basic Theta* can expand
-out of order; see `dicpp._theta_kernels`). ``g`` is exactly the length of the
+out of order; see `dicpp.geometry._theta_kernels`). ``g`` is exactly the length of the
 polyline that the parents describe.
 
 Theta* distances are slightly asymmetric (d(a, b) != d(b, a)); `distance_matrix`
@@ -43,9 +43,9 @@ from typing import Literal
 
 import numpy as np
 
-from dicpp import _kernels
-from dicpp import _theta_kernels as _tk
 from dicpp.errors import UnreachableCellError
+from dicpp.geometry import _segment_kernels as _kernels
+from dicpp.geometry import _theta_kernels as _tk
 from dicpp.world.environment import Environment
 
 __all__ = [

@@ -1,9 +1,9 @@
 """One campaign job end to end: plan, validate, write rows, waypoints and the MCAP log.
 
 A job is one (environment, field of view, method) configuration over its height
-pairs, or the one pair ``heights.single`` / ``heights.two`` select (`dicpp.config`).
-`run_job` plans it through the stage cache (`dicpp.cache`), checks every tour with
-`dicpp.tour.validate` against the occupancy grid (a tour that fails is an ``error``
+pairs, or the one pair ``heights.single`` / ``heights.two`` select (`dicpp.campaign.config`).
+`run_job` plans it through the stage cache (`dicpp.campaign.cache`), checks every tour with
+`dicpp.planning.tour.validate` against the occupancy grid (a tour that fails is an ``error``
 row, never a stored tour), and writes into the job's folder, each file atomically:
 
 * ``rows.parquet``: one row per (single level, two-heights pair), the schema of
@@ -29,7 +29,7 @@ Examples
 >>> import tempfile, pathlib
 >>> import numpy as np
 >>> from dicpp.world import Division, Environment, Zone, save
->>> from dicpp.config import EnvConfig, FovConfig, JobConfig, MergeConfig, MergeMethod
+>>> from dicpp.campaign.config import EnvConfig, FovConfig, JobConfig, MergeConfig, MergeMethod
 >>> occ = np.zeros((3, 4, 8), bool); occ[2, 1:3, 5:7] = True     # a roof in the east
 >>> west = np.zeros((4, 8), bool); west[:, :4] = True
 >>> div = Division((Zone("west", 1, west), Zone("east", 2, ~west)))
@@ -63,10 +63,10 @@ import pandas as pd
 import yaml
 
 from dicpp import __version__
-from dicpp.cache import PLANNING_SOURCES, StageCache, code_hash, env_hash, gurobi_used
-from dicpp.config import ConfigError, JobConfig, config_dict, config_hash
+from dicpp._atomic import write_text_atomic
+from dicpp.campaign.cache import PLANNING_SOURCES, StageCache, code_hash, env_hash, gurobi_used
+from dicpp.campaign.config import ConfigError, JobConfig, config_dict, config_hash
 from dicpp.errors import DicppError
-from dicpp.io.atomic import write_text_atomic
 from dicpp.io.mcap_log import McapLog
 from dicpp.io.results import (
     DONE_FILE,
@@ -79,8 +79,8 @@ from dicpp.io.results import (
     write_rows,
     write_waypoints,
 )
-from dicpp.plan import plan_configuration
-from dicpp.tour import Tour, validate
+from dicpp.planning.configuration import plan_configuration
+from dicpp.planning.tour import Tour, validate
 from dicpp.world import load, load_builtin
 from dicpp.world.environment import Environment
 
@@ -97,7 +97,7 @@ class JobOutcome:
     Attributes
     ----------
     job : str
-        The job's name (`dicpp.config.job_name`).
+        The job's name (`dicpp.campaign.config.job_name`).
     status : str
         "done" (computed now) or "skipped" (up to date on disk).
     out_dir : Path
@@ -171,7 +171,7 @@ def warm_up_kernels() -> float:
     charged to the first stage that uses it (0.2-0.3 s, more than all the coverage
     sets at 60 deg). A job calls this before it starts its clocks.
     """
-    from dicpp.coverage import single_height
+    from dicpp.planning.zones import single_height
     from dicpp.world.environment import Division, Zone
 
     t0 = time.perf_counter()
@@ -225,12 +225,12 @@ def code_version() -> dict[str, str]:
     """``dicpp_version``, ``git_rev`` (``-dirty`` with local changes), ``source_hash``.
 
     ``source_hash`` covers the planning sources and the modules that build and
-    write the results (this one, `dicpp.config`, `dicpp.io`).
+    write the results (this one, `dicpp.campaign.config`, `dicpp.io`).
     """
     return {
         "dicpp_version": __version__,
         "git_rev": _git_rev(),
-        "source_hash": code_hash((*PLANNING_SOURCES, "io/*.py"), frozenset()),
+        "source_hash": code_hash((*PLANNING_SOURCES, "io/**/*.py", "campaign/**/*.py")),
     }
 
 
@@ -446,7 +446,7 @@ def run_job(
     out_dir : path-like
         The job's folder (Hydra's job output directory under `run.py`).
     cache_dir : path-like, optional
-        Stage cache folder; default ``cfg.cache_dir``, else `dicpp.cache.cache_dir`.
+        Stage cache folder; default ``cfg.cache_dir``, else `dicpp.campaign.cache.cache_dir`.
     force : bool, optional
         Recompute even when the results are up to date; default ``cfg.force``.
     progress : callable(str), optional

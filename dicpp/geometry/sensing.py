@@ -7,7 +7,7 @@ a conic camera of half apex angle alpha sees ground cell (i', j') when
   r_k = z_k * tan(alpha) cells (1e-9 tolerance), and
 * the segment from the viewpoint to the ground point (j' + 0.5, i' + 0.5, 0) is
   free, with the same conservative voxel test that flight uses
-  (`dicpp._kernels.segment_free`), so what is seen is also what a straight
+  (`dicpp.geometry._segment_kernels.segment_free`), so what is seen is also what a straight
   flight line would clear.
 
 One ray is cast per (viewpoint, ground cell) pair within the radius.
@@ -30,8 +30,8 @@ from typing import Literal
 import numpy as np
 import scipy.sparse as sp
 
-from dicpp import _kernels
-from dicpp._reference import coverage_ref
+from dicpp.geometry import _segment_kernels as _kernels
+from dicpp.geometry._segment_reference import coverage_ref
 from dicpp.world.environment import Environment
 
 __all__ = ["Coverage", "coverage", "coverage_levels", "ground_radius"]

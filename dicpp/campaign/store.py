@@ -3,7 +3,7 @@
 A campaign writes ``results/runs/<campaign>/<job>/rows.parquet`` (and
 ``waypoints.parquet``) per job; `load` finds every ``rows.parquet`` below the
 folder, at any depth, and concatenates them in path order. Temporary files of
-interrupted writes (`dicpp.io.atomic.is_temp`) and anything under a hidden
+interrupted writes (`dicpp._atomic.is_temp`) and anything under a hidden
 folder (such as Hydra's ``.hydra``) are skipped. With ``done_only=True`` only the
 job folders whose ``done.json`` says ``"status": "done"`` are read: a job that is
 running, or was interrupted while writing, is left out.
@@ -24,7 +24,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from dicpp.io.atomic import is_temp
+from dicpp._atomic import is_temp
 from dicpp.io.results import (
     DONE_FILE,
     MCAP_FILE,

@@ -33,10 +33,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dicpp import _kernels
-from dicpp import _tour_kernels as _tk
 from dicpp.errors import DicppError
-from dicpp.thetastar import DistanceMatrix, distance_matrix
+from dicpp.geometry import _segment_kernels as _kernels
+from dicpp.geometry.thetastar import DistanceMatrix, distance_matrix
+from dicpp.planning import _tour_kernels as _tk
 from dicpp.world.environment import Environment
 
 __all__ = [
@@ -243,7 +243,7 @@ def validate(
 ) -> None:
     """Check a tour against the occupancy grid alone; raise on the first failure.
 
-    Everything is recomputed from ``env.occ`` with `dicpp._kernels.segment_free`
+    Everything is recomputed from ``env.occ`` with `dicpp.geometry._segment_kernels.segment_free`
     (own ray casts, not the planner's coverage matrices or distance table):
 
     1. the covering points are voxels of the map at a flight level (>= 1), free,
@@ -290,8 +290,8 @@ def validate(
     >>> validate(env, tour, np.ones((3, 3), bool), alpha_deg=45.0)
     Traceback (most recent call last):
     ...
-    dicpp.tour.TourValidationError: tour all: ground cell (0, 0) is not covered by any of its \
-1 covering points (0 within range, 4 required cells uncovered)
+    dicpp.planning.tour.TourValidationError: tour all: ground cell (0, 0) is not covered by any \
+of its 1 covering points (0 within range, 4 required cells uncovered)
     """
     if not (0.0 < float(alpha_deg) < 90.0):
         raise ValueError(f"alpha_deg (half apex angle) must be in (0, 90) degrees, got {alpha_deg}")

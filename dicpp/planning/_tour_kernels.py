@@ -1,10 +1,11 @@
-"""Compiled checks behind `dicpp.tour.validate`: coverage of a tour and its free segments.
+"""Compiled checks behind `dicpp.planning.tour.validate`: a tour's coverage and free segments.
 
-They recompute from the occupancy grid alone (through `dicpp._kernels.segment_free`),
-never from the planner's coverage matrices or distance tables, so a bug in those
-caches cannot hide itself. Plain-Python references written from the definitions
-(exact box intersection, `dicpp._reference.segment_free_ref`) sit beside each
-kernel; the tests compare the two.
+They recompute from the occupancy grid alone (through
+`dicpp.geometry._segment_kernels.segment_free`), never from the planner's coverage
+matrices or distance tables, so a bug in those caches cannot hide itself. Plain-Python
+references written from the definitions (exact box intersection,
+`dicpp.geometry._segment_reference.segment_free_ref`) sit beside each kernel; the
+tests compare the two.
 """
 
 from __future__ import annotations
@@ -12,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from dicpp._kernels import segment_free
-from dicpp._reference import segment_free_ref
+from dicpp.geometry._segment_kernels import segment_free
+from dicpp.geometry._segment_reference import segment_free_ref
 
 #: Tolerance on the ground radius (design note section 2).
 R_EPS = 1e-9

@@ -7,7 +7,7 @@ the planning entries the levels, K, the perception cost P, the seed, the TSP met
 and time limit and whether Gurobi is usable (`gurobi_used`):
 
 * ``coverage``: the coverage sets of one level, per (environment, alpha, level);
-* ``zone stage``: the `dicpp.coverage.PlanningContext` of one (environment, alpha,
+* ``zone stage``: the `dicpp.planning.zones.PlanningContext` of one (environment, alpha,
   levels, K, P, seed, TSP settings) after every zone plan has been made -- the
   covering sets, the Theta* table over all of them, every zone tour. Merge 1,
   Merge 2 and the TSP over the union of one (environment, alpha) all start from
@@ -15,7 +15,7 @@ and time limit and whether Gurobi is usable (`gurobi_used`):
   across jobs; the whole-map baseline shares only the coverage sets. The zone tours
   of one configuration share one Theta* table (the merges index into it), which is
   why they are cached together and not one by one.
-* ``whole map``: the `dicpp.plan.BaselineRow` of the undivided map.
+* ``whole map``: the `dicpp.planning.configuration.BaselineRow` of the undivided map.
 
 An entry stores the seconds its computation took (the stage seconds inside the
 plans are those of the cold computation), so a job that reads it reports the same
@@ -55,9 +55,9 @@ from pathlib import Path
 import joblib
 import numpy as np
 
-from dicpp.coverage import PlanningContext
-from dicpp.plan import BaselineRow, plan_configuration, whole_map_row
-from dicpp.sensing import Coverage, coverage
+from dicpp.geometry.sensing import Coverage, coverage
+from dicpp.planning.configuration import BaselineRow, plan_configuration, whole_map_row
+from dicpp.planning.zones import PlanningContext
 from dicpp.tsp import _gurobi
 from dicpp.world.environment import Environment
 
@@ -119,24 +119,21 @@ def gurobi_used(tsp_method: str) -> bool:
     return str(tsp_method) in ("auto", "gurobi") and _gurobi.available()
 
 
-#: What the cached stages run: the top-level modules except the campaign's own, the
-#: TSP engine and the world model. Not dicpp/io or dicpp/report: they never change a plan.
-PLANNING_SOURCES = ("*.py", "tsp/*.py", "world/*.py")
-_NOT_PLANNING = {"campaign.py", "config.py", "results.py"}
+#: What the cached stages run: the layers below the campaign, as whole folders, and the
+#: top-level modules they share. Not dicpp/io or dicpp/report: they never change a plan.
+PLANNING_SOURCES = ("*.py", "world/**/*.py", "geometry/**/*.py", "planning/**/*.py", "tsp/**/*.py")
 
 
 @lru_cache(maxsize=4)
-def code_hash(
-    patterns: tuple[str, ...] = PLANNING_SOURCES, exclude: frozenset = frozenset(_NOT_PLANNING)
-) -> str:
+def code_hash(patterns: tuple[str, ...] = PLANNING_SOURCES) -> str:
     """SHA-256 (16 hex digits) of the ``dicpp`` sources matching ``patterns``.
 
     Part of every cache key (default: the planning sources) and of the resume check
     (`dicpp.campaign.code_version` adds the modules that build and write the rows),
     so editing the code, committed or not, never serves a stale result.
     """
-    root = Path(__file__).resolve().parent
-    files = sorted({p for pat in patterns for p in root.glob(pat)} - {root / x for x in exclude})
+    root = Path(__file__).resolve().parent.parent
+    files = sorted({p for pat in patterns for p in root.glob(pat)})
     h = hashlib.sha256()
     for p in files:
         h.update(str(p.relative_to(root)).encode() + b"\0" + p.read_bytes() + b"\0")
@@ -298,7 +295,7 @@ class StageCache:
         """The planning context of a divided configuration with every zone plan made.
 
         Pass its ``env`` (``ctx.env``) and the context itself to
-        `dicpp.plan.plan_configuration` for each merge method: the zone plans come
+        `dicpp.planning.configuration.plan_configuration` for each merge method: the zone plans come
         from the context, only the merges run. When ``levels`` is a subset and the
         entry for all levels is already on disk, that entry is used (its zone tours
         at those levels are the same: sub-seeds depend on the zone and level only).
@@ -333,7 +330,7 @@ class StageCache:
         seed: int = 0,
         progress: Callable[[str], None] | None = None,
     ) -> tuple[BaselineRow, float]:
-        """`dicpp.plan.whole_map_row` through the cache; parameters as there."""
+        """`dicpp.planning.configuration.whole_map_row` through the cache; parameters as there."""
         key = self._plan_key(env, alpha_deg, levels, K, perception, tsp_method, tsp_time_limit,
                              seed)
         with self._lock("whole_map", key):

@@ -2,7 +2,7 @@
 
 `segment_free_ref` intersects the segment with the closed box of every occupied
 voxel in exact rational arithmetic (no traversal at all), so it shares no logic
-with the Amanatides-Woo walk in `dicpp._kernels`. Slow; for tests on small grids.
+with the Amanatides-Woo walk in `dicpp.geometry._segment_kernels`. Slow; for tests on small grids.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ def _touches_box(p0, p1, lo, hi) -> bool:
 
 
 def segment_free_ref(occ, zlo, zhi, i0, j0, z0, i1, j1, z1) -> bool:
-    """Exact reference of `dicpp._kernels.segment_free` on a (K, R, C) bool grid.
+    """Exact reference of `dicpp.geometry._segment_kernels.segment_free` on a (K, R, C) bool grid.
 
     Examples
     --------

@@ -1,9 +1,9 @@
 """Compiled kernels shared by sensing and flight: the free-segment test and ray casting.
 
 Everything here works on plain arrays so that numba can compile it; the public
-API is in `dicpp.sensing` and `dicpp.thetastar`. A plain-Python reference of the
+API is in `dicpp.geometry.sensing` and `dicpp.geometry.thetastar`. A plain-Python reference of the
 segment test, written independently (exact rational box intersection), is in
-`dicpp._reference`, and the tests compare the two.
+`dicpp.geometry._segment_reference`, and the tests compare the two.
 
 Grid representation
 -------------------

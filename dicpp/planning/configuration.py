@@ -10,8 +10,8 @@ entire map"): TwoHeights over the undivided map at the same pairs.
 How the work is shared (issue 4: "computed once per configuration"):
 
 1. the covering points of every zone plan are chosen first (coverage sets once
-   per level, Art Gallery once per zone and level, see `dicpp.coverage`);
-2. one `dicpp.tour.PointTable` (Theta*) is built over the depot and all of them;
+   per level, Art Gallery once per zone and level, see `dicpp.planning.zones`);
+2. one `dicpp.planning.tour.PointTable` (Theta*) is built over the depot and all of them;
 3. each zone plan's TSP runs once on its sub-matrix of the table;
 4. every combination of zone tours is merged on the same table, with the same
    `Tour` objects (a row's type-1 tour is the same object in every column).
@@ -19,7 +19,7 @@ How the work is shared (issue 4: "computed once per configuration"):
 Divisions with more than two zones, or two zones of the same type: every zone is
 planned at every option of its type (type 1: SingleHeight at each level; type 2:
 TwoHeights at each pair), and every combination is merged with
-`dicpp.merge.merge_zones`, which orders the tours by their distance from the depot
+`dicpp.planning.merge.merge_zones`, which orders the tours by their distance from the depot
 (nearest first) and merges the running tour with the next. The cost array then has
 one axis per zone, type-1 zones first, then type-2 zones, each group in division
 order (`ConfigurationResult.zones`). With exactly two zones the merge functions are
@@ -51,8 +51,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dicpp import merge as _merge
-from dicpp.coverage import (
+from dicpp.planning import merge as _merge
+from dicpp.planning.tour import PointTable, Tour
+from dicpp.planning.zones import (
     PlanInputError,
     PlanningContext,
     ZonePlan,
@@ -61,7 +62,6 @@ from dicpp.coverage import (
     two_heights,
     whole_map,
 )
-from dicpp.tour import PointTable, Tour
 from dicpp.world.environment import Environment, Zone
 
 __all__ = [
@@ -287,7 +287,7 @@ def plan_configuration(
     tsp_method, tsp_time_limit :
         Passed to `dicpp.tsp.solve_tsp` for every zone tour (and `tsp_union`).
     seed : int
-        Drives every random choice (sub-seeds: `dicpp.coverage`).
+        Drives every random choice (sub-seeds: `dicpp.planning.zones`).
     progress : callable(str), optional
         Receives one line per zone plan and per merged row (the library never prints).
     ctx : PlanningContext, optional
@@ -301,7 +301,7 @@ def plan_configuration(
     Raises
     ------
     NotDividedError
-        If ``env`` has no division (use `dicpp.coverage.whole_map` or `whole_map_row`).
+        If ``env`` has no division (use `dicpp.planning.zones.whole_map` or `whole_map_row`).
     PlanInputError
         On a bad merge name, level list or context.
     """
@@ -312,7 +312,8 @@ def plan_configuration(
         what = "no division" if env.division is None else "a single zone"
         raise NotDividedError(
             f"env {env.name!r}: has {what}; plan_configuration merges zone tours, "
-            "use dicpp.coverage.whole_map / dicpp.plan.whole_map_row for an undivided map"
+            "use dicpp.planning.zones.whole_map / dicpp.planning.configuration.whole_map_row "
+            "for an undivided map"
         )
     ctx = _context(env, alpha_deg, ctx)
     lvls = _levels(env, levels, ctx.check_level(K, "K"))
@@ -420,7 +421,7 @@ def whole_map_row(
     progress: Callable[[str], None] | None = None,
     ctx: PlanningContext | None = None,
 ) -> BaselineRow:
-    """The baseline row of a thesis table: `dicpp.coverage.whole_map` at every pair (h, K).
+    """The baseline row of a thesis table: `dicpp.planning.zones.whole_map` at every pair (h, K).
 
     Works on divided and undivided environments alike (the division is ignored).
     Parameters as in `plan_configuration`; one Theta* table over every pair's points.

@@ -1,6 +1,6 @@
 """Compiled kernels of the 3D any-angle search: Basic Theta* and 26-connected Dijkstra.
 
-The public API is `dicpp.thetastar`; this module works on plain arrays so that
+The public API is `dicpp.geometry.thetastar`; this module works on plain arrays so that
 numba can compile it. A plain-Python reference (heapq, exact segment test) lives
 in ``tests/test_thetastar.py`` and the tests compare the two.
 
@@ -9,7 +9,7 @@ Grid representation
 Voxels are addressed by their flat index ``v = (k * R + i) * C + j`` into a
 (K, R, C) grid. ``moves[k, i, j]`` is a uint32 whose bit ``n`` is set when the
 straight move from voxel (k, i, j) to its ``n``-th neighbour (``OFFSETS[n]``) is
-free by `dicpp._kernels.segment_free`; it is computed once per grid and shared
+free by `dicpp.geometry._segment_kernels.segment_free`; it is computed once per grid and shared
 by every search, so a search never repeats the 26 neighbour segment tests.
 
 Search rule (Daniel et al. 2010, Basic Theta*, no goal, no heuristic)
@@ -41,7 +41,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from dicpp._kernels import Z_EPS, segment_free
+from dicpp.geometry._segment_kernels import Z_EPS, segment_free
 
 __all__ = [
     "OFFSETS",

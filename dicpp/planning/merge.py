@@ -1,12 +1,12 @@
 """Joining zone tours into one tour: Merge 1, Merge 2 and the TSP over the union.
 
 Thesis §4.3 (Algorithms 5 and 6) and §5.3.5. Every function works on one
-`~dicpp.tour.PointTable` that holds the depot and the covering points of every tour
+`~dicpp.planning.tour.PointTable` that holds the depot and the covering points of every tour
 it is given, so the search loops read ``table.D`` only and never run Theta*; the
 merged tour's polyline is then rebuilt from the table's stored Theta* paths by
-`~dicpp.tour.tour_from_sequence`, so it is as flyable as the parts.
+`~dicpp.planning.tour.tour_from_sequence`, so it is as flyable as the parts.
 
-Bookkeeping shared by every merged `~dicpp.tour.Tour`:
+Bookkeeping shared by every merged `~dicpp.planning.tour.Tour`:
 
 - ``zone`` is ``f"{t1.zone}+{t2.zone}"`` in argument order (whatever order the
   merge chose), ``levels`` the sorted union of the parts' levels, ``perception``
@@ -22,7 +22,7 @@ Bookkeeping shared by every merged `~dicpp.tour.Tour`:
 Examples
 --------
 >>> import numpy as np
->>> from dicpp.tour import PointTable, tour_from_sequence
+>>> from dicpp.planning.tour import PointTable, tour_from_sequence
 >>> from dicpp.world import Environment
 >>> env = Environment(np.zeros((2, 1, 6), bool), [0, 2], cell_m=2.0)
 >>> table = PointTable.build(env, [[1, 0, 1], [1, 0, 2], [1, 0, 4], [1, 0, 5]])
@@ -44,7 +44,7 @@ from dataclasses import replace
 import numpy as np
 
 from dicpp.errors import DicppError
-from dicpp.tour import PointTable, Tour, tour_from_sequence
+from dicpp.planning.tour import PointTable, Tour, tour_from_sequence
 from dicpp.tsp import solve_tsp
 
 __all__ = ["MERGE_METHODS", "MergeInputError", "merge1", "merge2", "merge_zones", "tsp_union"]
@@ -170,7 +170,7 @@ def merge1(t1: Tour, t2: Tour, table: PointTable) -> Tour:
     Examples
     --------
     >>> import numpy as np
-    >>> from dicpp.tour import PointTable, tour_from_sequence
+    >>> from dicpp.planning.tour import PointTable, tour_from_sequence
     >>> from dicpp.world import Environment
     >>> env = Environment(np.zeros((2, 1, 6), bool), [0, 2], cell_m=2.0)
     >>> table = PointTable.build(env, [[1, 0, 4], [1, 0, 5], [1, 0, 1], [1, 0, 2]])
@@ -267,7 +267,7 @@ def merge2(t_ext: Tour, t_int: Tour, table: PointTable, *, both_roles: bool = Tr
     Examples
     --------
     >>> import numpy as np
-    >>> from dicpp.tour import PointTable, tour_from_sequence
+    >>> from dicpp.planning.tour import PointTable, tour_from_sequence
     >>> from dicpp.world import Environment
     >>> env = Environment(np.zeros((2, 3, 5), bool), [0, 2], cell_m=2.0)
     >>> pts = [[1, 0, 4], [1, 2, 4], [1, 0, 2], [1, 2, 2]]
@@ -339,7 +339,7 @@ def tsp_union(
     Examples
     --------
     >>> import numpy as np
-    >>> from dicpp.tour import PointTable, tour_from_sequence
+    >>> from dicpp.planning.tour import PointTable, tour_from_sequence
     >>> from dicpp.world import Environment
     >>> env = Environment(np.zeros((2, 3, 5), bool), [0, 2], cell_m=2.0)
     >>> table = PointTable.build(env, [[1, 0, 4], [1, 2, 4], [1, 0, 2], [1, 2, 2]])
@@ -392,7 +392,7 @@ def merge_zones(tours: Sequence[Tour], table: PointTable, method: str, **kw) -> 
     Examples
     --------
     >>> import numpy as np
-    >>> from dicpp.tour import PointTable, tour_from_sequence
+    >>> from dicpp.planning.tour import PointTable, tour_from_sequence
     >>> from dicpp.world import Environment
     >>> env = Environment(np.zeros((2, 1, 7), bool), [0, 2], cell_m=2.0)
     >>> table = PointTable.build(env, [[1, 0, 6], [1, 0, 2], [1, 0, 4]])

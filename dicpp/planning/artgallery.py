@@ -16,7 +16,7 @@ Two layers:
 
 * `greedy_set_cover` works on a plain boolean (candidates x elements) matrix.
 * `art_gallery` maps a zone footprint and a level's coverage sets
-  (a `dicpp.sensing.Coverage`) onto it and back to grid cells.
+  (a `dicpp.geometry.sensing.Coverage`) onto it and back to grid cells.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from numba import njit
 from dicpp.errors import DicppError
 
 if TYPE_CHECKING:
-    from dicpp.sensing import Coverage
+    from dicpp.geometry.sensing import Coverage
 
 __all__ = [
     "ArtGalleryResult",
@@ -332,7 +332,7 @@ def art_gallery(
 
     Parameters
     ----------
-    cov : dicpp.sensing.Coverage
+    cov : dicpp.geometry.sensing.Coverage
         Coverage sets of one level: ``level``, ``viewpoints`` (n, 2), ``ground``
         (m, 2) and the (n, m) boolean ``matrix``.
     zone_mask : ndarray of bool, shape (R, C)

@@ -2,7 +2,7 @@
 
 Each function plans *one* tour, for one level (SingleHeight) or one pair of levels
 (TwoHeights): the thesis's loops over the levels and its choice of the cheapest tour
-are done by `dicpp.plan`, which needs every tour of the loop anyway (they are the
+are done by `dicpp.planning.configuration`, which needs every tour of the loop anyway (they are the
 rows and columns of the thesis tables).
 
 * ``single_height(env, zone, h, alpha)`` -- the "2phases" of Algorithm 3: Art Gallery
@@ -21,7 +21,7 @@ an exception, so a table can show "—" there.
 
 `PlanningContext` is shared by every call of one configuration (one environment and
 one field of view): it computes each level's coverage sets once, each Art Gallery
-once, and keeps one `dicpp.tour.PointTable` whose Theta* rows every tour and every
+once, and keeps one `dicpp.planning.tour.PointTable` whose Theta* rows every tour and every
 merge reuse.
 
 Seeds
@@ -59,10 +59,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dicpp.artgallery import ArtGalleryResult, art_gallery
 from dicpp.errors import DicppError
-from dicpp.sensing import Coverage, coverage
-from dicpp.tour import PointTable, Tour, tour_from_sequence
+from dicpp.geometry.sensing import Coverage, coverage
+from dicpp.planning.artgallery import ArtGalleryResult, art_gallery
+from dicpp.planning.tour import PointTable, Tour, tour_from_sequence
 from dicpp.tsp import solve_tsp
 from dicpp.world.environment import Environment, Zone
 
@@ -184,7 +184,7 @@ class PlanningContext:
       appear the whole table is rebuilt over the union, rerunning Theta* from every
       point, old ones included (``n_builds`` counts builds, ``theta_seconds`` sums
       their time), so callers that know all their points first (as
-      `dicpp.plan.plan_configuration` does) build it once.
+      `dicpp.planning.configuration.plan_configuration` does) build it once.
     * Finished `ZonePlan` objects per (algorithm, zone, levels, options, seed), so a
       plan asked for twice is the same object with the same `Tour`.
 
