@@ -29,7 +29,7 @@ from dicpp.campaign.config import (
     job_name,
 )
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _load_run():

@@ -30,7 +30,7 @@ from dicpp.io.results import ROW_COLUMNS, read_rows, read_waypoints, tour_from_w
 from dicpp.planning.tour import TourValidationError, validate
 from dicpp.world import Division, Environment, Zone, save
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def small_env() -> Environment:
