@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_coverage import DEPOT, C, R, hand_env, shed_env, xyz  # tests/ is on sys.path
+from test_zones import DEPOT, C, R, hand_env, shed_env, xyz  # tests/ is on sys.path
 
 import dicpp.planning.merge as merge_mod
 from dicpp.planning import zones as coverage_mod
