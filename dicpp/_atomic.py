@@ -4,7 +4,8 @@ A reader never sees a half-written file at the target path: either the old file
 (or nothing) or the complete new one. The temporary file lives in the same folder
 because ``os.replace`` is only atomic within one file system. Its name starts
 with a dot and ends with `TEMP_SUFFIX`, so `is_temp` (and the result loaders)
-can skip what a killed process left behind.
+can skip what a killed process left behind. The file gets the permissions a plain
+``open`` would give it under the user's umask (``mkstemp`` alone would make it 0600).
 
 Examples
 --------
@@ -28,9 +29,18 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import IO
 
+from dicpp.errors import InputError
+
 __all__ = ["TEMP_SUFFIX", "atomic_file", "write_text_atomic", "write_bytes_atomic", "is_temp"]
 
 TEMP_SUFFIX = ".tmp"
+
+
+def _umask_mode() -> int:
+    """0o666 less the process's umask: the mode ``open(path, "w")`` would create."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
 
 
 def is_temp(path: str | os.PathLike) -> bool:
@@ -61,10 +71,11 @@ def atomic_file(
         For text mode; the encoding defaults to UTF-8.
     """
     if mode not in ("w", "wb"):
-        raise ValueError(f"mode: expected 'w' or 'wb', got {mode!r}")
+        raise InputError(f"mode: expected 'w' or 'wb', got {mode!r}")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=TEMP_SUFFIX)
+    os.fchmod(fd, _umask_mode())
     if mode == "w":
         fh = os.fdopen(fd, "w", encoding=encoding or "utf-8", newline=newline)
     else:

@@ -1,45 +1,169 @@
-"""Exception hierarchy: one subclass per kind of bad input.
+"""Every exception dicpp raises, in one tree.
 
-Every message names the file or field at fault and what is wrong with it, so a
+Each message names the file or field at fault and what is wrong with it, so a
 command-line front end can print ``str(error)`` as a single line and exit non-zero.
+Catch `DicppError` for "anything dicpp refused"; the three branches say why:
+
+.. code-block:: text
+
+    DicppError
+    ├── InputError (also ValueError)   a value handed to dicpp is unusable
+    │   ├── ConfigError                a job configuration that cannot be run
+    │   ├── MapError                   a map whose content breaks the model's rules
+    │   │   ├── LevelShapeError, HeightsError, DepotError
+    │   │   ├── ZoneOverlapError, ZoneCoverageError, ZoneTypeError
+    │   │   └── UnreachableCellError, UncoverableCellError
+    │   ├── PlanInputError             a planner argument (zone, level, seed, ...)
+    │   │   └── NotDividedError
+    │   ├── CoverInputError            a set-cover / Art Gallery argument
+    │   ├── MergeInputError            tours that cannot be merged
+    │   └── TspInputError              a malformed distance matrix
+    ├── FileFormatError                a file that is missing, unreadable or malformed
+    │   ├── MapFormatError, ResultsFileError, WaypointFileError
+    │   └── McapLogError, ReportInputError
+    └── PlanningError                  planning ran but its result breaks a rule
+        └── TourValidationError
+
+Examples
+--------
+>>> issubclass(HeightsError, ValueError), issubclass(MapFormatError, FileFormatError)
+(True, True)
 """
 
 
 class DicppError(Exception):
-    """Base class of every error dicpp raises on bad input."""
+    """Base class of every error dicpp raises."""
 
 
-class MapFormatError(DicppError):
-    """A map file or field is missing, unreadable or of the wrong form."""
+# --- input: a value handed to dicpp is unusable --------------------------------------
 
 
-class LevelShapeError(DicppError):
+class InputError(DicppError, ValueError):
+    """A value handed to dicpp (argument, field, map content) is unusable."""
+
+
+class ConfigError(InputError):
+    """A job configuration that is well typed but cannot be run (names the field)."""
+
+
+class MapError(InputError):
+    """A map whose content breaks the environment model's rules."""
+
+
+class LevelShapeError(MapError):
     """The occupancy grids of the levels do not all have the same shape."""
 
 
-class HeightsError(DicppError):
+class HeightsError(MapError):
     """``heights_m`` does not start at 0 or is not strictly increasing."""
 
 
-class DepotError(DicppError):
+class DepotError(MapError):
     """The depot is outside the map or on an obstacle."""
 
 
-class ZoneOverlapError(DicppError):
+class ZoneOverlapError(MapError):
     """Two zones of a division share a cell."""
 
 
-class ZoneCoverageError(DicppError):
+class ZoneCoverageError(MapError):
     """The zones of a division leave some cell of the map out."""
 
 
-class ZoneTypeError(DicppError):
+class ZoneTypeError(MapError):
     """A zone's declared type (1 or 2) is contradicted by the occupancy grid."""
 
 
-class UnreachableCellError(DicppError):
+class UnreachableCellError(MapError):
     """Free voxels the UAV cannot reach from the depot (a closed yard or room)."""
 
 
-class UncoverableCellError(DicppError):
+class UncoverableCellError(MapError):
     """A free ground cell that no viewpoint can see."""
+
+
+class PlanInputError(InputError):
+    """A planner argument (zone, level, context, seed, points) is not usable."""
+
+
+class NotDividedError(PlanInputError):
+    """`plan_configuration` was given an environment without a division into zones."""
+
+
+class CoverInputError(InputError):
+    """A set-cover or Art Gallery argument has the wrong shape or type."""
+
+
+class MergeInputError(InputError):
+    """Tours that cannot be merged: missing from the table, sharing points, unlike P."""
+
+
+class TspInputError(InputError):
+    """The distance matrix given to `dicpp.tsp.solve_tsp` is malformed."""
+
+
+# --- file formats: a file is missing, unreadable or malformed ------------------------
+
+
+class FileFormatError(DicppError):
+    """A file dicpp reads is missing, unreadable or not in the expected format."""
+
+
+class MapFormatError(FileFormatError):
+    """A map file or field is missing, unreadable or of the wrong form."""
+
+
+class ResultsFileError(FileFormatError):
+    """A result row or table that does not match its schema, or an unreadable results file."""
+
+
+class WaypointFileError(FileFormatError):
+    """A waypoint file that is not in the format `dicpp.io.waypoints` writes."""
+
+
+class McapLogError(FileFormatError):
+    """A bad call of `McapLog` or an MCAP file without what the reader expects."""
+
+
+class ReportInputError(FileFormatError):
+    """The result table given to the report lacks what the report needs."""
+
+
+# --- planning: a computed result breaks a rule ---------------------------------------
+
+
+class PlanningError(DicppError):
+    """Planning ran, but what it produced breaks one of the model's rules."""
+
+
+class TourValidationError(PlanningError):
+    """A tour that fails one of the checks of `validate`; the message names it."""
+
+
+__all__ = [
+    "DicppError",
+    "InputError",
+    "ConfigError",
+    "MapError",
+    "LevelShapeError",
+    "HeightsError",
+    "DepotError",
+    "ZoneOverlapError",
+    "ZoneCoverageError",
+    "ZoneTypeError",
+    "UnreachableCellError",
+    "UncoverableCellError",
+    "PlanInputError",
+    "NotDividedError",
+    "CoverInputError",
+    "MergeInputError",
+    "TspInputError",
+    "FileFormatError",
+    "MapFormatError",
+    "ResultsFileError",
+    "WaypointFileError",
+    "McapLogError",
+    "ReportInputError",
+    "PlanningError",
+    "TourValidationError",
+]

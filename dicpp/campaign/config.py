@@ -31,7 +31,8 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
-from dicpp.errors import DicppError
+from dicpp._validators import check_alpha
+from dicpp.errors import ConfigError
 
 __all__ = [
     "BUILTIN_ENVS",
@@ -52,10 +53,6 @@ __all__ = [
 ]
 
 BUILTIN_ENVS = ("A", "B", "C")
-
-
-class ConfigError(DicppError, ValueError):
-    """A job configuration that is well typed but cannot be run (names the field)."""
 
 
 class MergeMethod(Enum):
@@ -177,10 +174,7 @@ class JobConfig:
         if e.path is not None and not os.path.exists(e.path):
             raise ConfigError(f"env.path: {e.path!r} does not exist")
         # written so that nan and inf fail too
-        if not 0.0 < float(self.fov.alpha_deg) < 90.0:
-            raise ConfigError(
-                f"fov.alpha_deg: must be in (0, 90) degrees, got {self.fov.alpha_deg}"
-            )
+        check_alpha(self.fov.alpha_deg, "fov.alpha_deg", ConfigError)
         for name in ("single", "two", "K"):
             v = getattr(self.heights, name)
             if v is not None and v < 1:

@@ -64,6 +64,7 @@ import yaml
 
 from dicpp import __version__
 from dicpp._atomic import write_text_atomic
+from dicpp._validators import check_level
 from dicpp.campaign.cache import PLANNING_SOURCES, StageCache, code_hash, env_hash, gurobi_used
 from dicpp.campaign.config import ConfigError, JobConfig, config_dict, config_hash
 from dicpp.errors import DicppError
@@ -421,13 +422,10 @@ def _up_to_date(out_dir: Path, record: dict) -> dict | None:
 
 
 def _levels_check(cfg: JobConfig, env: Environment) -> None:
-    top = env.n_levels - 1
     for name in ("single", "two", "K"):
         v = getattr(cfg.heights, name)
-        if v is not None and not 1 <= v <= top:
-            raise ConfigError(
-                f"heights.{name}: {v} is not a flight level of {env.name!r} (1..{top})"
-            )
+        if v is not None:
+            check_level(v, env.n_levels, f"heights.{name} (map {env.name!r})", ConfigError)
 
 
 def run_job(

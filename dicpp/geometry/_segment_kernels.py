@@ -27,6 +27,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from dicpp.errors import MapError
+
 Z_EPS = 1e-9
 MAX_LEVELS = 64
 
@@ -42,7 +44,7 @@ def column_masks(occ: np.ndarray) -> np.ndarray:
     """
     occ = np.asarray(occ, dtype=bool)
     if occ.shape[0] > MAX_LEVELS:
-        raise ValueError(f"at most {MAX_LEVELS} levels are supported, got {occ.shape[0]}")
+        raise MapError(f"at most {MAX_LEVELS} levels are supported, got {occ.shape[0]}")
     weights = np.left_shift(np.uint64(1), np.arange(occ.shape[0], dtype=np.uint64))
     return np.tensordot(weights, occ.astype(np.uint64), axes=(0, 0)).astype(np.uint64)
 

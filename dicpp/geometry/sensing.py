@@ -30,6 +30,7 @@ from typing import Literal
 import numpy as np
 import scipy.sparse as sp
 
+from dicpp._validators import check_alpha, check_choice, check_level
 from dicpp.geometry import _segment_kernels as _kernels
 from dicpp.geometry._segment_reference import coverage_ref
 from dicpp.world.environment import Environment
@@ -48,15 +49,9 @@ def ground_radius(env: Environment, level: int, alpha_deg: float) -> float:
     >>> round(ground_radius(env, 2, 60.0), 4)
     3.4641
     """
-    _check_alpha(alpha_deg)
-    if not 1 <= level < env.n_levels:
-        raise ValueError(f"level must be in 1..{env.n_levels - 1}, got {level}")
+    check_alpha(alpha_deg)
+    check_level(level, env.n_levels)
     return float(env.z[level] * np.tan(np.radians(alpha_deg)))
-
-
-def _check_alpha(alpha_deg: float) -> None:
-    if not (0.0 < float(alpha_deg) < 90.0):
-        raise ValueError(f"alpha_deg (half apex angle) must be in (0, 90) degrees, got {alpha_deg}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,7 +137,7 @@ def coverage(
         data = np.ones(len(indices), dtype=bool)
         matrix = sp.csr_matrix((data, indices, indptr), shape=shape)
     else:
-        raise ValueError(f"kernel must be 'numba' or 'python', got {kernel!r}")
+        check_choice(kernel, ("numba", "python"), "kernel")
     return Coverage(level, float(alpha_deg), radius, viewpoints, ground, matrix)
 
 

@@ -43,7 +43,8 @@ from typing import Literal
 
 import numpy as np
 
-from dicpp.errors import UnreachableCellError
+from dicpp._validators import check_voxel
+from dicpp.errors import InputError, UnreachableCellError
 from dicpp.geometry import _segment_kernels as _kernels
 from dicpp.geometry import _theta_kernels as _tk
 from dicpp.world.environment import Environment
@@ -89,15 +90,9 @@ def _grid(env: Environment) -> _Grid:
 
 
 def _check_voxel(env: Environment, voxel, what: str) -> tuple[int, int, int]:
-    try:
-        k, i, j = (int(v) for v in np.asarray(voxel).reshape(-1))
-    except (TypeError, ValueError):
-        raise ValueError(f"{what}: expected a voxel (k, i, j), got {voxel!r}") from None
-    nk, nr, nc = env.occ.shape
-    if not (0 <= k < nk and 0 <= i < nr and 0 <= j < nc):
-        raise ValueError(f"{what}: voxel ({k}, {i}, {j}) is outside the {nk}x{nr}x{nc} grid")
+    k, i, j = check_voxel(voxel, env.occ.shape, what)
     if env.occ[k, i, j]:
-        raise ValueError(f"{what}: voxel ({k}, {i}, {j}) is inside an obstacle")
+        raise InputError(f"{what}: voxel ({k}, {i}, {j}) is inside an obstacle")
     return k, i, j
 
 
@@ -139,14 +134,7 @@ class ThetaStarResult:
     source: tuple[int, int, int]
 
     def _voxel(self, target) -> tuple[int, int, int]:
-        try:
-            k, i, j = (int(v) for v in np.asarray(target).reshape(-1))
-        except (TypeError, ValueError):
-            raise ValueError(f"target: expected a voxel (k, i, j), got {target!r}") from None
-        nk, nr, nc = self.g.shape
-        if not (0 <= k < nk and 0 <= i < nr and 0 <= j < nc):
-            raise ValueError(f"target: voxel ({k}, {i}, {j}) is outside the {nk}x{nr}x{nc} grid")
-        return k, i, j
+        return check_voxel(target, self.g.shape, "target")
 
     def distance(self, target) -> float:
         """Path length to ``target`` (k, i, j); inf when unreachable."""
@@ -230,7 +218,7 @@ def path_length(env: Environment, path) -> float:
     """
     p = np.asarray(path)
     if p.ndim != 2 or p.shape[1] != 3 or not np.issubdtype(p.dtype, np.integer):
-        raise ValueError(f"path: expected an integer (p, 3) array of voxels, got shape {p.shape}")
+        raise InputError(f"path: expected an integer (p, 3) array of voxels, got shape {p.shape}")
     if len(p) < 2:
         return 0.0
     z = np.asarray(env.z, dtype=np.float64)
@@ -346,13 +334,13 @@ def distance_matrix(
     (True, 4.4721)
     """
     if symmetrize not in ("min", "none"):
-        raise ValueError(f"symmetrize: expected 'min' or 'none', got {symmetrize!r}")
+        raise InputError(f"symmetrize: expected 'min' or 'none', got {symmetrize!r}")
     pts = np.asarray(points)
     if pts.size == 0:
         pts = pts.reshape(0, 3).astype(np.int64)
     integer = np.issubdtype(pts.dtype, np.integer)
     if pts.ndim != 2 or pts.shape[1] != 3 or not integer:
-        raise ValueError(f"points: expected an integer (n, 3) array of voxels, got {pts.shape}")
+        raise InputError(f"points: expected an integer (n, 3) array of voxels, got {pts.shape}")
     pts = np.array([_check_voxel(env, p, f"points[{n}]") for n, p in enumerate(pts)], np.int64)
     pts = pts.reshape(-1, 3)
     t0 = time.perf_counter()

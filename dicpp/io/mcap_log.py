@@ -82,7 +82,7 @@ from mcap.writer import CompressionType, Writer
 
 from dicpp import __version__
 from dicpp._atomic import atomic_file
-from dicpp.errors import DicppError
+from dicpp.errors import McapLogError
 from dicpp.io.waypoints import waypoint_rows
 from dicpp.planning.tour import Tour
 from dicpp.world.environment import Environment
@@ -119,10 +119,6 @@ _PALETTE = (
     (0xBC, 0xBD, 0x22), (0x17, 0xBE, 0xCF),
 )  # fmt: skip
 _KIND_COLOURS = {"depot": (0, 0, 0), "cover": (0xD6, 0x27, 0x28), "via": (0x1F, 0x77, 0xB4)}
-
-
-class McapLogError(DicppError):
-    """A bad call of `McapLog` or an MCAP file without what the reader expects."""
 
 
 # -- Foxglove JSON schemas ----------------------------------------------------------------

@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 
 from dicpp._atomic import atomic_file
-from dicpp.errors import DicppError
+from dicpp.errors import ResultsFileError
 from dicpp.io.waypoints import waypoint_rows
 from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour
 from dicpp.world.environment import Environment
@@ -125,10 +125,6 @@ WAYPOINT_SCHEMA: dict[str, str] = {
 }
 WAYPOINT_COLUMNS: tuple[str, ...] = tuple(WAYPOINT_SCHEMA)
 _KIND_CODES = {"depot": KIND_DEPOT, "cover": KIND_COVER, "via": KIND_VIA}
-
-
-class ResultsFileError(DicppError):
-    """A result row or table that does not match its schema, or an unreadable results file."""
 
 
 # -- coercion ---------------------------------------------------------------------------

@@ -64,7 +64,7 @@ from pathlib import Path
 import numpy as np
 
 from dicpp._atomic import write_text_atomic
-from dicpp.errors import DicppError
+from dicpp.errors import WaypointFileError
 from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour, TourValidationError
 from dicpp.world.environment import Environment
 
@@ -89,10 +89,6 @@ VERSION = 1
 _KIND_NAMES = {KIND_DEPOT: "depot", KIND_COVER: "cover", KIND_VIA: "via"}
 _INT = ("index", "level", "row", "col")
 _FLOAT = ("x", "y", "z", "x_m", "y_m", "z_m")
-
-
-class WaypointFileError(DicppError):
-    """A waypoint file that is not in the format this module writes."""
 
 
 def waypoint_rows(env: Environment, tour: Tour) -> list[dict]:

@@ -28,7 +28,7 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit
 
-from dicpp.errors import DicppError
+from dicpp.errors import CoverInputError
 
 if TYPE_CHECKING:
     from dicpp.geometry.sensing import Coverage
@@ -40,10 +40,6 @@ __all__ = [
     "art_gallery",
     "greedy_set_cover",
 ]
-
-
-class CoverInputError(DicppError, ValueError):
-    """A set-cover or Art Gallery argument has the wrong shape or type."""
 
 
 @dataclass(frozen=True, eq=False)

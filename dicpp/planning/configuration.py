@@ -51,10 +51,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dicpp._validators import check_level
+from dicpp.errors import NotDividedError, PlanInputError
 from dicpp.planning import merge as _merge
 from dicpp.planning.tour import PointTable, Tour
 from dicpp.planning.zones import (
-    PlanInputError,
     PlanningContext,
     ZonePlan,
     _context,
@@ -73,10 +74,6 @@ __all__ = [
 ]
 
 MERGES = ("merge1", "merge2", "tsp_union")
-
-
-class NotDividedError(PlanInputError):
-    """`plan_configuration` was given an environment without a division into zones."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -224,11 +221,7 @@ def _levels(env: Environment, levels, K: int) -> tuple[int, ...]:
         return tuple(range(1, env.n_levels))
     out = []
     for lv in levels:
-        if isinstance(lv, bool) or not isinstance(lv, int | np.integer):
-            raise PlanInputError(f"levels: expected level numbers, got {lv!r}")
-        if not 1 <= int(lv) < env.n_levels:
-            raise PlanInputError(f"levels: {lv} is not a flight level 1..{env.n_levels - 1}")
-        out.append(int(lv))
+        out.append(check_level(lv, env.n_levels, "levels", PlanInputError))
     if not out or len(set(out)) != len(out):
         raise PlanInputError(f"levels: need distinct flight levels, got {list(levels)}")
     return tuple(out)

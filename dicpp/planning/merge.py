@@ -43,7 +43,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from dicpp.errors import DicppError
+from dicpp.errors import MergeInputError
 from dicpp.planning.tour import PointTable, Tour, tour_from_sequence
 from dicpp.tsp import solve_tsp
 
@@ -51,10 +51,6 @@ __all__ = ["MERGE_METHODS", "MergeInputError", "merge1", "merge2", "merge_zones"
 
 #: Names accepted by `merge_zones`.
 MERGE_METHODS = ("merge1", "merge2", "tsp_union")
-
-
-class MergeInputError(DicppError):
-    """Tours that cannot be merged: missing from the table, sharing points, unlike P."""
 
 
 # -- shared helpers ---------------------------------------------------------------------

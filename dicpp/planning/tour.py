@@ -33,7 +33,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dicpp.errors import DicppError
+from dicpp._validators import check_alpha
+from dicpp.errors import InputError, TourValidationError
 from dicpp.geometry import _segment_kernels as _kernels
 from dicpp.geometry.thetastar import DistanceMatrix, distance_matrix
 from dicpp.planning import _tour_kernels as _tk
@@ -208,7 +209,7 @@ def tour_from_sequence(
     """The `Tour` visiting the table rows ``seq`` (depot excluded) in that order."""
     seq = np.asarray(seq, dtype=np.int64).reshape(-1)
     if (seq == 0).any():
-        raise ValueError("seq: the depot (row 0) is implicit at both ends, do not list it")
+        raise InputError("seq: the depot (row 0) is implicit at both ends, do not list it")
     polyline, kinds, length = table.polyline(seq)
     return Tour(
         points=table.dm.points[seq].astype(np.int64).reshape(-1, 3),
@@ -223,10 +224,6 @@ def tour_from_sequence(
         tsp_gap=float(tsp_gap),
         tsp_optimal=bool(tsp_optimal),
     )
-
-
-class TourValidationError(DicppError):
-    """A tour that fails one of the checks of `validate`; the message names it."""
 
 
 def _vox(v) -> str:
@@ -290,14 +287,13 @@ def validate(
     >>> validate(env, tour, np.ones((3, 3), bool), alpha_deg=45.0)
     Traceback (most recent call last):
     ...
-    dicpp.planning.tour.TourValidationError: tour all: ground cell (0, 0) is not covered by any \
+    dicpp.errors.TourValidationError: tour all: ground cell (0, 0) is not covered by any \
 of its 1 covering points (0 within range, 4 required cells uncovered)
     """
-    if not (0.0 < float(alpha_deg) < 90.0):
-        raise ValueError(f"alpha_deg (half apex angle) must be in (0, 90) degrees, got {alpha_deg}")
+    check_alpha(alpha_deg)
     ground = np.asarray(ground_cells, dtype=bool)
     if ground.shape != env.shape:
-        raise ValueError(f"ground_cells: shape {ground.shape} is not the map's {env.shape}")
+        raise InputError(f"ground_cells: shape {ground.shape} is not the map's {env.shape}")
     prefix = f"tour {tour.zone}: " if tour.zone else "tour: "
 
     def fail(msg: str):

@@ -59,7 +59,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dicpp.errors import DicppError
+from dicpp._validators import check_alpha, check_level
+from dicpp.errors import PlanInputError
 from dicpp.geometry.sensing import Coverage, coverage
 from dicpp.planning.artgallery import ArtGalleryResult, art_gallery
 from dicpp.planning.tour import PointTable, Tour, tour_from_sequence
@@ -76,10 +77,6 @@ __all__ = [
     "two_heights",
     "whole_map",
 ]
-
-
-class PlanInputError(DicppError, ValueError):
-    """A planner argument (zone, level, context, seed) is not usable."""
 
 
 def subseed(seed: int, *parts: int | str) -> int:
@@ -224,9 +221,7 @@ class PlanningContext:
     def __init__(self, env: Environment, alpha_deg: float) -> None:
         if not isinstance(env, Environment):
             raise PlanInputError(f"env: expected an Environment, got {type(env).__name__}")
-        a = float(alpha_deg)
-        if not 0.0 < a < 90.0:
-            raise PlanInputError(f"alpha_deg: half apex angle must be in (0, 90), got {alpha_deg}")
+        a = check_alpha(alpha_deg, error=PlanInputError)
         self.env = env
         self.alpha_deg = a
         self._coverage: dict[int, Coverage] = {}
@@ -252,15 +247,7 @@ class PlanningContext:
     # -- sensing ---------------------------------------------------------------
     def check_level(self, level, what: str = "level") -> int:
         """``level`` as an int in 1 .. K-1, else `PlanInputError`."""
-        try:
-            k = int(level)
-        except (TypeError, ValueError):
-            raise PlanInputError(f"{what}: expected a level number, got {level!r}") from None
-        if k != level or not 1 <= k < self.env.n_levels:
-            raise PlanInputError(
-                f"{what}: must be a flight level 1..{self.env.n_levels - 1}, got {level!r}"
-            )
-        return k
+        return check_level(level, self.env.n_levels, what, PlanInputError)
 
     def coverage(self, level: int) -> Coverage:
         """Coverage sets of ``level`` (computed on first use, then cached)."""

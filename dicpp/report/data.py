@@ -27,7 +27,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from dicpp.errors import DicppError
+from dicpp.errors import ReportInputError
 
 __all__ = [
     "METHODS",
@@ -58,10 +58,6 @@ METHOD_LABELS: dict[str, str] = {
 STAGES: tuple[str, ...] = ("sensing", "art_gallery", "theta_star", "tsp", "merge")
 _NEEDED = ("row_key", "env", "alpha_deg", "method", "single_level", "two_level", "cost",
            "feasible", "status", "n_points", "seed") + tuple(f"sec_{s}" for s in STAGES)
-
-
-class ReportInputError(DicppError):
-    """The result table given to the report lacks what the report needs."""
 
 
 def single_label(level: int) -> str:

@@ -36,6 +36,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from dicpp.errors import FileFormatError
 from dicpp.report.data import METHOD_LABELS, alpha_label, single_label, two_label
 from dicpp.report.findings import Finding, check_findings
 from dicpp.report.tables import ConfigTable
@@ -153,7 +154,7 @@ def _grid(entry: dict, levels: tuple[int, ...]) -> ConfigTable:
     for m in ("merge1", "merge2"):
         blocks[m] = np.asarray(entry[m], dtype=float)
         if blocks[m].shape != (len(levels), len(levels)):
-            raise ValueError(f"{DATA_FILE}: Table {entry['table']} {m} is not 5 x 5")
+            raise FileFormatError(f"{DATA_FILE}: Table {entry['table']} {m} is not 5 x 5")
     return ConfigTable(str(entry["env"]), float(entry["alpha_deg"]), levels, levels, blocks)
 
 

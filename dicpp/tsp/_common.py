@@ -9,7 +9,7 @@ import numpy as np
 from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import connected_components
 
-from dicpp.errors import DicppError
+from dicpp.errors import TspInputError
 
 #: Relative tolerance under which ``cost - lower_bound`` counts as a proof of optimality.
 #: Distances are floats; exact engines stop at this relative gap.
@@ -17,10 +17,6 @@ OPT_TOL = 1e-9
 
 #: Relative tolerance of the symmetry check on the distance matrix.
 SYM_TOL = 1e-9
-
-
-class TspInputError(DicppError):
-    """The distance matrix given to :func:`dicpp.tsp.solve_tsp` is malformed."""
 
 
 @dataclass(frozen=True)

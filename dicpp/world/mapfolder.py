@@ -57,6 +57,7 @@ from dicpp._atomic import atomic_file
 from dicpp.errors import (
     DepotError,
     DicppError,
+    InputError,
     LevelShapeError,
     MapFormatError,
     ZoneCoverageError,
@@ -103,7 +104,7 @@ def _block_sums(a: np.ndarray, factor: int) -> np.ndarray:
 
 def _check_factor(factor: Any) -> int:
     if isinstance(factor, bool) or not isinstance(factor, int | np.integer) or factor < 1:
-        raise ValueError(f"factor must be a positive integer, got {factor!r}")
+        raise InputError(f"factor must be a positive integer, got {factor!r}")
     return int(factor)
 
 
@@ -135,10 +136,10 @@ def downsample(occ: np.ndarray, factor: int = 10, rule: Rule = "majority") -> np
     """
     factor = _check_factor(factor)
     if rule not in _RULES:
-        raise ValueError(f"rule must be 'majority' or 'any', got {rule!r}")
+        raise InputError(f"rule must be 'majority' or 'any', got {rule!r}")
     occ = np.asarray(occ, dtype=bool)
     if occ.ndim not in (2, 3):
-        raise ValueError(f"occ must be (K, R, C) or (R, C), got shape {occ.shape}")
+        raise InputError(f"occ must be (K, R, C) or (R, C), got shape {occ.shape}")
     obst = _block_sums(occ, factor)
     if rule == "any":
         return obst > 0
@@ -164,7 +165,7 @@ def downsample_labels(labels: np.ndarray, factor: int = 10) -> np.ndarray:
     factor = _check_factor(factor)
     labels = np.asarray(labels)
     if labels.ndim != 2:
-        raise ValueError(f"labels must be 2-D, got shape {labels.shape}")
+        raise InputError(f"labels must be 2-D, got shape {labels.shape}")
     values = np.unique(labels)
     counts = np.stack([_block_sums(labels == v, factor) for v in values])
     return values[np.argmax(counts, axis=0)]
@@ -491,9 +492,9 @@ def _downsample_settings(data: dict, path: Path, mode, rule, max_size, factor):
 
 def _check_args(downsample, unreachable) -> None:
     if not (isinstance(downsample, bool) or (isinstance(downsample, str) and downsample == "auto")):
-        raise ValueError(f"downsample must be 'auto', True or False, got {downsample!r}")
+        raise InputError(f"downsample must be 'auto', True or False, got {downsample!r}")
     if unreachable not in (None, "error", "obstacle"):
-        raise ValueError(f"unreachable must be None, 'error' or 'obstacle', got {unreachable!r}")
+        raise InputError(f"unreachable must be None, 'error' or 'obstacle', got {unreachable!r}")
 
 
 def load(

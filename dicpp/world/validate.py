@@ -11,7 +11,7 @@ from typing import Literal
 import numpy as np
 from scipy import ndimage
 
-from dicpp.errors import UncoverableCellError, UnreachableCellError, ZoneTypeError
+from dicpp.errors import InputError, UncoverableCellError, UnreachableCellError, ZoneTypeError
 from dicpp.world.environment import Environment, overhang_columns
 
 __all__ = ["validate", "unreachable_voxels", "check_zone_types", "unseen_ground_cells"]
@@ -122,7 +122,7 @@ def validate(
     """
     prefix = f"{source}: " if source else ""
     if unreachable not in ("error", "obstacle"):
-        raise ValueError(f"unreachable must be 'error' or 'obstacle', got {unreachable!r}")
+        raise InputError(f"unreachable must be 'error' or 'obstacle', got {unreachable!r}")
     try:
         check_zone_types(env)
     except ZoneTypeError as e:
