@@ -58,7 +58,7 @@ import numpy as np
 from dicpp.geometry.sensing import Coverage, coverage
 from dicpp.planning.configuration import BaselineRow, plan_configuration, whole_map_row
 from dicpp.planning.zones import PlanningContext
-from dicpp.tsp import _gurobi
+from dicpp.tsp import gurobi_available
 from dicpp.world.environment import Environment
 
 __all__ = ["CachedContext", "StageCache", "cache_dir", "code_hash", "env_hash", "gurobi_used"]
@@ -116,7 +116,7 @@ def gurobi_used(tsp_method: str) -> bool:
     >>> gurobi_used("heuristic")
     False
     """
-    return str(tsp_method) in ("auto", "gurobi") and _gurobi.available()
+    return str(tsp_method) in ("auto", "gurobi") and gurobi_available()
 
 
 #: What the cached stages run: the layers below the campaign, as whole folders, and the

@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Iterable, Mapping
+from enum import StrEnum
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +41,7 @@ import pandas as pd
 from dicpp._atomic import atomic_file
 from dicpp.errors import ResultsFileError
 from dicpp.io.waypoints import waypoint_rows
+from dicpp.planning.options import Method
 from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour
 from dicpp.world.environment import Environment
 
@@ -52,7 +54,9 @@ __all__ = [
     "ROW_COLUMNS",
     "WAYPOINT_SCHEMA",
     "WAYPOINT_COLUMNS",
+    "JobStatus",
     "ResultsFileError",
+    "RowStatus",
     "rows_frame",
     "empty_rows",
     "write_rows",
@@ -108,8 +112,25 @@ ROW_SCHEMA: dict[str, str] = {
     "message": "str",
 }
 ROW_COLUMNS: tuple[str, ...] = tuple(ROW_SCHEMA)
-STATUSES = ("ok", "infeasible", "error")
-METHODS = ("merge1", "merge2", "tsp_union", "whole_map")
+
+
+class RowStatus(StrEnum):
+    """The ``status`` of a result row."""
+
+    ok = "ok"  # a tour that passed `dicpp.planning.tour.validate`
+    infeasible = "infeasible"  # a zone cannot be covered from the level (message says where)
+    error = "error"  # the tour failed validation and was not stored
+
+
+class JobStatus(StrEnum):
+    """What became of one job (``done.json`` holds ``done``)."""
+
+    done = "done"  # computed in this run
+    skipped = "skipped"  # up to date on disk, read back
+
+
+STATUSES = tuple(RowStatus)
+METHODS = tuple(Method)
 
 WAYPOINT_SCHEMA: dict[str, str] = {
     "row_key": "str",

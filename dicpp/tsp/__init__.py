@@ -24,7 +24,8 @@ Examples
 (True, 0.0, 0)
 """
 
-from dicpp.tsp._common import TspInputError, TspResult, gurobi_disabled, tour_cost
+from dicpp.tsp._common import TspInputError, TspMethod, TspResult, gurobi_disabled, tour_cost
+from dicpp.tsp._gurobi import available as gurobi_available
 from dicpp.tsp._solve import DEFAULT_AUTO_BUDGET, METHODS, solve_tsp
 from dicpp.tsp.bound import OneTreeBound, held_karp_bound
 from dicpp.tsp.brute import brute_force_tsp
@@ -35,8 +36,10 @@ __all__ = [
     "METHODS",
     "OneTreeBound",
     "TspInputError",
+    "TspMethod",
     "TspResult",
     "brute_force_tsp",
+    "gurobi_available",
     "gurobi_disabled",
     "heuristic_tour",
     "held_karp_bound",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 from scipy.sparse import coo_matrix, csr_matrix
@@ -64,6 +65,15 @@ class Outcome:
     lower_bound: float
     optimal: bool
     status: str
+
+
+class TspMethod(StrEnum):
+    """The engines `dicpp.tsp.solve_tsp` can be asked for (module docstring)."""
+
+    auto = "auto"
+    gurobi = "gurobi"
+    highs = "highs"
+    heuristic = "heuristic"
 
 
 def gurobi_disabled() -> bool:

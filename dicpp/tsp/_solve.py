@@ -11,6 +11,7 @@ from dicpp.tsp import _gurobi, _highs
 from dicpp.tsp._common import (
     OPT_TOL,
     TspInputError,
+    TspMethod,
     TspResult,
     canonical,
     tour_cost,
@@ -19,7 +20,7 @@ from dicpp.tsp._common import (
 from dicpp.tsp.bound import held_karp_bound
 from dicpp.tsp.heuristic import default_budget, heuristic_tour
 
-METHODS = ("auto", "gurobi", "highs", "heuristic")
+METHODS = tuple(TspMethod)
 
 #: Wall-clock budget of ``method="auto"`` when ``time_limit`` is None, in seconds.
 #: HiGHS proves optimality within it on the bench instances up to n = 150 (and usually

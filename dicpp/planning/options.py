@@ -1,0 +1,142 @@
+"""The vocabulary of planning: methods, stages, and the options every planner takes.
+
+`PlanOptions` is the one value that travels from a job's configuration through the
+planners to the stage cache's keys, instead of five loose keyword arguments.
+`Method` names the four ways a job plans a map (the thesis's three merges of zone
+tours and the undivided baseline); `Stage` names the pipeline's timed stages, in
+order (the ``sec_<stage>`` columns of the result rows). Both are `StrEnum`s, so a
+member equals its plain string and is stored as one.
+
+Examples
+--------
+>>> opts = PlanOptions(seed=3, tsp_method="highs")
+>>> opts.tsp_method is TspMethod.highs, opts.replace(K=2).K
+(True, 2)
+>>> Method("merge2") == "merge2", [str(s) for s in Stage][:2]
+(True, ['sensing', 'art_gallery'])
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from enum import StrEnum
+
+from dicpp.errors import PlanInputError
+from dicpp.tsp import TspMethod
+
+
+class Method(StrEnum):
+    """How a job plans a map: merge the zone tours one of three ways, or not divide."""
+
+    merge1 = "merge1"  # thesis Algorithm 5
+    merge2 = "merge2"  # thesis Algorithm 6
+    tsp_union = "tsp_union"  # one TSP over both zones' covering points (thesis 5.3.5)
+    whole_map = "whole_map"  # TwoHeights on the undivided map, the baseline row
+
+    @property
+    def merges(self) -> bool:
+        """True for the methods that join zone tours (all but `whole_map`)."""
+        return self is not Method.whole_map
+
+
+#: The methods that join zone tours, in the thesis's order.
+MERGES = tuple(m for m in Method if m.merges)
+
+
+class Stage(StrEnum):
+    """The timed stages of planning, in pipeline order."""
+
+    sensing = "sensing"
+    art_gallery = "art_gallery"
+    theta_star = "theta_star"
+    tsp = "tsp"
+    merge = "merge"
+
+
+#: The stages a zone tour goes through after sensing (what the zone-stage cache holds).
+ZONE_STAGES = (Stage.art_gallery, Stage.theta_star, Stage.tsp)
+
+
+@dataclass(frozen=True)
+class PlanOptions:
+    """The options every planner takes beside the map, the zone, the level and alpha.
+
+    Parameters
+    ----------
+    K : int
+        TwoHeights' fixed level (thesis: 1, the lowest flight level).
+    perception : float
+        Perception cost P per covering point (thesis eq. 3.1), >= 0.
+    tsp_method : TspMethod or str
+        The engine of every TSP solve (`dicpp.tsp.solve_tsp`'s ``method``).
+    tsp_time_limit : float, optional
+        Seconds per TSP solve (None: the engine's default).
+    seed : int
+        Drives every random choice (Art Gallery tie-breaks, the TSP), >= 0.
+    """
+
+    K: int = 1
+    perception: float = 0.0
+    tsp_method: TspMethod = TspMethod.auto
+    tsp_time_limit: float | None = None
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__  # frozen: normalise the fields once, here
+        set_(self, "K", _int_at_least(self.K, 1, "K"))
+        set_(self, "seed", _int_at_least(self.seed, 0, "seed"))
+        p = _finite(self.perception, "perception")
+        if p < 0:
+            raise PlanInputError(f"perception: must be a finite number >= 0, got {self.perception}")
+        set_(self, "perception", p)
+        try:
+            set_(self, "tsp_method", TspMethod(str(self.tsp_method)))
+        except ValueError:
+            listed = ", ".join(m.value for m in TspMethod)
+            raise PlanInputError(
+                f"tsp_method: expected one of {listed}, got {self.tsp_method!r}"
+            ) from None
+        if self.tsp_time_limit is not None:
+            t = _finite(self.tsp_time_limit, "tsp_time_limit")
+            if t <= 0:
+                raise PlanInputError(f"tsp_time_limit: must be > 0 seconds, got {t}")
+            set_(self, "tsp_time_limit", t)
+
+    def replace(self, **changes) -> PlanOptions:
+        """A copy with ``changes`` applied (and checked)."""
+        return dataclasses.replace(self, **changes)
+
+    def key(self) -> tuple:
+        """A hashable, plain-typed spelling of the options (cache keys, dict keys)."""
+        return (self.K, self.perception, str(self.tsp_method), self.tsp_time_limit, self.seed)
+
+    def tsp_kwargs(self, seed: int | None = None) -> dict:
+        """Keyword arguments of `dicpp.tsp.solve_tsp` (``seed`` overrides the options')."""
+        return {
+            "method": str(self.tsp_method),
+            "time_limit": self.tsp_time_limit,
+            "seed": self.seed if seed is None else int(seed),
+        }
+
+
+def _int_at_least(v, low: int, field: str) -> int:
+    if isinstance(v, bool) or not (isinstance(v, int) or (hasattr(v, "__index__"))):
+        raise PlanInputError(f"{field}: expected an integer >= {low}, got {v!r}")
+    if int(v) < low:
+        raise PlanInputError(f"{field}: expected an integer >= {low}, got {v!r}")
+    return int(v)
+
+
+def _finite(v, field: str) -> float:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise PlanInputError(f"{field}: expected a number, got {v!r}") from None
+    if not math.isfinite(x):
+        raise PlanInputError(f"{field}: must be finite, got {v!r}")
+    return x
+
+
+__all__ = ["MERGES", "Method", "PlanOptions", "Stage", "TspMethod", "ZONE_STAGES"]
