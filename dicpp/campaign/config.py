@@ -33,6 +33,7 @@ from typing import Any
 
 from dicpp._validators import check_alpha
 from dicpp.errors import ConfigError
+from dicpp.planning.options import PlanOptions
 
 __all__ = [
     "BUILTIN_ENVS",
@@ -155,6 +156,16 @@ class JobConfig:
             self.env.name, self.fov.alpha_deg, self.merge.method, h.single, h.two,
             seed=self.seed, K=h.K, perception=self.perception, tsp_method=t.method,
             time_limit=t.time_limit,
+        )
+
+    def plan_options(self) -> PlanOptions:
+        """The planners' options of this job (K, P, TSP method and limit, seed)."""
+        return PlanOptions(
+            K=self.heights.K,
+            perception=self.perception,
+            tsp_method=_plain(self.tsp.method),
+            tsp_time_limit=self.tsp.time_limit,
+            seed=self.seed,
         )
 
     def check(self) -> JobConfig:

@@ -50,8 +50,6 @@ import datetime as _dt
 import json
 import math
 import os
-import platform
-import subprocess
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -62,11 +60,11 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from dicpp import __version__
 from dicpp._atomic import write_text_atomic
 from dicpp._validators import check_level
-from dicpp.campaign.cache import PLANNING_SOURCES, StageCache, code_hash, env_hash, gurobi_used
+from dicpp.campaign.cache import StageCache, env_hash, gurobi_used
 from dicpp.campaign.config import ConfigError, JobConfig, config_dict, config_hash
+from dicpp.campaign.provenance import code_version, machine
 from dicpp.errors import DicppError
 from dicpp.io.mcap_log import McapLog
 from dicpp.io.results import (
@@ -203,51 +201,6 @@ def load_env(cfg: JobConfig) -> Environment:
     if env.name != cfg.env.name:
         env = env.replace(name=cfg.env.name)
     return env
-
-
-@lru_cache(maxsize=1)
-def _git_rev() -> str:
-    root = Path(__file__).resolve().parent.parent
-    try:
-        rev = subprocess.run(
-            ["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"],
-            capture_output=True, text=True, timeout=10, check=True,
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "-C", str(root), "status", "--porcelain", "--", "dicpp"],
-            capture_output=True, text=True, timeout=10, check=True,
-        ).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return ""
-    return rev + ("-dirty" if dirty else "")
-
-
-def code_version() -> dict[str, str]:
-    """``dicpp_version``, ``git_rev`` (``-dirty`` with local changes), ``source_hash``.
-
-    ``source_hash`` covers the planning sources and the modules that build and
-    write the results (this one, `dicpp.campaign.config`, `dicpp.io`).
-    """
-    return {
-        "dicpp_version": __version__,
-        "git_rev": _git_rev(),
-        "source_hash": code_hash((*PLANNING_SOURCES, "io/**/*.py", "campaign/**/*.py")),
-    }
-
-
-@lru_cache(maxsize=1)
-def machine() -> tuple[int, str]:
-    """(cores, CPU model) of this machine."""
-    cpu = ""
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return int(os.cpu_count() or 1), cpu or platform.processor() or platform.machine()
 
 
 # -- rows ---------------------------------------------------------------------------------

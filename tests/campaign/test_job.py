@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import dicpp.campaign.job as campaign
+import dicpp.campaign.provenance as provenance
 from dicpp.campaign.cache import StageCache
 from dicpp.campaign.config import (
     ConfigError,
@@ -217,7 +218,7 @@ def test_resume_ignores_git_rev_but_not_source_hash(map_dir, tmp_path, monkeypat
     first = run_job(cfg, job, cache_dir=cache)
     rev = json.loads(first.paths["done"].read_text())["git_rev"]
     assert set(first.rows.git_rev) == {rev}  # still recorded as provenance
-    monkeypatch.setattr(campaign, "_git_rev", lambda: "0123456789ab")  # e.g. a README commit
+    monkeypatch.setattr(provenance, "_git_rev", lambda: "0123456789ab")  # e.g. a README commit
     assert run_job(cfg, job, cache_dir=cache).status == "skipped"
     real = campaign.code_version()
     monkeypatch.setattr(campaign, "code_version", lambda: {**real, "source_hash": "0" * 16})
