@@ -20,6 +20,7 @@ import math
 import os
 import sys
 import time
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -156,6 +157,39 @@ def _load_model(h, cost, lower, upper, iu, ju, n, integer: bool):
     h.passModel(lp)
 
 
+@dataclass
+class _Search:
+    """What the three steps of `solve_highs` share: the edges, the incumbent, the bound."""
+
+    A: np.ndarray
+    deadline: float
+    iu: np.ndarray
+    ju: np.ndarray
+    colmap: np.ndarray
+    cost: np.ndarray
+    best: np.ndarray
+    ub: float
+    lb: float
+    tol: float
+    known: set = field(default_factory=set)
+    cuts: list = field(default_factory=list)
+
+    @property
+    def n(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def closed(self) -> bool:
+        """The bound meets the incumbent: the incumbent is optimal."""
+        return self.ub - self.lb <= self.tol
+
+    def left(self) -> float:
+        return self.deadline - time.perf_counter()
+
+    def done(self, status: str, optimal: bool = False) -> Outcome:
+        return Outcome(self.best, self.ub if optimal else min(self.lb, self.ub), optimal, status)
+
+
 def solve_highs(
     A: np.ndarray, start: np.ndarray, *, time_limit: float | None = None, lower_bound: float = 0.0
 ) -> Outcome:
@@ -163,114 +197,134 @@ def solve_highs(
 
     Returns the best tour found with a valid lower bound; ``optimal`` when proven.
     """
-    import highspy
-
     t0 = time.perf_counter()
-    deadline = math.inf if time_limit is None else t0 + float(time_limit)
     n = A.shape[0]
     iu, ju, colmap = edge_data(n)
-    cost = A[iu, ju].copy()
     best = np.asarray(start, dtype=np.int64)
     ub = tour_cost(A, best)
-    lb = float(lower_bound)
-    tol = OPT_TOL * max(abs(ub), 1.0)
-    known: set = set()
-    cuts: list[np.ndarray] = []
+    s = _Search(
+        A=A, deadline=math.inf if time_limit is None else t0 + float(time_limit),
+        iu=iu, ju=ju, colmap=colmap, cost=A[iu, ju].copy(), best=best, ub=ub,
+        lb=float(lower_bound), tol=OPT_TOL * max(abs(ub), 1.0),
+    )
+    if s.closed:
+        return s.done("optimal (start tour meets the bound)", True)
+    h, x, stopped = _subtour_lp(s)
+    if stopped is not None:
+        return stopped
+    if s.closed:
+        return s.done("optimal (subtour LP bound meets the start tour)", True)
+    cyc = cycle_from_edges(n, iu, ju, x)
+    if cyc is not None and np.all(np.abs(x - np.rint(x)) < 1e-6):
+        s.best, s.ub = cyc, tour_cost(A, cyc)
+        return s.done("optimal (subtour LP is integral)", True)
+    return _mip_rounds(s, *_reduced_cost_fixing(s, np.asarray(h.getSolution().col_dual)))
 
-    def done(status: str, optimal: bool = False) -> Outcome:
-        return Outcome(best, ub if optimal else min(lb, ub), optimal, status)
 
-    if ub - lb <= tol:
-        return done("optimal (start tour meets the bound)", True)
+def _subtour_lp(s: _Search):
+    """Step 1: the subtour LP over all edges, SECs added until none is violated.
 
-    # 1. Subtour LP.
+    Returns the solved model, its solution and None, or an `Outcome` as the third
+    item when the LP had to stop.
+    """
+    import highspy
+
     h = _new_highs()
-    _load_model(h, cost, np.zeros(cost.size), np.ones(cost.size), iu, ju, n, integer=False)
+    _load_model(h, s.cost, np.zeros(s.cost.size), np.ones(s.cost.size), s.iu, s.ju, s.n,
+                integer=False)
     while True:
-        left = deadline - time.perf_counter()
+        left = s.left()
         if left <= 0:
-            return done("time limit in the subtour LP")
+            return h, None, s.done("time limit in the subtour LP")
         h.setOptionValue("time_limit", float(min(left, 1e7)))
         h.run()
         st = h.getModelStatus()
         if st == highspy.HighsModelStatus.kTimeLimit:
-            return done("time limit in the subtour LP")
+            return h, None, s.done("time limit in the subtour LP")
         if st != highspy.HighsModelStatus.kOptimal:
-            return done(f"subtour LP stopped: {h.modelStatusToString(st)}")
+            return h, None, s.done(f"subtour LP stopped: {h.modelStatusToString(st)}")
         x = np.asarray(h.getSolution().col_value)
-        lb = max(lb, h.getInfo().objective_function_value)
-        new = _separate(n, iu, ju, x, known)
+        s.lb = max(s.lb, h.getInfo().objective_function_value)
+        new = _separate(s.n, s.iu, s.ju, x, s.known)
         if not new:
-            break
-        cuts.extend(new)
-        _add_cuts(h, new, colmap)
-    if ub - lb <= tol:
-        return done("optimal (subtour LP bound meets the start tour)", True)
-    cyc = cycle_from_edges(n, iu, ju, x)
-    if cyc is not None and np.all(np.abs(x - np.rint(x)) < 1e-6):
-        best, ub = cyc, tour_cost(A, cyc)
-        return done("optimal (subtour LP is integral)", True)
+            return h, x, None
+        s.cuts.extend(new)
+        _add_cuts(h, new, s.colmap)
 
-    # 2. Reduced-cost fixing against the start tour.
-    rc = np.asarray(h.getSolution().col_dual)
-    slack = ub - lb + 1e-6 * max(abs(ub), 1.0)
+
+def _reduced_cost_fixing(s: _Search, rc: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Step 2: the edges that can still be in a tour cheaper than the incumbent.
+
+    Returns the kept edge indices, which of them are fixed to 1, and the map from a
+    node pair to its column in the reduced model (-1 where dropped).
+    """
+    slack = s.ub - s.lb + 1e-6 * max(abs(s.ub), 1.0)
     keep = rc <= slack
-    tour_edges = colmap[best, np.roll(best, -1)]
-    keep[tour_edges] = True
+    keep[s.colmap[s.best, np.roll(s.best, -1)]] = True
     one = (rc < -slack) & keep
     kept = np.flatnonzero(keep)
-    sub_map = np.full((n, n), -1, dtype=np.int64)
-    sub_map[iu[kept], ju[kept]] = np.arange(kept.size)
-    sub_map[ju[kept], iu[kept]] = np.arange(kept.size)
-    kiu, kju = iu[kept], ju[kept]
+    sub_map = np.full((s.n, s.n), -1, dtype=np.int64)
+    sub_map[s.iu[kept], s.ju[kept]] = np.arange(kept.size)
+    sub_map[s.ju[kept], s.iu[kept]] = np.arange(kept.size)
+    return kept, one[kept], sub_map
 
-    # 3. MIP with row generation.
+
+def _mip_rounds(s: _Search, kept: np.ndarray, fixed: np.ndarray, sub_map: np.ndarray) -> Outcome:
+    """Step 3: the MIP over the kept edges, re-solved with the SECs each round finds."""
+    import highspy
+
+    kiu, kju = s.iu[kept], s.ju[kept]
     h = _new_highs()
-    _load_model(
-        h, cost[kept], one[kept].astype(float), np.ones(kept.size), kiu, kju, n, integer=True
-    )
-    _add_cuts(h, cuts, sub_map)
+    _load_model(h, s.cost[kept], fixed.astype(float), np.ones(kept.size), kiu, kju, s.n,
+                integer=True)
+    _add_cuts(h, s.cuts, sub_map)
     h.setOptionValue("mip_rel_gap", OPT_TOL)
-    h.setOptionValue("mip_abs_gap", tol)
+    h.setOptionValue("mip_abs_gap", s.tol)
     h.setOptionValue("mip_improving_solution_save", True)
-    note = f"{kept.size}/{cost.size} edges kept by reduced-cost fixing"
+    note = f"{kept.size}/{s.cost.size} edges kept by reduced-cost fixing"
     rounds = 0
     while True:
-        left = deadline - time.perf_counter()
+        left = s.left()
         if left <= 0:
-            return done(f"time limit in the MIP ({note}, {rounds} rounds)")
+            return s.done(f"time limit in the MIP ({note}, {rounds} rounds)")
         rounds += 1
         h.setOptionValue("time_limit", float(min(left, 1e7)))
         start_x = np.zeros(kept.size)
-        start_x[sub_map[best, np.roll(best, -1)]] = 1.0
+        start_x[sub_map[s.best, np.roll(s.best, -1)]] = 1.0
         h.setSolution(kept.size, np.arange(kept.size, dtype=np.int32), start_x)
         h.run()
         st = h.getModelStatus()
-        sols = [np.asarray(s.col_value) for s in h.getSavedMipSolutions()]
-        if h.getInfo().primal_solution_status == 2:  # feasible
-            sols.append(np.asarray(h.getSolution().col_value))
-        new: list[np.ndarray] = []
-        for xs in sols:
-            cyc = cycle_from_edges(n, kiu, kju, xs)
-            if cyc is not None:
-                c = tour_cost(A, cyc)
-                if c < ub - 1e-12 * max(abs(ub), 1.0):
-                    best, ub = cyc, c
-            else:
-                new.extend(_separate(n, kiu, kju, np.rint(xs), known))
+        new = _absorb_solutions(s, h, kiu, kju)
         dual = h.getInfo().mip_dual_bound
         if st == highspy.HighsModelStatus.kOptimal:
-            lb = max(lb, min(h.getInfo().objective_function_value, dual))
+            s.lb = max(s.lb, min(h.getInfo().objective_function_value, dual))
         elif math.isfinite(dual):
-            lb = max(lb, dual)
-        if ub - lb <= tol:
-            return done(f"optimal ({note}, {rounds} MIP rounds)", True)
+            s.lb = max(s.lb, dual)
+        if s.closed:
+            return s.done(f"optimal ({note}, {rounds} MIP rounds)", True)
         if st == highspy.HighsModelStatus.kTimeLimit:
-            return done(f"time limit in the MIP ({note}, {rounds} rounds)")
+            return s.done(f"time limit in the MIP ({note}, {rounds} rounds)")
         if st != highspy.HighsModelStatus.kOptimal:
-            return done(f"MIP stopped: {h.modelStatusToString(st)} ({note}, {rounds} rounds)")
+            return s.done(f"MIP stopped: {h.modelStatusToString(st)} ({note}, {rounds} rounds)")
         if not new:
             # Optimal for the relaxation yet neither a tour nor a new cut: numerical trouble.
-            return done(f"MIP made no progress ({note}, {rounds} rounds)")
-        cuts.extend(new)
+            return s.done(f"MIP made no progress ({note}, {rounds} rounds)")
+        s.cuts.extend(new)
         _add_cuts(h, new, sub_map)
+
+
+def _absorb_solutions(s: _Search, h, kiu: np.ndarray, kju: np.ndarray) -> list[np.ndarray]:
+    """Take every MIP solution of a round: tours improve the incumbent, the rest give SECs."""
+    sols = [np.asarray(x.col_value) for x in h.getSavedMipSolutions()]
+    if h.getInfo().primal_solution_status == 2:  # feasible
+        sols.append(np.asarray(h.getSolution().col_value))
+    new: list[np.ndarray] = []
+    for xs in sols:
+        cyc = cycle_from_edges(s.n, kiu, kju, xs)
+        if cyc is not None:
+            c = tour_cost(s.A, cyc)
+            if c < s.ub - 1e-12 * max(abs(s.ub), 1.0):
+                s.best, s.ub = cyc, c
+        else:
+            new.extend(_separate(s.n, kiu, kju, np.rint(xs), s.known))
+    return new
