@@ -1,8 +1,20 @@
 """Files dicpp writes for other tools: tour waypoints (CSV, JSON), result tables
 (Parquet) and per-job MCAP logs for Foxglove.
 
+- `dicpp.io.waypoints` -- one tour's waypoints as CSV or JSON, readable without dicpp;
+- `dicpp.io.results` -- the result rows and waypoint tables of a campaign (Parquet),
+  with `RowStatus` and `JobStatus` (``dicpp.io._tables`` checks rows against a schema);
+- `dicpp.io.mcap_log` -- the per-job MCAP log: writer, readers and the Foxglove JSON
+  schemas, which ship as data files in ``dicpp/io/mcap_log/schemas/``.
+
 Every writer is atomic (a temp file in the target folder, then ``os.replace``), so
 an interrupted run never leaves a half-written file in place of a good one.
+
+Examples
+--------
+>>> from dicpp.io import ROW_COLUMNS, RowStatus
+>>> [str(s) for s in RowStatus], ROW_COLUMNS[:3]
+(['ok', 'infeasible', 'error'], ('row_key', 'campaign', 'job'))
 """
 
 from dicpp.io.mcap_log import (
@@ -20,7 +32,9 @@ from dicpp.io.results import (
     ROW_SCHEMA,
     WAYPOINT_COLUMNS,
     WAYPOINT_SCHEMA,
+    JobStatus,
     ResultsFileError,
+    RowStatus,
     read_rows,
     read_waypoints,
     rows_frame,
@@ -54,7 +68,9 @@ __all__ = [
     "ROW_COLUMNS",
     "WAYPOINT_SCHEMA",
     "WAYPOINT_COLUMNS",
+    "JobStatus",
     "ResultsFileError",
+    "RowStatus",
     "rows_frame",
     "write_rows",
     "read_rows",

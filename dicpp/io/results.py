@@ -1,11 +1,14 @@
 """Campaign results as Parquet: one row per configuration, and the waypoints of every tour.
 
-The row schema is fixed by the issue-5 design note (`ROW_SCHEMA`, column name to
-pandas dtype, in file order); `write_rows` checks a list of row dicts against it
-before anything is written. The waypoint table (`WAYPOINT_SCHEMA`) holds one row
+The row schema is fixed (`ROW_SCHEMA`, column name to pandas dtype, in file
+order): the row's key and configuration, the plan's numbers, the seconds of every
+`dicpp.planning.options.Stage`, the TSP's outcome, provenance and a `RowStatus`
+with its message. `write_rows` checks a list of row dicts against it before
+anything is written. The waypoint table (`WAYPOINT_SCHEMA`) holds one row
 per polyline vertex of every stored tour, keyed by the result row's ``row_key``;
 it is built from `dicpp.io.waypoints.waypoint_rows`, so the CSV/JSON exports and
-the Parquet table agree vertex for vertex.
+the Parquet table agree vertex for vertex. The value checks and the Parquet
+reading are those of any schema-checked table (``dicpp.io._tables``).
 
 Every writer is atomic (`dicpp._atomic`): a failed write leaves the earlier
 file, if any, untouched.
@@ -29,20 +32,18 @@ True
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Iterable, Mapping
 from enum import StrEnum
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from dicpp._atomic import atomic_file
 from dicpp.errors import ResultsFileError
-from dicpp.io.waypoints import waypoint_rows
-from dicpp.planning.options import Method
-from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour
+from dicpp.io import _tables
+from dicpp.io.waypoints import KIND_NAMES, waypoint_rows
+from dicpp.planning.options import Method, Stage
+from dicpp.planning.tour import Tour
 from dicpp.world.environment import Environment
 
 __all__ = [
@@ -75,7 +76,8 @@ WAYPOINTS_FILE = "waypoints.parquet"
 MCAP_FILE = "log.mcap"
 DONE_FILE = "done.json"
 
-# Name -> pandas dtype, in column order (ISSUE5_DESIGN.md, "Result row schema").
+# Name -> pandas dtype, in column order. The timing columns are sec_<stage> for every
+# planning stage, in pipeline order, then the job's total.
 ROW_SCHEMA: dict[str, str] = {
     "row_key": "str",
     "campaign": "str",
@@ -92,11 +94,7 @@ ROW_SCHEMA: dict[str, str] = {
     "n_points": "int64",
     "n_points_zone1": "int64",
     "n_points_zone2": "int64",
-    "sec_sensing": "float64",
-    "sec_art_gallery": "float64",
-    "sec_theta_star": "float64",
-    "sec_tsp": "float64",
-    "sec_merge": "float64",
+    **{f"sec_{stage}": "float64" for stage in Stage},
     "sec_total": "float64",
     "cold_stages": "str",
     "tsp_solver": "str",
@@ -129,6 +127,7 @@ class JobStatus(StrEnum):
     skipped = "skipped"  # up to date on disk, read back
 
 
+#: What a row's ``status`` and ``method`` may be: the enums' members, never copies.
 STATUSES = tuple(RowStatus)
 METHODS = tuple(Method)
 
@@ -145,83 +144,19 @@ WAYPOINT_SCHEMA: dict[str, str] = {
     "z_m": "float64",
 }
 WAYPOINT_COLUMNS: tuple[str, ...] = tuple(WAYPOINT_SCHEMA)
-_KIND_CODES = {"depot": KIND_DEPOT, "cover": KIND_COVER, "via": KIND_VIA}
-
-
-# -- coercion ---------------------------------------------------------------------------
-
-
-def _coerce_column(values: list, name: str, dtype: str, what: str) -> pd.Series:
-    # Per-value checks, so the error names the row and the value rather than pandas' own.
-    out: list = []
-    for n, v in enumerate(values):
-        try:
-            out.append(_coerce_value(v, dtype))
-        except (TypeError, ValueError):
-            raise ResultsFileError(
-                f"{what} {n}: column {name!r} expects {dtype}, got {v!r}"
-            ) from None
-    if dtype == "str":
-        return pd.Series(out, dtype="str", name=name)
-    return pd.Series(np.array(out, dtype=dtype), name=name)
-
-
-def _coerce_value(v, dtype: str):
-    if dtype == "str":
-        if not isinstance(v, str):
-            raise TypeError
-        return v
-    if dtype == "bool":
-        if isinstance(v, bool | np.bool_):
-            return bool(v)
-        raise TypeError
-    if dtype == "int64":
-        if isinstance(v, bool | np.bool_) or not isinstance(v, int | np.integer):
-            # A float 3.0 is accepted only when it is integral (a NaN never is).
-            if isinstance(v, float | np.floating) and math.isfinite(v) and float(v).is_integer():
-                return int(v)
-            raise TypeError
-        return int(v)
-    if dtype == "float64":
-        if isinstance(v, bool | np.bool_) or v is None:
-            raise TypeError
-        return float(v)
-    raise AssertionError(dtype)
-
-
-def _frame(rows: Iterable[Mapping], schema: dict[str, str], what: str) -> pd.DataFrame:
-    rows = list(rows)
-    for n, r in enumerate(rows):
-        if not isinstance(r, Mapping):
-            raise ResultsFileError(f"{what} {n}: expected a mapping, got {type(r).__name__}")
-        missing = [c for c in schema if c not in r]
-        if missing:
-            raise ResultsFileError(f"{what} {n}: missing column {missing[0]!r}")
-        extra = [c for c in r if c not in schema]
-        if extra:
-            raise ResultsFileError(
-                f"{what} {n}: unknown column {extra[0]!r} (not in the results schema)"
-            )
-    cols = {c: _coerce_column([r[c] for r in rows], c, dt, what) for c, dt in schema.items()}
-    return pd.DataFrame(cols, columns=list(schema))
+_KIND_CODES = {name: code for code, name in KIND_NAMES.items()}
 
 
 def _check_rows(df: pd.DataFrame, what: str) -> None:
-    bad = ~df["status"].isin(STATUSES)
-    if bad.any():
-        n = int(np.argmax(bad.to_numpy()))
-        raise ResultsFileError(
-            f"{what} {n}: status {df['status'].iloc[n]!r} is not one of {list(STATUSES)}"
-        )
-    bad = ~df["method"].isin(METHODS)
-    if bad.any():
-        n = int(np.argmax(bad.to_numpy()))
-        raise ResultsFileError(
-            f"{what} {n}: method {df['method'].iloc[n]!r} is not one of {list(METHODS)}"
-        )
-    dup = df["row_key"].duplicated()
-    if dup.any():
-        n = int(np.argmax(dup.to_numpy()))
+    for column, allowed in (("status", STATUSES), ("method", METHODS)):
+        n = _tables.first_true(~df[column].isin(allowed))
+        if n is not None:
+            listed = [str(v) for v in allowed]  # plain strings, not the enums' reprs
+            raise ResultsFileError(
+                f"{what} {n}: {column} {df[column].iloc[n]!r} is not one of {listed}"
+            )
+    n = _tables.first_true(df["row_key"].duplicated())
+    if n is not None:
         raise ResultsFileError(f"{what} {n}: duplicate row_key {df['row_key'].iloc[n]!r}")
 
 
@@ -237,49 +172,33 @@ def rows_frame(rows: Iterable[Mapping]) -> pd.DataFrame:
     ResultsFileError
         Naming the row and the first missing, unknown or mistyped column, an
         unknown status or method, or a duplicate ``row_key``.
+
+    Examples
+    --------
+    >>> plain = {"str": "", "float64": 0.5, "int64": 1, "bool": True}
+    >>> row = {c: plain[dt] for c, dt in ROW_SCHEMA.items()} | {"method": "merge1", "status": "ok"}
+    >>> rows_frame([row])[["method", "cost", "seed", "feasible"]].values.tolist()
+    [['merge1', 0.5, 1, True]]
+    >>> rows_frame([row, row | {"status": "done"}])
+    Traceback (most recent call last):
+    ...
+    dicpp.errors.ResultsFileError: result row 1: status 'done' is not one of ['ok', ...]
     """
-    df = _frame(rows, ROW_SCHEMA, "result row")
+    df = _tables.frame(rows, ROW_SCHEMA, "result row")
     _check_rows(df, "result row")
     return df
 
 
 def empty_rows() -> pd.DataFrame:
-    """A result table with no rows and the columns and dtypes of `ROW_SCHEMA`."""
-    return _frame([], ROW_SCHEMA, "result row")
+    """A result table with no rows and the columns and dtypes of `ROW_SCHEMA`.
 
-
-def _write_parquet(df: pd.DataFrame, path: str | os.PathLike) -> None:
-    with atomic_file(path, "wb") as fh:
-        df.to_parquet(fh, engine="pyarrow", index=False)
-
-
-def _read_parquet(path: str | os.PathLike, schema: dict[str, str], what: str) -> pd.DataFrame:
-    path = Path(path)
-    try:
-        df = pd.read_parquet(path, engine="pyarrow")
-    except FileNotFoundError:
-        raise ResultsFileError(f"{path}: no such file") from None
-    except (OSError, ValueError) as e:
-        raise ResultsFileError(f"{path}: cannot read {what} Parquet: {e}") from None
-    if tuple(df.columns) != tuple(schema):
-        missing = [c for c in schema if c not in df.columns]
-        extra = [c for c in df.columns if c not in schema]
-        detail = (
-            f"missing column {missing[0]!r}"
-            if missing
-            else (f"unknown column {extra[0]!r}" if extra else "columns out of order")
-        )
-        raise ResultsFileError(f"{path}: not a {what} table ({detail})")
-    for c, dt in schema.items():
-        want = pd.Series([], dtype="str").dtype if dt == "str" else np.dtype(dt)
-        if df[c].dtype != want:
-            try:
-                df[c] = df[c].astype(want)
-            except (TypeError, ValueError):
-                raise ResultsFileError(
-                    f"{path}: column {c!r} has dtype {df[c].dtype}, expected {dt}"
-                ) from None
-    return df
+    Examples
+    --------
+    >>> df = empty_rows()
+    >>> len(df), tuple(df.columns) == ROW_COLUMNS, str(df["n_points"].dtype)
+    (0, True, 'int64')
+    """
+    return _tables.frame([], ROW_SCHEMA, "result row")
 
 
 def write_rows(rows: Iterable[Mapping] | pd.DataFrame, path: str | os.PathLike) -> None:
@@ -287,15 +206,45 @@ def write_rows(rows: Iterable[Mapping] | pd.DataFrame, path: str | os.PathLike) 
 
     A DataFrame is checked row by row like a list of dicts. Nothing is written
     when a row is bad; the file is replaced atomically.
+
+    Raises
+    ------
+    ResultsFileError
+        As `rows_frame`.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> plain = {"str": "", "float64": 0.5, "int64": 1, "bool": True}
+    >>> row = {c: plain[dt] for c, dt in ROW_SCHEMA.items()} | {"method": "merge1", "status": "ok"}
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "rows.parquet"
+    >>> write_rows([row], path)
+    >>> read_rows(path).to_dict("records") == [row]
+    True
     """
     if isinstance(rows, pd.DataFrame):
         rows = rows.to_dict("records")
-    _write_parquet(rows_frame(rows), path)
+    _tables.write_parquet(rows_frame(rows), path)
 
 
 def read_rows(path: str | os.PathLike) -> pd.DataFrame:
-    """The result rows of a Parquet file written by `write_rows`, with the schema's dtypes."""
-    return _read_parquet(path, ROW_SCHEMA, "result rows")
+    """The result rows of a Parquet file written by `write_rows`, with the schema's dtypes.
+
+    Raises
+    ------
+    ResultsFileError
+        When the file is missing, not Parquet, or its columns are not `ROW_COLUMNS`.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "rows.parquet"
+    >>> write_rows([], path)
+    >>> df = read_rows(path)
+    >>> len(df), str(df["cost"].dtype), str(df["feasible"].dtype)
+    (0, 'float64', 'bool')
+    """
+    return _tables.read_parquet(path, ROW_SCHEMA, "result rows")
 
 
 # -- waypoints --------------------------------------------------------------------------
@@ -307,6 +256,17 @@ def tour_waypoints_frame(env: Environment, tour: Tour, row_key: str) -> pd.DataF
     ``seq`` is the vertex index along the polyline (depot to depot), the other
     columns are those of `dicpp.io.waypoints.waypoint_rows` (cells and metres,
     y pointing south from the top-left map corner).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> from dicpp.planning.tour import PointTable, tour_from_sequence
+    >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0, name="tiny")
+    >>> tour = tour_from_sequence(PointTable.build(env, [[1, 2, 2]]), [1], zone="all")
+    >>> wp = tour_waypoints_frame(env, tour, "k")
+    >>> wp[["row_key", "seq", "kind", "x", "y_m"]].values.tolist()
+    [['k', 0, 'depot', 0.5, 1.0], ['k', 1, 'cover', 2.5, 5.0], ['k', 2, 'depot', 0.5, 1.0]]
     """
     rows = [
         {
@@ -318,29 +278,30 @@ def tour_waypoints_frame(env: Environment, tour: Tour, row_key: str) -> pd.DataF
         }
         for r in waypoint_rows(env, tour)
     ]
-    return _frame(rows, WAYPOINT_SCHEMA, f"waypoint of {row_key!r}")
+    return _tables.frame(rows, WAYPOINT_SCHEMA, f"waypoint of {row_key!r}")
 
 
 def empty_waypoints() -> pd.DataFrame:
-    """A waypoint table with no rows and the columns and dtypes of `WAYPOINT_SCHEMA`."""
-    return _frame([], WAYPOINT_SCHEMA, "waypoint")
+    """A waypoint table with no rows and the columns and dtypes of `WAYPOINT_SCHEMA`.
+
+    Examples
+    --------
+    >>> df = empty_waypoints()
+    >>> len(df), tuple(df.columns) == WAYPOINT_COLUMNS, str(df["seq"].dtype)
+    (0, True, 'int64')
+    """
+    return _tables.frame([], WAYPOINT_SCHEMA, "waypoint")
 
 
 def _check_waypoints(df: pd.DataFrame, what: str) -> pd.DataFrame:
-    if tuple(df.columns) != WAYPOINT_COLUMNS:
-        missing = [c for c in WAYPOINT_COLUMNS if c not in df.columns]
-        extra = [c for c in df.columns if c not in WAYPOINT_COLUMNS]
-        detail = f"missing column {missing[0]!r}" if missing else f"unknown column {extra[0]!r}"
-        if not missing and not extra:
-            detail = "columns out of order"
+    detail = _tables.column_mismatch(df.columns, WAYPOINT_COLUMNS)
+    if detail:
         raise ResultsFileError(f"{what}: not a waypoint table ({detail})")
-    bad = ~df["kind"].isin(tuple(_KIND_CODES))
-    if bad.any():
-        n = int(np.argmax(bad.to_numpy()))
+    n = _tables.first_true(~df["kind"].isin(tuple(_KIND_CODES)))
+    if n is not None:
         raise ResultsFileError(f"{what}: row {n} has unknown kind {df['kind'].iloc[n]!r}")
-    dup = df.duplicated(["row_key", "seq"])
-    if dup.any():
-        n = int(np.argmax(dup.to_numpy()))
+    n = _tables.first_true(df.duplicated(["row_key", "seq"]))
+    if n is not None:
         raise ResultsFileError(
             f"{what}: row {n} repeats seq {int(df['seq'].iloc[n])} of {df['row_key'].iloc[n]!r}"
         )
@@ -351,17 +312,50 @@ def write_waypoints(frames: Iterable[pd.DataFrame], path: str | os.PathLike) -> 
     """Concatenate waypoint frames (from `tour_waypoints_frame`) and write them as Parquet.
 
     An empty ``frames`` writes an empty table with the schema's columns.
+
+    Raises
+    ------
+    ResultsFileError
+        When a frame is not a waypoint table, has an unknown kind or repeats a
+        ``(row_key, seq)``; nothing is written then.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> from dicpp.planning.tour import PointTable, tour_from_sequence
+    >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0, name="tiny")
+    >>> tour = tour_from_sequence(PointTable.build(env, [[1, 2, 2]]), [1], zone="all")
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "waypoints.parquet"
+    >>> write_waypoints([tour_waypoints_frame(env, tour, k) for k in ("a", "b")], path)
+    >>> read_waypoints(path).groupby("row_key").size().to_dict()
+    {'a': 3, 'b': 3}
     """
     frames = [f for f in frames if len(f)]
     df = pd.concat(frames, ignore_index=True) if frames else empty_waypoints()
     df = _check_waypoints(df, str(path))
-    df = _frame(df.to_dict("records"), WAYPOINT_SCHEMA, "waypoint")
-    _write_parquet(df, path)
+    df = _tables.frame(df.to_dict("records"), WAYPOINT_SCHEMA, "waypoint")
+    _tables.write_parquet(df, path)
 
 
 def read_waypoints(path: str | os.PathLike) -> pd.DataFrame:
-    """The waypoint table of a Parquet file written by `write_waypoints`."""
-    df = _read_parquet(path, WAYPOINT_SCHEMA, "waypoint")
+    """The waypoint table of a Parquet file written by `write_waypoints`.
+
+    Raises
+    ------
+    ResultsFileError
+        When the file is missing, not Parquet or not a waypoint table.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "waypoints.parquet"
+    >>> write_waypoints([], path)
+    >>> tuple(read_waypoints(path).columns) == WAYPOINT_COLUMNS
+    True
+    """
+    df = _tables.read_parquet(path, WAYPOINT_SCHEMA, "waypoint")
     return _check_waypoints(df, str(path))
 
 
@@ -382,6 +376,17 @@ def tour_from_waypoints(frame: pd.DataFrame, row_key: str) -> tuple[np.ndarray, 
         When the table has no waypoint for ``row_key``.
     ResultsFileError
         When its ``seq`` values are not 0..p-1 or a position is not a cell centre.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> from dicpp.planning.tour import PointTable, tour_from_sequence
+    >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0, name="tiny")
+    >>> tour = tour_from_sequence(PointTable.build(env, [[1, 2, 2]]), [1], zone="all")
+    >>> poly, kinds = tour_from_waypoints(tour_waypoints_frame(env, tour, "k"), "k")
+    >>> poly.tolist(), kinds.tolist()
+    ([[0, 0, 0], [1, 2, 2], [0, 0, 0]], [0, 1, 0])
     """
     sub = frame[frame["row_key"] == row_key].sort_values("seq", kind="stable")
     if sub.empty:

@@ -64,13 +64,14 @@ from pathlib import Path
 import numpy as np
 
 from dicpp._atomic import write_text_atomic
-from dicpp.errors import WaypointFileError
-from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour, TourValidationError
+from dicpp.errors import TourValidationError, WaypointFileError
+from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour
 from dicpp.world.environment import Environment
 
 __all__ = [
     "COLUMNS",
     "FRAME",
+    "KIND_NAMES",
     "WaypointFileError",
     "waypoint_rows",
     "write_waypoints_csv",
@@ -86,7 +87,8 @@ FRAME = (
 )
 FORMAT = "dicpp.waypoints"
 VERSION = 1
-_KIND_NAMES = {KIND_DEPOT: "depot", KIND_COVER: "cover", KIND_VIA: "via"}
+#: The name of each `dicpp.planning.tour` kind code in the files (column ``kind``).
+KIND_NAMES = {KIND_DEPOT: "depot", KIND_COVER: "cover", KIND_VIA: "via"}
 _INT = ("index", "level", "row", "col")
 _FLOAT = ("x", "y", "z", "x_m", "y_m", "z_m")
 
@@ -94,10 +96,32 @@ _FLOAT = ("x", "y", "z", "x_m", "y_m", "z_m")
 def waypoint_rows(env: Environment, tour: Tour) -> list[dict]:
     """One dict per polyline vertex with the keys of `COLUMNS` (see the module doc).
 
+    Parameters
+    ----------
+    env : Environment
+        The map the tour flies in (cell size and level heights).
+    tour : Tour
+        Its ``polyline`` and ``kinds`` give the rows, depot to depot.
+
+    Returns
+    -------
+    list of dict
+        In flight order; ``cover`` counts the covering points from 1.
+
     Raises
     ------
     TourValidationError
         When a vertex lies outside ``env``'s grid or has an unknown kind.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> from dicpp.planning.tour import PointTable, tour_from_sequence
+    >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0, name="tiny")
+    >>> tour = tour_from_sequence(PointTable.build(env, [[1, 2, 2]]), [1], zone="all")
+    >>> [(w["index"], w["kind"], w["row"], w["col"], w["z"]) for w in waypoint_rows(env, tour)]
+    [(0, 'depot', 0, 0, 0.0), (1, 'cover', 2, 2, 1.0), (2, 'depot', 0, 0, 0.0)]
     """
     poly = np.asarray(tour.polyline, dtype=np.int64).reshape(-1, 3)
     kinds = np.asarray(tour.kinds).reshape(-1)
@@ -114,7 +138,7 @@ def waypoint_rows(env: Environment, tour: Tour) -> list[dict]:
                 f"tour {tour.zone}: polyline vertex {v} ({k}, {i}, {j}) is outside the "
                 f"{k_n}x{r_n}x{c_n} grid of {env.name!r}"
             )
-        if kind not in _KIND_NAMES:
+        if kind not in KIND_NAMES:
             raise TourValidationError(f"tour {tour.zone}: vertex {v} has unknown kind {kind}")
         if kind == KIND_COVER:
             cover += 1
@@ -122,7 +146,7 @@ def waypoint_rows(env: Environment, tour: Tour) -> list[dict]:
         out.append(
             {
                 "index": v,
-                "kind": _KIND_NAMES[kind],
+                "kind": KIND_NAMES[kind],
                 "level": k,
                 "row": i,
                 "col": j,
@@ -178,12 +202,45 @@ def _csv_text(rows: list[dict]) -> str:
 
 
 def write_waypoints_csv(env: Environment, tour: Tour, path: str | os.PathLike) -> None:
-    """Write `waypoint_rows` as CSV with the header `COLUMNS`, atomically."""
+    """Write `waypoint_rows` as CSV with the header `COLUMNS`, atomically.
+
+    Empty cells stand for ``None`` (the ``cover`` of depot and via rows).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> from dicpp.planning.tour import PointTable, tour_from_sequence
+    >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0, name="tiny")
+    >>> tour = tour_from_sequence(PointTable.build(env, [[1, 2, 2]]), [1], zone="all")
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tour.csv"
+    >>> write_waypoints_csv(env, tour, path)
+    >>> path.read_text().splitlines()[1]
+    '0,depot,0,0,0,0.5,0.5,0.0,1.0,1.0,0.0,'
+    """
     write_text_atomic(Path(path), _csv_text(waypoint_rows(env, tour)))
 
 
 def write_waypoints_json(env: Environment, tour: Tour, path: str | os.PathLike) -> None:
-    """Write metadata and `waypoint_rows` as one JSON object, atomically."""
+    """Write metadata and `waypoint_rows` as one JSON object, atomically.
+
+    Non-finite metadata numbers (an infeasible tour's cost) are written as null.
+
+    Examples
+    --------
+    >>> import json, tempfile, pathlib
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> from dicpp.planning.tour import PointTable, tour_from_sequence
+    >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0, name="tiny")
+    >>> tour = tour_from_sequence(PointTable.build(env, [[1, 2, 2]]), [1], zone="all")
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tour.json"
+    >>> write_waypoints_json(env, tour, path)
+    >>> doc = json.loads(path.read_text())
+    >>> doc["format"], doc["metadata"]["n_waypoints"], doc["waypoints"][1]["cover"]
+    ('dicpp.waypoints', 3, 1)
+    """
     rows = waypoint_rows(env, tour)
     doc = {
         "format": FORMAT,
@@ -205,7 +262,7 @@ def _typed_row(path: Path, n: int, raw: dict) -> dict:
         raise WaypointFileError(f"{path}: waypoint {n} has no field {e.args[0]!r}") from None
     except (TypeError, ValueError) as e:
         raise WaypointFileError(f"{path}: waypoint {n}: {e}") from None
-    if row["kind"] not in _KIND_NAMES.values():
+    if row["kind"] not in KIND_NAMES.values():
         raise WaypointFileError(f"{path}: waypoint {n}: unknown kind {row['kind']!r}")
     return {c: row[c] for c in COLUMNS}
 
@@ -217,6 +274,19 @@ def read_waypoints_csv(path: str | os.PathLike) -> list[dict]:
     ------
     WaypointFileError
         When the file cannot be read, is not UTF-8 text or not a waypoint CSV.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> from dicpp.planning.tour import PointTable, tour_from_sequence
+    >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0, name="tiny")
+    >>> tour = tour_from_sequence(PointTable.build(env, [[1, 2, 2]]), [1], zone="all")
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tour.csv"
+    >>> write_waypoints_csv(env, tour, path)
+    >>> read_waypoints_csv(path) == waypoint_rows(env, tour)
+    True
     """
     path = Path(path)
     try:
@@ -242,6 +312,20 @@ def read_waypoints_json(path: str | os.PathLike) -> tuple[dict, list[dict]]:
     ------
     WaypointFileError
         When the file cannot be read, is not UTF-8 JSON or not a waypoint file.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> from dicpp.planning.tour import PointTable, tour_from_sequence
+    >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0, name="tiny")
+    >>> tour = tour_from_sequence(PointTable.build(env, [[1, 2, 2]]), [1], zone="all")
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tour.json"
+    >>> write_waypoints_json(env, tour, path)
+    >>> meta, rows = read_waypoints_json(path)
+    >>> meta["environment"], rows == waypoint_rows(env, tour)
+    ('tiny', True)
     """
     path = Path(path)
     try:
