@@ -1,5 +1,17 @@
 """Environment model, loaders, built-in maps and validation.
 
+Modules, from the model up:
+
+* `environment` - `Environment`, `Division`, `Zone` (the conventions of the model);
+  `validate` - the geometric checks a map must pass;
+* `downsampling` - block votes over grids and label images (thesis section 5.1);
+  `images` - decoding level and label PNGs; `compare` - equality and differences;
+* `npz` - exact voxel arrays; `mapfolder` - `load` (folders and ``.npz``) and `save`,
+  with the ``map.yaml`` fields checked in the private `_fields` and the last steps
+  both loaders share in the private `_loading`;
+* `description` and `buildings` - readable building descriptions and their voxel
+  rule; `builtin` - the thesis's maps A, B and C; `figure` - drawing the levels.
+
 Examples
 --------
 >>> from dicpp.world import Environment
@@ -9,17 +21,12 @@ Examples
 """
 
 from dicpp.world.builtin import BUILTIN_NAMES, load_builtin
+from dicpp.world.compare import environment_equal
+from dicpp.world.downsampling import downsample, downsample_labels
 from dicpp.world.environment import Division, Environment, Zone, overhang_columns, slab_bounds
-from dicpp.world.mapfolder import (
-    downsample,
-    downsample_labels,
-    environment_equal,
-    load,
-    read_label_image,
-    read_level_image,
-    save,
-    save_npz,
-)
+from dicpp.world.images import read_label_image, read_level_image
+from dicpp.world.mapfolder import load, save
+from dicpp.world.npz import save_npz
 from dicpp.world.validate import unreachable_voxels, unseen_ground_cells, validate
 
 __all__ = [

@@ -37,14 +37,14 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _load(spec: str):
-    from dicpp.world import mapfolder as io
+    from dicpp.world import mapfolder
     from dicpp.world.builtin import BUILTIN_NAMES, load_builtin
 
     if spec in BUILTIN_NAMES:
         return load_builtin(spec)
     p = Path(spec)
     if p.exists():
-        return io.load(p)
+        return mapfolder.load(p)
     raise DicppError(
         f"{spec}: not a built-in map ({', '.join(BUILTIN_NAMES)}) nor an existing map "
         "folder or .npz file"

@@ -29,12 +29,12 @@ import tempfile
 from functools import cache
 from pathlib import Path
 
-import numpy as np
 import yaml
 
 from dicpp.errors import DicppError, MapFormatError
-from dicpp.world import mapfolder as io
+from dicpp.world import mapfolder
 from dicpp.world.buildings import build_environment, read_description
+from dicpp.world.compare import environment_differences
 from dicpp.world.environment import Environment
 
 __all__ = [
@@ -86,7 +86,7 @@ def load_builtin(name: str) -> Environment:
     MapFormatError
         ``name`` is not one of `BUILTIN_NAMES`, or the shipped folder is damaged.
     """
-    return io.load(map_folder(name))
+    return mapfolder.load(map_folder(name))
 
 
 def build_builtin(name: str) -> Environment:
@@ -101,47 +101,9 @@ def write_builtin(name: str, folder: str | Path | None = None) -> Path:
     """
     env = build_builtin(name)
     out = Path(folder) if folder is not None else map_folder(name)
-    io.save(env, out)
+    mapfolder.save(env, out)
     if folder is None:
         load_builtin.cache_clear()
-    return out
-
-
-def environment_differences(a: Environment, b: Environment) -> list[str]:
-    """What differs between two environments, one short line per difference (empty if equal).
-
-    Examples
-    --------
-    >>> e = Environment(np.zeros((2, 2, 3), bool), [0, 2])
-    >>> environment_differences(e, e.replace(name="x"))
-    ["name: 'custom' vs 'x'"]
-    """
-    out: list[str] = []
-    for field in ("name", "cell_m", "depot"):
-        va, vb = getattr(a, field), getattr(b, field)
-        if va != vb:
-            out.append(f"{field}: {va!r} vs {vb!r}")
-    if not np.array_equal(a.heights_m, b.heights_m):
-        out.append(f"heights_m: {a.heights_m.tolist()} vs {b.heights_m.tolist()}")
-    if a.occ.shape != b.occ.shape:
-        out.append(f"grid shape: {a.occ.shape} vs {b.occ.shape}")
-    else:
-        for k in range(a.n_levels):
-            diff = np.argwhere(a.occ[k] != b.occ[k])
-            if diff.size:
-                i, j = (int(v) for v in diff[0])
-                out.append(f"level {k}: {len(diff)} cells differ, e.g. row {i} col {j}")
-    za = [] if a.division is None else list(a.division)
-    zb = [] if b.division is None else list(b.division)
-    if [(z.name, z.type) for z in za] != [(z.name, z.type) for z in zb]:
-        out.append(
-            f"zones: {[(z.name, z.type) for z in za]} vs {[(z.name, z.type) for z in zb]}"
-        )
-    elif a.shape == b.shape:
-        for x, y in zip(za, zb, strict=True):
-            n = int((x.mask != y.mask).sum())
-            if n:
-                out.append(f"zone {x.name!r}: footprints differ at {n} cells")
     return out
 
 
@@ -157,7 +119,7 @@ def check_builtin(name: str) -> list[str]:
         return [f"{folder}: missing (run `python -m dicpp.world build`)"]
     with tempfile.TemporaryDirectory() as tmp:
         fresh = Path(tmp) / name
-        io.save(built, fresh)
+        mapfolder.save(built, fresh)
         want = sorted(p.name for p in fresh.iterdir())
         fresh_yaml = yaml.safe_load((fresh / "map.yaml").read_text(encoding="utf-8"))
     have = sorted(p.name for p in folder.iterdir() if not p.name.startswith("."))
@@ -173,7 +135,7 @@ def check_builtin(name: str) -> list[str]:
         )
         out.append(f"{folder / 'map.yaml'}: fields {keys} differ from the description's")
     try:
-        shipped = io.load(folder, validate=False)
+        shipped = mapfolder.load(folder, validate=False)
     except DicppError as e:
         return [*out, str(e)]
     out.extend(f"{folder}: {d}" for d in environment_differences(shipped, built))

@@ -85,55 +85,66 @@ def draw_levels(env: Environment, fig: Figure | None = None) -> Figure:
     n = env.n_levels
     nrows = -(-n // _NCOLS)
     axes = fig.subplots(nrows, _NCOLS, squeeze=False)
-    r, c = env.shape
     zones = env.zones()
-    di, dj = env.depot
     for k, ax in enumerate(axes.flat):
         if k >= n:
             ax.set_axis_off()
             continue
-        free = (~env.occ[k]).astype(float)
-        ax.imshow(
-            free, cmap="gray", vmin=0, vmax=1, interpolation="nearest", extent=(0, c, r, 0)
-        )
-        for z_n, zone in enumerate(zones):
-            colour = ZONE_COLOURS[z_n % len(ZONE_COLOURS)]
-            ax.add_collection(
-                LineCollection(
-                    _outline(zone.mask),
-                    colors=colour,
-                    linewidths=2.2 if z_n == 0 else 1.6,
-                    linestyles="solid" if z_n == 0 else (0, (3, 2)),
-                )
-            )
-            x, y = _label_point(zone.mask)
-            ax.text(
-                x, y, f"{zone.name} (type {zone.type})", color=colour, fontsize=7,
-                ha="center", va="center",
-                bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": colour, "pad": 1.5},
-            )
-        ax.plot(dj + 0.5, di + 0.5, marker="*", color="red", markersize=9, markeredgecolor="k")
-        ax.set_xlim(0, c)
-        ax.set_ylim(r, 0)
-        ax.set_aspect("equal")
-        ax.set_title(f"h{k} = {env.heights_m[k]:g} m")
-        ax.tick_params(labelsize=7)
-    handles = [
-        Line2D([], [], color=ZONE_COLOURS[z_n % len(ZONE_COLOURS)],
-               linestyle="-" if z_n == 0 else "--", label=f"{z.name} (type {z.type})")
-        for z_n, z in enumerate(zones)
-    ]
-    handles.append(
-        Line2D([], [], marker="*", color="red", markeredgecolor="k", linestyle="none",
-               markersize=9, label=f"depot ({di}, {dj})")
-    )
+        _draw_level(ax, env, k, zones)
+    handles = _legend_handles(env, zones)
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
+    r, c = env.shape
     fig.suptitle(
         f"Environment {env.name}: {r} x {c} cells of {env.cell_m:g} m, "
         f"{env.n_levels} levels (black = obstacle)"
     )
     fig.subplots_adjust(left=0.04, right=0.98, top=0.90, bottom=0.08, wspace=0.15, hspace=0.25)
     return fig
+
+
+def _draw_level(ax, env: Environment, k: int, zones) -> None:
+    """Level ``k`` in one panel: free cells white, zone outlines and labels, the depot."""
+    r, c = env.shape
+    free = (~env.occ[k]).astype(float)
+    ax.imshow(free, cmap="gray", vmin=0, vmax=1, interpolation="nearest", extent=(0, c, r, 0))
+    for z_n, zone in enumerate(zones):
+        colour = ZONE_COLOURS[z_n % len(ZONE_COLOURS)]
+        ax.add_collection(
+            LineCollection(
+                _outline(zone.mask),
+                colors=colour,
+                linewidths=2.2 if z_n == 0 else 1.6,
+                linestyles="solid" if z_n == 0 else (0, (3, 2)),
+            )
+        )
+        x, y = _label_point(zone.mask)
+        ax.text(
+            x, y, f"{zone.name} (type {zone.type})", color=colour, fontsize=7,
+            ha="center", va="center",
+            bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": colour, "pad": 1.5},
+        )
+    di, dj = env.depot
+    ax.plot(dj + 0.5, di + 0.5, marker="*", color="red", markersize=9, markeredgecolor="k")
+    ax.set_xlim(0, c)
+    ax.set_ylim(r, 0)
+    ax.set_aspect("equal")
+    ax.set_title(f"h{k} = {env.heights_m[k]:g} m")
+    ax.tick_params(labelsize=7)
+
+
+def _legend_handles(env: Environment, zones) -> list[Line2D]:
+    """One legend entry per zone (solid for the first, dashed after), then the depot."""
+    handles = [
+        Line2D([], [], color=ZONE_COLOURS[z_n % len(ZONE_COLOURS)],
+               linestyle="-" if z_n == 0 else "--", label=f"{z.name} (type {z.type})")
+        for z_n, z in enumerate(zones)
+    ]
+    di, dj = env.depot
+    handles.append(
+        Line2D([], [], marker="*", color="red", markeredgecolor="k", linestyle="none",
+               markersize=9, label=f"depot ({di}, {dj})")
+    )
+    return handles
 
 
 def save_levels_figure(env: Environment, path: str | Path, *, dpi: float = 100) -> Path:

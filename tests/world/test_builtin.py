@@ -10,8 +10,7 @@ import pytest
 from PIL import Image
 
 from dicpp.errors import MapFormatError, UnreachableCellError, ZoneTypeError
-from dicpp.world import mapfolder as io
-from dicpp.world import validate
+from dicpp.world import mapfolder, validate
 from dicpp.world.__main__ import main
 from dicpp.world.buildings import (
     Box,
@@ -26,10 +25,10 @@ from dicpp.world.builtin import (
     BUILTIN_NAMES,
     build_builtin,
     check_builtin,
-    environment_differences,
     load_builtin,
     write_builtin,
 )
+from dicpp.world.compare import environment_equal
 from dicpp.world.environment import overhang_columns
 from dicpp.world.figure import figure_pixels
 
@@ -122,8 +121,8 @@ def test_c_both_zones_touch_the_depot():
 def test_shipped_folder_reproduces_from_description(name, tmp_path):
     assert check_builtin(name) == []
     out = write_builtin(name, tmp_path / name)
-    assert io.environment_equal(io.load(out), load_builtin(name))
-    assert io.environment_equal(build_builtin(name), load_builtin(name))
+    assert environment_equal(mapfolder.load(out), load_builtin(name))
+    assert environment_equal(build_builtin(name), load_builtin(name))
 
 
 def test_check_detects_a_stale_folder(tmp_path, monkeypatch):
@@ -145,14 +144,6 @@ def test_check_detects_a_stale_folder(tmp_path, monkeypatch):
     assert "files ['h0.png'" in check_builtin("A")[0]
     write_builtin("A")
     assert check_builtin("A") == []
-
-
-def test_differences_are_reported():
-    env = load_builtin("A")
-    occ = env.occ.copy()
-    occ[3, 40, 50] = not occ[3, 40, 50]
-    diffs = environment_differences(env, env.replace(occ=occ, cell_m=1.0))
-    assert diffs == ["cell_m: 2.0 vs 1.0", "level 3: 1 cells differ, e.g. row 40 col 50"]
 
 
 def test_unknown_builtin_name():
