@@ -2,7 +2,7 @@
 
 Run with ``make bench`` or ``python experiments/bench_foundations.py``. Prints a
 Markdown table of median wall times (numba compilation excluded by a warm-up)
-and the machine it ran on. The bars (issue 2): coverage sets of all levels in
+and the machine it ran on. The bars (the project's targets): coverage sets of all levels in
 under 0.5 s at alpha = 60 deg and 5 s at 85 deg; one single-source Theta* in
 under 20 ms; all pairs among 300 points in under 3 s on two cores.
 """
@@ -10,7 +10,6 @@ under 20 ms; all pairs among 300 points in under 3 s on two cores.
 from __future__ import annotations
 
 import argparse
-import os
 import platform
 import statistics
 import time
@@ -18,20 +17,10 @@ import time
 import numba
 import numpy as np
 
+from dicpp.campaign.provenance import machine
 from dicpp.geometry.sensing import coverage_levels
 from dicpp.geometry.thetastar import distance_matrix, theta_star
 from dicpp.world.builtin import load_builtin
-
-
-def cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def median_time(fn, repeats: int) -> tuple[float, object]:
@@ -82,9 +71,10 @@ def main(argv=None) -> None:
     rows.append((f"Theta* distance matrix, {args.points} points", t, 3.0, f"{len(pts)} points"))
 
     free_voxels = int((~env.occ).sum())
+    cores, cpu = machine()
     print(f"# dicpp step-1 benchmark, environment {env.name}")
     print(
-        f"machine: {os.cpu_count()} cores, {cpu_model()}, Python {platform.python_version()}, "
+        f"machine: {cores} cores, {cpu}, Python {platform.python_version()}, "
         f"numba {numba.__version__} with {numba.get_num_threads()} threads; "
         f"grid {env.n_levels} x {env.shape[0]} x {env.shape[1]}, {free_voxels:,} free voxels, "
         f"{int(env.free_ground.sum()):,} free ground cells"

@@ -16,14 +16,15 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import time
 
 import numba
 import numpy as np
 
+from dicpp.campaign.provenance import machine
 from dicpp.geometry import _theta_kernels as tk
-from dicpp.geometry.thetastar import _grid, distance_matrix, theta_star
+from dicpp.geometry.grid import VoxelGrid, voxel_grid
+from dicpp.geometry.thetastar import distance_matrix, theta_star
 from dicpp.world import Environment
 
 
@@ -51,17 +52,6 @@ def load_map(name: str) -> Environment:
     return load_builtin(name)
 
 
-def cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
-
-
 def random_points(env: Environment, n: int, seed: int) -> np.ndarray:
     """The depot (level 0) followed by ``n`` random free voxels at levels 1..K-1."""
     rng = np.random.default_rng(seed)
@@ -71,7 +61,7 @@ def random_points(env: Environment, n: int, seed: int) -> np.ndarray:
 
 
 def dijkstra_matrix(env: Environment, points: np.ndarray) -> np.ndarray:
-    grid = _grid(env)
+    grid = voxel_grid(env)
     flat = np.ravel_multi_index(tuple(points.T), grid.shape).astype(np.int64)
     d, _ = tk.dijkstra26_rows(grid.moves, grid.z, tk.OFFSETS, flat, flat)
     return d
@@ -93,10 +83,11 @@ def run(
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
     env = load_map(map_name)
     t0 = time.perf_counter()
-    grid = _grid(env)  # move masks: once per environment, cached
+    grid = voxel_grid(env)  # move masks: once per environment, cached
+    _ = grid.moves
     first_grid = time.perf_counter() - t0
     t0 = time.perf_counter()
-    _grid(env.replace())
+    _ = VoxelGrid.build(env).moves  # the same, uncached
     grid_s = time.perf_counter() - t0
     points = random_points(env, n_points, seed)
     # Warm-up: compile (or load from cache) every kernel on the real grid.
@@ -149,9 +140,10 @@ def run(
 
 
 def report(r: dict) -> str:
+    cores, cpu = machine()
     return "\n".join(
         [
-            f"machine: nproc={os.cpu_count()}, CPU {cpu_model()}, numba {numba.__version__}, "
+            f"machine: nproc={cores}, CPU {cpu}, numba {numba.__version__}, "
             f"{r['threads']} thread(s); load avg {os.getloadavg()[0]:.2f} (cores are shared)",
             f"map {r['map']} {r['shape'][0]}x{r['shape'][1]}x{r['shape'][2]}, "
             f"{r['free_voxels']} free voxels, {r['points']} points (depot + random at levels 1..)",

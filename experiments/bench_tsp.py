@@ -11,10 +11,8 @@ Writes experiments/results/bench_tsp.md (atomically) and prints the same table.
 from __future__ import annotations
 
 import argparse
-import os
 import platform
 import statistics
-import tempfile
 import time
 from pathlib import Path
 
@@ -22,6 +20,8 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
+from dicpp._atomic import write_text_atomic
+from dicpp.campaign.provenance import machine
 from dicpp.tsp import DEFAULT_AUTO_BUDGET, solve_tsp
 
 SIZES = (30, 63, 100, 150, 250, 400)
@@ -64,16 +64,6 @@ def grid_instance(n: int, seed: int, rows: int = 70, cols: int = 80) -> np.ndarr
     return (D + D.T) / 2
 
 
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
-
-
 def run(seeds: int, highs_limit: float, sizes) -> str:
     methods = [
         ("gurobi", dict(method="gurobi")),
@@ -81,8 +71,9 @@ def run(seeds: int, highs_limit: float, sizes) -> str:
         ("heuristic", dict(method="heuristic")),
         ("auto", dict(method="auto")),
     ]
+    cores, cpu = machine()
     lines = [
-        f"Machine: {os.cpu_count()} cores, {cpu_model()}, Python {platform.python_version()}; "
+        f"Machine: {cores} cores, {cpu}, Python {platform.python_version()}; "
         "other jobs shared the cores while this ran.",
         f"Medians over {seeds} seeds of wall time (s) and certified gap "
         "((cost - bound) / bound, %); `opt` = proven optimal / runs. "
@@ -118,15 +109,6 @@ def run(seeds: int, highs_limit: float, sizes) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.chmod(tmp, 0o644)  # mkstemp creates 0600; results are meant to be shared
-    os.replace(tmp, path)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=3)
@@ -137,7 +119,7 @@ def main() -> None:
     t0 = time.perf_counter()
     table = run(a.seeds, a.highs_limit, a.sizes)
     table += f"\nTotal benchmark time: {time.perf_counter() - t0:.0f} s.\n"
-    write_atomic(a.out, table)
+    write_text_atomic(a.out, table)
     print()
     print(table)
 

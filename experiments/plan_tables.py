@@ -20,26 +20,49 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import platform
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-from dicpp.planning.configuration import plan_configuration, whole_map_row
+from dicpp._atomic import write_text_atomic
+from dicpp.campaign.provenance import machine
+from dicpp.planning.configuration import (
+    BaselineRow,
+    ConfigurationResult,
+    plan_configuration,
+    whole_map_row,
+)
+from dicpp.planning.context import PlanningContext
+from dicpp.planning.grid import INFEASIBLE, fmt_cost
+from dicpp.planning.options import MERGES, Method, PlanOptions
 from dicpp.planning.tour import validate
-from dicpp.planning.zones import PlanningContext
 from dicpp.world import load_builtin
+from dicpp.world.environment import Environment
 
 
-def _zone_table(res) -> str:
-    head = ["zone", *[str(lv) for lv in res.single_levels]]
+class Printer:
+    """Prints lines as they come and keeps them for ``--out``."""
+
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+
+    def __call__(self, s: str = "") -> None:
+        print(s, flush=True)
+        self.lines.append(s)
+
+    def text(self) -> str:
+        return "\n".join(self.lines) + "\n"
+
+
+def _zone_table(res: ConfigurationResult) -> str:
+    """Every zone plan of ``res``: cost, covering points and TSP gap at every level."""
+    head = [str(lv) for lv in res.single_levels]
     out = [
-        "| zone tours (cost / points / TSP gap) | " + " | ".join(f"h={h}" for h in head[1:]) + " |",
-        "|---|" + "---:|" * (len(head) - 1),
+        "| zone tours (cost / points / TSP gap) | " + " | ".join(f"h={h}" for h in head) + " |",
+        "|---|" + "---:|" * len(head),
     ]
     for name, typ in zip(res.zones, res.zone_types, strict=True):
         cells = []
@@ -47,9 +70,9 @@ def _zone_table(res) -> str:
             p = res.zone_plans[name][lv]
             if p.feasible:
                 t = p.tour
-                cells.append(f"{t.cost:.2f} / {t.n_points} / {100 * t.tsp_gap:.2f}%")
+                cells.append(f"{fmt_cost(t.cost, 2)} / {t.n_points} / {100 * t.tsp_gap:.2f}%")
             else:
-                cells.append(f"— ({p.n_uncovered} unseen)")
+                cells.append(f"{INFEASIBLE} ({p.n_uncovered} unseen)")
         alg = "SingleHeight" if typ == 1 else "TwoHeights h1,h"
         out.append(f"| {name} ({alg}) | " + " | ".join(cells) + " |")
     return "\n".join(out)
@@ -60,104 +83,109 @@ def _seconds(label: str, sec: dict) -> str:
     return f"- {label}: {parts}"
 
 
-def main(argv=None) -> int:
+def _baseline(env: Environment, alpha: float, ctx: PlanningContext, options: PlanOptions,
+              emit: Printer) -> tuple[BaselineRow, int]:
+    """The whole-map row, printed; returns it and the number of tours validated."""
+    row = whole_map_row(env, alpha, options=options, ctx=ctx.sibling())
+    everything = np.ones(env.shape, bool)
+    n_valid = 0
+    for p in row.plans.values():
+        if p.feasible:
+            validate(env, p.tour, everything, alpha_deg=alpha)
+            n_valid += 1
+    emit(row.markdown())
+    pts = " ".join(f"{p.tour.n_points if p.feasible else INFEASIBLE}" for p in row.plans.values())
+    gaps = max((p.tour.tsp_gap for p in row.plans.values() if p.feasible), default=0.0)
+    emit(f"(points per pair: {pts}; largest TSP gap {100 * gaps:.2f}%)")
+    emit()
+    return row, n_valid
+
+
+def _merged(env: Environment, alpha: float, merges: list[str], ctx: PlanningContext,
+            options: PlanOptions) -> tuple[list[ConfigurationResult], int]:
+    """One grid per merge method (sharing the zone tours of ``ctx``), every tour validated."""
+    everything = np.ones(env.shape, bool)
+    results, n_valid = [], 0
+    for merge in merges:
+        res = plan_configuration(env, alpha, merge, options=options, ctx=ctx)
+        results.append(res)
+        for t in res.tours.values():
+            validate(env, t, everything, alpha_deg=alpha)
+            n_valid += 1
+    zones = {z.name: z for z in env.zones()}
+    for zname in results[0].zones:
+        for p in results[0].zone_plans[zname].values():
+            if p.feasible:
+                validate(env, p.tour, zones[zname].mask, alpha_deg=alpha)
+                n_valid += 1
+    return results, n_valid
+
+
+def _print_merged(results: list[ConfigurationResult], emit: Printer) -> None:
+    emit(_zone_table(results[0]))
+    for res in results:
+        emit()
+        emit(res.markdown())
+        key, cost = res.best if res.best else ((), math.nan)
+        emit(f"best {res.merge}: {cost:.4f} at {key}")
+
+
+def _configuration(env: Environment, alpha: float, args, emit: Printer) -> int:
+    """Plan, validate and print one environment x FOV; returns the tours validated."""
+    emit()
+    emit(f"## Environment {env.name}, alpha = {alpha:g} deg")
+    t_cfg = time.perf_counter()
+    options = PlanOptions(tsp_time_limit=args.tsp_time_limit, seed=args.seed)
+    ctx = PlanningContext(env, alpha)
+    emit()
+    row, n_valid = (None, 0) if args.no_baseline else _baseline(env, alpha, ctx, options, emit)
+    results, n = _merged(env, alpha, args.merges, ctx, options)
+    _print_merged(results, emit)
+    emit()
+    emit("Seconds:")
+    if row is not None:
+        emit(_seconds("whole map", row.seconds))
+    for res in results:
+        emit(_seconds(res.merge, res.seconds))
+    emit(
+        f"- configuration wall time {time.perf_counter() - t_cfg:.1f} s "
+        f"(table rows {len(ctx.table) if ctx.table else 0}, builds {ctx.n_builds})"
+    )
+    return n_valid + n
+
+
+def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--envs", nargs="+", default=["A", "B", "C"])
     ap.add_argument("--alphas", nargs="+", type=float, default=[60.0, 85.0])
-    ap.add_argument("--merges", nargs="+", default=["merge1", "merge2"])
+    ap.add_argument("--merges", nargs="+", choices=[str(m) for m in MERGES],
+                    default=[str(Method.merge1), str(Method.merge2)])
     ap.add_argument("--tsp-time-limit", type=float, default=3.0)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--no-baseline", action="store_true", help="skip the whole-map row")
     ap.add_argument("--out", type=Path, default=None)
-    args = ap.parse_args(argv)
+    return ap
 
-    lines: list[str] = []
 
-    def emit(s: str = "") -> None:
-        print(s, flush=True)
-        lines.append(s)
-
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    emit = Printer()
+    cores, cpu = machine()
     emit(
         f"# plan_tables: TSP time limit {args.tsp_time_limit:g} s, seed {args.seed}, "
-        f"{platform.python_version()}, {os.cpu_count()} cores"
+        f"{platform.python_version()}, {cores} cores, {cpu}"
     )
     n_valid = 0
     t_all = time.perf_counter()
     for name in args.envs:
         env = load_builtin(name)
-        everything = np.ones(env.shape, bool)
         for alpha in args.alphas:
-            emit()
-            emit(f"## Environment {name}, alpha = {alpha:g} deg")
-            t_cfg = time.perf_counter()
-            ctx = PlanningContext(env, alpha)
-            emit()
-            if not args.no_baseline:
-                row = whole_map_row(
-                    env,
-                    alpha,
-                    tsp_time_limit=args.tsp_time_limit,
-                    seed=args.seed,
-                    ctx=ctx.sibling(),
-                )
-                for p in row.plans.values():
-                    if p.feasible:
-                        validate(env, p.tour, everything, alpha_deg=alpha)
-                        n_valid += 1
-                emit(row.markdown())
-                pts = " ".join(
-                    f"{p.tour.n_points if p.feasible else '—'}" for p in row.plans.values()
-                )
-                gaps = max((p.tour.tsp_gap for p in row.plans.values() if p.feasible), default=0.0)
-                emit(f"(points per pair: {pts}; largest TSP gap {100 * gaps:.2f}%)")
-                emit()
-            results = []
-            for merge in args.merges:
-                res = plan_configuration(
-                    env,
-                    alpha,
-                    merge,
-                    tsp_time_limit=args.tsp_time_limit,
-                    seed=args.seed,
-                    ctx=ctx,
-                )
-                results.append(res)
-                for t in res.tours.values():
-                    validate(env, t, everything, alpha_deg=alpha)
-                    n_valid += 1
-            res = results[0]
-            zones = {z.name: z for z in env.zones()}
-            for zname in res.zones:
-                for p in res.zone_plans[zname].values():
-                    if p.feasible:
-                        validate(env, p.tour, zones[zname].mask, alpha_deg=alpha)
-                        n_valid += 1
-            emit(_zone_table(res))
-            for res in results:
-                emit()
-                emit(res.markdown())
-                key, cost = res.best if res.best else ((), math.nan)
-                emit(f"best {res.merge}: {cost:.4f} at {key}")
-            emit()
-            emit("Seconds:")
-            if not args.no_baseline:
-                emit(_seconds("whole map", row.seconds))
-            for res in results:
-                emit(_seconds(res.merge, res.seconds))
-            emit(
-                f"- configuration wall time {time.perf_counter() - t_cfg:.1f} s "
-                f"(table rows {len(ctx.table) if ctx.table else 0}, builds {ctx.n_builds})"
-            )
+            n_valid += _configuration(env, alpha, args, emit)
     emit()
     emit(f"total wall time {time.perf_counter() - t_all:.1f} s")
     emit(f"all {n_valid} tours validated")
     if args.out is not None:
-        out = args.out.resolve()
-        out.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=out.name, suffix=".tmp")
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write("\n".join(lines) + "\n")
-        os.replace(tmp, out)
+        write_text_atomic(args.out, emit.text())
     return 0
 
 

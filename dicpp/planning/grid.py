@@ -12,7 +12,6 @@ Examples
 --------
 >>> import numpy as np
 
-from dicpp.errors import PlanInputError
 >>> g = ThesisGrid("merge2", ("Single h1", "Single h2"), ("h1", "h1,2"),
 ...                np.array([[9.0, 7.5], [np.nan, 8.0]]))
 >>> print(g.markdown(digits=2))

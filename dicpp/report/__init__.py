@@ -8,7 +8,8 @@ computational-time bar charts and Appendix-B style tour figures (see
 `dicpp.report.build`). Matplotlib is used through `matplotlib.figure.Figure`
 only (no pyplot state), so it needs no display.
 
-Modules: `data` (labels, computational time, best rows), `tables`, `charts`,
+Modules: `data` (method order and labels, computational time, best rows), `stored`
+(what a campaign stored: finished jobs, their rows, `done.json` and maps), `tables`, `charts`,
 `tours`, `thesis` (the published numbers, ``thesis_tables.yaml``), `findings`,
 `comparison`, `readme`, `build`.
 

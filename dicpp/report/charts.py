@@ -32,13 +32,16 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from dicpp._atomic import atomic_file
-from dicpp.report.data import METHOD_LABELS, METHODS, alpha_label, safe_name
+from dicpp.planning.options import Method
+from dicpp.report.data import METHOD_ORDER, alpha_label, method_label, safe_name
 
 __all__ = ["CHART_SIZE", "chart_pixels", "save_figure", "save_time_charts", "time_chart"]
 
 CHART_SIZE = (7.0, 4.2)  # inches; fixed so that a PNG is CHART_SIZE * dpi pixels
-_FILL = {"whole_map": "0.35", "merge1": "0.6", "merge2": "0.8", "tsp_union": "1.0"}
-_HATCH = {"whole_map": "", "merge1": "///", "merge2": "...", "tsp_union": "xx"}
+# Grey fill and hatch of each method's bars: the chart reads in greyscale.
+_FILL = {Method.whole_map: "0.35", Method.merge1: "0.6", Method.merge2: "0.8",
+         Method.tsp_union: "1.0"}
+_HATCH = {Method.whole_map: "", Method.merge1: "///", Method.merge2: "...", Method.tsp_union: "xx"}
 
 
 def chart_pixels(dpi: float) -> tuple[int, int]:
@@ -71,7 +74,7 @@ def time_chart(summary: pd.DataFrame, env: str) -> Figure:
     per_table = "table_seconds" in sub.columns and sub["table_seconds"].notna().any()
     col = "table_seconds" if per_table else "seconds"
     alphas = sorted(float(a) for a in sub["alpha_deg"].unique())
-    methods = [m for m in METHODS if (sub["method"] == m).any()]
+    methods = [m for m in METHOD_ORDER if (sub["method"] == m).any()]
     fig = Figure(figsize=CHART_SIZE)
     ax = fig.add_subplot()
     width = 0.8 / max(len(methods), 1)
@@ -90,7 +93,7 @@ def time_chart(summary: pd.DataFrame, env: str) -> Figure:
             else:
                 ax.text(x, 0.01 * top, "n/a", ha="center", va="bottom", fontsize=7,
                         rotation=90)
-        ax.bar(xs, hs, width * 0.95, label=METHOD_LABELS.get(m, m), color=_FILL.get(m, "0.5"),
+        ax.bar(xs, hs, width * 0.95, label=method_label(m), color=_FILL.get(m, "0.5"),
                hatch=_HATCH.get(m, ""), edgecolor="black", linewidth=0.8)
     ax.set_xticks(range(len(alphas)), [f"α = {alpha_label(a)}" for a in alphas])
     ax.set_xlim(-0.6, len(alphas) - 0.4)

@@ -15,12 +15,17 @@ from __future__ import annotations
 
 import pandas as pd
 
-from dicpp.report.data import METHOD_LABELS, alpha_label, fmt_cost, fmt_seconds, two_label
+from dicpp.planning.grid import fmt_cost, pair_label, single_label
+from dicpp.planning.options import MERGES
+from dicpp.report.data import METHOD_LABELS, alpha_label, fmt_seconds
 from dicpp.report.findings import Finding
 from dicpp.report.tables import ConfigTable, markdown_table
 from dicpp.report.thesis import ThesisData, load_thesis
 
 __all__ = ["INTRO", "comparison_markdown", "findings_markdown"]
+
+#: What a cell shows when one side has no entry.
+_NOT_AVAILABLE = "—"
 
 INTRO = (
     "The thesis's maps are published only as pictures; dicpp's environments A, B and C "
@@ -51,34 +56,46 @@ def findings_markdown(ours: list[Finding], theirs: list[Finding] | None = None) 
 
 def _heights(single: int, two: int) -> str:
     if single < 0 and two < 0:
-        return "—"
+        return _NOT_AVAILABLE
     if single < 0:
-        return f"Two {two_label(two)}"
-    return f"Single h{single}, Two {two_label(two)}"
+        return f"Two {pair_label(two)}"
+    return f"{single_label(single)}, Two {pair_label(two)}"
+
+
+def _thesis_cells(t: pd.DataFrame) -> list[str]:
+    """Cost, heights and seconds of the thesis's summary entry ``t`` (one row or none)."""
+    if not len(t):
+        return [_NOT_AVAILABLE] * 3
+    r = t.iloc[0]
+    return [fmt_cost(r["cost"]), _heights(int(r["single_level"]), int(r["two_level"])),
+            fmt_seconds(r["seconds"])]
+
+
+def _our_cells(o: pd.DataFrame) -> list[str]:
+    """Cost, heights and seconds of our best tour ``o`` (one row or none)."""
+    if not len(o):
+        return [_NOT_AVAILABLE] * 3
+    r = o.iloc[0]
+    return [fmt_cost(r["cost"]), str(r["heights"]), fmt_seconds(r["seconds"])]
 
 
 def _summary_vs(th: ThesisData, ours: pd.DataFrame) -> list[str]:
     out = []
-    for method in ("merge1", "merge2", "tsp_union"):
-        ref = th.summary_ref(method)
-        out += [f"### {METHOD_LABELS[method]} (thesis Table {ref})", "",
+    for method in MERGES:
+        out += [f"### {METHOD_LABELS[method]} (thesis Table {th.summary_ref(method)})", "",
                 "| Environment | α | Thesis cost | Thesis heights | Thesis time (s) "
                 "| Our cost | Our heights | Our time (s) |",
                 "|---|---|---:|---|---:|---:|---|---:|"]
         ts = th.summaries[th.summaries["method"] == method]
-        keys = {(r.env, r.alpha_deg) for r in ts.itertuples(index=False)}
         mine = ours[ours["method"] == method] if len(ours) else ours
+        keys = {(r.env, r.alpha_deg) for r in ts.itertuples(index=False)}
         keys |= {(str(r.env), float(r.alpha_deg)) for r in mine.itertuples(index=False)}
         for env, a in sorted(keys):
             t = ts[(ts["env"] == env) & (ts["alpha_deg"] == a)]
             o = mine[(mine["env"].astype(str) == env) & (mine["alpha_deg"] == a)] if len(
                 mine) else mine
-            tc = [fmt_cost(t["cost"].iloc[0]), _heights(int(t["single_level"].iloc[0]),
-                  int(t["two_level"].iloc[0])), fmt_seconds(t["seconds"].iloc[0])] if len(
-                t) else ["—", "—", "—"]
-            oc = [fmt_cost(o["cost"].iloc[0]), str(o["heights"].iloc[0]),
-                  fmt_seconds(o["seconds"].iloc[0])] if len(o) else ["—", "—", "—"]
-            out.append(f"| {env} | {alpha_label(a)} | " + " | ".join(tc + oc) + " |")
+            cells = _thesis_cells(t) + _our_cells(o)
+            out.append(f"| {env} | {alpha_label(a)} | " + " | ".join(cells) + " |")
         out.append("")
     return out
 

@@ -1,13 +1,19 @@
 """What every part of the report reads from the result rows: labels, usable rows, best tours.
 
+The vocabulary is the planning layer's: methods are `dicpp.planning.options.Method`
+members, stages `dicpp.planning.options.Stage`, row statuses
+`dicpp.io.results.RowStatus`, and the thesis grid's labels and cost format come
+from `dicpp.planning.grid`. What is the report's own is presentation: the order in
+which methods appear (`METHOD_ORDER`: the undivided baseline first, then the merges
+in the thesis's order) and their printed names (`METHOD_LABELS`).
+
 Computational time (the thesis's "ct", Tables 5.8-5.10 and Figures 5.4, 5.10,
 5.13) is defined here once: for a result row, the sum of the stage seconds
 ``sec_sensing + sec_art_gallery + sec_theta_star + sec_tsp + sec_merge`` of
 everything that row's tour needed (coverage sets of its levels, Art Gallery and
 TSP of its zone tours, the Theta* table, and the merge itself). Cached stages
-count with the seconds their cold computation took (issue 5), so the number does
-not depend on what an earlier job had already computed. A missing (NaN) stage
-counts as 0.
+count with the seconds their cold computation took, so the number does not depend
+on what an earlier job had already computed. A missing (NaN) stage counts as 0.
 
 Examples
 --------
@@ -16,8 +22,8 @@ Examples
 ...                    "sec_tsp": [4.0], "sec_merge": [float("nan")]})
 >>> computational_time(df).tolist()
 [10.0]
->>> two_label(1), two_label(4), single_label(3)
-('h1', 'h1,4', 'h3')
+>>> [str(m) for m in METHOD_ORDER], METHOD_LABELS["merge1"]
+(['whole_map', 'merge1', 'merge2', 'tsp_union'], 'Merge 1')
 """
 
 from __future__ import annotations
@@ -28,47 +34,49 @@ import numpy as np
 import pandas as pd
 
 from dicpp.errors import ReportInputError
+from dicpp.io.results import RowStatus
+from dicpp.planning.options import MERGES, Method, Stage
 
 __all__ = [
-    "METHODS",
     "METHOD_LABELS",
-    "STAGES",
+    "METHOD_ORDER",
     "ReportInputError",
+    "STAGE_COLUMNS",
     "alpha_label",
     "best_rows",
     "computational_time",
     "config_tag",
     "configurations",
-    "fmt_cost",
     "fmt_seconds",
+    "method_label",
     "prepare",
     "safe_name",
-    "single_label",
-    "two_label",
     "usable",
 ]
 
-METHODS: tuple[str, ...] = ("whole_map", "merge1", "merge2", "tsp_union")
-METHOD_LABELS: dict[str, str] = {
-    "whole_map": "Whole map",
-    "merge1": "Merge 1",
-    "merge2": "Merge 2",
-    "tsp_union": "TSP over the union",
+#: The order of the methods in every table, chart and list of the report.
+METHOD_ORDER: tuple[Method, ...] = (Method.whole_map, *MERGES)
+#: The printed name of each method (a `Method` is equal to its plain string, so
+#: ``METHOD_LABELS["merge1"]`` works as well).
+METHOD_LABELS: dict[Method, str] = {
+    Method.whole_map: "Whole map",
+    Method.merge1: "Merge 1",
+    Method.merge2: "Merge 2",
+    Method.tsp_union: "TSP over the union",
 }
-STAGES: tuple[str, ...] = ("sensing", "art_gallery", "theta_star", "tsp", "merge")
+#: The result rows' stage-seconds columns, in pipeline order.
+STAGE_COLUMNS: tuple[str, ...] = tuple(f"sec_{s}" for s in Stage)
 _NEEDED = ("row_key", "env", "alpha_deg", "method", "single_level", "two_level", "cost",
-           "feasible", "status", "n_points", "seed") + tuple(f"sec_{s}" for s in STAGES)
+           "feasible", "status", "n_points", "seed") + STAGE_COLUMNS
 
 
-def single_label(level: int) -> str:
-    """Column/row label of a SingleHeight level: ``h3``."""
-    return f"h{int(level)}"
+def method_label(method: str) -> str:
+    """The printed name of ``method``, or the name itself when it is not a `Method`.
 
-
-def two_label(level: int, K: int = 1) -> str:
-    """Label of the TwoHeights pair (K, level): ``h1`` when level == K, else ``h1,4``."""
-    level = int(level)
-    return f"h{K}" if level == K else f"h{min(K, level)},{max(K, level)}"
+    >>> method_label("tsp_union"), method_label("other")
+    ('TSP over the union', 'other')
+    """
+    return METHOD_LABELS.get(method, str(method))
 
 
 def alpha_label(alpha: float) -> str:
@@ -92,8 +100,7 @@ def config_tag(env: str, alpha: float) -> str:
 
 def computational_time(df: pd.DataFrame) -> pd.Series:
     """Seconds of every stage the row's tour needed (module docstring), one value per row."""
-    cols = [f"sec_{s}" for s in STAGES]
-    return df[cols].astype(float).fillna(0.0).sum(axis=1)
+    return df[list(STAGE_COLUMNS)].astype(float).fillna(0.0).sum(axis=1)
 
 
 def prepare(df: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
@@ -130,7 +137,7 @@ def prepare(df: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
     out["ct"] = computational_time(out)
     cost = out["cost"].astype(float).to_numpy()
     out["ok"] = (
-        (out["status"].astype(str) == "ok").to_numpy()
+        (out["status"].astype(str) == RowStatus.ok).to_numpy()
         & out["feasible"].astype(bool).to_numpy()
         & np.isfinite(cost)
     )
@@ -158,15 +165,10 @@ def best_rows(df: pd.DataFrame) -> pd.DataFrame:
         ["env", "alpha_deg", "method", "cost", "single_level", "two_level"], kind="stable"
     )
     best = ok.groupby(["env", "alpha_deg", "method"], sort=True).head(1)
-    order = {m: n for n, m in enumerate(METHODS)}
+    order = {m: n for n, m in enumerate(METHOD_ORDER)}
     best = best.assign(_m=best["method"].map(lambda m: order.get(m, len(order))))
     best = best.sort_values(["env", "alpha_deg", "_m"], kind="stable").drop(columns="_m")
     return best.reset_index(drop=True)
-
-
-def fmt_cost(value: float, digits: int = 4) -> str:
-    """A cost with ``digits`` decimals, or "—" when not finite."""
-    return f"{value:.{digits}f}" if value is not None and math.isfinite(value) else "—"
 
 
 def fmt_seconds(value: float) -> str:

@@ -1,4 +1,4 @@
-"""The thesis's six findings (issue 6), checked against a table of best tours.
+"""The thesis's six findings (its Chapter 5 conclusions), checked against a table of best tours.
 
 `check_findings` reads one row per (env, alpha_deg, method) with the columns
 env, alpha_deg, method, cost, single_level, two_level, seconds, n_points (the
@@ -61,7 +61,9 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
-from dicpp.report.data import METHOD_LABELS, alpha_label, fmt_cost, fmt_seconds, two_label
+from dicpp.planning.grid import fmt_cost, pair_label, single_label
+from dicpp.planning.options import Method
+from dicpp.report.data import METHOD_LABELS, METHOD_ORDER, alpha_label, fmt_seconds
 
 __all__ = ["CLAIMS", "Finding", "check_findings", "verdict"]
 
@@ -73,7 +75,8 @@ CLAIMS: tuple[str, ...] = (
     "With 60° the best heights are high; with 85° they are low or middle",
     "The TSP over the union costs less than either merge",
 )
-_MERGES = ("merge1", "merge2")
+#: The thesis's two merges of zone tours (claims 3, 5 and 6 compare them with the others).
+_MERGES = (Method.merge1, Method.merge2)
 
 
 @dataclass(frozen=True)
@@ -83,7 +86,7 @@ class Finding:
     Attributes
     ----------
     number : int
-        1..6, the order of issue 6.
+        1..6, the order of `CLAIMS`.
     claim : str
     verdict : str
         "holds", "fails", "partly (k of n)" or "not testable".
@@ -149,7 +152,7 @@ def _finding(n: int, results: list[tuple[bool, str]], why_none: str) -> Finding:
 def _f1(idx) -> Finding:
     res = []
     for env, a in _configs(idx):
-        m1, m2 = idx.get((env, a, "merge1")), idx.get((env, a, "merge2"))
+        m1, m2 = idx.get((env, a, Method.merge1)), idx.get((env, a, Method.merge2))
         if m1 and m2 and _finite(m1["cost"]) and _finite(m2["cost"]):
             res.append((m2["cost"] <= m1["cost"] + 1e-9,
                         f"{env} {alpha_label(a)}: Merge 2 {fmt_cost(m2['cost'])} vs "
@@ -172,7 +175,7 @@ def _merge_t(row: dict) -> float:
 def _f2(idx) -> Finding:
     res = []
     for env, a in _configs(idx):
-        m1, m2 = idx.get((env, a, "merge1")), idx.get((env, a, "merge2"))
+        m1, m2 = idx.get((env, a, Method.merge1)), idx.get((env, a, Method.merge2))
         if not (m1 and m2):
             continue
         s1, s2 = _merge_t(m1), _merge_t(m2)
@@ -189,7 +192,7 @@ def _f2(idx) -> Finding:
 def _f3(idx) -> Finding:
     res = []
     for env, a in _configs(idx):
-        w = idx.get((env, a, "whole_map"))
+        w = idx.get((env, a, Method.whole_map))
         if not (w and _finite(_t(w))):
             continue
         for m in _MERGES:
@@ -209,7 +212,7 @@ def _f4(idx) -> Finding:
     if len(alphas) >= 2:
         lo, hi = alphas[0], alphas[-1]
         envs = sorted({e for e, _, _ in idx})
-        methods = sorted({m for _, _, m in idx}, key=list(METHOD_LABELS).index)
+        methods = sorted({m for _, _, m in idx}, key=list(METHOD_ORDER).index)
         for env in envs:
             for m in methods:
                 n, w = idx.get((env, lo, m)), idx.get((env, hi, m))
@@ -257,8 +260,9 @@ def _f5(idx, levels: dict[str, int] | int | None) -> Finding:
                 hs = [r["single_level"], r["two_level"]]
                 ok = all(h > cut for h in hs) if a == lo else all(h <= cut for h in hs)
                 want = "high" if a == lo else "low/middle"
-                res.append((ok, f"{env} {alpha_label(a)} {METHOD_LABELS[m]}: Single "
-                                f"h{r['single_level']}, Two {two_label(r['two_level'])} "
+                res.append((ok, f"{env} {alpha_label(a)} {METHOD_LABELS[m]}: "
+                                f"{single_label(r['single_level'])}, Two "
+                                f"{pair_label(r['two_level'])} "
                                 f"(want {want} of h1..h{top})"))
     why = ("needs two FOVs with feasible merged tours" if levels is not None
            else "the number of flight levels of the environments was not given")
@@ -268,7 +272,7 @@ def _f5(idx, levels: dict[str, int] | int | None) -> Finding:
 def _f6(idx) -> Finding:
     res = []
     for env, a in _configs(idx):
-        t = idx.get((env, a, "tsp_union"))
+        t = idx.get((env, a, Method.tsp_union))
         ms = [idx.get((env, a, m)) for m in _MERGES]
         if not (t and _finite(t["cost"])) or not all(m and _finite(m["cost"]) for m in ms):
             continue
@@ -281,7 +285,7 @@ def _f6(idx) -> Finding:
 def check_findings(
     summary: pd.DataFrame, *, levels: dict[str, int] | int | None = None
 ) -> list[Finding]:
-    """The six findings of issue 6 on a table of best tours (module docstring).
+    """The six findings (`CLAIMS`) on a table of best tours (module docstring).
 
     Parameters
     ----------

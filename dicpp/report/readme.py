@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from dicpp.report.data import METHOD_LABELS, METHODS, alpha_label
+from dicpp.io.results import RowStatus
+from dicpp.report.data import METHOD_ORDER, alpha_label, method_label
 
 __all__ = ["TIME_DEFINITION", "cell_sizes", "render_readme", "run_metadata"]
 
@@ -57,7 +58,7 @@ def cell_sizes(df: pd.DataFrame) -> dict[str, float]:
         return {}
     cost = df["cost"].astype(float)
     ratio = df["cost_m"].astype(float) / cost.where(cost > 0)
-    ok = ratio.notna() & np.isfinite(ratio) & (df["status"].astype(str) == "ok")
+    ok = ratio.notna() & np.isfinite(ratio) & (df["status"].astype(str) == RowStatus.ok)
     out = {}
     for env, r in ratio[ok].groupby(df.loc[ok, "env"].astype(str)):
         out[str(env)] = round(float(r.median()), 6)
@@ -86,7 +87,7 @@ def run_metadata(df: pd.DataFrame, jobs: dict) -> dict:
                        for cpu, c in zip(df["machine_cpu"], df["machine_cores"], strict=True)})
     versions = sorted({f"dicpp {v}, git {g or 'unknown'}"
                        for v, g in zip(df["dicpp_version"], df["git_rev"], strict=True)})
-    statuses = {s: int((df["status"] == s).sum()) for s in ("ok", "infeasible", "error")
+    statuses = {str(s): int((df["status"] == s).sum()) for s in RowStatus
                 if (df["status"] == s).any()}
     wall = [float(r["wall_seconds"]) for r in jobs.values() if "wall_seconds" in r]
     stage = [sum(float(v) for v in r.get("stage_seconds", {}).values()) for r in jobs.values()]
@@ -94,7 +95,7 @@ def run_metadata(df: pd.DataFrame, jobs: dict) -> dict:
     solvers: dict[str, int] = {}
     if "tsp_solver" in df.columns:
         # One count per stored tour: "a+a" (both zones solved by a) is one tour using a.
-        for s in df.loc[df["status"] == "ok", "tsp_solver"]:
+        for s in df.loc[df["status"] == RowStatus.ok, "tsp_solver"]:
             for part in {p for p in str(s).split("+") if p}:
                 solvers[part] = solvers.get(part, 0) + 1
     return {
@@ -102,7 +103,7 @@ def run_metadata(df: pd.DataFrame, jobs: dict) -> dict:
         "n_jobs": int(df[["campaign", "job"]].drop_duplicates().shape[0]),
         "envs": uniq("env"),
         "alphas": sorted({float(a) for a in df["alpha_deg"]}),
-        "methods": [m for m in METHODS if (df["method"] == m).any()],
+        "methods": [str(m) for m in METHOD_ORDER if (df["method"] == m).any()],
         "n_rows": len(df),
         "statuses": statuses,
         "machines": machines,
@@ -113,7 +114,7 @@ def run_metadata(df: pd.DataFrame, jobs: dict) -> dict:
         "finished": (finished[0], finished[-1]) if finished else None,
         "tsp_solvers": solvers,
         "cell_m": cell_sizes(df),
-        "n_unproven": int(((df["status"] == "ok") & ~df["tsp_optimal"].astype(bool)).sum())
+        "n_unproven": int(((df["status"] == RowStatus.ok) & ~df["tsp_optimal"].astype(bool)).sum())
         if "tsp_optimal" in df.columns else 0,
     }
 
@@ -123,17 +124,8 @@ def _link(path: Path, base: Path) -> str:
     return f"[{rel}]({rel})"
 
 
-def render_readme(
-    meta: dict,
-    out_dir: Path,
-    files: dict[str, list[Path]],
-    summaries_md: dict[str, str],
-    findings_md: str,
-    notes: list[str],
-    errors: list[str],
-) -> str:
-    """The README text. ``files`` by category ("tables", "summaries", "charts", "tours",
-    "comparison"); ``summaries_md`` the Markdown summary table of each method."""
+def _run_section(meta: dict) -> list[str]:
+    """Title, introduction and "What was run"."""
     st = ", ".join(f"{n} {s}" for s, n in meta["statuses"].items())
     lines = [
         "# dicpp results report",
@@ -148,7 +140,7 @@ def render_readme(
         f"{meta['n_rows']} result rows ({st}).",
         f"- Environments: {', '.join(meta['envs'])}; FOV (half apex angle α): "
         f"{', '.join(alpha_label(a) for a in meta['alphas'])}; methods: "
-        f"{', '.join(METHOD_LABELS.get(m, m) for m in meta['methods'])}.",
+        f"{', '.join(method_label(m) for m in meta['methods'])}.",
         f"- Code: {'; '.join(meta['versions'])}.",
         f"- Machine: {'; '.join(meta['machines'])}.",
     ]
@@ -169,54 +161,110 @@ def render_readme(
         lines.append(f"- TSP solvers (number of stored tours whose zone or union TSP used "
                      f"each): {sol}; {meta['n_unproven']} stored tours have a TSP not proven "
                      "optimal.")
-    lines += ["", TIME_DEFINITION, ""]
+    return lines + ["", TIME_DEFINITION, ""]
 
-    lines += ["## Minimum-cost tours (thesis Tables 5.8-5.10)", ""]
+
+def _summaries_section(out_dir: Path, files: dict[str, list[Path]],
+                       summaries_md: dict[str, str]) -> list[str]:
+    """The summary table of each method, then links to their files."""
+    lines = ["## Minimum-cost tours (thesis Tables 5.8-5.10)", ""]
     for m, md in summaries_md.items():
-        lines += [f"### {METHOD_LABELS.get(m, m)}", "", md, ""]
+        lines += [f"### {method_label(m)}", "", md, ""]
     for ext, what in ((".md", "Markdown"), (".tex", "LaTeX")):
         links = [_link(p, out_dir) for p in files.get("summaries", []) if p.suffix == ext]
         lines.append(f"{what}: {', '.join(links)}" + ("  " if ext == ".md" else ""))
-    lines.append("")
+    return lines + [""]
 
-    lines += ["## Cost tables per environment x FOV (thesis Tables 5.2-5.7)", ""]
-    md = [p for p in files.get("tables", []) if p.suffix == ".md"]
-    for p in md:
-        tex = p.with_suffix(".tex")
-        lines.append(f"- {_link(p, out_dir)} (LaTeX: {_link(tex, out_dir)})")
-    lines += ["", "Each has the whole-map row, then one grid per merge method (rows SingleHeight "
-              "level of the type-1 zone, columns TwoHeights pair of the type-2 zone); the "
-              "minimum of each block is bold, \"—\" marks a cell without a feasible tour. "
-              "The `.tex` files are booktabs `table` floats without preamble: `\\input` them "
-              "in a document that loads `booktabs`.", ""]
 
-    lines += ["## Computational time (thesis Figures 5.4, 5.10, 5.13)", ""]
+def _tables_section(out_dir: Path, files: dict[str, list[Path]]) -> list[str]:
+    """Links to the cost tables and how to read them."""
+    lines = ["## Cost tables per environment x FOV (thesis Tables 5.2-5.7)", ""]
+    for p in (p for p in files.get("tables", []) if p.suffix == ".md"):
+        lines.append(f"- {_link(p, out_dir)} (LaTeX: {_link(p.with_suffix('.tex'), out_dir)})")
+    return lines + [
+        "", "Each has the whole-map row, then one grid per merge method (rows SingleHeight "
+        "level of the type-1 zone, columns TwoHeights pair of the type-2 zone); the "
+        "minimum of each block is bold, \"—\" marks a cell without a feasible tour. "
+        "The `.tex` files are booktabs `table` floats without preamble: `\\input` them "
+        "in a document that loads `booktabs`.", ""]
+
+
+def _charts_section(out_dir: Path, files: dict[str, list[Path]]) -> list[str]:
+    """Every chart inline, with a link to its PDF."""
+    lines = ["## Computational time (thesis Figures 5.4, 5.10, 5.13)", ""]
     for p in files.get("charts", []):
         if p.suffix == ".png":
             rel = p.relative_to(out_dir).as_posix()
             lines += [f"![{p.stem}]({rel})", "",
                       f"PDF: {_link(p.with_suffix('.pdf'), out_dir)}", ""]
+    return lines
 
-    lines += ["## Tour figures (thesis Appendix B)", "",
-              "The optimal tour of every method and environment x FOV, one panel per level "
-              "with covering points: map in grey by obstacle height (black: obstacle at the "
-              "panel's level), tour coloured by level, filled circle where a stretch at one "
-              "height begins, diamond where it ends, hollow numbered circles for the covering "
-              "points in visit order.", ""]
-    lines += [f"- {_link(p, out_dir)}" for p in files.get("tours", [])] or ["- none"]
-    lines += ["", "## Comparison with the thesis", "",
-              f"Full comparison (the thesis's numbers next to ours): "
-              f"{', '.join(_link(p, out_dir) for p in files.get('comparison', []))}. The maps "
-              "are re-creations, so costs are not expected to match; the findings are "
-              "checked instead:", "", findings_md, ""]
-    if notes or errors:
-        lines += ["## Notes", ""]
-        lines += [f"- {n}" for n in notes]
-        if errors:
-            lines += [f"- {len(errors)} rows with status error:"]
-            lines += [f"  - {e}" for e in errors[:20]]
-            if len(errors) > 20:
-                lines.append(f"  - ... and {len(errors) - 20} more")
-        lines.append("")
+
+def _tours_section(out_dir: Path, files: dict[str, list[Path]]) -> list[str]:
+    """How to read the tour figures, and links to them."""
+    lines = ["## Tour figures (thesis Appendix B)", "",
+             "The optimal tour of every method and environment x FOV, one panel per level "
+             "with covering points: map in grey by obstacle height (black: obstacle at the "
+             "panel's level), tour coloured by level, filled circle where a stretch at one "
+             "height begins, diamond where it ends, hollow numbered circles for the covering "
+             "points in visit order.", ""]
+    return lines + ([f"- {_link(p, out_dir)}" for p in files.get("tours", [])] or ["- none"])
+
+
+def _comparison_section(out_dir: Path, files: dict[str, list[Path]], findings_md: str
+                        ) -> list[str]:
+    """The link to the comparison page and the findings."""
+    return ["", "## Comparison with the thesis", "",
+            f"Full comparison (the thesis's numbers next to ours): "
+            f"{', '.join(_link(p, out_dir) for p in files.get('comparison', []))}. The maps "
+            "are re-creations, so costs are not expected to match; the findings are "
+            "checked instead:", "", findings_md, ""]
+
+
+def _notes_section(notes: list[str], errors: list[str], limit: int = 20) -> list[str]:
+    """The notes and the first ``limit`` rows with status error (nothing when neither)."""
+    if not (notes or errors):
+        return []
+    lines = ["## Notes", ""] + [f"- {n}" for n in notes]
+    if errors:
+        lines += [f"- {len(errors)} rows with status error:"]
+        lines += [f"  - {e}" for e in errors[:limit]]
+        if len(errors) > limit:
+            lines.append(f"  - ... and {len(errors) - limit} more")
+    return lines + [""]
+
+
+def render_readme(
+    meta: dict,
+    out_dir: Path,
+    files: dict[str, list[Path]],
+    summaries_md: dict[str, str],
+    findings_md: str,
+    notes: list[str],
+    errors: list[str],
+) -> str:
+    """The README text, section by section.
+
+    Parameters
+    ----------
+    meta : dict
+        `run_metadata` of the rows.
+    out_dir : Path
+        The report folder; links are relative to it.
+    files : dict of str to list of Path
+        By category ("tables", "summaries", "charts", "tours", "comparison").
+    summaries_md : dict of str to str
+        The Markdown summary table of each method.
+    findings_md : str
+        The findings (`dicpp.report.comparison.findings_markdown`).
+    notes, errors : list of str
+        The notes of the run and the rows with status error.
+    """
+    lines = _run_section(meta)
+    lines += _summaries_section(out_dir, files, summaries_md)
+    lines += _tables_section(out_dir, files)
+    lines += _charts_section(out_dir, files)
+    lines += _tours_section(out_dir, files)
+    lines += _comparison_section(out_dir, files, findings_md)
+    lines += _notes_section(notes, errors)
     return "\n".join(lines)
-

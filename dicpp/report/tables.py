@@ -35,17 +35,16 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from dicpp.planning.grid import INFEASIBLE, ThesisGrid, fmt_cost, pair_label, single_label
+from dicpp.planning.options import Method
 from dicpp.report.data import (
-    METHOD_LABELS,
-    METHODS,
+    METHOD_ORDER,
     alpha_label,
     best_rows,
     config_tag,
     configurations,
-    fmt_cost,
     fmt_seconds,
-    single_label,
-    two_label,
+    method_label,
     usable,
 )
 
@@ -60,12 +59,14 @@ __all__ = [
     "summary_frame",
 ]
 
-_BLOCK_TITLES = {
-    "whole_map": "Whole map (TwoHeights over the undivided map)",
-    "merge1": "Merge 1 (thesis Algorithm 5)",
-    "merge2": "Merge 2 (thesis Algorithm 6)",
-    "tsp_union": "TSP over the union of the zones' covering points (thesis 5.3.5)",
+_BLOCK_TITLES: dict[Method, str] = {
+    Method.whole_map: "Whole map (TwoHeights over the undivided map)",
+    Method.merge1: "Merge 1 (thesis Algorithm 5)",
+    Method.merge2: "Merge 2 (thesis Algorithm 6)",
+    Method.tsp_union: "TSP over the union of the zones' covering points (thesis 5.3.5)",
 }
+#: What a LaTeX cell without a feasible tour shows (the Markdown tables show `INFEASIBLE`).
+_TEX_INFEASIBLE = "---"
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,9 +80,9 @@ class ConfigTable:
     single_levels : tuple of int
         Rows of the merge grids (SingleHeight level of the type-1 zone).
     two_levels : tuple of int
-        Columns of every block (h of the TwoHeights pair (1, h); 1 is "h1").
+        Columns of every block (h of the TwoHeights pair (h, 1); 1 is "h1").
     blocks : dict of str to ndarray
-        By method, in `METHODS` order: ``whole_map`` of shape (1, n), the merge
+        By method, in `METHOD_ORDER`: ``whole_map`` of shape (1, n), the merge
         methods (m, n); cost in cell units, nan where there is no feasible tour.
     """
 
@@ -96,9 +97,37 @@ class ConfigTable:
         return config_tag(self.env, self.alpha_deg)
 
     def row_labels(self, method: str) -> list[str]:
-        if method == "whole_map":
+        if method == Method.whole_map:
             return ["TwoHeights"]
-        return [f"Single {single_label(s)}" for s in self.single_levels]
+        return [single_label(s) for s in self.single_levels]
+
+    def grid(self, method: str) -> ThesisGrid:
+        """The block of ``method`` as a `ThesisGrid` (marked cells: the block's minimum).
+
+        >>> t = ConfigTable("A", 60.0, (1,), (1, 3), {"merge1": np.array([[4.0, 3.0]])})
+        >>> g = t.grid("merge1")
+        >>> g.title, g.row_labels, g.col_labels
+        ('Merge 1', ('Single h1',), ('h1', 'h1,3'))
+        """
+        return ThesisGrid(
+            method_label(method),
+            tuple(self.row_labels(method)),
+            tuple(pair_label(v) for v in self.two_levels),
+            self.blocks[method],
+        )
+
+
+def _block(sub: pd.DataFrame, method: Method, single: tuple[int, ...],
+           two: tuple[int, ...]) -> np.ndarray:
+    """The costs of ``method``'s usable rows of one environment x FOV, nan elsewhere."""
+    col = {v: n for n, v in enumerate(two)}
+    row = {v: n for n, v in enumerate(single)}
+    whole = method == Method.whole_map
+    a = np.full((1, len(two)) if whole else (len(single), len(two)), np.nan)
+    ok = usable(sub)
+    for r in ok[ok["method"] == method].itertuples(index=False):
+        a[0 if whole else row[int(r.single_level)], col[int(r.two_level)]] = float(r.cost)
+    return a
 
 
 def config_tables(df: pd.DataFrame) -> list[ConfigTable]:
@@ -111,47 +140,26 @@ def config_tables(df: pd.DataFrame) -> list[ConfigTable]:
     for env, alpha in configurations(df):
         sub = df[(df["env"].astype(str) == env) & (df["alpha_deg"] == alpha)]
         two = tuple(sorted(int(v) for v in sub["two_level"].unique()))
-        merges = sub[sub["method"] != "whole_map"]
+        merges = sub[sub["method"] != Method.whole_map]
         single = tuple(sorted(int(v) for v in merges["single_level"].unique() if int(v) >= 0))
-        col = {v: n for n, v in enumerate(two)}
-        row = {v: n for n, v in enumerate(single)}
-        blocks: dict[str, np.ndarray] = {}
-        ok = usable(sub)
-        for m in METHODS:
-            if not (sub["method"] == m).any():
-                continue
-            shape = (1, len(two)) if m == "whole_map" else (len(single), len(two))
-            a = np.full(shape, np.nan)
-            for r in ok[ok["method"] == m].itertuples(index=False):
-                i = 0 if m == "whole_map" else row[int(r.single_level)]
-                a[i, col[int(r.two_level)]] = float(r.cost)
-            blocks[m] = a
+        blocks = {m: _block(sub, m, single, two) for m in METHOD_ORDER
+                  if (sub["method"] == m).any()}
         out.append(ConfigTable(env, alpha, single, two, blocks))
     return out
 
 
 def _bold_mask(a: np.ndarray) -> np.ndarray:
+    """The cells at the block's minimum (none when no cell is finite), for LaTeX."""
     if not np.isfinite(a).any():
         return np.zeros(a.shape, bool)
     return a == np.nanmin(a)
 
 
 def markdown_table(t: ConfigTable, digits: int = 4) -> str:
-    """The blocks of ``t`` as Markdown: a title line and one pipe table per block."""
-    cols = [two_label(v) for v in t.two_levels]
+    """The blocks of ``t`` as Markdown: a bold title line and a `ThesisGrid` pipe table each."""
     out: list[str] = []
-    for m, a in t.blocks.items():
-        bold = _bold_mask(a)
-        out += [f"**{_BLOCK_TITLES.get(m, m)}**", ""]
-        out.append(f"| {METHOD_LABELS.get(m, m)} | " + " | ".join(cols) + " |")
-        out.append("|---|" + "---:|" * len(cols))
-        for label, vals, b in zip(t.row_labels(m), a, bold, strict=True):
-            cells = [
-                f"**{fmt_cost(v, digits)}**" if bb else fmt_cost(v, digits)
-                for v, bb in zip(vals, b, strict=True)
-            ]
-            out.append(f"| {label} | " + " | ".join(cells) + " |")
-        out.append("")
+    for m in t.blocks:
+        out += [f"**{_BLOCK_TITLES.get(m, m)}**", "", t.grid(m).markdown(digits), ""]
     return "\n".join(out).rstrip("\n")
 
 
@@ -177,11 +185,30 @@ def _tex_level(label: str) -> str:
     return f"$h_{{{label[1:]}}}$"
 
 
+def _tex_heights(label: str) -> str:
+    # "Single h5, Two h1,4" -> "Single $h_{5}$, Two $h_{1,4}$"; "TwoHeights" stays.
+    return ", ".join(
+        f"{w.split()[0]} {_tex_level(w.split()[1])}" if " " in w else w
+        for w in label.split(", ")
+    )
+
+
 def _tex_cost(v: float, digits: int, bold: bool) -> str:
     s = fmt_cost(v, digits)
-    if s == "—":
-        return "---"
+    if s == INFEASIBLE:
+        return _TEX_INFEASIBLE
     return rf"\textbf{{{s}}}" if bold else s
+
+
+def _tex_block(t: ConfigTable, method: str, digits: int) -> list[str]:
+    """The ``\\midrule``, the title row and the cost rows of one block."""
+    g = t.grid(method)
+    title = latex_escape(_BLOCK_TITLES.get(method, method))
+    lines = [r"\midrule", rf"\multicolumn{{{g.n_cols + 1}}}{{l}}{{\emph{{{title}}}}} \\"]
+    for label, vals, b in zip(g.row_labels, g.costs, _bold_mask(g.costs), strict=True):
+        cells = [_tex_cost(v, digits, bool(bb)) for v, bb in zip(vals, b, strict=True)]
+        lines.append(f"{_tex_heights(label)} & " + " & ".join(cells) + r" \\")
+    return lines
 
 
 def latex_table(t: ConfigTable, digits: int = 4, *, caption: str | None = None) -> str:
@@ -202,18 +229,10 @@ def latex_table(t: ConfigTable, digits: int = 4, *, caption: str | None = None) 
         rf"\label{{tab:dicpp-{latex_escape(t.tag).replace(chr(92) + '_', '-')}}}",
         rf"\begin{{tabular}}{{l{'r' * n}}}",
         r"\toprule",
-        " & " + " & ".join(_tex_level(two_label(v)) for v in t.two_levels) + r" \\",
+        " & " + " & ".join(_tex_level(pair_label(v)) for v in t.two_levels) + r" \\",
     ]
-    for m, a in t.blocks.items():
-        bold = _bold_mask(a)
-        lines.append(r"\midrule")
-        title = latex_escape(_BLOCK_TITLES.get(m, m))
-        lines.append(rf"\multicolumn{{{n + 1}}}{{l}}{{\emph{{{title}}}}} \\")
-        for label, vals, b in zip(t.row_labels(m), a, bold, strict=True):
-            if label.startswith("Single "):
-                label = "Single " + _tex_level(label.split()[1])
-            cells = [_tex_cost(v, digits, bool(bb)) for v, bb in zip(vals, b, strict=True)]
-            lines.append(f"{label} & " + " & ".join(cells) + r" \\")
+    for m in t.blocks:
+        lines += _tex_block(t, m, digits)
     lines += [r"\bottomrule", r"\end{tabular}", r"\end{table}", ""]
     return "\n".join(lines)
 
@@ -222,9 +241,24 @@ def latex_table(t: ConfigTable, digits: int = 4, *, caption: str | None = None) 
 
 
 def _heights(method: str, single: int, two: int) -> str:
-    if method == "whole_map":
-        return f"Two {two_label(two)}"
-    return f"Single {single_label(single)}, Two {two_label(two)}"
+    if method == Method.whole_map:
+        return f"Two {pair_label(two)}"
+    return f"{single_label(single)}, Two {pair_label(two)}"
+
+
+def _summary_row(env: str, alpha: float, method: Method, best: pd.DataFrame) -> dict:
+    """The summary row of one environment x FOV x method from its best row, if any."""
+    method = str(method)  # a plain string in the frame, as read from the rows
+    if best.empty:
+        return dict(env=env, alpha_deg=alpha, method=method, cost=np.nan, single_level=-1,
+                    two_level=-1, heights=INFEASIBLE, n_points=-1, seconds=np.nan, row_key="")
+    r = best.iloc[0]
+    return dict(
+        env=env, alpha_deg=alpha, method=method, cost=float(r["cost"]),
+        single_level=int(r["single_level"]), two_level=int(r["two_level"]),
+        heights=_heights(method, int(r["single_level"]), int(r["two_level"])),
+        n_points=int(r["n_points"]), seconds=float(r["ct"]), row_key=str(r["row_key"]),
+    )
 
 
 def summary_frame(df: pd.DataFrame) -> pd.DataFrame:
@@ -238,23 +272,12 @@ def summary_frame(df: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for env, alpha in configurations(df):
         sub = df[(df["env"].astype(str) == env) & (df["alpha_deg"] == alpha)]
-        for m in METHODS:
+        for m in METHOD_ORDER:
             if not (sub["method"] == m).any():
                 continue
             b = best[(best["env"].astype(str) == env) & (best["alpha_deg"] == alpha)
                      & (best["method"] == m)]
-            if b.empty:
-                rows.append(dict(env=env, alpha_deg=alpha, method=m, cost=np.nan,
-                                 single_level=-1, two_level=-1, heights="—",
-                                 n_points=-1, seconds=np.nan, row_key=""))
-                continue
-            r = b.iloc[0]
-            rows.append(dict(
-                env=env, alpha_deg=alpha, method=m, cost=float(r["cost"]),
-                single_level=int(r["single_level"]), two_level=int(r["two_level"]),
-                heights=_heights(m, int(r["single_level"]), int(r["two_level"])),
-                n_points=int(r["n_points"]), seconds=float(r["ct"]), row_key=str(r["row_key"]),
-            ))
+            rows.append(_summary_row(env, alpha, m, b))
     cols = ["env", "alpha_deg", "method", "cost", "single_level", "two_level", "heights",
             "n_points", "seconds", "row_key"]
     return pd.DataFrame(rows, columns=cols)
@@ -267,7 +290,7 @@ _SUMMARY_HEAD = ("Environment", "α", "Minimum-cost tour (cells)", "Heights",
 def _summary_cells(r, table_time: bool) -> list[str]:
     cells = [
         str(r.env), alpha_label(r.alpha_deg), fmt_cost(r.cost), r.heights,
-        str(r.n_points) if r.n_points >= 0 else "—", fmt_seconds(r.seconds),
+        str(r.n_points) if r.n_points >= 0 else INFEASIBLE, fmt_seconds(r.seconds),
     ]
     if table_time:
         cells.append(fmt_seconds(r.table_seconds))
@@ -288,9 +311,22 @@ def markdown_summary(summary: pd.DataFrame, method: str) -> str:
     return "\n".join(out)
 
 
+def _tex_summary_cells(r, table_time: bool) -> list[str]:
+    heights = _tex_heights(r.heights) if r.heights != INFEASIBLE else _TEX_INFEASIBLE
+    cells = [
+        latex_escape(r.env), rf"${r.alpha_deg:g}^\circ$",
+        fmt_cost(r.cost).replace(INFEASIBLE, _TEX_INFEASIBLE), heights,
+        str(r.n_points) if r.n_points >= 0 else _TEX_INFEASIBLE,
+        fmt_seconds(r.seconds).replace(INFEASIBLE, _TEX_INFEASIBLE),
+    ]
+    if table_time:
+        cells.append(fmt_seconds(r.table_seconds).replace(INFEASIBLE, _TEX_INFEASIBLE))
+    return cells
+
+
 def latex_summary(summary: pd.DataFrame, method: str) -> str:
     """Tables 5.8-5.10 layout for one method, as a booktabs ``table`` float."""
-    label = METHOD_LABELS.get(method, method)
+    label = method_label(method)
     tt = "table_seconds" in summary.columns
     lines = [
         f"% dicpp report: minimum-cost tours, {method}. Needs \\usepackage{{booktabs}}.",
@@ -307,22 +343,6 @@ def latex_summary(summary: pd.DataFrame, method: str) -> str:
         r"\midrule",
     ]
     for r in summary[summary["method"] == method].itertuples(index=False):
-        heights = r.heights
-        if heights != "—":
-            # "Single h5, Two h1,4" -> "Single $h_{5}$, Two $h_{1,4}$"
-            heights = ", ".join(
-                f"{w.split()[0]} {_tex_level(w.split()[1])}" for w in heights.split(", ")
-            )
-        else:
-            heights = "---"
-        cells = [
-            latex_escape(r.env), rf"${r.alpha_deg:g}^\circ$",
-            fmt_cost(r.cost).replace("—", "---"), heights,
-            str(r.n_points) if r.n_points >= 0 else "---",
-            fmt_seconds(r.seconds).replace("—", "---"),
-        ]
-        if tt:
-            cells.append(fmt_seconds(r.table_seconds).replace("—", "---"))
-        lines.append(" & ".join(cells) + r" \\")
+        lines.append(" & ".join(_tex_summary_cells(r, tt)) + r" \\")
     lines += [r"\bottomrule", r"\end{tabular}", r"\end{table}", ""]
     return "\n".join(lines)

@@ -37,7 +37,9 @@ import pandas as pd
 import yaml
 
 from dicpp.errors import FileFormatError
-from dicpp.report.data import METHOD_LABELS, alpha_label, single_label, two_label
+from dicpp.planning.grid import pair_label, single_label
+from dicpp.planning.options import Method
+from dicpp.report.data import METHOD_LABELS, alpha_label
 from dicpp.report.findings import Finding, check_findings
 from dicpp.report.tables import ConfigTable
 
@@ -81,7 +83,7 @@ class ThesisData:
         for (env, alpha), t in sorted(self.grids.items()):
             for m, a in t.blocks.items():
                 i, j = np.unravel_index(int(np.nanargmin(a)), a.shape)
-                single = -1 if m == "whole_map" else t.single_levels[i]
+                single = -1 if m == Method.whole_map else t.single_levels[i]
                 s = self.summaries[(self.summaries["env"] == env)
                                    & (self.summaries["alpha_deg"] == alpha)
                                    & (self.summaries["method"] == m)]
@@ -89,9 +91,9 @@ class ThesisData:
                                  single_level=int(single), two_level=int(t.two_levels[j]),
                                  seconds=float(s["seconds"].iloc[0]) if len(s) else math.nan,
                                  n_points=-1))
-        tsp = self.summaries[self.summaries["method"] == "tsp_union"]
+        tsp = self.summaries[self.summaries["method"] == Method.tsp_union]
         for r in tsp.itertuples(index=False):
-            rows.append(dict(env=r.env, alpha_deg=r.alpha_deg, method="tsp_union",
+            rows.append(dict(env=r.env, alpha_deg=r.alpha_deg, method=str(Method.tsp_union),
                              cost=r.cost, single_level=r.single_level, two_level=r.two_level,
                              seconds=r.seconds, n_points=-1))
         return pd.DataFrame(rows)
@@ -100,58 +102,68 @@ class ThesisData:
         """Summary entries (Tables 5.8, 5.9) that disagree with their grid (Tables 5.2-5.7).
 
         An entry agrees when its cost is the grid's minimum and sits at the heights it
-        names (costs compared to the 4 printed decimals).
+        names (costs compared to the 4 printed decimals). A disagreeing entry whose time
+        equals a cost of some grid says so too.
         """
         out = []
         for r in self.summaries.itertuples(index=False):
             t = self.grids.get((r.env, r.alpha_deg))
             if t is None or r.method not in t.blocks:
                 continue
-            a = t.blocks[r.method]
-            ref = f"Table {r.table} ({r.env}, {alpha_label(r.alpha_deg)})"
-            grid = f"Table {self.table_ref[(r.env, r.alpha_deg)]}"
-            i = t.single_levels.index(r.single_level)
-            j = t.two_levels.index(r.two_level)
-            at = float(a[i, j])
-            lo = float(np.nanmin(a))
-            where = np.argwhere(np.isclose(a, r.cost, atol=5e-5, rtol=0))
-            heights = f"Single {single_label(r.single_level)}, Two {two_label(r.two_level)}"
-            if abs(at - r.cost) <= 5e-5 and abs(lo - r.cost) <= 5e-5:
+            line = self._disagreement(r, t)
+            if line is None:
                 continue
-            if abs(lo - r.cost) <= 5e-5:
-                ii, jj = where[0]
-                out.append(
-                    f"{ref}: {METHOD_LABELS[r.method]} {r.cost:.10g} is the minimum of {grid}, "
-                    f"but at Single {single_label(t.single_levels[ii])}, Two "
-                    f"{two_label(t.two_levels[jj])}, not {heights} as printed"
-                )
-            elif len(where):
-                out.append(
-                    f"{ref}: {METHOD_LABELS[r.method]} {r.cost:.10g} is in {grid} but is not its "
-                    f"minimum ({lo:.10g})"
-                )
-            else:
-                others = [
-                    f"Table {self.table_ref[k]}" for k, g in sorted(self.grids.items())
-                    if any(np.isclose(b, r.cost, atol=5e-5, rtol=0).any()
-                           for b in g.blocks.values())
-                ]
-                found = f"; the value appears in {', '.join(others)}" if others else ""
-                out.append(
-                    f"{ref}: {METHOD_LABELS[r.method]} {r.cost:.10g} does not occur in {grid} "
-                    f"(its minimum is {lo:.10g}){found}"
-                )
-            sec = r.seconds
-            hits = [f"Table {self.table_ref[k]}" for k, g in sorted(self.grids.items())
-                    if any(np.isclose(b, sec, atol=5e-5, rtol=0).any() for b in g.blocks.values())]
+            hits = self._tables_holding(r.seconds)
             if hits:
-                out[-1] += f"; its time {sec:.10g} s equals a cost in {', '.join(hits)}"
+                line += f"; its time {r.seconds:.10g} s equals a cost in {', '.join(hits)}"
+            out.append(line)
         return out
+
+    def _tables_holding(self, value: float) -> list[str]:
+        """"Table 5.x" of every grid with a cell equal to ``value`` (to 4 decimals)."""
+        return [f"Table {self.table_ref[k]}" for k, g in sorted(self.grids.items())
+                if any(_close(b, value).any() for b in g.blocks.values())]
+
+    def _disagreement(self, r, t: ConfigTable) -> str | None:
+        """How the summary entry ``r`` disagrees with its grid ``t``, or None when it agrees."""
+        a = t.blocks[r.method]
+        ref = f"Table {r.table} ({r.env}, {alpha_label(r.alpha_deg)})"
+        grid = f"Table {self.table_ref[(r.env, r.alpha_deg)]}"
+        what = f"{ref}: {METHOD_LABELS[r.method]} {r.cost:.10g}"
+        at = float(a[t.single_levels.index(r.single_level), t.two_levels.index(r.two_level)])
+        lo = float(np.nanmin(a))
+        where = np.argwhere(_close(a, r.cost))
+        if abs(at - r.cost) <= _PRINTED and abs(lo - r.cost) <= _PRINTED:
+            return None
+        if abs(lo - r.cost) <= _PRINTED:
+            ii, jj = where[0]
+            return (f"{what} is the minimum of {grid}, but at "
+                    f"{_heights(t.single_levels[ii], t.two_levels[jj])}, not "
+                    f"{_heights(r.single_level, r.two_level)} as printed")
+        if len(where):
+            return f"{what} is in {grid} but is not its minimum ({lo:.10g})"
+        others = self._tables_holding(r.cost)
+        found = f"; the value appears in {', '.join(others)}" if others else ""
+        return f"{what} does not occur in {grid} (its minimum is {lo:.10g}){found}"
+
+
+#: The merges the thesis's Tables 5.2-5.7 have a grid of (the TSP over the union has none).
+_GRID_MERGES = (Method.merge1, Method.merge2)
+#: Half a unit of the thesis's 4th printed decimal: two costs this close are the same number.
+_PRINTED = 5e-5
+
+
+def _close(a: np.ndarray, value: float) -> np.ndarray:
+    return np.isclose(a, value, atol=_PRINTED, rtol=0)
+
+
+def _heights(single: int, two: int) -> str:
+    return f"{single_label(single)}, Two {pair_label(two)}"
 
 
 def _grid(entry: dict, levels: tuple[int, ...]) -> ConfigTable:
-    blocks = {"whole_map": np.asarray([entry["whole_map"]], dtype=float)}
-    for m in ("merge1", "merge2"):
+    blocks = {Method.whole_map: np.asarray([entry[Method.whole_map]], dtype=float)}
+    for m in _GRID_MERGES:
         blocks[m] = np.asarray(entry[m], dtype=float)
         if blocks[m].shape != (len(levels), len(levels)):
             raise FileFormatError(f"{DATA_FILE}: Table {entry['table']} {m} is not 5 x 5")

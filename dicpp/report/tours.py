@@ -152,93 +152,94 @@ def _fits(env: Environment | None, wp: pd.DataFrame) -> bool:
     return bool(wp["x"].max() < c and wp["y"].max() < r and wp["level"].max() < env.n_levels)
 
 
-def tour_figure(wp: pd.DataFrame, env: Environment | None, *, title: str = "") -> Figure:
-    """Draw one tour (its waypoints, columns seq, kind, level, x, y) over ``env``.
+@dataclass(frozen=True, eq=False)
+class _Drawn:
+    """One tour as the panels draw it: waypoint arrays in flight order and its stretches."""
 
-    Parameters
-    ----------
-    wp : DataFrame
-        The waypoints of one tour (cell units: x east along the columns, y south).
-    env : Environment or None
-        The map; None (or a map the tour does not fit) draws no background.
-    title : str
-        Figure title; a note is appended when the map is missing.
+    x: np.ndarray
+    y: np.ndarray
+    kind: np.ndarray
+    cover_no: np.ndarray  # number of covering points visited up to each waypoint
+    parts: list[Stretch]
+    panels: np.ndarray  # the panel levels, ascending
 
-    Returns
-    -------
-    Figure
-    """
-    wp = _sorted(wp)
-    panels = panel_levels(wp)
-    has_map = _fits(env, wp)
-    if has_map:
-        rows, cols = env.shape
-    else:
-        rows = int(np.ceil(wp["y"].max() + 1))
-        cols = int(np.ceil(wp["x"].max() + 1))
-    fig = Figure(figsize=tour_figure_size(len(panels), (rows, cols)))
-    ncols = min(len(panels), _NCOLS)
-    nrows = -(-len(panels) // _NCOLS)
-    axes = fig.subplots(nrows, max(ncols, 1), squeeze=False).ravel()
-    x = wp["x"].to_numpy(float)
-    y = wp["y"].to_numpy(float)
-    kind = wp["kind"].astype(str).to_numpy()
-    parts = stretches(wp)
-    arr = np.asarray(panels)
+    @classmethod
+    def of(cls, wp: pd.DataFrame) -> _Drawn:
+        kind = wp["kind"].astype(str).to_numpy()
+        return cls(wp["x"].to_numpy(float), wp["y"].to_numpy(float), kind,
+                   np.cumsum(kind == "cover"), stretches(wp), np.asarray(panel_levels(wp)))
 
-    def home(level: int) -> int:
-        # Nearest panel level; ties go to the lower one.
+    def home(self, level: int) -> int:
+        """The panel a stretch at ``level`` is drawn in: the nearest panel level, ties lower."""
+        arr = self.panels
         return int(arr[np.argmin(np.abs(arr - level) * 2 + (arr > level))])
 
-    cover_no = np.cumsum(kind == "cover")
-    for ax, lv in zip(axes, panels, strict=False):
-        if has_map:
-            ax.imshow(background(env, lv), cmap="gray", vmin=0, vmax=1,
-                      interpolation="nearest", extent=(0, cols, rows, 0))
-            where = f"h{lv} = {env.heights_m[lv]:g} m"
-        else:
-            where = f"h{lv}"
-        for n, s in enumerate(parts):
-            if home(s.level) != lv:
-                continue
-            sl = slice(s.start, s.stop)
-            own = s.level == lv
-            ax.plot(x[sl], y[sl], color=_colour(s.level), linewidth=1.4,
-                    linestyle="-" if own else "--", zorder=3)
-            ax.plot(x[s.start], y[s.start], marker="o", color=_colour(s.level),
-                    markersize=6, markeredgecolor="black", markeredgewidth=0.6, zorder=5,
+
+def _draw_level_changes(ax, t: _Drawn, n: int) -> None:
+    """The dotted segments from stretch ``n`` to its neighbours, coloured by where they lead."""
+    s = t.parts[n]
+    for nb in (n - 1, n + 1):
+        if not 0 <= nb < len(t.parts):
+            continue
+        a, b = (t.parts[nb].stop - 1, s.start) if nb < n else (s.stop - 1, t.parts[nb].start)
+        other = t.parts[nb].level
+        ax.plot([t.x[a], t.x[b]], [t.y[a], t.y[b]], linestyle=":", linewidth=1.3,
+                color=_colour(other if nb > n else s.level), zorder=2)
+
+
+def _draw_stops(ax, t: _Drawn, s: Stretch) -> None:
+    """The covering points (numbered in visit order) and the depot of stretch ``s``."""
+    for v in range(s.start, s.stop):
+        if t.kind[v] == "cover":
+            ax.plot(t.x[v], t.y[v], marker="o", markersize=7, markerfacecolor="none",
+                    markeredgecolor=_colour(s.level), markeredgewidth=1.2, zorder=4,
                     clip_on=False)
-            ax.plot(x[s.stop - 1], y[s.stop - 1], marker="D", color=_colour(s.level),
-                    markersize=5, markeredgecolor="black", markeredgewidth=0.6, zorder=5,
-                    clip_on=False)
-            for nb in (n - 1, n + 1):
-                # Level changes: the segment to the neighbouring stretch.
-                if not 0 <= nb < len(parts):
-                    continue
-                a, b = (parts[nb].stop - 1, s.start) if nb < n else (s.stop - 1, parts[nb].start)
-                other = parts[nb].level
-                ax.plot([x[a], x[b]], [y[a], y[b]], linestyle=":", linewidth=1.3,
-                        color=_colour(other if nb > n else s.level), zorder=2)
-            for v in range(s.start, s.stop):
-                if kind[v] == "cover":
-                    ax.plot(x[v], y[v], marker="o", markersize=7, markerfacecolor="none",
-                            markeredgecolor=_colour(s.level), markeredgewidth=1.2, zorder=4,
-                            clip_on=False)
-                    ax.annotate(str(int(cover_no[v])), (x[v], y[v]), xytext=(3, 3),
-                                textcoords="offset points", fontsize=6, zorder=6,
-                                color="black")
-                elif kind[v] == "depot":
-                    # Drawn last and unclipped: the depot sits in the map's corner.
-                    ax.plot(x[v], y[v], marker="s", markersize=8, color="white",
-                            markeredgecolor="black", markeredgewidth=1.5, zorder=7,
-                            clip_on=False)
-        ax.set_xlim(0, cols)
-        ax.set_ylim(rows, 0)
-        ax.set_aspect("equal")
-        ax.set_title(f"Tour at {where}", fontsize=10)
-        ax.tick_params(labelsize=7)
-    for ax in axes[len(panels):]:
-        ax.set_visible(False)
+            ax.annotate(str(int(t.cover_no[v])), (t.x[v], t.y[v]), xytext=(3, 3),
+                        textcoords="offset points", fontsize=6, zorder=6, color="black")
+        elif t.kind[v] == "depot":
+            # Drawn last and unclipped: the depot sits in the map's corner.
+            ax.plot(t.x[v], t.y[v], marker="s", markersize=8, color="white",
+                    markeredgecolor="black", markeredgewidth=1.5, zorder=7, clip_on=False)
+
+
+def _draw_stretch(ax, t: _Drawn, n: int, *, own: bool) -> None:
+    """Stretch ``n``: its line (dashed away from its own level), start and end markers,
+    level changes and stops."""
+    s = t.parts[n]
+    sl = slice(s.start, s.stop)
+    ax.plot(t.x[sl], t.y[sl], color=_colour(s.level), linewidth=1.4,
+            linestyle="-" if own else "--", zorder=3)
+    ax.plot(t.x[s.start], t.y[s.start], marker="o", color=_colour(s.level), markersize=6,
+            markeredgecolor="black", markeredgewidth=0.6, zorder=5, clip_on=False)
+    ax.plot(t.x[s.stop - 1], t.y[s.stop - 1], marker="D", color=_colour(s.level),
+            markersize=5, markeredgecolor="black", markeredgewidth=0.6, zorder=5,
+            clip_on=False)
+    _draw_level_changes(ax, t, n)
+    _draw_stops(ax, t, s)
+
+
+def _draw_panel(ax, t: _Drawn, level: int, env: Environment | None,
+                shape: tuple[int, int]) -> None:
+    """The panel of ``level``: the map's background (when given) and the stretches homed here."""
+    rows, cols = shape
+    if env is not None:
+        ax.imshow(background(env, level), cmap="gray", vmin=0, vmax=1,
+                  interpolation="nearest", extent=(0, cols, rows, 0))
+        where = f"h{level} = {env.heights_m[level]:g} m"
+    else:
+        where = f"h{level}"
+    for n, s in enumerate(t.parts):
+        if t.home(s.level) == level:
+            _draw_stretch(ax, t, n, own=s.level == level)
+    ax.set_xlim(0, cols)
+    ax.set_ylim(rows, 0)
+    ax.set_aspect("equal")
+    ax.set_title(f"Tour at {where}", fontsize=10)
+    ax.tick_params(labelsize=7)
+
+
+def _legend_handles(parts: list[Stretch], has_map: bool) -> list:
+    """The markers, one line per level of the tour, and the map's shades when drawn."""
     handles = [
         Line2D([], [], marker="o", color="0.4", markeredgecolor="black", linestyle="none",
                label="start of a stretch at one height"),
@@ -256,14 +257,52 @@ def tour_figure(wp: pd.DataFrame, env: Environment | None, *, title: str = "") -
         handles += [Patch(facecolor="black", edgecolor="black", label="obstacle at the panel's h"),
                     Patch(facecolor="0.4", edgecolor="black", label="lower obstacle (darker)"),
                     Patch(facecolor="0.8", edgecolor="black", label="higher obstacle (lighter)")]
-    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=7, frameon=False)
-    note = "" if has_map else "  [map not available: drawn without background]"
-    fig.suptitle(title + note, fontsize=10)
+    return handles
+
+
+def _layout(fig: Figure, shape: tuple[int, int]) -> None:
+    """Margins in inches turned into figure fractions (see `tour_figure_size`)."""
     h = fig.get_figheight()
-    ph = _panel_height((rows, cols))
     fig.subplots_adjust(left=0.06, right=0.98, top=1 - (_TOP_IN + 0.3) / h,
                         bottom=(_LEGEND_IN + 0.25) / h, wspace=0.18,
-                        hspace=_TITLE_IN / ph)
+                        hspace=_TITLE_IN / _panel_height(shape))
+
+
+def tour_figure(wp: pd.DataFrame, env: Environment | None, *, title: str = "") -> Figure:
+    """Draw one tour (its waypoints, columns seq, kind, level, x, y) over ``env``.
+
+    Parameters
+    ----------
+    wp : DataFrame
+        The waypoints of one tour (cell units: x east along the columns, y south).
+    env : Environment or None
+        The map; None (or a map the tour does not fit) draws no background.
+    title : str
+        Figure title; a note is appended when the map is missing.
+
+    Returns
+    -------
+    Figure
+    """
+    wp = _sorted(wp)
+    t = _Drawn.of(wp)
+    has_map = _fits(env, wp)
+    if has_map:
+        shape = env.shape
+    else:
+        shape = (int(np.ceil(wp["y"].max() + 1)), int(np.ceil(wp["x"].max() + 1)))
+    n = len(t.panels)
+    fig = Figure(figsize=tour_figure_size(n, shape))
+    axes = fig.subplots(-(-n // _NCOLS), max(min(n, _NCOLS), 1), squeeze=False).ravel()
+    for ax, level in zip(axes, t.panels, strict=False):
+        _draw_panel(ax, t, int(level), env if has_map else None, shape)
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    fig.legend(handles=_legend_handles(t.parts, has_map), loc="lower center", ncol=4,
+               fontsize=7, frameon=False)
+    note = "" if has_map else "  [map not available: drawn without background]"
+    fig.suptitle(title + note, fontsize=10)
+    _layout(fig, shape)
     return fig
 
 

@@ -1,0 +1,57 @@
+"""What the report tests share: the small divided map, result-row and image helpers.
+
+Imported by name (``from report_helpers import ...``): pytest puts this folder on
+``sys.path`` for its test files and conftest.py.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from dicpp.world import Division, Environment, Zone
+
+ALPHAS = (60.0, 85.0)
+METHODS = ("whole_map", "merge1", "merge2", "tsp_union")
+DPI, TOUR_DPI = 40, 30  # small PNGs keep the test fast; sizes are checked exactly
+# The thesis text sits in shared/ beside the repository's folder (here, and in CI).
+THESIS_MD = Path(__file__).resolve().parents[2].parent / "shared" / "thesis.md"
+
+
+def tiny_env() -> Environment:
+    occ = np.zeros((4, 10, 14), bool)
+    occ[:3, 2:4, 2:4] = True       # west: a building up to level 2
+    occ[:2, 6:8, 4:6] = True       # west: a lower one
+    occ[2:, 3:6, 9:12] = True      # east: a roof over free ground (type 2)
+    occ[:, 7:9, 10:11] = True      # east: a pillar through every level
+    west = np.zeros((10, 14), bool)
+    west[:, :7] = True
+    div = Division((Zone("west", 1, west), Zone("east", 2, ~west)))
+    return Environment(occ, [0, 2, 4, 6], cell_m=2.0, name="tiny", division=div)
+
+
+def base_row(**kw) -> dict:
+    r = dict(
+        row_key="", campaign="c", job="j", env="A", alpha_deg=60.0, method="merge1",
+        single_level=1, two_level=1, cost=10.0, cost_m=20.0, length=10.0, feasible=True,
+        n_points=5, n_points_zone1=2, n_points_zone2=3, sec_sensing=0.1, sec_art_gallery=0.1,
+        sec_theta_star=0.1, sec_tsp=0.1, sec_merge=0.1, sec_total=0.5, cold_stages="",
+        tsp_solver="x", tsp_gap=0.0, tsp_optimal=True, seed=0, config_hash="h",
+        dicpp_version="0", git_rev="g", machine_cores=2, machine_cpu="cpu", status="ok",
+        message="",
+    )
+    r.update(kw)
+    if not r["row_key"]:
+        r["row_key"] = (f"{r['env']}|{r['alpha_deg']:g}|{r['method']}|{r['single_level']}|"
+                        f"{r['two_level']}|{r['seed']}")
+    return r
+
+
+def nonblank(path: Path) -> Image.Image:
+    im = Image.open(path)
+    im.load()
+    a = np.asarray(im.convert("L"))
+    assert a.std() > 1.0, path  # something is drawn
+    return im
