@@ -11,7 +11,6 @@ are right for any fixed level K: the pair (h, K) reads ``hK`` when h == K and
 Examples
 --------
 >>> import numpy as np
-
 >>> g = ThesisGrid("merge2", ("Single h1", "Single h2"), ("h1", "h1,2"),
 ...                np.array([[9.0, 7.5], [np.nan, 8.0]]))
 >>> print(g.markdown(digits=2))
