@@ -3,16 +3,19 @@
     python run.py env=B fov=85 merge=2                 one job: prints its table and paths
     python run.py -m env=A,B fov=60,85 merge=1,2       a sweep, two jobs at a time (joblib)
     python run.py -m campaign=thesis                   the thesis campaign (24 jobs)
+    python run.py -m campaign=smoke                    two one-pair jobs, seconds
     python run.py env=custom env.path=DIR merge=whole_map heights.two=3
 
-Configuration: conf/ (groups env, fov, merge, heights, tsp, campaign; schema
-dicpp.campaign.config.JobConfig). Results: results/runs/<campaign>/<job>/ (README,
-"Running campaigns").
+Configuration: conf/ (groups env, fov, merge, heights, tsp, campaign, paths; schema
+dicpp.campaign.config.JobConfig; conf/hydra/default.yaml names the job and its
+folders). Results: results/runs/<campaign>/<job>/, or under ``paths.results_dir=DIR``
+(README, "Running campaigns"). The library logs through loggers under ``dicpp``;
+Hydra's job logging (conf/hydra/default.yaml) sends their INFO records to the
+console and to ``<job>/run.log``.
 """
 
 from __future__ import annotations
 
-import logging
 import os
 import re
 import sys
@@ -27,9 +30,6 @@ from omegaconf.errors import OmegaConfBaseException
 from dicpp.campaign.config import EnvConfig, JobConfig, job_name
 from dicpp.campaign.job import JobOutcome, run_job
 from dicpp.errors import DicppError
-
-log = logging.getLogger("dicpp.run")
-
 
 #: Config groups whose option names are numbers (fov/60.yaml, merge/1.yaml).
 NUMERIC_GROUPS = ("fov", "merge")
@@ -105,6 +105,11 @@ def config_error_line(e: OmegaConfBaseException) -> str:
 
 @hydra.main(version_base="1.3", config_path="conf", config_name="config")
 def main(cfg: DictConfig) -> None:
+    """Run the one job ``cfg`` describes into Hydra's output folder and report it.
+
+    A configuration error exits with status 2, a planning error with 1; in a sweep
+    both are raised instead, so Hydra marks the job failed and goes on.
+    """
     hc = HydraConfig.get()
     multirun = hc.mode == RunMode.MULTIRUN
     try:
@@ -116,7 +121,7 @@ def main(cfg: DictConfig) -> None:
         sys.exit(2)
     try:
         job.check()
-        out = run_job(job, hc.runtime.output_dir, progress=log.info)
+        out = run_job(job, hc.runtime.output_dir)
     except DicppError as e:
         print(f"error: {e}", file=sys.stderr, flush=True)
         if multirun:

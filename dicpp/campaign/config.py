@@ -3,7 +3,10 @@
 `run.py` registers these classes as Hydra structured configs, so every field's name
 and type is checked when the configuration is composed; `JobConfig.check` adds the
 checks a type cannot express (a custom map needs a path, a level pair must exist).
-The library itself only ever sees a `JobConfig`.
+The library itself only ever sees a `JobConfig`. The vocabularies are the shared
+ones: ``merge.method`` is a `dicpp.planning.options.Method`, ``tsp.method`` a
+`dicpp.tsp.TspMethod` (`StrEnum`s, which Hydra accepts as enum fields and which
+equal their plain strings).
 
 One job is one (environment, field of view, method) configuration over its height
 pairs, or over the one pair that ``heights.single`` / ``heights.two`` select.
@@ -11,7 +14,7 @@ pairs, or over the one pair that ``heights.single`` / ``heights.two`` select.
 Examples
 --------
 >>> cfg = JobConfig(env=EnvConfig(name="B"), fov=FovConfig(alpha_deg=85.0),
-...                 merge=MergeConfig(method=MergeMethod.merge2))
+...                 merge=MergeConfig(method=Method.merge2))
 >>> cfg.job_name
 'B-fov85-merge2'
 >>> JobConfig(seed=1, tsp=TspConfig(TspMethod.highs, 30.0)).job_name
@@ -33,7 +36,8 @@ from typing import Any
 
 from dicpp._validators import check_alpha
 from dicpp.errors import ConfigError
-from dicpp.planning.options import PlanOptions
+from dicpp.planning.options import Method, PlanOptions
+from dicpp.tsp import TspMethod
 
 __all__ = [
     "BUILTIN_ENVS",
@@ -46,8 +50,10 @@ __all__ = [
     "MergeConfig",
     "MergeMethod",
     "NAME_DEFAULTS",
+    "PathsConfig",
     "TspConfig",
     "TspMethod",
+    "UNHASHED",
     "config_dict",
     "config_hash",
     "job_name",
@@ -56,22 +62,8 @@ __all__ = [
 BUILTIN_ENVS = ("A", "B", "C")
 
 
-class MergeMethod(Enum):
-    """The methods of one sweep: three ways of joining zone tours and the undivided baseline."""
-
-    merge1 = "merge1"
-    merge2 = "merge2"
-    tsp_union = "tsp_union"
-    whole_map = "whole_map"
-
-
-class TspMethod(Enum):
-    """`dicpp.tsp.solve_tsp` methods."""
-
-    auto = "auto"
-    gurobi = "gurobi"
-    highs = "highs"
-    heuristic = "heuristic"
+#: `Method` under the name this module gave it first (``MergeMethod.merge2`` is ``Method.merge2``).
+MergeMethod = Method
 
 
 @dataclass
@@ -94,7 +86,9 @@ class FovConfig:
 
 @dataclass
 class MergeConfig:
-    method: MergeMethod = MergeMethod.merge2
+    """How the job plans the map (`dicpp.planning.options.Method`)."""
+
+    method: Method = Method.merge2
 
 
 @dataclass
@@ -122,9 +116,24 @@ class TspConfig:
 
 @dataclass
 class CampaignConfig:
-    """Name of the campaign: results go to ``results/runs/<name>/<job>``."""
+    """Name of the campaign: results go to ``<paths.runs_dir>/<name>/<job>``."""
 
     name: str = "default"
+
+
+@dataclass
+class PathsConfig:
+    """Where a run writes (conf/paths/); a relative path starts at the working directory.
+
+    ``results_dir`` holds all of it; ``runs_dir`` the ``<campaign>/<job>`` folders
+    (Hydra's run and sweep folders); ``cache_dir`` the stage cache (conf/ takes
+    ``$DICPP_CACHE`` when set). Planning reads none of them and they do not enter the
+    config hash: conf/ interpolates them into Hydra's folders and `JobConfig.cache_dir`.
+    """
+
+    results_dir: str = "results"
+    runs_dir: str = "results/runs"
+    cache_dir: str = "results/cache"
 
 
 @dataclass
@@ -134,7 +143,8 @@ class JobConfig:
     ``seed`` drives every random choice; ``force`` recomputes a job whose results are
     up to date (it does not enter the config hash); ``perception`` is the cost P per
     covering point (thesis eq. 3.1); ``cache_dir`` overrides the stage cache folder
-    (default: ``$DICPP_CACHE`` or ``results/cache``).
+    (default: ``$DICPP_CACHE`` or ``results/cache``; conf/ sets ``paths.cache_dir``);
+    ``paths`` are the run's folders (`PathsConfig`).
     """
 
     env: EnvConfig = field(default_factory=EnvConfig)
@@ -147,6 +157,7 @@ class JobConfig:
     force: bool = False
     perception: float = 0.0
     cache_dir: str | None = None
+    paths: PathsConfig = field(default_factory=PathsConfig)
 
     @property
     def job_name(self) -> str:
@@ -163,7 +174,7 @@ class JobConfig:
         return PlanOptions(
             K=self.heights.K,
             perception=self.perception,
-            tsp_method=_plain(self.tsp.method),
+            tsp_method=self.tsp.method,
             tsp_time_limit=self.tsp.time_limit,
             seed=self.seed,
         )
@@ -176,6 +187,12 @@ class JobConfig:
         ConfigError
             Naming the field at fault.
         """
+        self._check_places()
+        self._check_numbers()
+        return self
+
+    def _check_places(self) -> None:
+        """The map exists (built in or a folder); the cache folder is not empty text."""
         e = self.env
         if e.path is None and e.name not in BUILTIN_ENVS:
             raise ConfigError(
@@ -184,7 +201,12 @@ class JobConfig:
             )
         if e.path is not None and not os.path.exists(e.path):
             raise ConfigError(f"env.path: {e.path!r} does not exist")
-        # written so that nan and inf fail too
+        if self.cache_dir is not None and not str(self.cache_dir).strip():
+            # an empty path would put the cache in the working directory
+            raise ConfigError("cache_dir: empty (is $DICPP_CACHE set to an empty string?)")
+
+    def _check_numbers(self) -> None:
+        """Angle, levels, time limit, seed and P in range (written so nan and inf fail)."""
         check_alpha(self.fov.alpha_deg, "fov.alpha_deg", ConfigError)
         for name in ("single", "two", "K"):
             v = getattr(self.heights, name)
@@ -200,7 +222,6 @@ class JobConfig:
         p = float(self.perception)
         if not (math.isfinite(p) and p >= 0):
             raise ConfigError(f"perception: must be a finite non-negative number, got {p}")
-        return self
 
 
 def _plain(v: Any) -> str:
@@ -280,13 +301,18 @@ def config_dict(cfg: JobConfig) -> dict:
     return _jsonable(dataclasses.asdict(cfg))
 
 
-def config_hash(cfg: JobConfig) -> str:
-    """16 hex digits of SHA-256 over the configuration, without ``force`` and ``cache_dir``.
+#: The fields that change how or where a job runs, not what it computes (not hashed).
+UNHASHED = ("force", "cache_dir", "paths")
 
-    Those two change how a job runs, not what it computes.
+
+def config_hash(cfg: JobConfig) -> str:
+    """16 hex digits of SHA-256 over the configuration, without the `UNHASHED` fields.
+
+    ``force``, ``cache_dir`` and ``paths`` change how or where a job runs, not what it
+    computes.
     """
     d = config_dict(cfg)
-    d.pop("force")
-    d.pop("cache_dir")
+    for name in UNHASHED:
+        d.pop(name)
     text = json.dumps(d, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]

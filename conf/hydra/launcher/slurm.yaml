@@ -11,5 +11,7 @@ tasks_per_node: 1
 nodes: 1
 array_parallelism: 24     # the whole thesis sweep at once
 partition: null
+# one name for the array (Hydra's default, hydra.job.name, is the name of one job)
+name: dicpp-${campaign.name}
 setup:
   - export NUMBA_NUM_THREADS=${hydra.launcher.cpus_per_task}

@@ -1,0 +1,30 @@
+# Hydra's own settings for dicpp: the job's name, where single runs and sweeps write,
+# the job log file and the default launcher.
+defaults:
+  - override launcher: joblib_local
+
+job:
+  # <job> = dicpp.campaign.config.job_name: {env}-fov{alpha}-{method} and a suffix for
+  # each non-default pair selection, K, P, TSP setting and seed (the same function as
+  # JobConfig.job_name, so the folder and the rows' `job` column agree).
+  name: ${dicpp_job:${env.name},${fov.alpha_deg},${merge.method},${heights.single},${heights.two},${seed},${heights.K},${perception},${tsp.method},${tsp.time_limit}}
+
+run:
+  dir: ${paths.runs_dir}/${campaign.name}/${hydra.job.name}
+sweep:
+  dir: ${paths.runs_dir}/${campaign.name}
+  subdir: ${hydra.job.name}
+
+job_logging:
+  # the library logs through module loggers under `dicpp`; its INFO records (the
+  # progress of the long stages) go to the console and to <job>/run.log, each line
+  # naming its job (the workers of a sweep share the console)
+  formatters:
+    simple:
+      format: '[%(asctime)s][%(name)s][%(levelname)s] - [${hydra.job.name}] %(message)s'
+  loggers:
+    dicpp:
+      level: INFO
+  handlers:
+    file:
+      filename: ${hydra.runtime.output_dir}/run.log
