@@ -3,13 +3,15 @@
 Three kinds of entries, each keyed by a hash of their real inputs: the map's
 content (`env_hash`: its name, arrays, heights, cell size, depot and zones -- not
 the folder it was read from), the planning source code of ``dicpp``, alpha, and for
-the planning entries the levels, K, the perception cost P, the seed, the TSP method
-and time limit and whether Gurobi is usable (`gurobi_used`):
+the planning entries the levels, the `dicpp.planning.options.PlanOptions` (K, the
+perception cost P, the TSP method and time limit, the seed: `PlanOptions.key`) and
+whether Gurobi is usable (`gurobi_used`):
 
 * ``coverage``: the coverage sets of one level, per (environment, alpha, level);
-* ``zone stage``: the `dicpp.planning.zones.PlanningContext` of one (environment, alpha,
-  levels, K, P, seed, TSP settings) after every zone plan has been made -- the
-  covering sets, the Theta* table over all of them, every zone tour. Merge 1,
+* ``zone stage``: the `dicpp.planning.context.PlanningContext` of one (environment, alpha,
+  levels, options) after every zone plan has been made
+  (`dicpp.planning.configuration.plan_zone_tours`) -- the covering sets, the Theta*
+  table over all of them, every zone tour. Merge 1,
   Merge 2 and the TSP over the union of one (environment, alpha) all start from
   it, so the zone tours are computed once for these three methods, within and
   across jobs; the whole-map baseline shares only the coverage sets. The zone tours
@@ -22,6 +24,8 @@ plans are those of the cold computation), so a job that reads it reports the sam
 times as the job that made it. `StageCache.cold` collects the stages computed in
 this process. Two processes asking for the same zone stage take a file lock, so
 the second waits and reads the first one's entry instead of computing it again.
+The planners log each zone plan they compute (``dicpp.planning.*`` loggers), so a
+stage read from disk logs nothing.
 
 The cache folder is ``cache_dir``, else ``$DICPP_CACHE``, else ``results/cache``.
 
@@ -47,7 +51,7 @@ import fcntl
 import hashlib
 import os
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from functools import lru_cache
 from pathlib import Path
@@ -56,14 +60,13 @@ import joblib
 import numpy as np
 
 from dicpp.geometry.sensing import Coverage, coverage
-from dicpp.planning.configuration import BaselineRow, plan_configuration, whole_map_row
-from dicpp.planning.zones import PlanningContext
-from dicpp.tsp import gurobi_available
+from dicpp.planning.configuration import BaselineRow, plan_zone_tours, whole_map_row
+from dicpp.planning.context import PlanningContext
+from dicpp.planning.options import DEFAULT_OPTIONS, ZONE_STAGES, PlanOptions, Stage
+from dicpp.tsp import TspMethod, gurobi_available
 from dicpp.world.environment import Environment
 
 __all__ = ["CachedContext", "StageCache", "cache_dir", "code_hash", "env_hash", "gurobi_used"]
-
-ZONE_STAGES = ("art_gallery", "theta_star", "tsp")
 
 
 def cache_dir(path: str | os.PathLike | None = None) -> Path:
@@ -104,7 +107,7 @@ def env_hash(env: Environment) -> str:
     return h.hexdigest()[:16]
 
 
-def gurobi_used(tsp_method: str) -> bool:
+def gurobi_used(tsp_method: TspMethod | str) -> bool:
     """Whether a TSP solve with ``tsp_method`` may run Gurobi in this process.
 
     True for ``auto`` and ``gurobi`` when gurobipy is importable and not disabled by
@@ -116,7 +119,7 @@ def gurobi_used(tsp_method: str) -> bool:
     >>> gurobi_used("heuristic")
     False
     """
-    return str(tsp_method) in ("auto", "gurobi") and gurobi_available()
+    return str(tsp_method) in (TspMethod.auto, TspMethod.gurobi) and gurobi_available()
 
 
 #: What the cached stages run: the layers below the campaign, as whole folders, and the
@@ -152,11 +155,8 @@ class CachedContext(PlanningContext):
 
     def coverage(self, level: int) -> Coverage:
         k = self.check_level(level)
-        if k not in self.coverage_seconds and self.stages is not None:
-            cov, sec = self.stages.coverage(self.env, self.alpha_deg, k)
-            # PlanningContext has no public setter for a precomputed level (reported).
-            self._coverage[k] = cov
-            self.coverage_seconds[k] = sec
+        if not self.has_coverage(k) and self.stages is not None:
+            self.add_coverage(k, *self.stages.coverage(self.env, self.alpha_deg, k))
         return super().coverage(k)
 
     def __getstate__(self) -> dict:
@@ -166,57 +166,35 @@ class CachedContext(PlanningContext):
 
 
 # -- the cached computations (module level: joblib keys them on their own code too) ----
+# ``key`` holds every input that changes the result; the other arguments are ignored by
+# joblib's hash (the environment is in the key by its content hash, the options by
+# `PlanOptions.key`).
 
 
 def _coverage_entry(key: dict, env: Environment, cold: set) -> tuple[Coverage, float]:
-    cold.add("sensing")
+    cold.add(Stage.sensing.value)
     t0 = time.perf_counter()
     cov = coverage(env, key["level"], key["alpha_deg"])
     return cov, time.perf_counter() - t0
 
 
 def _zone_stage_entry(
-    key: dict, env: Environment, cold: set, stages: StageCache, progress
+    key: dict, env: Environment, cold: set, stages: StageCache, options: PlanOptions
 ) -> tuple[CachedContext, float]:
-    cold.update(ZONE_STAGES)
+    cold.update(s.value for s in ZONE_STAGES)
     t0 = time.perf_counter()
     ctx = CachedContext(env, key["alpha_deg"], stages)
-    say = progress or (lambda _line: None)
-    # Merge 1 is the cheapest merge; running it makes plan_configuration do steps 1-3
-    # (covering sets, one Theta* table, one TSP per zone plan) exactly as it always does.
-    plan_configuration(
-        env,
-        key["alpha_deg"],
-        "merge1",
-        levels=key["levels"],
-        K=key["K"],
-        perception=key["perception"],
-        tsp_method=key["tsp_method"],
-        tsp_time_limit=key["tsp_time_limit"],
-        seed=key["seed"],
-        progress=lambda line: None if "merged tours" in line else say(line),
-        ctx=ctx,
-    )
+    plan_zone_tours(env, key["alpha_deg"], levels=key["levels"], options=options, ctx=ctx)
     return ctx, time.perf_counter() - t0
 
 
 def _whole_map_entry(
-    key: dict, env: Environment, cold: set, stages: StageCache, progress
+    key: dict, env: Environment, cold: set, stages: StageCache, options: PlanOptions
 ) -> tuple[BaselineRow, float]:
-    cold.update(ZONE_STAGES)
+    cold.update(s.value for s in ZONE_STAGES)
     t0 = time.perf_counter()
-    row = whole_map_row(
-        env,
-        key["alpha_deg"],
-        levels=key["levels"],
-        K=key["K"],
-        perception=key["perception"],
-        tsp_method=key["tsp_method"],
-        tsp_time_limit=key["tsp_time_limit"],
-        seed=key["seed"],
-        progress=progress,
-        ctx=CachedContext(env, key["alpha_deg"], stages),
-    )
+    ctx = CachedContext(env, key["alpha_deg"], stages)
+    row = whole_map_row(env, key["alpha_deg"], levels=key["levels"], options=options, ctx=ctx)
     return row, time.perf_counter() - t0
 
 
@@ -240,7 +218,7 @@ class StageCache:
         self.path = cache_dir(path)
         self.path.mkdir(parents=True, exist_ok=True)
         self.memory = joblib.Memory(self.path, verbose=0)
-        ignore = ["env", "cold", "stages", "progress"]
+        ignore = ["env", "cold", "stages", "options"]
         self._coverage = self.memory.cache(_coverage_entry, ignore=["env", "cold"])
         self._zone_stage = self.memory.cache(_zone_stage_entry, ignore=ignore)
         self._whole_map = self.memory.cache(_whole_map_entry, ignore=ignore)
@@ -267,16 +245,18 @@ class StageCache:
         with self._lock("coverage", key):
             return self._coverage(key, env, self.cold)
 
-    def _plan_key(self, env, alpha_deg, levels, K, perception, tsp_method, tsp_time_limit, seed):
+    def _plan_key(
+        self,
+        env: Environment,
+        alpha_deg: float,
+        levels: Sequence[int] | None,
+        options: PlanOptions,
+    ) -> dict:
         return {
             **self._base(env, alpha_deg),
             "levels": None if levels is None else [int(v) for v in levels],
-            "K": int(K),
-            "perception": float(perception),
-            "tsp_method": str(tsp_method),
-            "tsp_time_limit": None if tsp_time_limit is None else float(tsp_time_limit),
-            "seed": int(seed),
-            "gurobi": gurobi_used(tsp_method),
+            "options": list(options.key()),
+            "gurobi": gurobi_used(options.tsp_method),
         }
 
     def zone_stage(
@@ -285,20 +265,16 @@ class StageCache:
         alpha_deg: float,
         *,
         levels: Sequence[int] | None = None,
-        K: int = 1,
-        perception: float = 0.0,
-        tsp_method: str = "auto",
-        tsp_time_limit: float | None = None,
-        seed: int = 0,
-        progress: Callable[[str], None] | None = None,
+        options: PlanOptions = DEFAULT_OPTIONS,
     ) -> tuple[CachedContext, float]:
         """The planning context of a divided configuration with every zone plan made.
 
         Pass its ``env`` (``ctx.env``) and the context itself to
-        `dicpp.planning.configuration.plan_configuration` for each merge method: the zone plans come
-        from the context, only the merges run. When ``levels`` is a subset and the
-        entry for all levels is already on disk, that entry is used (its zone tours
-        at those levels are the same: sub-seeds depend on the zone and level only).
+        `dicpp.planning.configuration.plan_configuration` for each merge method: the
+        zone plans come from the context, only the merges run. When ``levels`` is a
+        subset and the entry for all levels is already on disk, that entry is used
+        (its zone tours at those levels are the same: sub-seeds depend on the zone
+        and level only).
 
         Returns
         -------
@@ -306,14 +282,14 @@ class StageCache:
         seconds : float
             Wall seconds of the cold computation.
         """
-        args = (env, alpha_deg, levels, K, perception, tsp_method, tsp_time_limit, seed)
-        key = self._plan_key(*args)
+        options = PlanOptions.check(options)
+        key = self._plan_key(env, alpha_deg, levels, options)
         if levels is not None:
-            full = self._plan_key(env, alpha_deg, None, *args[3:])
+            full = self._plan_key(env, alpha_deg, None, options)
             if self._zone_stage.check_call_in_cache(full, env, None, None, None):
                 key = full
         with self._lock("zone", key):
-            ctx, sec = self._zone_stage(key, env, self.cold, self, progress)
+            ctx, sec = self._zone_stage(key, env, self.cold, self, options)
         ctx.stages = self
         return ctx, sec
 
@@ -323,15 +299,10 @@ class StageCache:
         alpha_deg: float,
         *,
         levels: Sequence[int] | None = None,
-        K: int = 1,
-        perception: float = 0.0,
-        tsp_method: str = "auto",
-        tsp_time_limit: float | None = None,
-        seed: int = 0,
-        progress: Callable[[str], None] | None = None,
+        options: PlanOptions = DEFAULT_OPTIONS,
     ) -> tuple[BaselineRow, float]:
         """`dicpp.planning.configuration.whole_map_row` through the cache; parameters as there."""
-        key = self._plan_key(env, alpha_deg, levels, K, perception, tsp_method, tsp_time_limit,
-                             seed)
+        options = PlanOptions.check(options)
+        key = self._plan_key(env, alpha_deg, levels, options)
         with self._lock("whole_map", key):
-            return self._whole_map(key, env, self.cold, self, progress)
+            return self._whole_map(key, env, self.cold, self, options)

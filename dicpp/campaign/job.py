@@ -7,7 +7,8 @@ pairs, or the one pair ``heights.single`` / ``heights.two`` select (`dicpp.campa
 row, never a stored tour), and writes into the job's folder, each file atomically:
 
 * ``rows.parquet``: one row per (single level, two-heights pair), the schema of
-  `dicpp.io.results` (status ``ok`` / ``infeasible`` / ``error`` with a message);
+  `dicpp.io.results` (status ``ok`` / ``infeasible`` / ``error`` with a message;
+  built by `dicpp.campaign.rows`);
 * ``waypoints.parquet``: the polyline of every stored tour;
 * ``log.mcap``: the levels, the tours, the progress and solver messages, the
   timings and the configuration, for Foxglove (`dicpp.io.mcap_log`);
@@ -24,6 +25,11 @@ Reported seconds are those of the computation that produced each stage, also whe
 it came from the cache; the ``cold_stages`` column names the stages this run
 computed.
 
+Progress: `run_job` never prints. It logs on this module's logger and the planners
+on theirs (one line per zone plan computed and per merged grid); the logging
+configuration decides what a console or file shows (``run.py``: Hydra's job
+logging), and the job's ``log.mcap`` keeps all of it (`dicpp.campaign.joblog`).
+
 Examples
 --------
 >>> import tempfile, pathlib
@@ -38,9 +44,9 @@ Examples
 >>> cfg = JobConfig(env=EnvConfig(name="tiny", path=str(tmp / "tiny")),
 ...                 fov=FovConfig(alpha_deg=70.0), merge=MergeConfig(MergeMethod.merge2))
 >>> out = run_job(cfg, tmp / "job", cache_dir=tmp / "cache")
->>> out.status, len(out.rows), sorted(out.rows["status"].unique())
+>>> str(out.status), len(out.rows), sorted(out.rows["status"].unique())
 ('done', 4, ['ok'])
->>> run_job(cfg, tmp / "job", cache_dir=tmp / "cache").status
+>>> str(run_job(cfg, tmp / "job", cache_dir=tmp / "cache").status)
 'skipped'
 """
 
@@ -48,10 +54,9 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
-import math
+import logging
 import os
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -64,7 +69,9 @@ from dicpp._atomic import write_text_atomic
 from dicpp._validators import check_level
 from dicpp.campaign.cache import StageCache, env_hash, gurobi_used
 from dicpp.campaign.config import ConfigError, JobConfig, config_dict, config_hash
+from dicpp.campaign.joblog import recording, silenced
 from dicpp.campaign.provenance import code_version, machine
+from dicpp.campaign.rows import WHOLE_MAP, Cell, RowMaker, cell_label, grid_table
 from dicpp.errors import DicppError
 from dicpp.io.mcap_log import McapLog
 from dicpp.io.results import (
@@ -72,6 +79,8 @@ from dicpp.io.results import (
     MCAP_FILE,
     ROWS_FILE,
     WAYPOINTS_FILE,
+    JobStatus,
+    RowStatus,
     read_rows,
     rows_frame,
     tour_waypoints_frame,
@@ -79,14 +88,14 @@ from dicpp.io.results import (
     write_waypoints,
 )
 from dicpp.planning.configuration import plan_configuration
+from dicpp.planning.options import Method, PlanOptions, Stage
 from dicpp.planning.tour import Tour, validate
 from dicpp.world import load, load_builtin
 from dicpp.world.environment import Environment
 
-__all__ = ["STAGES", "JobOutcome", "grid_table", "load_env", "machine", "code_version", "run_job"]
+__all__ = ["JobOutcome", "code_version", "grid_table", "load_env", "machine", "run_job"]
 
-#: Stage names, in pipeline order (row columns ``sec_<stage>``).
-STAGES = ("sensing", "art_gallery", "theta_star", "tsp", "merge")
+logger = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,15 +106,15 @@ class JobOutcome:
     ----------
     job : str
         The job's name (`dicpp.campaign.config.job_name`).
-    status : str
-        "done" (computed now) or "skipped" (up to date on disk).
+    status : JobStatus
+        ``done`` (computed now) or ``skipped`` (up to date on disk).
     out_dir : Path
     rows : pandas.DataFrame
         The job's result rows (schema of `dicpp.io.results`).
     tours : dict of str to Tour
         The stored tours by row key (empty when skipped: they are in the files).
     table : str
-        The thesis grid (`grid_table`).
+        The thesis grid (`dicpp.campaign.rows.grid_table`).
     paths : dict of str to Path
         "rows", "waypoints", "mcap", "done".
     seconds : float
@@ -115,10 +124,12 @@ class JobOutcome:
     stage_seconds : dict of str to float
         Seconds per stage of the configuration (each computation once), as recorded
         when it was computed.
+    K : int
+        TwoHeights' fixed level of the job (for the pair labels).
     """
 
     job: str
-    status: str
+    status: JobStatus
     out_dir: Path
     rows: pd.DataFrame
     tours: dict[str, Tour]
@@ -127,11 +138,12 @@ class JobOutcome:
     seconds: float
     cold_stages: tuple[str, ...] = ()
     stage_seconds: dict[str, float] = field(default_factory=dict)
+    K: int = 1
 
     @property
     def best(self) -> tuple[str, float] | None:
         """(row_key, cost) of the cheapest ok row, None if there is none."""
-        ok = self.rows[self.rows["status"] == "ok"]
+        ok = self.rows[self.rows["status"] == RowStatus.ok]
         if ok.empty:
             return None
         n = int(np.argmin(ok["cost"].to_numpy()))
@@ -139,7 +151,7 @@ class JobOutcome:
 
     def counts(self) -> dict[str, int]:
         """Number of rows per status."""
-        return {s: int((self.rows["status"] == s).sum()) for s in ("ok", "infeasible", "error")}
+        return {s.value: int((self.rows["status"] == s).sum()) for s in RowStatus}
 
     def summary(self) -> str:
         """One line: job, best cost and where, row counts, seconds, what was computed."""
@@ -148,9 +160,10 @@ class JobOutcome:
             where = "no feasible pair"
         else:
             row = self.rows[self.rows["row_key"] == best[0]].iloc[0]
-            where = f"best {best[1]:.2f} at {_cell_label(row)}"
+            cell = cell_label(int(row["single_level"]), int(row["two_level"]), self.K)
+            where = f"best {best[1]:.2f} at {cell}"
         c = self.counts()
-        state = "skipped (up to date)" if self.status == "skipped" else (
+        state = "skipped (up to date)" if self.status == JobStatus.skipped else (
             f"cold: {','.join(self.cold_stages) or 'none'}"
         )
         return (
@@ -159,7 +172,7 @@ class JobOutcome:
         )
 
 
-# -- environment, code, machine ---------------------------------------------------------
+# -- environment, kernels -------------------------------------------------------------------
 
 
 @lru_cache(maxsize=1)
@@ -168,7 +181,8 @@ def warm_up_kernels() -> float:
 
     numba loads (or compiles) a kernel on its first call, which would otherwise be
     charged to the first stage that uses it (0.2-0.3 s, more than all the coverage
-    sets at 60 deg). A job calls this before it starts its clocks.
+    sets at 60 deg). A job calls this before it starts its clocks. The toy plan it
+    makes is not logged: it is no part of any job.
     """
     from dicpp.planning.zones import single_height
     from dicpp.world.environment import Division, Zone
@@ -180,7 +194,8 @@ def warm_up_kernels() -> float:
     west[:, :2] = True
     div = Division((Zone("w", 1, west), Zone("e", 1, ~west)))
     env = Environment(occ, [0, 2, 4], cell_m=2.0, division=div)
-    plan = single_height(env, "w", 1, 60.0)
+    with silenced("dicpp.planning.zones"):
+        plan = single_height(env, "w", 1, 60.0)
     if plan.feasible:
         validate(env, plan.tour, west & env.free_ground, alpha_deg=60.0)
     return time.perf_counter() - t0
@@ -203,141 +218,6 @@ def load_env(cfg: JobConfig) -> Environment:
     return env
 
 
-# -- rows ---------------------------------------------------------------------------------
-
-
-def _cell_label(row) -> str:
-    two = int(row["two_level"])
-    pair = "h1" if two == 1 else f"h1,{two}"
-    if int(row["single_level"]) < 0:
-        return f"whole map {pair}"
-    return f"Single h{int(row['single_level'])} x {pair}"
-
-
-def _stage_dict(seconds: dict) -> dict[str, float]:
-    return {s: float(seconds.get(s, 0.0)) for s in STAGES}
-
-
-class _RowMaker:
-    def __init__(self, cfg: JobConfig, env: Environment, cold: set, chash: str) -> None:
-        self.cfg, self.env, self.cold = cfg, env, cold
-        self.ground = np.ones(env.shape, dtype=bool)
-        cores, cpu = machine()
-        ver = code_version()
-        self.common = {
-            "campaign": cfg.campaign.name,
-            "job": cfg.job_name,
-            "env": env.name,
-            "alpha_deg": float(cfg.fov.alpha_deg),
-            "method": cfg.merge.method.value,
-            "seed": int(cfg.seed),
-            "config_hash": chash,
-            "dicpp_version": ver["dicpp_version"],
-            "git_rev": ver["git_rev"],
-            "machine_cores": cores,
-            "machine_cpu": cpu,
-        }
-        self.tours: dict[str, Tour] = {}
-        self.rows: list[dict] = []
-
-    def key(self, single: int, two: int) -> str:
-        return (
-            f"{self.env.name}|{float(self.cfg.fov.alpha_deg):g}|{self.cfg.merge.method.value}|"
-            f"{single}|{two}|{int(self.cfg.seed)}"
-        )
-
-    def add(self, single: int, two: int, tour: Tour | None, plans, *, merged: bool) -> None:
-        """One row; ``plans`` are the zone plans (zone1, zone2) or (whole-map plan,)."""
-        key = self.key(single, two)
-        stages = [s for s in STAGES if s in self.cold or (merged and s == "merge")]
-        n_zone = [p.tour.n_points if p.feasible else -1 for p in plans] if merged else [-1, -1]
-        row = {
-            "row_key": key,
-            **self.common,
-            "single_level": int(single),
-            "two_level": int(two),
-            "n_points_zone1": int(n_zone[0]),
-            "n_points_zone2": int(n_zone[1]),
-            "cold_stages": ",".join(stages),
-        }
-        nan = float("nan")
-        if tour is None:
-            reasons = [f"{p.zone} levels {p.levels}: {p.reason}" for p in plans if not p.feasible]
-            seconds: dict[str, float] = {}
-            for p in plans:
-                for s, v in p.seconds.items():
-                    seconds[s] = seconds.get(s, 0.0) + float(v)
-            row.update(
-                cost=nan, cost_m=nan, length=nan, feasible=False, n_points=-1,
-                tsp_solver="", tsp_gap=nan, tsp_optimal=False, status="infeasible",
-                message="; ".join(reasons) or "no tour",
-            )
-        else:
-            seconds = dict(tour.seconds)
-            row.update(
-                n_points=tour.n_points, feasible=True, tsp_solver=tour.tsp_solver,
-                tsp_gap=float(tour.tsp_gap), tsp_optimal=bool(tour.tsp_optimal),
-            )
-            try:
-                validate(self.env, tour, self.ground, alpha_deg=float(self.cfg.fov.alpha_deg))
-            except (ValueError, DicppError) as e:
-                row.update(cost=nan, cost_m=nan, length=nan, status="error",
-                           message=f"validation failed: {e}")
-            else:
-                row.update(
-                    cost=float(tour.cost), cost_m=float(tour.cost) * float(self.env.cell_m),
-                    length=float(tour.length), status="ok", message="",
-                )
-                self.tours[key] = tour
-        st = _stage_dict(seconds)
-        row.update({f"sec_{s}": v for s, v in st.items()})
-        row["sec_total"] = float(sum(st.values()))
-        self.rows.append(row)
-
-
-# -- the table ---------------------------------------------------------------------------
-
-
-def grid_table(rows: pd.DataFrame, title: str = "") -> str:
-    """The thesis grid of one job's rows: SingleHeight rows x TwoHeights columns.
-
-    Costs in cell units; "—" infeasible, "ERR" failed validation, ``*`` the minimum.
-    The whole-map baseline is one row.
-
-    Examples
-    --------
-    >>> df = pd.DataFrame({"single_level": [1, 1, 2, 2], "two_level": [1, 2, 1, 2],
-    ...                    "cost": [9.0, 7.5, float("nan"), 8.0],
-    ...                    "status": ["ok", "ok", "infeasible", "ok"]})
-    >>> print(grid_table(df))
-                   h1    h1,2
-    Single h1    9.00    7.50*
-    Single h2       —    8.00
-    """
-    singles = sorted(int(v) for v in rows["single_level"].unique())
-    twos = sorted(int(v) for v in rows["two_level"].unique())
-    ok = rows[rows["status"] == "ok"]
-    best = float(ok["cost"].min()) if not ok.empty else math.nan
-    cells: dict[tuple[int, int], str] = {}
-    for _, r in rows.iterrows():
-        s, t = int(r["single_level"]), int(r["two_level"])
-        if r["status"] == "ok":
-            c = float(r["cost"])
-            cells[s, t] = f"{c:.2f}" + ("*" if c == best else " ")
-        else:
-            cells[s, t] = ("—" if r["status"] == "infeasible" else "ERR") + " "
-    head = ["h1" if t == 1 else f"h1,{t}" for t in twos]
-    labels = ["whole map" if s < 0 else f"Single h{s}" for s in singles]
-    w0 = max(len(x) for x in labels) + 1
-    w = max(8, *(len(c) for c in cells.values()), *(len(h) + 1 for h in head))
-    out = [title] if title else []
-    out.append(" " * w0 + "".join(h.rjust(w - 1) + " " for h in head).rstrip())
-    for s, lab in zip(singles, labels, strict=True):
-        line = lab.ljust(w0) + "".join(cells.get((s, t), "  ").rjust(w) for t in twos)
-        out.append(line.rstrip())
-    return "\n".join(out)
-
-
 # -- resume -----------------------------------------------------------------------------
 
 
@@ -349,7 +229,7 @@ def _done_record(cfg: JobConfig, chash: str, ehash: str) -> dict:
     return {
         "config_hash": chash,
         "env_hash": ehash,
-        "gurobi": gurobi_used(cfg.tsp.method.value),
+        "gurobi": gurobi_used(cfg.plan_options().tsp_method),
         **code_version(),
     }
 
@@ -365,20 +245,193 @@ def _read_done(out_dir: Path) -> dict | None:
 def _up_to_date(out_dir: Path, record: dict) -> dict | None:
     """The parsed ``done.json`` when the job's results match ``record``, else None."""
     data = _read_done(out_dir)
-    if data is None or not (out_dir / ROWS_FILE).is_file() or data.get("status") != "done":
+    if data is None or not (out_dir / ROWS_FILE).is_file() or data.get("status") != JobStatus.done:
         return None
     same = all(data.get(k) == v for k, v in record.items() if k not in _NOT_COMPARED)
     return data if same else None
 
 
-# -- the job ------------------------------------------------------------------------------
+# -- the job's steps ------------------------------------------------------------------------
 
 
-def _levels_check(cfg: JobConfig, env: Environment) -> None:
+@dataclass(frozen=True, eq=False)
+class _Job:
+    """What every step of one job reads: the checked configuration and where it goes."""
+
+    cfg: JobConfig
+    env: Environment
+    method: Method
+    options: PlanOptions
+    out_dir: Path
+    paths: dict[str, Path]
+    chash: str
+    record: dict
+    title: str
+
+    @property
+    def name(self) -> str:
+        return self.cfg.job_name
+
+    @property
+    def alpha(self) -> float:
+        return float(self.cfg.fov.alpha_deg)
+
+
+@dataclass(frozen=True, eq=False)
+class _Planned:
+    env: Environment  # the planned map (the cached stage's copy)
+    cells: list[Cell]
+    stage_seconds: dict[str, float]
+
+
+def _check(cfg: JobConfig, out_dir: Path) -> _Job:
+    """The job of ``cfg``, or a `ConfigError` before anything is computed or written."""
+    cfg.check()
+    env = load_env(cfg)
     for name in ("single", "two", "K"):
         v = getattr(cfg.heights, name)
         if v is not None:
             check_level(v, env.n_levels, f"heights.{name} (map {env.name!r})", ConfigError)
+    method = Method(cfg.merge.method.value)
+    if method.merges and (env.division is None or len(env.division) != 2):
+        n = 0 if env.division is None else len(env.division)
+        raise ConfigError(
+            f"merge.method: {method} needs a map divided into two zones, {env.name!r} has "
+            f"{n}; use merge=whole_map"
+        )
+    chash = config_hash(cfg)
+    files = {"rows": ROWS_FILE, "waypoints": WAYPOINTS_FILE, "mcap": MCAP_FILE, "done": DONE_FILE}
+    return _Job(
+        cfg=cfg, env=env, method=method, options=cfg.plan_options(), out_dir=out_dir,
+        paths={k: out_dir / f for k, f in files.items()}, chash=chash,
+        record=_done_record(cfg, chash, env_hash(env)),
+        title=f"{env.name}, alpha {float(cfg.fov.alpha_deg):g} deg, {method} "
+        f"(cost in cells of {env.cell_m:g} m; * = minimum)",
+    )  # fmt: skip
+
+
+def _skipped(job: _Job, done: dict, t_wall: float) -> JobOutcome:
+    rows = read_rows(job.paths["rows"])
+    K = job.options.K
+    return JobOutcome(
+        job=job.name, status=JobStatus.skipped, out_dir=job.out_dir, rows=rows, tours={},
+        table=grid_table(rows, job.title, K), paths=job.paths,
+        seconds=time.perf_counter() - t_wall, stage_seconds=done.get("stage_seconds", {}), K=K,
+    )  # fmt: skip
+
+
+def _note_replaced(job: _Job) -> None:
+    old = _read_done(job.out_dir)
+    if old is not None and old.get("config_hash") not in (None, job.chash):
+        # job names are unique per configuration, so this is another map of the same
+        # name or a hand-edited folder: every file below is replaced, none is merged
+        logger.info(
+            "replacing the results of configuration %s in %s", old["config_hash"], job.out_dir
+        )
+
+
+def _plan_whole_map(job: _Job, stages: StageCache) -> _Planned:
+    two = job.cfg.heights.two
+    levels = None if two is None else [int(two)]
+    base, _ = stages.whole_map(job.env, job.alpha, levels=levels, options=job.options)
+    cells = []
+    for lv, _k in base.pairs:
+        p = base.plans[lv]
+        cells.append(Cell(WHOLE_MAP, lv, p.tour if p.feasible else None, (p,), merged=False))
+    seconds = {s.value: float(base.seconds.get(s.value, 0.0)) for s in Stage if s != Stage.merge}
+    return _Planned(job.env, cells, seconds)
+
+
+def _plan_merges(job: _Job, stages: StageCache) -> _Planned:
+    h = job.cfg.heights
+    all_levels = list(range(1, job.env.n_levels))
+    singles = all_levels if h.single is None else [int(h.single)]
+    twos = all_levels if h.two is None else [int(h.two)]
+    levels = None if (h.single is None or h.two is None) else sorted({*singles, *twos})
+    ctx, _ = stages.zone_stage(job.env, job.alpha, levels=levels, options=job.options)
+    computed = Stage.tsp.value in stages.cold
+    logger.info("zone tours %s; merging", "computed" if computed else "from cache")
+    res = plan_configuration(
+        ctx.env, job.alpha, job.method, levels=levels, options=job.options, ctx=ctx
+    )
+    z1, z2 = res.zones
+    cells = [
+        Cell(s, t, res.tours.get((s, t)), (res.zone_plans[z1][s], res.zone_plans[z2][t]), True)
+        for s in singles
+        for t in twos
+    ]
+    return _Planned(ctx.env, cells, {s.value: float(res.seconds.get(s.value, 0.0)) for s in Stage})
+
+
+def _plan(job: _Job, stages: StageCache) -> _Planned:
+    logger.info(
+        "planning %s at %g deg, %s, cache %s", job.env.name, job.alpha, job.method, stages.path
+    )
+    return _plan_merges(job, stages) if job.method.merges else _plan_whole_map(job, stages)
+
+
+def _validate(job: _Job, planned: _Planned) -> list[str | None]:
+    """Why each cell's tour fails `validate` against the occupancy grid (None: it passes)."""
+    ground = np.ones(planned.env.shape, dtype=bool)
+    errors: list[str | None] = []
+    for cell in planned.cells:
+        error = None
+        if cell.tour is not None:
+            try:
+                validate(planned.env, cell.tour, ground, alpha_deg=job.alpha)
+            except (ValueError, DicppError) as e:
+                error = str(e)
+        errors.append(error)
+    n_err = sum(e is not None for e in errors)
+    if n_err:
+        logger.info("%d tours failed validation and were not stored", n_err)
+    return errors
+
+
+def _write(job: _Job, planned: _Planned, maker: RowMaker, rows, lines, table: str) -> None:
+    """Rows and waypoints, then the MCAP log; the old ``done.json`` goes first."""
+    # Planning is over, so a failure from here on is in the writing; dropping the old
+    # done.json first makes a half-replaced folder count as not done (resume reruns it).
+    env, paths = planned.env, job.paths
+    paths["done"].unlink(missing_ok=True)
+    write_rows(rows, paths["rows"])
+    write_waypoints(
+        [tour_waypoints_frame(env, t, k) for k, t in maker.tours.items()], paths["waypoints"]
+    )
+    with McapLog(paths["mcap"]) as log:
+        log.add_environment(env)
+        for k, t in maker.tours.items():
+            log.add_tour(env, t, k)
+        for level, line in lines:
+            log.log(level, line)
+        for r in maker.rows:
+            if r["status"] != RowStatus.ok:
+                level = "WARNING" if r["status"] == RowStatus.infeasible else "ERROR"
+                log.log(level, f"{r['row_key']}: {r['message']}")
+        log.log("INFO", table)
+        log.timings(planned.stage_seconds, key=job.name)
+        for r in maker.rows:
+            log.timings({f"sec_{s}": r[f"sec_{s}"] for s in (*Stage, "total")}, key=r["row_key"])
+        log.attach_config(yaml.safe_dump(config_dict(job.cfg), sort_keys=False))
+
+
+def _mark_done(job: _Job, outcome: JobOutcome) -> None:
+    """``done.json``, last: the record the next run compares (resume) and the counts."""
+    done = {
+        **job.record,
+        "status": JobStatus.done.value,
+        "job": job.name,
+        "campaign": job.cfg.campaign.name,
+        "counts": outcome.counts(),
+        "cold_stages": list(outcome.cold_stages),
+        "stage_seconds": outcome.stage_seconds,
+        "wall_seconds": outcome.seconds,
+        "finished": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+    }
+    write_text_atomic(job.paths["done"], json.dumps(done, indent=2) + "\n")
+
+
+# -- the job ------------------------------------------------------------------------------
 
 
 def run_job(
@@ -387,7 +440,6 @@ def run_job(
     *,
     cache_dir: str | os.PathLike | None = None,
     force: bool | None = None,
-    progress: Callable[[str], None] | None = None,
 ) -> JobOutcome:
     """Run one job (module docstring) and write its files into ``out_dir``.
 
@@ -400,8 +452,6 @@ def run_job(
         Stage cache folder; default ``cfg.cache_dir``, else `dicpp.campaign.cache.cache_dir`.
     force : bool, optional
         Recompute even when the results are up to date; default ``cfg.force``.
-    progress : callable(str), optional
-        Receives progress lines (the library never prints).
 
     Returns
     -------
@@ -414,138 +464,30 @@ def run_job(
         input error; nothing is written then.
     """
     t_wall = time.perf_counter()
-    cfg.check()
-    out_dir = Path(out_dir)
+    job = _check(cfg, Path(out_dir))
     force = cfg.force if force is None else bool(force)
-    job = cfg.job_name
-    lines: list[str] = []
-
-    def say(line: str) -> None:
-        lines.append(line)
-        if progress is not None:
-            progress(f"[{job}] {line}")
-
-    env = load_env(cfg)
-    _levels_check(cfg, env)
-    method = cfg.merge.method.value
-    if method != "whole_map":
-        if env.division is None or len(env.division) != 2:
-            n = 0 if env.division is None else len(env.division)
-            raise ConfigError(
-                f"merge.method: {method} needs a map divided into two zones, {env.name!r} has "
-                f"{n}; use merge=whole_map"
-            )
-    chash, ehash = config_hash(cfg), env_hash(env)
-    record = _done_record(cfg, chash, ehash)
-    paths = {
-        "rows": out_dir / ROWS_FILE,
-        "waypoints": out_dir / WAYPOINTS_FILE,
-        "mcap": out_dir / MCAP_FILE,
-        "done": out_dir / DONE_FILE,
-    }
-    title = (
-        f"{env.name}, alpha {float(cfg.fov.alpha_deg):g} deg, {method} "
-        f"(cost in cells of {env.cell_m:g} m; * = minimum)"
-    )
-    done = None if force else _up_to_date(out_dir, record)
+    done = None if force else _up_to_date(job.out_dir, job.record)
     if done is not None:
-        rows = read_rows(paths["rows"])
-        return JobOutcome(
-            job=job, status="skipped", out_dir=out_dir, rows=rows, tours={},
-            table=grid_table(rows, title), paths=paths,
-            seconds=time.perf_counter() - t_wall,
-            stage_seconds=done.get("stage_seconds", {}),
-        )
-
-    old = _read_done(out_dir)
-    if old is not None and old.get("config_hash") not in (None, chash):
-        # job names are unique per configuration, so this is another map of the same
-        # name or a hand-edited folder: every file below is replaced, none is merged
-        say(f"replacing the results of configuration {old['config_hash']} in {out_dir}")
+        return _skipped(job, done, t_wall)
     warm_up_kernels()
-    stages = StageCache(cache_dir if cache_dir is not None else cfg.cache_dir)
-    stages.cold.clear()
-    h = cfg.heights
-    tsp_kw = dict(
-        K=int(h.K), perception=float(cfg.perception), tsp_method=cfg.tsp.method.value,
-        tsp_time_limit=cfg.tsp.time_limit, seed=int(cfg.seed),
-    )
-    all_levels = list(range(1, env.n_levels))
-    alpha = float(cfg.fov.alpha_deg)
-    say(f"planning {env.name} at {alpha:g} deg, {method}, cache {stages.path}")
-    if method == "whole_map":
-        levels = None if h.two is None else [int(h.two)]
-        base, _ = stages.whole_map(env, alpha, levels=levels, progress=say, **tsp_kw)
-        plan_env = env
-        maker = _RowMaker(cfg, plan_env, stages.cold, chash)
-        for lv, _k in base.pairs:
-            p = base.plans[lv]
-            maker.add(-1, lv, p.tour if p.feasible else None, (p,), merged=False)
-        stage_seconds = {s: float(base.seconds.get(s, 0.0)) for s in STAGES[:-1]}
-    else:
-        singles = all_levels if h.single is None else [int(h.single)]
-        twos = all_levels if h.two is None else [int(h.two)]
-        levels = None if (h.single is None or h.two is None) else sorted({*singles, *twos})
-        ctx, _ = stages.zone_stage(env, alpha, levels=levels, progress=say, **tsp_kw)
-        say(f"zone tours {'computed' if 'tsp' in stages.cold else 'from cache'}; merging")
-        plan_env = ctx.env
-        res = plan_configuration(
-            plan_env, alpha, method, levels=levels, ctx=ctx, **tsp_kw,
-            # the zone plan lines were reported when the zone stage was computed
-            progress=lambda line: say(line.strip()) if "merged tours" in line else None,
-        )
-        maker = _RowMaker(cfg, plan_env, stages.cold, chash)
-        z1, z2 = res.zones
-        for s in singles:
-            for t in twos:
-                plans = (res.zone_plans[z1][s], res.zone_plans[z2][t])
-                maker.add(s, t, res.tours.get((s, t)), plans, merged=True)
-        stage_seconds = {s: float(res.seconds.get(s, 0.0)) for s in STAGES}
-    cold = tuple(s for s in STAGES if s in stages.cold or (s == "merge" and method != "whole_map"))
+    with recording() as records:
+        _note_replaced(job)
+        stages = StageCache(cache_dir if cache_dir is not None else cfg.cache_dir)
+        planned = _plan(job, stages)
+        errors = _validate(job, planned)
+    maker = RowMaker(cfg, planned.env, stages.cold, job.chash)
+    for cell, error in zip(planned.cells, errors, strict=True):
+        maker.add(cell, error)
     rows = rows_frame(maker.rows)  # checked against the schema before any file changes
-    n_err = int((rows["status"] == "error").sum())
-    if n_err:
-        say(f"{n_err} tours failed validation and were not stored")
-
-    # Files: rows and waypoints, the log, then done.json (present = everything is there).
-    # Planning is over, so a failure from here on is in the writing; dropping the old
-    # done.json first makes a half-replaced folder count as not done (resume reruns it).
-    paths["done"].unlink(missing_ok=True)
-    write_rows(rows, paths["rows"])
-    write_waypoints(
-        [tour_waypoints_frame(plan_env, t, k) for k, t in maker.tours.items()], paths["waypoints"]
-    )
-    table = grid_table(rows, title)
-    with McapLog(paths["mcap"]) as log:
-        log.add_environment(plan_env)
-        for k, t in maker.tours.items():
-            log.add_tour(plan_env, t, k)
-        for line in lines:
-            log.log("INFO", line)
-        for r in maker.rows:
-            if r["status"] != "ok":
-                log.log("WARNING" if r["status"] == "infeasible" else "ERROR",
-                        f"{r['row_key']}: {r['message']}")
-        log.log("INFO", table)
-        log.timings(stage_seconds, key=job)
-        for r in maker.rows:
-            log.timings({f"sec_{s}": r[f"sec_{s}"] for s in (*STAGES, "total")}, key=r["row_key"])
-        log.attach_config(yaml.safe_dump(config_dict(cfg), sort_keys=False))
+    table = grid_table(rows, job.title, job.options.K)
+    _write(job, planned, maker, rows, records.lines, table)
+    merged = job.method.merges
+    cold = tuple(s.value for s in Stage if s.value in stages.cold or (s is Stage.merge and merged))
     outcome = JobOutcome(
-        job=job, status="done", out_dir=out_dir, rows=rows, tours=dict(maker.tours),
-        table=table, paths=paths, seconds=time.perf_counter() - t_wall, cold_stages=cold,
-        stage_seconds=stage_seconds,
-    )
-    done = {
-        **record,
-        "status": "done",
-        "job": job,
-        "campaign": cfg.campaign.name,
-        "counts": outcome.counts(),
-        "cold_stages": list(cold),
-        "stage_seconds": stage_seconds,
-        "wall_seconds": outcome.seconds,
-        "finished": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
-    }
-    write_text_atomic(paths["done"], json.dumps(done, indent=2) + "\n")
+        job=job.name, status=JobStatus.done, out_dir=job.out_dir, rows=rows,
+        tours=dict(maker.tours), table=table, paths=job.paths,
+        seconds=time.perf_counter() - t_wall, cold_stages=cold,
+        stage_seconds=planned.stage_seconds, K=job.options.K,
+    )  # fmt: skip
+    _mark_done(job, outcome)
     return outcome

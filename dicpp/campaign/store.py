@@ -32,6 +32,7 @@ from dicpp.io.results import (
     ROWS_FILE,
     WAYPOINT_COLUMNS,
     WAYPOINTS_FILE,
+    JobStatus,
     ResultsFileError,
     empty_rows,
     empty_waypoints,
@@ -86,7 +87,7 @@ def is_done(job_dir: str | os.PathLike) -> bool:
         data = json.loads((Path(job_dir) / DONE_FILE).read_text())
     except (OSError, ValueError):
         return False
-    return isinstance(data, dict) and data.get("status") == "done"
+    return isinstance(data, dict) and data.get("status") == JobStatus.done
 
 
 def _job_files(results_dir, name: str, done_only: bool) -> list[Path]:

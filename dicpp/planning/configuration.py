@@ -7,14 +7,17 @@ type-2 zone with TwoHeights at every pair h1, h1,2 .. h1,5 (the columns; pair
 by the chosen method. `whole_map_row` gives the table's baseline row ("CPP on the
 entire map"): TwoHeights over the undivided map at the same pairs.
 
-How the work is shared (issue 4: "computed once per configuration"):
+How the work is shared (computed once per configuration):
 
 1. the covering points of every zone plan are chosen first (coverage sets once
-   per level, Art Gallery once per zone and level, see `dicpp.planning.zones`);
+   per level, Art Gallery once per zone and level, see `dicpp.planning.context`);
 2. one `dicpp.planning.tour.PointTable` (Theta*) is built over the depot and all of them;
 3. each zone plan's TSP runs once on its sub-matrix of the table;
 4. every combination of zone tours is merged on the same table, with the same
    `Tour` objects (a row's type-1 tour is the same object in every column).
+
+Steps 1-3 are `plan_zone_tours` (what the campaign's stage cache stores, shared by
+the three merge methods); `plan_configuration` adds step 4.
 
 Divisions with more than two zones, or two zones of the same type: every zone is
 planned at every option of its type (type 1: SingleHeight at each level; type 2:
@@ -24,6 +27,10 @@ TwoHeights at each pair), and every combination is merged with
 one axis per zone, type-1 zones first, then type-2 zones, each group in division
 order (`ConfigurationResult.zones`). With exactly two zones the merge functions are
 called directly, with the first axis's tour as ``t1`` / ``t_ext``.
+
+Progress goes to this module's logger at INFO, one line per merged grid (its number
+of tours and its best cell); each Theta* table built and each zone plan computed
+are logged by `dicpp.planning.context` and `dicpp.planning.zones`.
 
 Examples
 --------
@@ -44,36 +51,33 @@ Examples
 from __future__ import annotations
 
 import itertools
-import math
+import logging
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from dicpp._validators import check_level
 from dicpp.errors import NotDividedError, PlanInputError
 from dicpp.planning import merge as _merge
+from dicpp.planning.context import CoveringSet, PlanningContext, planning_context
+from dicpp.planning.grid import ThesisGrid, pair_label, single_label
+from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, Stage, merge_method
 from dicpp.planning.tour import PointTable, Tour
-from dicpp.planning.zones import (
-    PlanningContext,
-    ZonePlan,
-    _context,
-    single_height,
-    two_heights,
-    whole_map,
-)
+from dicpp.planning.zones import ZonePlan, single_height, two_heights, whole_map
 from dicpp.world.environment import Environment, Zone
 
 __all__ = [
     "BaselineRow",
     "ConfigurationResult",
     "NotDividedError",
+    "ZoneTours",
     "plan_configuration",
+    "plan_zone_tours",
     "whole_map_row",
 ]
 
-MERGES = ("merge1", "merge2", "tsp_union")
+logger = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,8 +88,8 @@ class ConfigurationResult:
     ----------
     env_name : str
     alpha_deg : float
-    merge : str
-        "merge1", "merge2" or "tsp_union".
+    merge : Method
+        `Method.merge1`, `Method.merge2` or `Method.tsp_union` (equal to their names).
     K : int
         TwoHeights' fixed level.
     zones : tuple of str
@@ -119,7 +123,7 @@ class ConfigurationResult:
 
     env_name: str
     alpha_deg: float
-    merge: str
+    merge: Method
     K: int
     zones: tuple[str, ...]
     zone_types: tuple[int, ...]
@@ -136,29 +140,37 @@ class ConfigurationResult:
         """Labels of ``axis``: levels for a type-1 zone, (h, K) pairs for a type-2 zone."""
         return self.single_levels if self.zone_types[axis] == 1 else self.two_pairs
 
+    def grid(self) -> ThesisGrid:
+        """The two-zone table as a `dicpp.planning.grid.ThesisGrid`, the best cell marked.
+
+        Raises
+        ------
+        PlanInputError
+            When the result has more than two zones (no table layout).
+        """
+        if self.costs.ndim != 2:
+            raise PlanInputError(
+                f"grid: the thesis layout needs two zones, this result has {self.costs.ndim}"
+            )
+        rows, cols = self.options(0), self.options(1)
+        at = None
+        if self.best is not None:
+            levels = [[_level(o) for o in rows], [_level(o) for o in cols]]
+            at = (levels[0].index(self.best[0][0]), levels[1].index(self.best[0][1]))
+        return ThesisGrid(
+            str(self.merge),
+            tuple(_label(o, self.zone_types[0]) for o in rows),
+            tuple(_label(o, self.zone_types[1]) for o in cols),
+            self.costs,
+            best=at,
+        )
+
     def markdown(self, digits: int = 4) -> str:
         """The two-zone table in the thesis layout (rows SingleHeight, columns TwoHeights).
 
         Infeasible cells show "—"; the best cell is bold.
         """
-        if self.costs.ndim != 2:
-            raise PlanInputError(
-                f"markdown: the table layout needs two zones, this result has {self.costs.ndim}"
-            )
-        cols = [_label(o, self.zone_types[1]) for o in self.options(1)]
-        rows = [_label(o, self.zone_types[0]) for o in self.options(0)]
-        out = [
-            f"| {self.merge} | " + " | ".join(cols) + " |",
-            "|---|" + "---:|" * len(cols),
-        ]
-        best = self.best[0] if self.best else None
-        for i, r in enumerate(rows):
-            cells = []
-            for j in range(len(cols)):
-                key = (_level(self.options(0)[i]), _level(self.options(1)[j]))
-                cells.append(_fmt(self.costs[i, j], digits, key == best))
-            out.append(f"| {r} | " + " | ".join(cells) + " |")
-        return "\n".join(out)
+        return self.grid().markdown(digits)
 
 
 @dataclass(frozen=True, eq=False)
@@ -184,18 +196,15 @@ class BaselineRow:
     best: tuple[tuple[int, int], float] | None
     seconds: dict[str, float] = field(default_factory=dict)
 
+    def grid(self) -> ThesisGrid:
+        """The row as a one-row `dicpp.planning.grid.ThesisGrid`, the best pair marked."""
+        at = None if self.best is None else (0, self.pairs.index(self.best[0]))
+        cols = tuple(pair_label(h, k) for h, k in self.pairs)
+        return ThesisGrid("whole map", ("TwoHeights",), cols, self.costs[None, :], best=at)
+
     def markdown(self, digits: int = 4) -> str:
         """One-row Markdown table, thesis header "cost h1 .. cost h1,5"."""
-        cols = [_label(p, 2) for p in self.pairs]
-        best = self.best[0] if self.best else None
-        cells = [_fmt(c, digits, p == best) for p, c in zip(self.pairs, self.costs, strict=True)]
-        return "\n".join(
-            [
-                "| whole map | " + " | ".join(cols) + " |",
-                "|---|" + "---:|" * len(cols),
-                "| TwoHeights | " + " | ".join(cells) + " |",
-            ]
-        )
+        return self.grid().markdown(digits)
 
 
 def _level(option) -> int:
@@ -203,60 +212,154 @@ def _level(option) -> int:
 
 
 def _label(option, zone_type: int) -> str:
-    if zone_type == 1:
-        return f"Single h{int(option)}"
-    h, k = option
-    return f"h{k}" if h == k else f"h{min(h, k)},{max(h, k)}"
+    return single_label(option) if zone_type == 1 else pair_label(*option)
 
 
-def _fmt(value: float, digits: int, bold: bool) -> str:
-    if not math.isfinite(value):
-        return "—"
-    s = f"{value:.{digits}f}"
-    return f"**{s}**" if bold else s
+# -- steps shared by the grid and the baseline row ----------------------------------------
 
 
-def _levels(env: Environment, levels, K: int) -> tuple[int, ...]:
-    if levels is None:
-        return tuple(range(1, env.n_levels))
-    out = []
-    for lv in levels:
-        out.append(check_level(lv, env.n_levels, "levels", PlanInputError))
-    if not out or len(set(out)) != len(out):
-        raise PlanInputError(f"levels: need distinct flight levels, got {list(levels)}")
-    return tuple(out)
+def _with_totals(seconds: dict[str, float], t_wall: float) -> dict[str, float]:
+    seconds["total"] = float(sum(seconds.values()))
+    seconds["wall"] = time.perf_counter() - t_wall
+    return seconds
 
 
-def _zone_plan(env, zone, lv, alpha, ctx, K, kw) -> ZonePlan:
-    if zone.type == 1:
-        return single_height(env, zone, lv, alpha, ctx=ctx, **kw)
-    return two_heights(env, zone, lv, alpha, K=K, ctx=ctx, **kw)
+# -- steps 1-3: the zone tours ----------------------------------------------------------------
 
 
-def _stage_seconds(ctx: PlanningContext, sets, plans: Sequence[ZonePlan]) -> dict[str, float]:
-    # No Art Gallery call is shared between the covering sets of one configuration
-    # (each zone has one algorithm), so their seconds add up without double counting.
-    used = sorted({k for cs in sets for k in cs.levels})
-    return {
-        "sensing": float(sum(ctx.coverage_seconds.get(k, 0.0) for k in used)),
-        "art_gallery": float(sum(cs.seconds["art_gallery"] for cs in sets)),
-        "theta_star": float(ctx.table.seconds) if ctx.table is not None else 0.0,
-        "tsp": float(sum(p.seconds.get("tsp", 0.0) for p in plans)),
-    }
+@dataclass(frozen=True, eq=False)
+class ZoneTours:
+    """Every zone plan of a divided configuration (steps 1-3 of the module docstring).
+
+    Attributes
+    ----------
+    ctx : PlanningContext
+        Holds the covering sets, the Theta* table and the plans.
+    zones : tuple of Zone
+        Type-1 zones first, then type-2 zones, each group in division order.
+    levels : tuple of int
+        The levels h of every zone's options.
+    sets : tuple of CoveringSet
+        Zone by zone, level by level.
+    plans : dict of str to dict of int to ZonePlan
+        By zone name and level h.
+    """
+
+    ctx: PlanningContext
+    zones: tuple[Zone, ...]
+    levels: tuple[int, ...]
+    sets: tuple[CoveringSet, ...]
+    plans: dict[str, dict[int, ZonePlan]]
+
+
+def _check_divided(env: Environment) -> None:
+    if env.division is None or len(env.division) < 2:
+        what = "no division" if env.division is None else "a single zone"
+        raise NotDividedError(
+            f"env {env.name!r}: has {what}; plan_configuration merges zone tours, "
+            "use dicpp.planning.zones.whole_map / dicpp.planning.configuration.whole_map_row "
+            "for an undivided map"
+        )
+
+
+def _zone_plan(env, zone: Zone, lv: int, alpha_deg, options, ctx) -> ZonePlan:
+    planner = single_height if zone.type == 1 else two_heights
+    return planner(env, zone, lv, alpha_deg, options=options, ctx=ctx)
+
+
+def plan_zone_tours(
+    env: Environment,
+    alpha_deg: float,
+    *,
+    levels: Sequence[int] | None = None,
+    options: PlanOptions = DEFAULT_OPTIONS,
+    ctx: PlanningContext | None = None,
+) -> ZoneTours:
+    """Every zone plan of a divided configuration, on one Theta* table (no merge yet).
+
+    Parameters as in `plan_configuration`. The plans are kept in the context, so
+    `plan_configuration` with the same context, levels and options merges them
+    without planning again.
+
+    Returns
+    -------
+    ZoneTours
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Division, Environment, Zone
+    >>> west = np.zeros((4, 8), bool); west[:, :4] = True
+    >>> div = Division((Zone("west", 1, west), Zone("east", 1, ~west)))
+    >>> env = Environment(np.zeros((3, 4, 8), bool), [0, 2, 4], cell_m=2.0, division=div)
+    >>> zt = plan_zone_tours(env, 70.0, levels=[2])
+    >>> [z.name for z in zt.zones], zt.plans["east"][2].feasible, zt.ctx.n_builds
+    (['west', 'east'], True, 1)
+    """
+    _check_divided(env)
+    options = PlanOptions.check(options)
+    ctx = planning_context(env, alpha_deg, ctx)
+    K = ctx.check_level(options.K, "K")
+    lvls = ctx.check_levels(levels)
+    zones = tuple(z for t in (1, 2) for z in env.division if z.type == t)
+    sets = tuple(
+        ctx.covering_set(z, lv, None if z.type == 1 else K, seed=options.seed)
+        for z in zones
+        for lv in lvls
+    )
+    ctx.table_for(sets)
+    plans = {z.name: {lv: _zone_plan(env, z, lv, alpha_deg, options, ctx) for lv in lvls}
+             for z in zones}  # fmt: skip
+    return ZoneTours(ctx, zones, lvls, sets, plans)
+
+
+# -- step 4: the merges --------------------------------------------------------------------
+
+
+def _merge_tours(tours: Sequence[Tour], table, merge: Method, options: PlanOptions) -> Tour:
+    if len(tours) == 2:
+        t1, t2 = tours
+        if merge is Method.merge1:
+            return _merge.merge1(t1, t2, table)
+        if merge is Method.merge2:
+            return _merge.merge2(t1, t2, table, both_roles=True)
+        return _merge.tsp_union(t1, t2, table, options=options)
+    return _merge.merge_zones(list(tours), table, merge, options=options)
+
+
+def _merge_all(zt: ZoneTours, merge: Method, options: PlanOptions):
+    """Merged tour and cost of every combination of feasible zone plans, and the seconds."""
+    lvls, table = zt.levels, zt.ctx.table
+    costs = np.full((len(lvls),) * len(zt.zones), np.nan)
+    tours: dict[tuple[int, ...], Tour] = {}
+    merge_s = 0.0
+    for idx in itertools.product(range(len(lvls)), repeat=len(zt.zones)):
+        key = tuple(lvls[i] for i in idx)
+        parts = [zt.plans[z.name][lv] for z, lv in zip(zt.zones, key, strict=True)]
+        if not all(p.feasible for p in parts):
+            continue
+        t0 = time.perf_counter()
+        merged = _merge_tours([p.tour for p in parts], table, merge, options)
+        merge_s += time.perf_counter() - t0
+        tours[key] = merged
+        costs[idx] = merged.cost
+    return costs, tours, merge_s
+
+
+def _best(costs: np.ndarray, lvls: Sequence[int]) -> tuple[tuple[int, ...], float] | None:
+    if not np.isfinite(costs).any():
+        return None
+    idx = np.unravel_index(int(np.nanargmin(costs)), costs.shape)
+    return tuple(lvls[i] for i in idx), float(costs[idx])
 
 
 def plan_configuration(
     env: Environment,
     alpha_deg: float,
-    merge: str,
+    merge: Method | str,
     *,
     levels: Sequence[int] | None = None,
-    K: int = 1,
-    perception: float = 0.0,
-    tsp_method: str = "auto",
-    tsp_time_limit: float | None = None,
-    seed: int = 0,
-    progress: Callable[[str], None] | None = None,
+    options: PlanOptions = DEFAULT_OPTIONS,
     ctx: PlanningContext | None = None,
 ) -> ConfigurationResult:
     """Every zone tour and every merged tour of one configuration: one thesis table.
@@ -267,22 +370,16 @@ def plan_configuration(
         A divided environment (at least two zones).
     alpha_deg : float
         Half apex angle of the camera, degrees.
-    merge : {"merge1", "merge2", "tsp_union"}
+    merge : Method or {"merge1", "merge2", "tsp_union"}
         Thesis Algorithm 5, Algorithm 6 (both roles) or the TSP over the union
-        (§5.3.5, solved with ``tsp_method`` / ``tsp_time_limit``).
+        (§5.3.5, solved with the options' TSP engine and time limit).
     levels : sequence of int, optional
         The levels h of the rows and of the pairs (h, K); default 1 .. K_max - 1
         (all flight levels).
-    K : int
-        TwoHeights' fixed level (thesis: 1).
-    perception : float
-        Perception cost P per covering point.
-    tsp_method, tsp_time_limit :
-        Passed to `dicpp.tsp.solve_tsp` for every zone tour (and `tsp_union`).
-    seed : int
-        Drives every random choice (sub-seeds: `dicpp.planning.zones`).
-    progress : callable(str), optional
-        Receives one line per zone plan and per merged row (the library never prints).
+    options : PlanOptions
+        TwoHeights' fixed level K (thesis: 1), the perception cost P per covering
+        point, the TSP engine and time limit of every zone tour (and `tsp_union`),
+        and the seed of every random choice (sub-seeds: `dicpp.planning.context`).
     ctx : PlanningContext, optional
         Shared caches; pass the same context to plan the other merge methods of the
         configuration without recomputing the zone tours.
@@ -296,109 +393,40 @@ def plan_configuration(
     NotDividedError
         If ``env`` has no division (use `dicpp.planning.zones.whole_map` or `whole_map_row`).
     PlanInputError
-        On a bad merge name, level list or context.
+        On a bad merge name, level list, options or context.
     """
     t_wall = time.perf_counter()
-    if merge not in MERGES:
-        raise PlanInputError(f"merge: unknown merge method {merge!r}, expected one of {MERGES}")
-    if env.division is None or len(env.division) < 2:
-        what = "no division" if env.division is None else "a single zone"
-        raise NotDividedError(
-            f"env {env.name!r}: has {what}; plan_configuration merges zone tours, "
-            "use dicpp.planning.zones.whole_map / dicpp.planning.configuration.whole_map_row "
-            "for an undivided map"
-        )
-    ctx = _context(env, alpha_deg, ctx)
-    lvls = _levels(env, levels, ctx.check_level(K, "K"))
-    say = progress or (lambda _line: None)
-    zones: list[Zone] = [z for z in env.division if z.type == 1]
-    zones += [z for z in env.division if z.type == 2]
-    kw = dict(
-        perception=perception, tsp_method=tsp_method, tsp_time_limit=tsp_time_limit, seed=seed
-    )
-
-    # 1-2: all covering points first, then one Theta* table over all of them.
-    sets = []
-    for z in zones:
-        for lv in lvls:
-            sets.append(ctx.covering_set(z, lv, None if z.type == 1 else K, seed=seed))
-    feasible_pts = [cs.points for cs in sets if not len(cs.uncovered)]
-    if feasible_pts:
-        ctx.ensure_points(np.concatenate(feasible_pts))
-    say(f"{env.name} {alpha_deg:g} deg: {len(ctx.table) if ctx.table else 0} table rows")
-
-    # 3: one TSP per zone plan.
-    zone_plans: dict[str, dict[int, ZonePlan]] = {}
-    for z in zones:
-        zone_plans[z.name] = {}
-        for lv in lvls:
-            p = _zone_plan(env, z, lv, alpha_deg, ctx, K, kw)
-            zone_plans[z.name][lv] = p
-            state = f"cost {p.cost:.4f}, {p.tour.n_points} points" if p.feasible else p.reason
-            say(f"  {z.name} (type {z.type}) levels {p.levels}: {state}")
-
-    # 4: merge every combination on the same table.
-    table = ctx.table
-    costs = np.full((len(lvls),) * len(zones), np.nan)
-    tours: dict[tuple[int, ...], Tour] = {}
-    merge_s = 0.0
-    for idx in itertools.product(range(len(lvls)), repeat=len(zones)):
-        key = tuple(lvls[i] for i in idx)
-        parts = [zone_plans[z.name][lv] for z, lv in zip(zones, key, strict=True)]
-        if not all(p.feasible for p in parts):
-            continue
-        t0 = time.perf_counter()
-        merged = _merge_tours(
-            [p.tour for p in parts], table, merge, tsp_method, tsp_time_limit, seed
-        )
-        merge_s += time.perf_counter() - t0
-        tours[key] = merged
-        costs[idx] = merged.cost
-    finite = np.isfinite(costs)
-    best = None
-    if finite.any():
-        flat = int(np.nanargmin(costs))
-        idx = np.unravel_index(flat, costs.shape)
-        best = (tuple(lvls[i] for i in idx), float(costs[idx]))
-    say(f"  {merge}: {len(tours)} merged tours, best {best}")
-
-    all_plans = [p for zp in zone_plans.values() for p in zp.values()]
-    seconds = _stage_seconds(ctx, sets, all_plans)
-    seconds["merge"] = merge_s
-    seconds["total"] = float(sum(seconds.values()))
-    seconds["wall"] = time.perf_counter() - t_wall
+    method = merge_method(merge)
+    options = PlanOptions.check(options)
+    zt = plan_zone_tours(env, alpha_deg, levels=levels, options=options, ctx=ctx)
+    costs, tours, merge_s = _merge_all(zt, method, options)
+    best = _best(costs, zt.levels)
+    logger.info(
+        "%s %g deg %s: %d merged tours, best %s", env.name, zt.ctx.alpha_deg, method, len(tours),
+        best,
+    )  # fmt: skip
+    all_plans = [p for zp in zt.plans.values() for p in zp.values()]
+    seconds = zt.ctx.stage_seconds(zt.sets, all_plans)
+    seconds[Stage.merge.value] = merge_s
     return ConfigurationResult(
         env_name=env.name,
         alpha_deg=float(alpha_deg),
-        merge=merge,
-        K=int(K),
-        zones=tuple(z.name for z in zones),
-        zone_types=tuple(z.type for z in zones),
-        single_levels=lvls,
-        two_pairs=tuple((lv, int(K)) for lv in lvls),
+        merge=method,
+        K=options.K,
+        zones=tuple(z.name for z in zt.zones),
+        zone_types=tuple(z.type for z in zt.zones),
+        single_levels=zt.levels,
+        two_pairs=tuple((lv, options.K) for lv in zt.levels),
         costs=costs,
         tours=tours,
-        zone_plans=zone_plans,
+        zone_plans=zt.plans,
         best=best,
-        seconds=seconds,
-        table=table,
+        seconds=_with_totals(seconds, t_wall),
+        table=zt.ctx.table,
     )
 
 
-def _merge_tours(tours, table, merge, tsp_method, tsp_time_limit, seed) -> Tour:
-    if len(tours) == 2:
-        t1, t2 = tours
-        if merge == "merge1":
-            return _merge.merge1(t1, t2, table)
-        if merge == "merge2":
-            return _merge.merge2(t1, t2, table, both_roles=True)
-        return _merge.tsp_union(
-            t1, t2, table, method=tsp_method, time_limit=tsp_time_limit, seed=seed
-        )
-    kw = {}
-    if merge == "tsp_union":
-        kw = dict(tsp_method=tsp_method, time_limit=tsp_time_limit, seed=seed)
-    return _merge.merge_zones(list(tours), table, merge, **kw)
+# -- the baseline row ----------------------------------------------------------------------
 
 
 def whole_map_row(
@@ -406,12 +434,7 @@ def whole_map_row(
     alpha_deg: float,
     *,
     levels: Sequence[int] | None = None,
-    K: int = 1,
-    perception: float = 0.0,
-    tsp_method: str = "auto",
-    tsp_time_limit: float | None = None,
-    seed: int = 0,
-    progress: Callable[[str], None] | None = None,
+    options: PlanOptions = DEFAULT_OPTIONS,
     ctx: PlanningContext | None = None,
 ) -> BaselineRow:
     """The baseline row of a thesis table: `dicpp.planning.zones.whole_map` at every pair (h, K).
@@ -435,35 +458,23 @@ def whole_map_row(
     (((1, 1), (2, 1)), True)
     """
     t_wall = time.perf_counter()
-    ctx = _context(env, alpha_deg, ctx)
-    lvls = _levels(env, levels, ctx.check_level(K, "K"))
-    say = progress or (lambda _line: None)
+    options = PlanOptions.check(options)
+    ctx = planning_context(env, alpha_deg, ctx)
+    K = ctx.check_level(options.K, "K")
+    lvls = ctx.check_levels(levels)
     zone = env.whole_zone()
-    sets = [ctx.covering_set(zone, lv, K, seed=seed) for lv in lvls]
-    pts = [cs.points for cs in sets if not len(cs.uncovered)]
-    if pts:
-        ctx.ensure_points(np.concatenate(pts))
-    plans: dict[int, ZonePlan] = {}
-    kw = dict(
-        perception=perception, tsp_method=tsp_method, tsp_time_limit=tsp_time_limit, seed=seed
-    )
-    for lv in lvls:
-        p = whole_map(env, lv, alpha_deg, K=K, ctx=ctx, **kw)
-        plans[lv] = p
-        state = f"cost {p.cost:.4f}, {p.tour.n_points} points" if p.feasible else p.reason
-        say(f"  whole map levels {p.levels}: {state}")
+    sets = [ctx.covering_set(zone, lv, K, seed=options.seed) for lv in lvls]
+    ctx.table_for(sets)
+    plans = {lv: whole_map(env, lv, alpha_deg, options=options, ctx=ctx) for lv in lvls}
     costs = np.array([plans[lv].cost for lv in lvls], dtype=float)
     best = None
     if np.isfinite(costs).any():
         n = int(np.nanargmin(costs))
-        best = ((lvls[n], int(K)), float(costs[n]))
-    seconds = _stage_seconds(ctx, sets, list(plans.values()))
-    seconds["total"] = float(sum(seconds.values()))
-    seconds["wall"] = time.perf_counter() - t_wall
+        best = ((lvls[n], K), float(costs[n]))
     return BaselineRow(
-        pairs=tuple((lv, int(K)) for lv in lvls),
+        pairs=tuple((lv, K) for lv in lvls),
         costs=costs,
         plans=plans,
         best=best,
-        seconds=seconds,
+        seconds=_with_totals(ctx.stage_seconds(sets, list(plans.values())), t_wall),
     )

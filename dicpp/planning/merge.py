@@ -44,13 +44,11 @@ from dataclasses import replace
 import numpy as np
 
 from dicpp.errors import MergeInputError
+from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, merge_method
 from dicpp.planning.tour import PointTable, Tour, tour_from_sequence
 from dicpp.tsp import solve_tsp
 
-__all__ = ["MERGE_METHODS", "MergeInputError", "merge1", "merge2", "merge_zones", "tsp_union"]
-
-#: Names accepted by `merge_zones`.
-MERGE_METHODS = ("merge1", "merge2", "tsp_union")
+__all__ = ["MergeInputError", "merge1", "merge2", "merge_zones", "tsp_union"]
 
 
 # -- shared helpers ---------------------------------------------------------------------
@@ -290,11 +288,11 @@ def merge2(t_ext: Tour, t_int: Tour, table: PointTable, *, both_roles: bool = Tr
 # -- TSP over the union ----------------------------------------------------------------
 
 
-def _union(tours, names, table, method, time_limit, seed) -> Tour:
+def _union(tours, names, table, options: PlanOptions) -> Tour:
     t0 = time.perf_counter()
     rows = _check_parts(table, tours, names)
     nodes = np.concatenate([[0], *rows]).astype(np.int64)
-    res = solve_tsp(table.D[np.ix_(nodes, nodes)], method=method, time_limit=time_limit, seed=seed)
+    res = solve_tsp(table.D[np.ix_(nodes, nodes)], **options.tsp_kwargs())
     seq = nodes[np.asarray(res.order, dtype=np.int64)[1:]]
     return _build(table, seq, tours, t0, solve=res)
 
@@ -304,9 +302,7 @@ def tsp_union(
     t2: Tour,
     table: PointTable,
     *,
-    method: str = "auto",
-    time_limit: float | None = None,
-    seed: int = 0,
+    options: PlanOptions = DEFAULT_OPTIONS,
 ) -> Tour:
     """Thesis §5.3.5: one TSP over the depot and every covering point of both tours.
 
@@ -317,8 +313,9 @@ def tsp_union(
     ----------
     t1, t2 : Tour
     table : PointTable
-    method, time_limit, seed
-        Passed to `dicpp.tsp.solve_tsp`.
+    options : PlanOptions
+        Its TSP engine, time limit and seed are passed to `dicpp.tsp.solve_tsp`
+        (the perception cost comes from the tours).
 
     Returns
     -------
@@ -343,7 +340,7 @@ def tsp_union(
     >>> u.tsp_optimal, round(u.cost, 4)
     (True, 11.2361)
     """
-    return _union((t1, t2), ("t1", "t2"), table, method, time_limit, seed)
+    return _union((t1, t2), ("t1", "t2"), table, PlanOptions.check(options))
 
 
 # -- more than two zones ---------------------------------------------------------------
@@ -354,7 +351,14 @@ def _depot_distance(table: PointTable, tour: Tour) -> float:
     return float(table.D[0, rows].min()) if len(rows) else float("inf")
 
 
-def merge_zones(tours: Sequence[Tour], table: PointTable, method: str, **kw) -> Tour:
+def merge_zones(
+    tours: Sequence[Tour],
+    table: PointTable,
+    method: Method | str,
+    *,
+    options: PlanOptions = DEFAULT_OPTIONS,
+    **kw,
+) -> Tour:
     """Merge any number of zone tours two by two (thesis §4.3).
 
     Order: the tours are sorted by the distance (``table.D``) from the depot to their
@@ -371,10 +375,12 @@ def merge_zones(tours: Sequence[Tour], table: PointTable, method: str, **kw) -> 
     tours : sequence of Tour
     table : PointTable
         Holds the depot and every tour's points.
-    method : {"merge1", "merge2", "tsp_union"}
+    method : Method or {"merge1", "merge2", "tsp_union"}
+    options : PlanOptions
+        ``tsp_union``: the TSP engine, time limit and seed (as in `tsp_union`);
+        unused by the other two.
     **kw
-        ``merge2``: ``both_roles``. ``tsp_union``: ``tsp_method`` (solve_tsp's
-        ``method``), ``time_limit``, ``seed``.
+        ``merge2``: ``both_roles``.
 
     Returns
     -------
@@ -396,16 +402,11 @@ def merge_zones(tours: Sequence[Tour], table: PointTable, method: str, **kw) -> 
     >>> merge_zones(parts, table, "merge1").zone
     'a+b+c'
     """
-    allowed = {
-        "merge1": set(),
-        "merge2": {"both_roles"},
-        "tsp_union": {"tsp_method", "time_limit", "seed"},
-    }
-    if method not in allowed:
-        raise MergeInputError(f"method: unknown merge {method!r}, expected one of {MERGE_METHODS}")
-    extra = sorted(set(kw) - allowed[method])
+    method = merge_method(method, "method", MergeInputError)
+    extra = sorted(set(kw) - ({"both_roles"} if method is Method.merge2 else set()))
     if extra:
         raise MergeInputError(f"{method}: unexpected keyword(s) {extra}")
+    options = PlanOptions.check(options)
     tours = list(tours)
     if not tours:
         raise MergeInputError("tours: nothing to merge (empty list)")
@@ -414,18 +415,11 @@ def merge_zones(tours: Sequence[Tour], table: PointTable, method: str, **kw) -> 
     ordered = [tours[n] for n in order]
     if len(ordered) == 1:
         return ordered[0]
-    if method == "tsp_union":
-        names = [f"tours[{n}]" for n in order]
-        return _union(
-            ordered,
-            names,
-            table,
-            kw.get("tsp_method", "auto"),
-            kw.get("time_limit"),
-            kw.get("seed", 0),
-        )
-    merge = merge1 if method == "merge1" else merge2
+    if method is Method.tsp_union:
+        return _union(ordered, [f"tours[{n}]" for n in order], table, options)
+    merge = merge1 if method is Method.merge1 else merge2
     out = ordered[0]
     for t in ordered[1:]:
         out = merge(out, t, table, **kw)
     return out
+

@@ -23,7 +23,7 @@ import math
 from dataclasses import dataclass
 from enum import StrEnum
 
-from dicpp.errors import PlanInputError
+from dicpp.errors import InputError, PlanInputError
 from dicpp.tsp import TspMethod
 
 
@@ -43,6 +43,18 @@ class Method(StrEnum):
 
 #: The methods that join zone tours, in the thesis's order.
 MERGES = tuple(m for m in Method if m.merges)
+
+
+def merge_method(value, field: str = "merge", error: type[InputError] = PlanInputError) -> Method:
+    """``value`` as one of `MERGES`, else ``error`` naming ``field`` and the choices.
+
+    >>> merge_method("merge2") is Method.merge2
+    True
+    """
+    if isinstance(value, str) and value in MERGES:
+        return Method(value)
+    listed = ", ".join(m.value for m in MERGES)
+    raise error(f"{field}: unknown merge method {value!r}, expected one of {listed}")
 
 
 class Stage(StrEnum):
@@ -120,6 +132,19 @@ class PlanOptions:
             "seed": self.seed if seed is None else int(seed),
         }
 
+    @classmethod
+    def check(cls, options, what: str = "options") -> PlanOptions:
+        """``options`` itself when it is a `PlanOptions` (None: the defaults), else an error.
+
+        >>> PlanOptions.check(None) == PlanOptions()
+        True
+        """
+        if options is None:
+            return DEFAULT_OPTIONS
+        if not isinstance(options, PlanOptions):
+            raise PlanInputError(f"{what}: expected a PlanOptions, got {type(options).__name__}")
+        return options
+
 
 def _int_at_least(v, low: int, field: str) -> int:
     if isinstance(v, bool) or not (isinstance(v, int) or (hasattr(v, "__index__"))):
@@ -139,4 +164,17 @@ def _finite(v, field: str) -> float:
     return x
 
 
-__all__ = ["MERGES", "Method", "PlanOptions", "Stage", "TspMethod", "ZONE_STAGES"]
+#: The thesis's settings (K = 1, P = 0, ``auto`` TSP, no time limit, seed 0): every
+#: planner's default ``options`` (one frozen value, so it is safe to share).
+DEFAULT_OPTIONS = PlanOptions()
+
+__all__ = [
+    "DEFAULT_OPTIONS",
+    "MERGES",
+    "Method",
+    "PlanOptions",
+    "Stage",
+    "TspMethod",
+    "ZONE_STAGES",
+    "merge_method",
+]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 import os
 import subprocess
 import sys
@@ -26,8 +27,9 @@ from dicpp.campaign.config import (
 )
 from dicpp.campaign.job import grid_table, load_env, run_job
 from dicpp.campaign.store import load
-from dicpp.io.mcap_log import read_config, read_tours
+from dicpp.io.mcap_log import read_config, read_logs, read_tours
 from dicpp.io.results import ROW_COLUMNS, read_rows, read_waypoints, tour_from_waypoints
+from dicpp.planning.options import PlanOptions
 from dicpp.planning.tour import TourValidationError, validate
 from dicpp.world import Division, Environment, Zone, save
 
@@ -170,7 +172,7 @@ def test_bad_jobs_raise_before_writing(map_dir, tmp_path):
     assert not (tmp_path / "j").exists()
 
 
-def test_jobs_differing_in_seed_get_their_own_folders(map_dir, tmp_path):
+def test_jobs_differing_in_seed_get_their_own_folders(map_dir, tmp_path, caplog):
     cache, runs = tmp_path / "cache", tmp_path / "runs"
     cfg0 = cfg_for(map_dir, "merge2", single=3, two=2)
     cfg1 = cfg_for(map_dir, "merge2", single=3, two=2)
@@ -187,8 +189,9 @@ def test_jobs_differing_in_seed_get_their_own_folders(map_dir, tmp_path):
         cfg0.job_name, cfg1.job_name
     }
     # a folder holding another configuration's results is replaced whole, and says so
-    said = []
-    out = run_job(cfg1, runs / cfg0.job_name, cache_dir=cache, progress=said.append)
+    with caplog.at_level(logging.INFO, logger="dicpp"):
+        out = run_job(cfg1, runs / cfg0.job_name, cache_dir=cache)
+    said = [r.getMessage() for r in caplog.records]
     assert out.status == "done" and any("replacing the results of" in s for s in said)
     assert set(read_rows(out.paths["rows"]).config_hash) == {config_hash(cfg1)}
     assert json.loads(out.paths["done"].read_text())["config_hash"] == config_hash(cfg1)
@@ -198,15 +201,19 @@ def test_disabling_gurobi_changes_cache_key_and_resume_record(map_dir, tmp_path,
     monkeypatch.delenv("DICPP_DISABLE_GUROBI", raising=False)
     env = small_env()
     stages = StageCache(tmp_path / "cache")
-    args = (env, 85.0, None, 1, 0.0)
-    keys = {m: stages._plan_key(*args, m, 2.0, 0) for m in ("auto", "gurobi", "heuristic")}
+    args = (env, 85.0, None)
+
+    def opts(m: str) -> PlanOptions:
+        return PlanOptions(K=1, perception=0.0, tsp_method=m, tsp_time_limit=2.0, seed=0)
+
+    keys = {m: stages._plan_key(*args, opts(m)) for m in ("auto", "gurobi", "heuristic")}
     record = campaign._done_record(cfg_for(map_dir, "merge1"), "h", "e")
     cfg = cfg_for(map_dir, "merge1", single=2, two=2)
     assert run_job(cfg, tmp_path / "job", cache_dir=tmp_path / "cache").status == "done"
     monkeypatch.setenv("DICPP_DISABLE_GUROBI", "1")
     for m in ("auto", "gurobi"):
-        assert stages._plan_key(*args, m, 2.0, 0) != keys[m]
-    assert stages._plan_key(*args, "heuristic", 2.0, 0) == keys["heuristic"]  # never uses it
+        assert stages._plan_key(*args, opts(m)) != keys[m]
+    assert stages._plan_key(*args, opts("heuristic")) == keys["heuristic"]  # never uses it
     assert campaign._done_record(cfg_for(map_dir, "merge1"), "h", "e") != record
     again = run_job(cfg, tmp_path / "job", cache_dir=tmp_path / "cache")
     assert again.status == "done" and "tsp" in again.cold_stages  # not served the old tours
@@ -227,6 +234,25 @@ def test_resume_ignores_git_rev_but_not_source_hash(map_dir, tmp_path, monkeypat
     assert json.loads(redone.paths["done"].read_text())["git_rev"] == "0123456789ab"
 
 
+def test_progress_is_logged_into_the_mcap_and_never_printed(map_dir, tmp_path, capsys):
+    """With the logging left unconfigured nothing reaches the console, yet log.mcap has it all."""
+    top = logging.getLogger("dicpp")
+    before = (top.level, top.propagate, list(top.handlers))
+    out = run_job(cfg_for(map_dir, "merge2"), tmp_path / "job", cache_dir=tmp_path / "cache")
+    assert capsys.readouterr() == ("", "")
+    assert (top.level, top.propagate, list(top.handlers)) == before
+    lines = [text for level, text in read_logs(out.paths["mcap"]) if level == "INFO"]
+    assert lines[0] == f"planning small at 85 deg, merge2, cache {tmp_path / 'cache'}"
+    zone_lines = [ln for ln in lines if " levels (" in ln]
+    assert len(zone_lines) == 6  # 3 SingleHeight plans of the west, 3 TwoHeights of the east
+    assert all(ln.startswith("small 85 deg ") and "points" in ln for ln in zone_lines)
+    best = out.rows.loc[out.rows.cost.idxmin()]
+    where = f"(({best.single_level}, {best.two_level}), {float(best.cost)!r})"
+    assert [ln for ln in lines if "merged tours" in ln] == [
+        f"small 85 deg merge2: 9 merged tours, best {where}"
+    ]
+
+
 def test_load_env_rejects_an_unknown_builtin():
     with pytest.raises(ConfigError, match="env.name"):
         load_env(JobConfig(env=EnvConfig(name="Q")))
@@ -240,6 +266,22 @@ def test_grid_table_marks_the_minimum():
     lines = grid_table(df).splitlines()
     assert lines[0].split() == ["h1", "h1,3"]
     assert lines[1].split() == ["whole", "map", "5.00", "4.00*"]
+    # the pair (h, K) reads hK when h == K, else h{min},{max}
+    df = pd.DataFrame({"single_level": [-1] * 3, "two_level": [1, 2, 3],
+                       "cost": [5.0, 4.0, 6.0], "status": ["ok"] * 3})
+    assert grid_table(df, K=2).splitlines()[0].split() == ["h1,2", "h2", "h2,3"]
+
+
+def test_labels_follow_the_fixed_level_K(map_dir, tmp_path):
+    """A K = 2 job: its grid's columns and its summary name the pairs (h, 2) as h1,2, h2, h2,3."""
+    out = run_job(cfg_for(map_dir, "merge2", K=2), tmp_path / "job", cache_dir=tmp_path / "c")
+    assert out.job == "small-fov85-merge2-K2" and out.K == 2
+    lines = out.table.splitlines()
+    assert lines[1].split() == ["h1,2", "h2", "h2,3"]
+    assert [ln.split()[:2] for ln in lines[2:]] == [["Single", f"h{s}"] for s in (1, 2, 3)]
+    best = out.rows[out.rows.row_key == out.best[0]].iloc[0]
+    pair = {1: "h1,2", 2: "h2", 3: "h2,3"}[int(best.two_level)]
+    assert f"best {best.cost:.2f} at Single h{int(best.single_level)} x {pair};" in out.summary()
 
 
 def _sweep(map_dir: Path, sweep_dir: Path, cache: Path, *extra: str) -> subprocess.CompletedProcess:

@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 import pytest
 from test_zones import DEPOT, C, R, hand_env, shed_env, xyz  # tests/ is on sys.path
 
 import dicpp.planning.merge as merge_mod
-from dicpp.planning import zones as coverage_mod
+from dicpp.planning import context as coverage_mod
 from dicpp.planning.configuration import NotDividedError, plan_configuration, whole_map_row
+from dicpp.planning.context import PlanningContext
+from dicpp.planning.options import PlanOptions
 from dicpp.planning.tour import validate
-from dicpp.planning.zones import PlanInputError, PlanningContext
+from dicpp.planning.zones import PlanInputError
 from dicpp.world import Division, Zone
 
 EVERYTHING = np.ones((R, C), bool)
@@ -75,6 +79,30 @@ def test_grid_shape_labels_best_and_validation(hand_results):
     assert "Single h3" in out["merge2"].markdown() and "h1,3" in out["merge2"].markdown()
 
 
+def test_markdown_is_the_thesis_layout(hand_results):
+    """Rows Single h1..h3, columns h1, h1,2, h1,3; the best cell bold, costs to `digits`."""
+    _, _, out = hand_results
+    res = out["merge2"]
+    lines = res.markdown(digits=2).splitlines()
+    assert lines[:2] == ["| merge2 | h1 | h1,2 | h1,3 |", "|---|---:|---:|---:|"]
+    best = (res.single_levels.index(res.best[0][0]), res.best[0][1] - 1)
+    for i, h in enumerate(res.single_levels):
+        cells = [f"{c:.2f}" for c in res.costs[i]]
+        if i == best[0]:
+            cells[best[1]] = f"**{cells[best[1]]}**"
+        assert lines[2 + i] == f"| Single h{h} | " + " | ".join(cells) + " |"
+
+
+def test_labels_follow_the_fixed_level_K():
+    """With K = 2 the pairs (1, 2), (2, 2), (3, 2) read h1,2, h2, h2,3."""
+    env = shed_env()
+    res = plan_configuration(env, 60.0, "merge1", options=PlanOptions(K=2))
+    assert res.markdown().splitlines()[0] == "| merge1 | h1,2 | h2 | h2,3 |"
+    row = whole_map_row(env, 60.0, options=PlanOptions(K=2))
+    assert row.pairs == ((1, 2), (2, 2), (3, 2))
+    assert row.markdown().splitlines()[0] == "| whole map | h1,2 | h2 | h2,3 |"
+
+
 def test_zone_tours_are_planned_once_and_reused(monkeypatch):
     env = shed_env()
     calls = {"ag": 0, "merge": []}
@@ -108,11 +136,12 @@ def test_zone_tours_are_planned_once_and_reused(monkeypatch):
             assert res2.zone_plans[z][lv].tour is res.zone_plans[z][lv].tour
 
 
-def test_infeasible_cells_are_nan_and_best_is_the_finite_argmin():
+def test_infeasible_cells_are_nan_and_best_is_the_finite_argmin(caplog):
     """With K = 2 the shed's deep cells are seen by neither level 2 nor 3 (test_coverage)."""
     env = shed_env()
-    lines: list[str] = []
-    res = plan_configuration(env, 60.0, "merge2", K=2, progress=lines.append)
+    with caplog.at_level(logging.INFO, logger="dicpp.planning"):
+        res = plan_configuration(env, 60.0, "merge2", options=PlanOptions(K=2))
+    lines = [r.getMessage() for r in caplog.records]
     assert any("not seen" in line for line in lines) and "merged tours" in lines[-1]
     assert res.two_pairs == ((1, 2), (2, 2), (3, 2))
     assert np.isfinite(res.costs[:, 0]).all()
@@ -127,8 +156,8 @@ def test_infeasible_cells_are_nan_and_best_is_the_finite_argmin():
 
 
 def test_same_seed_same_configuration_twice():
-    a = plan_configuration(shed_env(), 60.0, "merge2", seed=3)
-    b = plan_configuration(shed_env(), 60.0, "merge2", seed=3)
+    a = plan_configuration(shed_env(), 60.0, "merge2", options=PlanOptions(seed=3))
+    b = plan_configuration(shed_env(), 60.0, "merge2", options=PlanOptions(seed=3))
     for res in (a, b):
         assert all(p.tour.tsp_optimal for zp in res.zone_plans.values() for p in zp.values())
     assert np.array_equal(a.costs, b.costs)

@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 
 from dicpp.errors import DicppError
-from dicpp.geometry._segment_reference import segment_free_ref
+from dicpp.geometry._segment_reference import segment_free
+from dicpp.geometry.grid import column_masks
 from dicpp.planning.merge import MergeInputError, merge1, merge2, merge_zones, tsp_union
+from dicpp.planning.options import PlanOptions
 from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, PointTable, tour_from_sequence
 from dicpp.world import Environment
 
@@ -202,16 +204,16 @@ def _check_flyable(env, table, tour, parts):
     assert tour.polyline[0].tolist() == depot and tour.polyline[-1].tolist() == depot
     assert tour.kinds[0] == KIND_DEPOT and tour.kinds[-1] == KIND_DEPOT
     assert (tour.polyline[tour.kinds == KIND_COVER] == tour.points).all()
-    z = env.z
+    z, cols = env.z, column_masks(env.occ)
     for p, q in zip(tour.polyline[:-1], tour.polyline[1:], strict=True):
-        assert segment_free_ref(env.occ, env.zlo, env.zhi, p[1], p[2], z[p[0]], q[1], q[2], z[q[0]])
+        assert segment_free(cols, env.zlo, env.zhi, p[1], p[2], z[p[0]], q[1], q[2], z[q[0]])
     assert tour.length == pytest.approx(_polyline_length(env, tour), abs=1e-9)
 
 
 def test_merged_tours_cover_both_and_fly_free(walled):
     env, table, pool = walled
     # the check can fail: straight through the wall is not free
-    assert not segment_free_ref(env.occ, env.zlo, env.zhi, 2, 9, 1.0, 10, 9, 1.0)
+    assert not segment_free(column_masks(env.occ), env.zlo, env.zhi, 2, 9, 1.0, 10, 9, 1.0)
     rows = table.rows(pool)
     north = tour_from_sequence(table, rows[:7], zone="n", levels=(1, 2))
     south = tour_from_sequence(table, rows[7:], zone="s", levels=(1, 2))
@@ -234,7 +236,7 @@ def test_tsp_union_exact_is_never_worse_than_the_merges(walled, seed):
     rng = np.random.default_rng(100 + seed)
     n, m = (int(v) for v in rng.integers(1, 7, size=2))
     a, b = _random_pair(table, pool, n, m, seed)
-    u = tsp_union(a, b, table, method="highs")
+    u = tsp_union(a, b, table, options=PlanOptions(tsp_method="highs"))
     assert u.tsp_optimal and u.tsp_gap == 0.0  # proven optimal (by HiGHS or the bound)
     _check_flyable(env, table, u, (a, b))
     for other in (merge1(a, b, table), merge2(a, b, table), merge2(a, b, table, both_roles=False)):
@@ -321,7 +323,7 @@ def test_merge_zones_pairwise_nearest_first(walled):
     ref = merge2(merge2(o[0], o[1], table, both_roles=False), o[2], table, both_roles=False)
     assert _seq(table, m2) == _seq(table, ref)
 
-    u = merge_zones(tours, table, "tsp_union", tsp_method="highs")
+    u = merge_zones(tours, table, "tsp_union", options=PlanOptions(tsp_method="highs"))
     assert u.tsp_optimal and u.zone == m1.zone
     for out in (m1, m2, u):
         _check_flyable(env, table, out, tours)

@@ -22,17 +22,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from dicpp.geometry.sensing import validate_visibility
+from dicpp.planning.context import PlanningContext, subseed
+from dicpp.planning.options import PlanOptions
 from dicpp.planning.tour import validate
-from dicpp.planning.zones import (
-    PlanInputError,
-    PlanningContext,
-    single_height,
-    subseed,
-    two_heights,
-    whole_map,
-)
+from dicpp.planning.zones import PlanInputError, single_height, two_heights, whole_map
 from dicpp.world import Division, Environment, Zone
-from dicpp.world import validate as validate_env
 
 R, C = 12, 16
 
@@ -48,7 +43,7 @@ def hand_env() -> Environment:
     occ[0, 8:10, 3:5] = True
     occ[2:4, 10:12, 14:16] = True
     env = Environment(occ, [0, 2, 4, 6], cell_m=2.0, name="hand", division=_division())
-    return validate_env(env, alpha_deg=85.0)
+    return validate_visibility(env, 85.0)
 
 
 def shed_env() -> Environment:
@@ -56,7 +51,7 @@ def shed_env() -> Environment:
     occ[0:2, 8:10, 2:4] = True
     occ[2:4, 5:12, 8:16] = True
     env = Environment(occ, [0, 2, 4, 6], cell_m=2.0, name="shed", division=_division())
-    return validate_env(env, alpha_deg=60.0)
+    return validate_visibility(env, 60.0)
 
 
 @pytest.fixture(scope="module")
@@ -98,7 +93,7 @@ def test_single_height_one_point_cost_is_out_and_back(hand):
 
 def test_two_heights_at_K_alone_is_one_level_one_point(hand):
     env, ctx = hand
-    plan = two_heights(env, "east", 1, 85.0, K=1, ctx=ctx)
+    plan = two_heights(env, "east", 1, 85.0, options=PlanOptions(K=1), ctx=ctx)
     assert plan.feasible and plan.levels == (1,) and plan.algorithm == "two_heights"
     t = plan.tour
     assert t.n_points == 1 and t.points[0, 0] == 1
@@ -111,7 +106,7 @@ def test_two_heights_at_K_alone_is_one_level_one_point(hand):
 def test_perception_adds_P_per_point_and_keeps_the_order(hand):
     env, ctx = hand
     base = two_heights(env, "east", 3, 85.0, ctx=ctx)
-    with_p = two_heights(env, "east", 3, 85.0, ctx=ctx, perception=2.5)
+    with_p = two_heights(env, "east", 3, 85.0, ctx=ctx, options=PlanOptions(perception=2.5))
     assert with_p.tour is not base.tour
     assert np.array_equal(with_p.tour.points, base.tour.points)
     assert with_p.tour.cost == pytest.approx(base.tour.length + 2.5 * base.tour.n_points)
@@ -158,10 +153,10 @@ def test_shed_ground_is_covered_from_level_1_only(shed):
 
 def test_two_heights_with_a_K_that_cannot_see_everything_is_infeasible(shed):
     env, ctx = shed
-    plan = two_heights(env, "east", 3, 60.0, K=2, ctx=ctx)
+    plan = two_heights(env, "east", 3, 60.0, options=PlanOptions(K=2), ctx=ctx)
     assert not plan.feasible and plan.levels == (2, 3)
     assert "levels 3 and 2" in plan.reason
-    ok = two_heights(env, "east", 1, 60.0, K=2, ctx=ctx)  # level 1 sees it all first
+    ok = two_heights(env, "east", 1, 60.0, options=PlanOptions(K=2), ctx=ctx)  # 1 sees it all
     assert ok.feasible
 
 
@@ -189,8 +184,9 @@ def test_same_seed_same_tours():
     for _ in range(2):
         env = shed_env()
         ctx = PlanningContext(env, 60.0)
-        plans = [single_height(env, "west", h, 60.0, ctx=ctx, seed=7) for h in (1, 2, 3)]
-        plans += [two_heights(env, "east", h, 60.0, ctx=ctx, seed=7) for h in (1, 2, 3)]
+        seven = PlanOptions(seed=7)
+        plans = [single_height(env, "west", h, 60.0, ctx=ctx, options=seven) for h in (1, 2, 3)]
+        plans += [two_heights(env, "east", h, 60.0, ctx=ctx, options=seven) for h in (1, 2, 3)]
         assert all(p.tour.tsp_optimal for p in plans)
         runs.append(plans)
     for a, b in zip(*runs, strict=True):
@@ -221,7 +217,7 @@ def test_table_is_extended_only_for_new_points(hand):
     assert ctx.n_builds == 1 and len(ctx.table) == 2
     two_heights(env, "east", 1, 85.0, ctx=ctx)
     assert ctx.n_builds == 2 and len(ctx.table) == 3
-    single_height(env, "west", 3, 85.0, ctx=ctx, perception=1.0)  # same points
+    single_height(env, "west", 3, 85.0, ctx=ctx, options=PlanOptions(perception=1.0))  # same
     assert ctx.n_builds == 2
 
 
@@ -244,13 +240,13 @@ def test_bad_inputs_raise_plan_input_errors(hand):
     with pytest.raises(PlanInputError, match="level"):
         single_height(env, "west", 0, 85.0, ctx=ctx)
     with pytest.raises(PlanInputError, match="K"):
-        two_heights(env, "east", 2, 85.0, K=5, ctx=ctx)
+        two_heights(env, "east", 2, 85.0, options=PlanOptions(K=5), ctx=ctx)
     with pytest.raises(PlanInputError, match="no zone named 'north'"):
         single_height(env, "north", 2, 85.0, ctx=ctx)
     with pytest.raises(PlanInputError, match="ctx"):
         single_height(env, "west", 2, 60.0, ctx=ctx)
     with pytest.raises(PlanInputError, match="seed"):
-        single_height(env, "west", 2, 85.0, ctx=ctx, seed=-1)
+        single_height(env, "west", 2, 85.0, ctx=ctx, options=PlanOptions(seed=-1))
     with pytest.raises(PlanInputError, match="alpha"):
         PlanningContext(env, 90.0)
     with pytest.raises(PlanInputError, match="mask"):

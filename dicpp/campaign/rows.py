@@ -1,0 +1,227 @@
+"""The result rows of one job and the thesis grid they print as.
+
+A job's planning step yields one `Cell` per (SingleHeight level, TwoHeights pair)
+-- or per pair of the whole-map baseline, whose single level is -1 -- holding the
+merged tour (None when a zone plan is infeasible) and the zone plans it came
+from. `RowMaker` turns each cell and the outcome of its validation into one row
+of the schema of `dicpp.io.results`; `grid_table` renders a job's rows as the
+thesis grid (`dicpp.planning.grid.ThesisGrid`), with the pair labels of the
+job's fixed level K.
+
+Examples
+--------
+>>> cell_label(4, 5), cell_label(-1, 1), cell_label(3, 3, K=2)
+('Single h4 x h1,5', 'whole map h1', 'Single h3 x h2,3')
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import pandas as pd
+
+from dicpp.campaign.config import JobConfig
+from dicpp.campaign.provenance import code_version, machine
+from dicpp.io.results import RowStatus
+from dicpp.planning.grid import ThesisGrid, pair_label, single_label
+from dicpp.planning.options import Stage
+from dicpp.planning.tour import Tour
+from dicpp.planning.zones import ZonePlan
+from dicpp.world.environment import Environment
+
+__all__ = ["WHOLE_MAP", "Cell", "RowMaker", "cell_label", "grid_table", "row_label"]
+
+#: The ``single_level`` of the whole-map baseline's rows (it has no type-1 zone).
+WHOLE_MAP = -1
+
+
+@dataclass(frozen=True, eq=False)
+class Cell:
+    """One cell of a job's grid, planned but not yet validated.
+
+    Attributes
+    ----------
+    single : int
+        The SingleHeight level of the type-1 zone (`WHOLE_MAP` for the baseline).
+    two : int
+        The h of the TwoHeights pair (h, K).
+    tour : Tour or None
+        The merged (or whole-map) tour; None when a zone plan is infeasible.
+    plans : tuple of ZonePlan
+        (type-1 plan, type-2 plan), or (the whole-map plan,).
+    merged : bool
+        Whether the tour joins zone tours (a merge ran for it).
+    """
+
+    single: int
+    two: int
+    tour: Tour | None
+    plans: tuple[ZonePlan, ...]
+    merged: bool
+
+
+def row_label(single: int) -> str:
+    """Label of a grid row: ``Single h3``, or ``whole map`` for the baseline."""
+    return "whole map" if int(single) < 0 else single_label(single)
+
+
+def cell_label(single: int, two: int, K: int = 1) -> str:
+    """Where a cell is in the grid: ``Single h4 x h1,5``, ``whole map h1``."""
+    pair = pair_label(two, K)
+    return f"whole map {pair}" if int(single) < 0 else f"{single_label(single)} x {pair}"
+
+
+def _stage_dict(seconds: dict) -> dict[str, float]:
+    return {s.value: float(seconds.get(s.value, 0.0)) for s in Stage}
+
+
+def _summed_seconds(plans: Sequence[ZonePlan]) -> dict[str, float]:
+    seconds: dict[str, float] = {}
+    for p in plans:
+        for s, v in p.seconds.items():
+            seconds[s] = seconds.get(s, 0.0) + float(v)
+    return seconds
+
+
+class RowMaker:
+    """Builds the result rows of one job, cell by cell.
+
+    Parameters
+    ----------
+    cfg : JobConfig
+    env : Environment
+        The planned map (its name and cell size enter the rows).
+    cold : set of str
+        The stages computed in this run (the ``cold_stages`` column).
+    chash : str
+        The configuration hash.
+
+    Attributes
+    ----------
+    rows : list of dict
+    tours : dict of str to Tour
+        The tours of the ``ok`` rows, by row key.
+    """
+
+    def __init__(self, cfg: JobConfig, env: Environment, cold: set, chash: str) -> None:
+        self.cfg, self.env, self.cold = cfg, env, cold
+        cores, cpu = machine()
+        ver = code_version()
+        self.common = {
+            "campaign": cfg.campaign.name,
+            "job": cfg.job_name,
+            "env": env.name,
+            "alpha_deg": float(cfg.fov.alpha_deg),
+            "method": cfg.merge.method.value,
+            "seed": int(cfg.seed),
+            "config_hash": chash,
+            "dicpp_version": ver["dicpp_version"],
+            "git_rev": ver["git_rev"],
+            "machine_cores": cores,
+            "machine_cpu": cpu,
+        }
+        self.tours: dict[str, Tour] = {}
+        self.rows: list[dict] = []
+
+    def key(self, single: int, two: int) -> str:
+        """The row key: ``env|alpha|method|single|two|seed``."""
+        return (
+            f"{self.env.name}|{float(self.cfg.fov.alpha_deg):g}|{self.cfg.merge.method.value}|"
+            f"{single}|{two}|{int(self.cfg.seed)}"
+        )
+
+    def add(self, cell: Cell, error: str | None = None) -> None:
+        """One row for ``cell``; ``error`` is why its tour failed validation (None: passed)."""
+        key = self.key(cell.single, cell.two)
+        merged = cell.merged
+        stages = [s.value for s in Stage if s.value in self.cold or (merged and s is Stage.merge)]
+        n_zone = [p.tour.n_points if p.feasible else -1 for p in cell.plans]
+        n_zone = n_zone if cell.merged else [-1, -1]
+        row = {
+            "row_key": key,
+            **self.common,
+            "single_level": int(cell.single),
+            "two_level": int(cell.two),
+            "n_points_zone1": int(n_zone[0]),
+            "n_points_zone2": int(n_zone[1]),
+            "cold_stages": ",".join(stages),
+        }
+        if cell.tour is None:
+            seconds = _summed_seconds(cell.plans)
+            row.update(self._infeasible(cell.plans))
+        else:
+            seconds = dict(cell.tour.seconds)
+            row.update(self._planned(cell.tour, error))
+            if error is None:
+                self.tours[key] = cell.tour
+        st = _stage_dict(seconds)
+        row.update({f"sec_{s}": v for s, v in st.items()})
+        row["sec_total"] = float(sum(st.values()))
+        self.rows.append(row)
+
+    @staticmethod
+    def _infeasible(plans: Sequence[ZonePlan]) -> dict:
+        nan = float("nan")
+        reasons = [f"{p.zone} levels {p.levels}: {p.reason}" for p in plans if not p.feasible]
+        return dict(
+            cost=nan, cost_m=nan, length=nan, feasible=False, n_points=-1, tsp_solver="",
+            tsp_gap=nan, tsp_optimal=False, status=RowStatus.infeasible.value,
+            message="; ".join(reasons) or "no tour",
+        )  # fmt: skip
+
+    def _planned(self, tour: Tour, error: str | None) -> dict:
+        nan = float("nan")
+        out = dict(
+            n_points=tour.n_points, feasible=True, tsp_solver=tour.tsp_solver,
+            tsp_gap=float(tour.tsp_gap), tsp_optimal=bool(tour.tsp_optimal),
+        )  # fmt: skip
+        if error is not None:
+            out.update(cost=nan, cost_m=nan, length=nan, status=RowStatus.error.value,
+                       message=f"validation failed: {error}")  # fmt: skip
+        else:
+            out.update(
+                cost=float(tour.cost), cost_m=float(tour.cost) * float(self.env.cell_m),
+                length=float(tour.length), status=RowStatus.ok.value, message="",
+            )  # fmt: skip
+        return out
+
+
+def grid_table(rows: pd.DataFrame, title: str = "", K: int = 1) -> str:
+    """The thesis grid of one job's rows: SingleHeight rows x TwoHeights columns.
+
+    Costs in cell units; "—" infeasible, "ERR" failed validation, ``*`` the minimum.
+    The whole-map baseline is one row. ``K`` is the job's fixed level, for the
+    column labels (pair (h, K): ``hK`` when h == K, else ``hmin,max``).
+
+    Examples
+    --------
+    >>> df = pd.DataFrame({"single_level": [1, 1, 2, 2], "two_level": [1, 2, 1, 2],
+    ...                    "cost": [9.0, 7.5, float("nan"), 8.0],
+    ...                    "status": ["ok", "ok", "infeasible", "ok"]})
+    >>> print(grid_table(df))
+                   h1    h1,2
+    Single h1    9.00    7.50*
+    Single h2       —    8.00
+    >>> print(grid_table(df, K=2).splitlines()[0])
+                 h1,2      h2
+    """
+    singles = sorted(int(v) for v in rows["single_level"].unique())
+    twos = sorted(int(v) for v in rows["two_level"].unique())
+    cells: dict[tuple[int, int], float] = {}
+    notes: dict[tuple[int, int], str] = {}
+    for s, t, cost, status in zip(
+        rows["single_level"], rows["two_level"], rows["cost"], rows["status"], strict=True
+    ):
+        key = (int(s), int(t))
+        if status == RowStatus.ok:
+            cells[key] = float(cost)
+        elif status != RowStatus.infeasible:
+            notes[key] = "ERR"
+    grid = ThesisGrid.from_cells(
+        title, singles, twos, cells, row_label=row_label,
+        col_label=lambda t: pair_label(t, K), notes=notes,
+    )  # fmt: skip
+    text = grid.text(digits=2)
+    return f"{title}\n{text}" if title else text
+

@@ -1,0 +1,409 @@
+"""What every plan of one configuration shares: coverage sets, Art Gallery runs, one Theta* table.
+
+`PlanningContext` belongs to one environment and one field of view. The zone
+planners of `dicpp.planning.zones` and the grid of `dicpp.planning.configuration`
+ask it for a level's coverage sets, for the covering points of a zone plan
+(`CoveringSet`) and for the Theta* distances between them; it computes each once.
+A cache outside the planning layer hands it precomputed coverage sets through
+`PlanningContext.add_coverage`.
+
+Seeds
+-----
+One ``seed`` drives every random choice. Each random step gets its own sub-seed,
+``subseed(seed, *parts)`` = the first 32-bit word of
+``np.random.SeedSequence([seed, *parts])``, where string parts enter as their
+CRC-32. The Art Gallery at level ``h`` of zone ``z`` uses
+``subseed(seed, "art_gallery", z, h)`` (so TwoHeights at (h, K) starts from exactly
+the points SingleHeight chooses at ``h``); its completion at ``K`` uses
+``subseed(seed, "art_gallery_k", z, h, K)``; the TSP of the tour uses
+``subseed(seed, "tsp", algorithm, z, h, K)``. The same seed therefore gives the same
+covering points and, when the TSPs are proven optimal, the same tours; an unproven
+TSP (a heuristic stopped by its clock) may differ between runs.
+
+Examples
+--------
+>>> import numpy as np
+>>> from dicpp.world import Environment, Zone
+>>> env = Environment(np.zeros((3, 4, 4), bool), [0, 2, 4], cell_m=2.0)
+>>> ctx = planning_context(env, 60.0)
+>>> cs = ctx.covering_set(Zone("all", 1, np.ones((4, 4), bool)), 2)
+>>> cs.levels, len(cs.uncovered), planning_context(env, 60.0, ctx) is ctx
+((2,), 0, True)
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+import zlib
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from dicpp._validators import check_alpha, check_level
+from dicpp.errors import PlanInputError
+from dicpp.geometry.sensing import Coverage, coverage
+from dicpp.planning.artgallery import ArtGalleryResult, art_gallery
+from dicpp.planning.options import Stage
+from dicpp.planning.tour import PointTable
+from dicpp.world.environment import Environment, Zone
+
+if TYPE_CHECKING:  # the zone planners import this module: their ZonePlan is for hints only
+    from dicpp.planning.zones import ZonePlan
+
+__all__ = ["CoveringSet", "PlanningContext", "planning_context", "subseed", "zone_key"]
+
+logger = logging.getLogger(__name__)
+
+
+def subseed(seed: int, *parts: int | str) -> int:
+    """Deterministic 32-bit sub-seed of ``seed`` for the step named by ``parts``.
+
+    Examples
+    --------
+    >>> subseed(0, "tsp", "west", 3) == subseed(0, "tsp", "west", 3)
+    True
+    >>> subseed(0, "tsp", "west", 3) != subseed(1, "tsp", "west", 3)
+    True
+    """
+    words = [int(seed)]
+    for p in parts:
+        words.append(zlib.crc32(p.encode()) if isinstance(p, str) else int(p))
+    return int(np.random.SeedSequence(words).generate_state(1)[0])
+
+
+def zone_key(zone: Zone) -> tuple[str, int]:
+    """A hashable key of a zone: its name and the CRC-32 of its mask."""
+    return zone.name, zlib.crc32(np.packbits(zone.mask).tobytes())
+
+
+def _check_seed(seed) -> int:
+    """``seed`` as a non-negative int, else `PlanInputError`."""
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise PlanInputError(f"seed: expected a non-negative integer, got {seed!r}")
+    return int(seed)
+
+
+@dataclass(frozen=True, eq=False)
+class CoveringSet:
+    """The covering points of one zone plan before ordering (the Art Gallery phase).
+
+    Attributes
+    ----------
+    zone : Zone
+    algorithm : str
+        "single_height" or "two_heights".
+    level, K : int
+        The plan's level and (TwoHeights) fixed level; ``K`` is 0 for SingleHeight.
+    levels : tuple of int
+    points : ndarray of int64, shape (n, 3)
+        (level, row, col), level-``h`` points first, in Art Gallery choice order.
+    uncovered : ndarray of int64, shape (u, 2)
+        Free ground cells of the zone that no chosen point sees.
+    seconds : dict
+        "sensing" (amortised share, see `PlanningContext`) and "art_gallery".
+    """
+
+    zone: Zone
+    algorithm: str
+    level: int
+    K: int
+    levels: tuple[int, ...]
+    points: np.ndarray
+    uncovered: np.ndarray
+    seconds: dict[str, float]
+
+
+class PlanningContext:
+    """Caches shared by every plan of one configuration (one environment, one alpha).
+
+    * Coverage sets per level, computed on first use (or handed in by
+      `add_coverage`); ``coverage_seconds[level]`` records how long each took.
+    * Art Gallery results per (zone, level, targets), with the seconds of each call.
+    * One `PointTable` over the depot and every covering point asked for so far
+      (`ensure_points`). Points already in the table cost nothing; when new points
+      appear the whole table is rebuilt over the union, rerunning Theta* from every
+      point, old ones included (``n_builds`` counts builds, ``theta_seconds`` sums
+      their time), so callers that know all their points first (as
+      `dicpp.planning.configuration.plan_configuration` does) build it once.
+    * Finished zone plans (`dicpp.planning.zones.ZonePlan`) per (algorithm, zone,
+      levels, options), so a plan asked for twice is the same object with the same
+      `dicpp.planning.tour.Tour`.
+
+    Stage seconds charged to one tour:
+
+    * ``sensing``: a level's coverage is one whole-map computation; a zone's tour is
+      charged, for each level it uses, the share ``n_zone / n_level`` of that level's
+      seconds, where ``n_zone`` is the number of the level's viewpoints inside the
+      zone and ``n_level`` all of them (the Art Gallery uses the zone's rows only).
+      A whole-map tour is charged the full seconds; the shares of complementary
+      zones add up to the full seconds.
+    * ``art_gallery``: the seconds of the greedy calls the tour's points come from
+      (a call reused by several tours is charged to each of them).
+    * ``theta_star``: (points of the tour + 1) x the table's mean seconds per row.
+    * ``tsp``: the tour's own TSP solve.
+
+    Parameters
+    ----------
+    env : Environment
+    alpha_deg : float
+        Half apex angle of the camera cone, degrees.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> env = Environment(np.zeros((3, 4, 4), bool), [0, 2, 4], cell_m=2.0)
+    >>> ctx = PlanningContext(env, 60.0)
+    >>> ctx.coverage(1) is ctx.coverage(1), sorted(ctx.coverage_seconds)
+    (True, [1])
+    >>> len(ctx.ensure_points([[1, 0, 1], [2, 3, 3]])), ctx.n_builds
+    (3, 1)
+    >>> _ = ctx.ensure_points([[2, 3, 3]]); ctx.n_builds        # already there
+    1
+    """
+
+    def __init__(self, env: Environment, alpha_deg: float) -> None:
+        if not isinstance(env, Environment):
+            raise PlanInputError(f"env: expected an Environment, got {type(env).__name__}")
+        a = check_alpha(alpha_deg, error=PlanInputError)
+        self.env = env
+        self.alpha_deg = a
+        self._coverage: dict[int, Coverage] = {}
+        self.coverage_seconds: dict[int, float] = {}
+        self._ag: dict[tuple, tuple[ArtGalleryResult, float]] = {}
+        self._sets: dict[tuple, CoveringSet] = {}
+        self.plans: dict[tuple, ZonePlan] = {}
+        self.table: PointTable | None = None
+        self.n_builds = 0
+        self.theta_seconds = 0.0
+
+    def sibling(self) -> PlanningContext:
+        """A context sharing this one's coverage sets, with its own table and plans.
+
+        For planning a different point set (e.g. the whole-map baseline beside a
+        divided configuration) without rebuilding one table over both.
+        """
+        other = PlanningContext(self.env, self.alpha_deg)
+        other._coverage = self._coverage
+        other.coverage_seconds = self.coverage_seconds
+        return other
+
+    # -- sensing ---------------------------------------------------------------
+    def check_level(self, level, what: str = "level") -> int:
+        """``level`` as an int in 1 .. K-1, else `PlanInputError`."""
+        return check_level(level, self.env.n_levels, what, PlanInputError)
+
+    def check_levels(self, levels) -> tuple[int, ...]:
+        """The levels h of a grid: distinct flight levels; None is every flight level."""
+        if levels is None:
+            return tuple(range(1, self.env.n_levels))
+        out = [self.check_level(lv, "levels") for lv in levels]
+        if not out or len(set(out)) != len(out):
+            raise PlanInputError(f"levels: need distinct flight levels, got {list(levels)}")
+        return tuple(out)
+
+    def has_coverage(self, level: int) -> bool:
+        """Whether ``level``'s coverage sets are already here (computed or added)."""
+        return int(level) in self._coverage
+
+    def add_coverage(self, level: int, cov: Coverage, seconds: float) -> Coverage:
+        """Use ``cov``, computed elsewhere in ``seconds`` (e.g. read from a cache), as ``level``'s.
+
+        A level already present keeps its sets (plans made from them stay
+        consistent); returns the level's coverage sets either way.
+
+        Raises
+        ------
+        PlanInputError
+            When ``cov`` is not the coverage of ``level`` at this context's alpha.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dicpp.geometry.sensing import coverage
+        >>> from dicpp.world import Environment
+        >>> env = Environment(np.zeros((3, 4, 4), bool), [0, 2, 4], cell_m=2.0)
+        >>> ctx = PlanningContext(env, 60.0)
+        >>> cov = ctx.add_coverage(2, coverage(env, 2, 60.0), 0.5)
+        >>> ctx.coverage(2) is cov, ctx.coverage_seconds[2]
+        (True, 0.5)
+        """
+        k = self.check_level(level)
+        if not isinstance(cov, Coverage) or cov.level != k or cov.alpha_deg != self.alpha_deg:
+            got = type(cov).__name__
+            if isinstance(cov, Coverage):
+                got = f"level {cov.level} at {cov.alpha_deg:g} deg"
+            raise PlanInputError(
+                f"cov: expected the coverage of level {k} at {self.alpha_deg:g} deg, got {got}"
+            )
+        if k not in self._coverage:
+            self._coverage[k] = cov
+            self.coverage_seconds[k] = float(seconds)
+        return self._coverage[k]
+
+    def coverage(self, level: int) -> Coverage:
+        """Coverage sets of ``level`` (computed on first use, then cached)."""
+        k = self.check_level(level)
+        cov = self._coverage.get(k)
+        if cov is None:
+            t0 = time.perf_counter()
+            cov = coverage(self.env, k, self.alpha_deg)
+            self.coverage_seconds[k] = time.perf_counter() - t0
+            self._coverage[k] = cov
+        return cov
+
+    def sensing_seconds(self, zone: Zone, level: int) -> float:
+        """Share of ``level``'s coverage seconds charged to a tour of ``zone`` (class doc)."""
+        cov = self.coverage(level)
+        n = len(cov.viewpoints)
+        if n == 0:
+            return 0.0
+        inside = int(zone.mask[cov.viewpoints[:, 0], cov.viewpoints[:, 1]].sum())
+        return self.coverage_seconds[int(level)] * inside / n
+
+    # -- Art Gallery -----------------------------------------------------------
+    def _art_gallery(self, zone: Zone, level: int, targets, seed: int, key) -> tuple:
+        full = (zone_key(zone), level, key, seed)
+        hit = self._ag.get(full)
+        if hit is None:
+            cov = self.coverage(level)
+            t0 = time.perf_counter()
+            res = art_gallery(cov, zone.mask, targets=targets, seed=seed)
+            hit = (res, time.perf_counter() - t0)
+            self._ag[full] = hit
+        return hit
+
+    def covering_set(self, zone: Zone, level: int, K: int | None = None, *, seed: int = 0):
+        """Covering points of SingleHeight (``K=None``) or TwoHeights (h=level, K) on ``zone``.
+
+        Cached; see the module docstring for the sub-seeds.
+
+        Returns
+        -------
+        CoveringSet
+        """
+        h = self.check_level(level)
+        k = None if K is None else self.check_level(K, "K")
+        seed = _check_seed(seed)
+        key = (zone_key(zone), h, k, seed)
+        cs = self._sets.get(key)
+        if cs is None:
+            cs = self._covering_set(zone, h, k, seed)
+            self._sets[key] = cs
+        return cs
+
+    def _covering_set(self, zone: Zone, h: int, k: int | None, seed: int) -> CoveringSet:
+        first, t_first = self._art_gallery(
+            zone, h, None, subseed(seed, "art_gallery", zone.name, h), "all"
+        )
+        points = [first.viewpoints]
+        ag_seconds = t_first
+        sensing = self.sensing_seconds(zone, h)
+        uncovered = first.uncovered
+        if k is None:
+            algorithm, kk, levels = "single_height", 0, (h,)
+        else:
+            algorithm, kk, levels = "two_heights", k, tuple(sorted({h, k}))
+            if k != h and len(first.uncovered):
+                # Algorithm 4: U = F(0) \ C(S), covered at K.
+                left = np.zeros(self.env.shape, dtype=bool)
+                left[first.uncovered[:, 0], first.uncovered[:, 1]] = True
+                second, t_second = self._art_gallery(
+                    zone, k, left, subseed(seed, "art_gallery_k", zone.name, h, k), ("left", h)
+                )
+                points.append(second.viewpoints)
+                ag_seconds += t_second
+                sensing += self.sensing_seconds(zone, k)
+                uncovered = second.uncovered
+        return CoveringSet(
+            zone=zone,
+            algorithm=algorithm,
+            level=h,
+            K=kk,
+            levels=levels,
+            points=np.concatenate(points).astype(np.int64).reshape(-1, 3),
+            uncovered=np.asarray(uncovered, dtype=np.int64).reshape(-1, 2),
+            seconds={"sensing": sensing, "art_gallery": ag_seconds},
+        )
+
+    # -- Theta* ----------------------------------------------------------------
+    def ensure_points(self, points) -> PointTable:
+        """The table, rebuilt over the union if some of ``points`` are not in it yet."""
+        pts = np.asarray(points, dtype=np.int64).reshape(-1, 3)
+        table = self.table
+        if table is not None and all((int(p[0]), int(p[1]), int(p[2])) in table.index for p in pts):
+            return table
+        old = table.dm.points if table is not None else np.zeros((0, 3), np.int64)
+        table = PointTable.build(self.env, np.concatenate([old, pts]))
+        self.table = table
+        self.n_builds += 1
+        self.theta_seconds += table.seconds
+        return table
+
+    def table_for(self, sets: Sequence[CoveringSet]) -> PointTable | None:
+        """One table over the points of every feasible covering set of ``sets``.
+
+        Building it before any tour is ordered makes it the only build (see the
+        class docstring); a build is logged at INFO with the table's size.
+        """
+        points = [cs.points for cs in sets if not len(cs.uncovered)]
+        if points:
+            builds = self.n_builds
+            self.ensure_points(np.concatenate(points))
+            if self.n_builds != builds:
+                n = len(self.table)
+                logger.info("%s %g deg: %d table rows", self.env.name, self.alpha_deg, n)
+        return self.table
+
+    def stage_seconds(
+        self, sets: Sequence[CoveringSet], plans: Sequence[ZonePlan]
+    ) -> dict[str, float]:
+        """Seconds per stage of the plans of ``sets`` (each computation once, class docstring).
+
+        "sensing": the coverage of every level the sets use; "art_gallery": the sets'
+        greedy calls; "theta_star": the table; "tsp": the solves of ``plans`` (zone
+        plans, `dicpp.planning.zones.ZonePlan`).
+        """
+        # No Art Gallery call is shared between the covering sets of one configuration
+        # (each zone has one algorithm), so their seconds add up without double counting.
+        used = sorted({k for cs in sets for k in cs.levels})
+        return {
+            Stage.sensing.value: float(sum(self.coverage_seconds.get(k, 0.0) for k in used)),
+            Stage.art_gallery.value: float(sum(cs.seconds["art_gallery"] for cs in sets)),
+            Stage.theta_star.value: float(self.table.seconds) if self.table is not None else 0.0,
+            Stage.tsp.value: float(sum(p.seconds.get("tsp", 0.0) for p in plans)),
+        }
+
+    def row_seconds(self) -> float:
+        """Mean Theta* seconds per row of the current table (0 before any build)."""
+        if self.table is None or len(self.table) == 0:
+            return 0.0
+        return self.table.seconds / len(self.table)
+
+
+def planning_context(
+    env: Environment, alpha_deg: float, ctx: PlanningContext | None = None
+) -> PlanningContext:
+    """``ctx`` checked to be for ``env`` at ``alpha_deg``, or a fresh context when None.
+
+    Every planner starts with this, so plans of one configuration can share a context
+    and a context is never used for another map or field of view.
+
+    Raises
+    ------
+    PlanInputError
+        When ``ctx`` is not a `PlanningContext` or is for another map or alpha.
+    """
+    if ctx is None:
+        return PlanningContext(env, alpha_deg)
+    if not isinstance(ctx, PlanningContext):
+        raise PlanInputError(f"ctx: expected a PlanningContext, got {type(ctx).__name__}")
+    if ctx.env is not env or ctx.alpha_deg != float(alpha_deg):
+        raise PlanInputError(
+            f"ctx: the context is for environment {ctx.env.name!r} at {ctx.alpha_deg:g} deg, "
+            f"not {env.name!r} at {float(alpha_deg):g} deg"
+        )
+    return ctx
