@@ -46,9 +46,12 @@ reproduce: $(STAMP)
 report: $(STAMP)
 	$(PY) -m dicpp.report results/runs/thesis --out results/report
 
-# numba's cache keys a kernel on its own file only: after editing dicpp/_kernels.py,
-# kernels in other modules that inline it keep stale machine code until this runs.
+# Compiled kernels are cached in dicpp/__pycache__/numba-<digest of every kernel source>/
+# (dicpp/geometry/_jit.py): an edit to any kernel compiles all of them afresh, so no stale
+# code can load and nothing needs cleaning. The directories of earlier sources only take
+# disk space; this removes them all (the next run compiles again).
 clean-cache:
+	rm -rf dicpp/__pycache__/numba-*
 	find dicpp -name '*.nbi' -delete -o -name '*.nbc' -delete
 
 clean: clean-cache

@@ -1,8 +1,12 @@
 """Geometry: the free-segment test, sensing (coverage sets) and Theta* distances.
 
-Everything here reads an `Environment` and nothing above it. Compiled kernels live
-in private ``_x_kernels.py`` modules, each with a plain-Python ``_x_reference.py``
-twin of the same names that the tests compare it with.
+Everything here reads an `Environment` and nothing above it. The compiled form of
+an environment (`VoxelGrid`: column bit masks, slab bounds, level tables, move
+masks) is built once per environment by `voxel_grid` and shared by sensing, Theta*
+and tour validation. Compiled kernels live in private ``_x_kernels.py`` modules,
+decorated by `dicpp.geometry._jit.kernel` (numba's cache keyed on every kernel
+source), each with a plain-Python ``_x_reference.py`` twin of the same names and
+signatures that the tests run on the same cases.
 
 Examples
 --------
@@ -15,7 +19,15 @@ Examples
 2.8284
 """
 
-from dicpp.geometry.sensing import Coverage, coverage, coverage_levels, ground_radius
+from dicpp.geometry.grid import VoxelGrid, voxel_grid
+from dicpp.geometry.sensing import (
+    Coverage,
+    coverage,
+    coverage_levels,
+    ground_radius,
+    unseen_ground_cells,
+    validate_visibility,
+)
 from dicpp.geometry.thetastar import (
     DistanceMatrix,
     ThetaStarResult,
@@ -29,9 +41,13 @@ __all__ = [
     "coverage",
     "coverage_levels",
     "ground_radius",
+    "unseen_ground_cells",
+    "validate_visibility",
     "DistanceMatrix",
     "ThetaStarResult",
     "distance_matrix",
     "path_length",
     "theta_star",
+    "VoxelGrid",
+    "voxel_grid",
 ]

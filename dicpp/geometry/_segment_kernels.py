@@ -1,12 +1,14 @@
-"""Compiled kernels shared by sensing and flight: the free-segment test and ray casting.
+"""The compiled free-segment test shared by sensing, flight and tour validation.
 
-Everything here works on plain arrays so that numba can compile it; the public
-API is in `dicpp.geometry.sensing` and `dicpp.geometry.thetastar`. A plain-Python reference of the
-segment test, written independently (exact rational box intersection), is in
-`dicpp.geometry._segment_reference`, and the tests compare the two.
+Everything here works on plain arrays so that numba can compile it; the callers are
+the other kernel modules (`dicpp.geometry._sensing_kernels`,
+`dicpp.geometry._theta_kernels`, `dicpp.planning._tour_kernels`), which compile it
+into their own code. Its plain-Python twin of the same name and signature, written
+independently (exact rational box intersection), is
+`dicpp.geometry._segment_reference.segment_free`; the tests run both on the same cases.
 
-Grid representation
--------------------
+Grid representation (`dicpp.geometry.grid`)
+-------------------------------------------
 ``colmask[i, j]`` is a uint64 whose bit k is set when voxel (k, i, j) is occupied,
 so one load answers "is any level in this z-range occupied in this column".
 ``zlo``/``zhi`` are the slab bounds of the levels in cell units.
@@ -25,31 +27,15 @@ which only ever makes the test more conservative.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
 
-from dicpp.errors import MapError
+from dicpp.geometry._jit import kernel
+
+__all__ = ["Z_EPS", "segment_free"]
 
 Z_EPS = 1e-9
-MAX_LEVELS = 64
 
 
-def column_masks(occ: np.ndarray) -> np.ndarray:
-    """(R, C) uint64 bitmasks of the occupied levels of every column.
-
-    Examples
-    --------
-    >>> occ = np.zeros((3, 1, 1), bool); occ[0] = occ[2] = True
-    >>> int(column_masks(occ)[0, 0])
-    5
-    """
-    occ = np.asarray(occ, dtype=bool)
-    if occ.shape[0] > MAX_LEVELS:
-        raise MapError(f"at most {MAX_LEVELS} levels are supported, got {occ.shape[0]}")
-    weights = np.left_shift(np.uint64(1), np.arange(occ.shape[0], dtype=np.uint64))
-    return np.tensordot(weights, occ.astype(np.uint64), axes=(0, 0)).astype(np.uint64)
-
-
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _levels_mask(zlo, zhi, za, zb):
     # Bits of the levels whose closed slab meets [za, zb] (za <= zb); a branch-free
     # loop over the few levels compiles to faster code than an early-exit search.
@@ -60,7 +46,7 @@ def _levels_mask(zlo, zhi, za, zb):
     return m
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _cell_blocked(colmask, zlo, zhi, i, j, za, zb):
     cm = colmask[i, j]
     if cm == 0:  # most columns of a map are free at every level: skip the z test
@@ -70,10 +56,21 @@ def _cell_blocked(colmask, zlo, zhi, i, j, za, zb):
     return (cm & _levels_mask(zlo, zhi, za, zb)) != 0
 
 
-@njit(cache=True)
+@kernel
 def segment_free(colmask, zlo, zhi, i0, j0, z0, i1, j1, z1):
     """True when the segment from the centre of cell (i0, j0) at height z0 to the
-    centre of cell (i1, j1) at height z1 touches no occupied voxel."""
+    centre of cell (i1, j1) at height z1 touches no occupied voxel.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> colmask = np.zeros((3, 3), np.uint64); colmask[1, 1] = 3   # a pillar, levels 0-1
+    >>> lo, hi = np.array([0.0, 0.5]), np.array([0.5, 1.5])
+    >>> segment_free(colmask, lo, hi, 0, 0, 1.0, 2, 2, 1.0)   # through the pillar
+    False
+    >>> segment_free(colmask, lo, hi, 0, 0, 1.0, 0, 2, 1.0)   # along the top row
+    True
+    """
     di = i1 - i0
     dj = j1 - j0
     ay = abs(di)
@@ -131,104 +128,3 @@ def segment_free(colmask, zlo, zhi, i0, j0, z0, i1, j1, z1):
             ly += 2 * ax
         z_enter = z_cross
     return not _cell_blocked(colmask, zlo, zhi, ci, cj, z_enter, z1)
-
-
-def disc_offsets(radius: float) -> np.ndarray:
-    """(n, 2) int64 offsets (di, dj) with di^2 + dj^2 <= radius^2 (+1e-9), nearest first.
-
-    Examples
-    --------
-    >>> disc_offsets(1.0).tolist()
-    [[0, 0], [-1, 0], [0, -1], [0, 1], [1, 0]]
-    """
-    r = int(np.floor(radius + 1e-9))
-    d = np.arange(-r, r + 1)
-    di, dj = np.meshgrid(d, d, indexing="ij")
-    keep = (di * di + dj * dj) <= radius * radius + 1e-9
-    off = np.stack([di[keep], dj[keep]], axis=1).astype(np.int64)
-    order = np.lexsort((off[:, 1], off[:, 0], (off**2).sum(axis=1)))
-    return off[order]
-
-
-@njit(cache=True, parallel=True)
-def _coverage_flags(colmask, zlo, zhi, vp, zv, offsets, gidx, start, flags):
-    # flags[start[v] + c] = 1 when the c-th in-map free ground candidate of
-    # viewpoint v (in offset order) is visible.
-    rows, cols = gidx.shape
-    for v in prange(vp.shape[0]):
-        i = vp[v, 0]
-        j = vp[v, 1]
-        pos = start[v]
-        for o in range(offsets.shape[0]):
-            ti = i + offsets[o, 0]
-            tj = j + offsets[o, 1]
-            if ti < 0 or ti >= rows or tj < 0 or tj >= cols or gidx[ti, tj] < 0:
-                continue
-            if segment_free(colmask, zlo, zhi, i, j, zv, ti, tj, 0.0):
-                flags[pos] = 1
-            pos += 1
-
-
-@njit(cache=True, parallel=True)
-def _candidate_counts(vp, offsets, gidx):
-    rows, cols = gidx.shape
-    out = np.zeros(vp.shape[0], dtype=np.int64)
-    for v in prange(vp.shape[0]):
-        c = 0
-        for o in range(offsets.shape[0]):
-            ti = vp[v, 0] + offsets[o, 0]
-            tj = vp[v, 1] + offsets[o, 1]
-            if 0 <= ti < rows and 0 <= tj < cols and gidx[ti, tj] >= 0:
-                c += 1
-        out[v] = c
-    return out
-
-
-@njit(cache=True, parallel=True)
-def _count_flags(start, flags):
-    out = np.zeros(start.shape[0] - 1, dtype=np.int64)
-    for v in prange(out.shape[0]):
-        c = 0
-        for p in range(start[v], start[v + 1]):
-            c += flags[p]
-        out[v] = c
-    return out
-
-
-@njit(cache=True, parallel=True)
-def _flags_to_csr(vp, offsets, gidx, start, flags, indptr, indices):
-    rows, cols = gidx.shape
-    for v in prange(vp.shape[0]):
-        pos = start[v]
-        out = indptr[v]
-        for o in range(offsets.shape[0]):
-            ti = vp[v, 0] + offsets[o, 0]
-            tj = vp[v, 1] + offsets[o, 1]
-            if ti < 0 or ti >= rows or tj < 0 or tj >= cols or gidx[ti, tj] < 0:
-                continue
-            if flags[pos]:
-                indices[out] = gidx[ti, tj]
-                out += 1
-            pos += 1
-        # Offsets are sorted by distance, CSR wants sorted column indices.
-        indices[indptr[v] : out].sort()
-
-
-def coverage_csr(colmask, zlo, zhi, vp, zv, radius, gidx):
-    """CSR arrays (indptr, indices) of the cells visible from every viewpoint.
-
-    ``vp`` are (n, 2) viewpoint cells at altitude ``zv``; ``gidx[i, j]`` is the
-    column index of free ground cell (i, j), or -1.
-    """
-    offsets = disc_offsets(radius)
-    counts = _candidate_counts(vp, offsets, gidx)
-    start = np.zeros(len(vp) + 1, dtype=np.int64)
-    np.cumsum(counts, out=start[1:])
-    flags = np.zeros(start[-1], dtype=np.uint8)
-    _coverage_flags(colmask, zlo, zhi, vp, float(zv), offsets, gidx, start, flags)
-    hits = _count_flags(start, flags)
-    indptr = np.zeros(len(vp) + 1, dtype=np.int64)
-    np.cumsum(hits, out=indptr[1:])
-    indices = np.empty(indptr[-1], dtype=np.int32)
-    _flags_to_csr(vp, offsets, gidx, start, flags, indptr, indices)
-    return indptr, indices

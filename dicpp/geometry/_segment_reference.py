@@ -1,8 +1,10 @@
-"""Plain-Python references for the compiled kernels, written independently.
+"""Plain-Python twin of `dicpp.geometry._segment_kernels`, written independently.
 
-`segment_free_ref` intersects the segment with the closed box of every occupied
-voxel in exact rational arithmetic (no traversal at all), so it shares no logic
-with the Amanatides-Woo walk in `dicpp.geometry._segment_kernels`. Slow; for tests on small grids.
+`segment_free` takes the same arguments as the compiled kernel (the column bit
+masks of `dicpp.geometry.grid`), decodes the occupied voxels near the segment from
+them and intersects the segment with the closed box of each in exact rational
+arithmetic: no traversal at all, so it shares no logic with the Amanatides-Woo walk
+of the kernel. Slow; for tests on small grids and for the other references.
 """
 
 from __future__ import annotations
@@ -10,6 +12,8 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
+
+__all__ = ["segment_free"]
 
 
 def _touches_box(p0, p1, lo, hi) -> bool:
@@ -30,37 +34,36 @@ def _touches_box(p0, p1, lo, hi) -> bool:
     return True
 
 
-def segment_free_ref(occ, zlo, zhi, i0, j0, z0, i1, j1, z1) -> bool:
-    """Exact reference of `dicpp.geometry._segment_kernels.segment_free` on a (K, R, C) bool grid.
+def _occupied_near(colmask, i0, j0, i1, j1):
+    """(k, i, j) of the occupied voxels whose column lies within one cell of the segment's box."""
+    rows, cols = colmask.shape
+    for i in range(max(0, min(i0, i1) - 1), min(rows, max(i0, i1) + 2)):
+        for j in range(max(0, min(j0, j1) - 1), min(cols, max(j0, j1) + 2)):
+            bits = int(colmask[i, j])
+            for k in range(bits.bit_length()):
+                if bits >> k & 1:
+                    yield k, i, j
+
+
+def segment_free(colmask, zlo, zhi, i0, j0, z0, i1, j1, z1) -> bool:
+    """Exact reference of `dicpp.geometry._segment_kernels.segment_free`.
 
     Examples
     --------
-    >>> occ = np.zeros((2, 3, 3), bool); occ[:, 1, 1] = True
+    >>> colmask = np.zeros((3, 3), np.uint64); colmask[1, 1] = 3   # a pillar, levels 0-1
     >>> lo, hi = np.array([0.0, 0.5]), np.array([0.5, 1.5])
-    >>> segment_free_ref(occ, lo, hi, 0, 0, 1.0, 2, 2, 1.0)  # through the pillar
+    >>> segment_free(colmask, lo, hi, 0, 0, 1.0, 2, 2, 1.0)  # through the pillar
     False
-    >>> segment_free_ref(occ, lo, hi, 0, 0, 1.0, 0, 2, 1.0)  # along the top row
+    >>> segment_free(colmask, lo, hi, 0, 0, 1.0, 0, 2, 1.0)  # along the top row
     True
     """
+    i0, j0, i1, j1 = (int(v) for v in (i0, j0, i1, j1))
     half = Fraction(1, 2)
     p0 = (Fraction(j0) + half, Fraction(i0) + half, Fraction(float(z0)))
     p1 = (Fraction(j1) + half, Fraction(i1) + half, Fraction(float(z1)))
-    for k, i, j in np.argwhere(occ):
-        if min(i0, i1) - 1 <= i <= max(i0, i1) + 1 and min(j0, j1) - 1 <= j <= max(j0, j1) + 1:
-            lo = (Fraction(int(j)), Fraction(int(i)), Fraction(float(zlo[k])))
-            hi = (Fraction(int(j) + 1), Fraction(int(i) + 1), Fraction(float(zhi[k])))
-            if _touches_box(p0, p1, lo, hi):
-                return False
+    for k, i, j in _occupied_near(np.asarray(colmask), i0, j0, i1, j1):
+        lo = (Fraction(j), Fraction(i), Fraction(float(zlo[k])))
+        hi = (Fraction(j + 1), Fraction(i + 1), Fraction(float(zhi[k])))
+        if _touches_box(p0, p1, lo, hi):
+            return False
     return True
-
-
-def coverage_ref(occ, zlo, zhi, level, z_level, radius):
-    """Dense (viewpoints x ground cells) visibility by the definition, row-major orders."""
-    vps = np.argwhere(~occ[level])
-    ground = np.argwhere(~occ[0])
-    out = np.zeros((len(vps), len(ground)), dtype=bool)
-    for v, (i, j) in enumerate(vps):
-        for g, (gi, gj) in enumerate(ground):
-            if (gi - i) ** 2 + (gj - j) ** 2 <= radius * radius + 1e-9:
-                out[v, g] = segment_free_ref(occ, zlo, zhi, i, j, z_level, gi, gj, 0.0)
-    return out

@@ -1,16 +1,20 @@
 """Compiled kernels of the 3D any-angle search: Basic Theta* and 26-connected Dijkstra.
 
 The public API is `dicpp.geometry.thetastar`; this module works on plain arrays so that
-numba can compile it. A plain-Python reference (heapq, exact segment test) lives
-in ``tests/test_thetastar.py`` and the tests compare the two.
+numba can compile it. Its plain-Python twin `dicpp.geometry._theta_reference` has
+`move_masks`, `theta_star_from` and `dijkstra26_from` with the same names and
+arguments, written from the paper's pseudocode (heapq, exact segment test); the tests
+run both on the same cases.
 
-Grid representation
--------------------
+Grid representation (`dicpp.geometry.grid`)
+-------------------------------------------
 Voxels are addressed by their flat index ``v = (k * R + i) * C + j`` into a
 (K, R, C) grid. ``moves[k, i, j]`` is a uint32 whose bit ``n`` is set when the
 straight move from voxel (k, i, j) to its ``n``-th neighbour (``OFFSETS[n]``) is
-free by `dicpp.geometry._segment_kernels.segment_free`; it is computed once per grid and shared
-by every search, so a search never repeats the 26 neighbour segment tests.
+free by `dicpp.geometry._segment_kernels.segment_free`; it is computed once per grid
+(`dicpp.geometry.grid.VoxelGrid.moves`) and shared by every search, so a search
+never repeats the 26 neighbour segment tests. ``sat`` are the summed-area tables of
+the occupied voxels of every level.
 
 Search rule (Daniel et al. 2010, Basic Theta*, no goal, no heuristic)
 ---------------------------------------------------------------------
@@ -39,13 +43,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from dicpp.geometry._jit import kernel
 from dicpp.geometry._segment_kernels import Z_EPS, segment_free
 
 __all__ = [
     "OFFSETS",
-    "level_tables",
     "move_masks",
     "theta_star_from",
     "dijkstra26_from",
@@ -70,23 +74,7 @@ OFFSETS = _offsets()
 """(26, 3) int64 neighbour offsets (dk, di, dj); bit n of a move mask is OFFSETS[n]."""
 
 
-def level_tables(occ: np.ndarray) -> np.ndarray:
-    """(K, R + 1, C + 1) int32 summed-area tables of the occupied voxels of every level.
-
-    Examples
-    --------
-    >>> occ = np.zeros((2, 2, 3), bool); occ[1, 1, 2] = True
-    >>> int(level_tables(occ)[1, 2, 3]), int(level_tables(occ)[1, 1, 3])
-    (1, 0)
-    """
-    occ = np.asarray(occ, dtype=bool)
-    nk, nr, nc = occ.shape
-    sat = np.zeros((nk, nr + 1, nc + 1), dtype=np.int32)
-    sat[:, 1:, 1:] = occ.astype(np.int32).cumsum(axis=1).cumsum(axis=2)
-    return sat
-
-
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _box_free(sat, zlo, zhi, i0, j0, z0, i1, j1, z1):
     # True when no occupied voxel lies in the cell bounding box of the segment at any
     # level its z range meets. Every voxel segment_free may test is in that set (the
@@ -105,14 +93,14 @@ def _box_free(sat, zlo, zhi, i0, j0, z0, i1, j1, z1):
     return True
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _line_of_sight(colmask, sat, zlo, zhi, i0, j0, z0, i1, j1, z1):
     if _box_free(sat, zlo, zhi, i0, j0, z0, i1, j1, z1):
         return True
     return segment_free(colmask, zlo, zhi, i0, j0, z0, i1, j1, z1)
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def move_masks(colmask, zlo, zhi, free, z, offsets):
     """(K, R, C) uint32: bit n set when the move to neighbour ``offsets[n]`` is free.
 
@@ -141,12 +129,12 @@ def move_masks(colmask, zlo, zhi, free, z, offsets):
     return out
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _less(ka, va, kb, vb):
     return ka < kb or (ka == kb and va < vb)
 
 
-@njit(cache=True)
+@kernel
 def _sift_up(hv, hk, pos, h):
     v = hv[h]
     key = hk[h]
@@ -164,7 +152,7 @@ def _sift_up(hv, hk, pos, h):
     pos[v] = h
 
 
-@njit(cache=True)
+@kernel
 def _sift_down(hv, hk, pos, h, size):
     v = hv[h]
     key = hk[h]
@@ -186,7 +174,7 @@ def _sift_down(hv, hk, pos, h, size):
     pos[v] = h
 
 
-@njit(cache=True)
+@kernel
 def _push_or_decrease(hv, hk, pos, size, v, key):
     # Returns the new heap size; the key of a vertex only ever decreases.
     h = pos[v]
@@ -199,7 +187,7 @@ def _push_or_decrease(hv, hk, pos, size, v, key):
     return size
 
 
-@njit(cache=True)
+@kernel
 def _pop(hv, hk, pos, size):
     # Returns (vertex, new size); the caller reads g itself.
     v = hv[0]
@@ -213,7 +201,7 @@ def _pop(hv, hk, pos, size):
     return v, size
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _dist(k0, i0, j0, k1, i1, j1, z):
     # The same float operations as the reference, so that results agree bit for bit.
     dx = float(j1 - j0)
@@ -222,7 +210,7 @@ def _dist(k0, i0, j0, k1, i1, j1, z):
     return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
-@njit(cache=True)
+@kernel
 def _chain_lengths(g, parent, nr, nc, z, source):
     # g := exact length of each parent chain (see module docstring).
     n = g.shape[0]
@@ -253,7 +241,7 @@ def _chain_lengths(g, parent, nr, nc, z, source):
             done[w] = 1
 
 
-@njit(cache=True)
+@kernel
 def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent):
     nk, nr, nc = moves.shape
     mv = moves.reshape(-1)
@@ -309,7 +297,7 @@ def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent):
     _chain_lengths(g, parent, nr, nc, z, source)
 
 
-@njit(cache=True)
+@kernel
 def _dijkstra_search(moves, z, offsets, source, g, parent):
     nk, nr, nc = moves.shape
     mv = moves.reshape(-1)
@@ -346,7 +334,7 @@ def _dijkstra_search(moves, z, offsets, source, g, parent):
                 size = _push_or_decrease(hv, hk, pos, size, t, cand)
 
 
-@njit(cache=True)
+@kernel
 def theta_star_from(colmask, sat, zlo, zhi, moves, z, offsets, source_flat):
     """Basic Theta* from one voxel: (g, parent) over the flat grid.
 
@@ -360,7 +348,7 @@ def theta_star_from(colmask, sat, zlo, zhi, moves, z, offsets, source_flat):
     return g, parent
 
 
-@njit(cache=True)
+@kernel
 def dijkstra26_from(moves, z, offsets, source_flat):
     """26-connected Dijkstra over the same free moves: (g, parent) over the flat grid."""
     n = moves.size
@@ -370,7 +358,7 @@ def dijkstra26_from(moves, z, offsets, source_flat):
     return g, parent
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def theta_star_rows(colmask, sat, zlo, zhi, moves, z, offsets, sources, targets):
     """Theta* from every source in parallel: D[a, b] = g_a(targets[b]) and the parents.
 
@@ -389,7 +377,7 @@ def theta_star_rows(colmask, sat, zlo, zhi, moves, z, offsets, sources, targets)
     return dist, parents
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def dijkstra26_rows(moves, z, offsets, sources, targets):
     """26-connected Dijkstra from every source in parallel (same outputs as theta_star_rows)."""
     n = moves.size
@@ -404,7 +392,7 @@ def dijkstra26_rows(moves, z, offsets, sources, targets):
     return dist, parents
 
 
-@njit(cache=True)
+@kernel
 def path_chains(parents, targets, keep):
     """Parent chains target -> source of the kept (row a, target b) pairs.
 

@@ -10,7 +10,14 @@ a conic camera of half apex angle alpha sees ground cell (i', j') when
   (`dicpp.geometry._segment_kernels.segment_free`), so what is seen is also what a straight
   flight line would clear.
 
-One ray is cast per (viewpoint, ground cell) pair within the radius.
+One ray is cast per (viewpoint, ground cell) pair within the radius, by the compiled
+`dicpp.geometry._sensing_kernels.coverage_csr` or its plain-Python twin of the same
+name in `dicpp.geometry._sensing_reference`, over the environment's shared
+`dicpp.geometry.grid.VoxelGrid`.
+
+The visibility check of a map at one field of view lives here too
+(`unseen_ground_cells`, `validate_visibility`): `dicpp.world.validate` can only check
+what holds at every field of view, since it stands below the sensing rule.
 
 Examples
 --------
@@ -31,11 +38,24 @@ import numpy as np
 import scipy.sparse as sp
 
 from dicpp._validators import check_alpha, check_choice, check_level
-from dicpp.geometry import _segment_kernels as _kernels
-from dicpp.geometry._segment_reference import coverage_ref
+from dicpp.errors import UncoverableCellError
+from dicpp.geometry import _sensing_kernels, _sensing_reference
+from dicpp.geometry.grid import voxel_grid
 from dicpp.world.environment import Environment
+from dicpp.world.validate import Unreachable
+from dicpp.world.validate import unseen_ground_cells as _unseen_at_any_fov
+from dicpp.world.validate import validate as _validate_world
 
-__all__ = ["Coverage", "coverage", "coverage_levels", "ground_radius"]
+__all__ = [
+    "Coverage",
+    "coverage",
+    "coverage_levels",
+    "ground_radius",
+    "unseen_ground_cells",
+    "validate_visibility",
+]
+
+_TWINS = {"numba": _sensing_kernels, "python": _sensing_reference}
 
 
 def ground_radius(env: Environment, level: int, alpha_deg: float) -> float:
@@ -113,34 +133,126 @@ def coverage(
     alpha_deg : float
         Half apex angle of the camera cone, in degrees, 0 < alpha < 90.
     kernel : {"numba", "python"}
-        The compiled kernel (parallel over viewpoints) or the exact plain-Python
-        reference, which is slow and meant for tests on small grids.
+        The compiled kernel (`dicpp.geometry._sensing_kernels`, parallel over
+        viewpoints) or its exact plain-Python twin
+        (`dicpp.geometry._sensing_reference`), which is slow and meant for tests on
+        small grids; both give the same matrix.
 
     Returns
     -------
     Coverage
     """
     radius = ground_radius(env, level, alpha_deg)
+    check_choice(kernel, tuple(_TWINS), "kernel")
     viewpoints = np.argwhere(~env.occ[level]).astype(np.int64)
     ground = np.argwhere(env.free_ground).astype(np.int64)
-    zv = float(env.z[level])
-    shape = (len(viewpoints), len(ground))
-    if kernel == "python":
-        dense = coverage_ref(env.occ, env.zlo, env.zhi, level, zv, radius)
-        matrix = sp.csr_matrix(dense, shape=shape, dtype=bool)
-    elif kernel == "numba":
-        gidx = _index_grid(ground, env.shape)
-        colmask = _kernels.column_masks(env.occ)
-        indptr, indices = _kernels.coverage_csr(
-            colmask, env.zlo, env.zhi, viewpoints, zv, radius, gidx
-        )
-        data = np.ones(len(indices), dtype=bool)
-        matrix = sp.csr_matrix((data, indices, indptr), shape=shape)
-    else:
-        check_choice(kernel, ("numba", "python"), "kernel")
+    grid = voxel_grid(env)
+    indptr, indices = _TWINS[kernel].coverage_csr(
+        grid.colmask,
+        grid.zlo,
+        grid.zhi,
+        viewpoints,
+        float(env.z[level]),
+        radius,
+        _index_grid(ground, env.shape),
+    )
+    data = np.ones(len(indices), dtype=bool)
+    matrix = sp.csr_matrix((data, indices, indptr), shape=(len(viewpoints), len(ground)))
     return Coverage(level, float(alpha_deg), radius, viewpoints, ground, matrix)
 
 
 def coverage_levels(env: Environment, alpha_deg: float) -> dict[int, Coverage]:
     """`coverage` of every flight level 1 .. K-1, keyed by level."""
     return {k: coverage(env, k, alpha_deg) for k in range(1, env.n_levels)}
+
+
+def unseen_ground_cells(env: Environment, alpha_deg: float) -> np.ndarray:
+    """(N, 2) rows and columns of free ground cells no viewpoint of their zone sees at alpha.
+
+    Only the cells that fail the check for every field of view
+    (`dicpp.world.validate.unseen_ground_cells`: the voxel straight above at level 1 is
+    occupied) can be unseen; each is checked with the full sensing rule at
+    ``alpha_deg``, from every free viewpoint of every level in the cell's zone.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> occ = np.zeros((3, 5, 5), bool); occ[1, 2, 2] = True    # a block over (2, 2)
+    >>> env = Environment(occ, [0, 2, 4], cell_m=2.0)
+    >>> unseen_ground_cells(env, 30.0).tolist(), unseen_ground_cells(env, 70.0).tolist()
+    ([[2, 2]], [])
+    """
+    check_alpha(alpha_deg)
+    suspects = _unseen_at_any_fov(env)
+    if not suspects.size:
+        return suspects
+    seen = np.zeros(env.shape, dtype=bool)
+    labels = env.division.labels() if env.division is not None else np.zeros(env.shape, int)
+    for k in range(1, env.n_levels):
+        cov = coverage(env, k, alpha_deg)
+        vp_zone = labels[cov.viewpoints[:, 0], cov.viewpoints[:, 1]]
+        coo = cov.matrix.tocoo()
+        gi, gj = cov.ground[coo.col, 0], cov.ground[coo.col, 1]
+        same = vp_zone[coo.row] == labels[gi, gj]
+        seen[gi[same], gj[same]] = True
+    return suspects[~seen[suspects[:, 0], suspects[:, 1]]]
+
+
+def validate_visibility(
+    env: Environment,
+    alpha_deg: float,
+    *,
+    unreachable: Unreachable = "error",
+    source: str = "",
+) -> Environment:
+    """`dicpp.world.validate` with the visibility check made at one field of view.
+
+    The zone-type and reachability checks are the world's; instead of requiring
+    every free ground cell to be visible at every field of view, it requires each to
+    be seen at ``alpha_deg`` by some viewpoint of its zone (`unseen_ground_cells`).
+
+    Parameters
+    ----------
+    env : Environment
+    alpha_deg : float
+        Half apex angle of the camera, degrees, 0 < alpha < 90.
+    unreachable : {"error", "obstacle"}
+        As in `dicpp.world.validate`.
+    source : str
+        Prefix for error messages (the map file).
+
+    Returns
+    -------
+    Environment
+        ``env``, or a copy with its unreachable voxels made obstacles when asked.
+
+    Raises
+    ------
+    UncoverableCellError
+        Naming the first free ground cell nothing sees, and how many there are.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> occ = np.zeros((3, 5, 5), bool); occ[1, 2, 2] = True
+    >>> env = Environment(occ, [0, 2, 4], cell_m=2.0)
+    >>> validate_visibility(env, 70.0) is env
+    True
+    >>> validate_visibility(env, 30.0, source="m.yaml")
+    Traceback (most recent call last):
+    ...
+    dicpp.errors.UncoverableCellError: m.yaml: free ground cell (2, 2) cannot be seen \
+from any viewpoint of its zone with alpha = 30 deg (1 such cells)
+    """
+    env = _validate_world(env, unreachable=unreachable, any_fov=False, source=source)
+    unseen = unseen_ground_cells(env, alpha_deg)
+    if unseen.size:
+        prefix = f"{source}: " if source else ""
+        i, j = (int(v) for v in unseen[0])
+        raise UncoverableCellError(
+            f"{prefix}free ground cell ({i}, {j}) cannot be seen from any viewpoint of its "
+            f"zone with alpha = {alpha_deg:g} deg ({len(unseen)} such cells)"
+        )
+    return env

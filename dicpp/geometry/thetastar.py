@@ -11,6 +11,9 @@ Theta*"). Geometry follows the design note, section 1:
   touches no occupied voxel (conservative at edges and corners), so each
   returned polyline is flyable.
 
+The searches run in `dicpp.geometry._theta_kernels` over the environment's shared
+`dicpp.geometry.grid.VoxelGrid` (move masks and level tables built once).
+
 Properties (tested): in free space the distance is the Euclidean distance; it
 is never shorter than the Euclidean distance and never longer than a
 26-connected Dijkstra on the same moves. The latter holds because vertices
@@ -37,7 +40,6 @@ True
 from __future__ import annotations
 
 import time
-import weakref
 from dataclasses import dataclass
 from typing import Literal
 
@@ -45,8 +47,8 @@ import numpy as np
 
 from dicpp._validators import check_voxel
 from dicpp.errors import InputError, UnreachableCellError
-from dicpp.geometry import _segment_kernels as _kernels
 from dicpp.geometry import _theta_kernels as _tk
+from dicpp.geometry.grid import VoxelGrid, voxel_grid
 from dicpp.world.environment import Environment
 
 __all__ = [
@@ -59,34 +61,6 @@ __all__ = [
 
 # Sources per parallel call: bounds the memory of the parent arrays kept at once.
 _CHUNK = 32
-
-
-@dataclass(frozen=True, eq=False)
-class _Grid:
-    colmask: np.ndarray
-    sat: np.ndarray
-    zlo: np.ndarray
-    zhi: np.ndarray
-    z: np.ndarray
-    moves: np.ndarray
-    shape: tuple[int, int, int]
-
-
-_GRIDS: weakref.WeakKeyDictionary[Environment, _Grid] = weakref.WeakKeyDictionary()
-
-
-def _grid(env: Environment) -> _Grid:
-    # An Environment's arrays are read-only, so the move masks can be cached per object.
-    grid = _GRIDS.get(env)
-    if grid is None:
-        colmask = _kernels.column_masks(env.occ)
-        zlo = np.ascontiguousarray(env.zlo, dtype=np.float64)
-        zhi = np.ascontiguousarray(env.zhi, dtype=np.float64)
-        z = np.ascontiguousarray(env.z, dtype=np.float64)
-        moves = _tk.move_masks(colmask, zlo, zhi, ~env.occ, z, _tk.OFFSETS)
-        grid = _Grid(colmask, _tk.level_tables(env.occ), zlo, zhi, z, moves, env.occ.shape)
-        _GRIDS[env] = grid
-    return grid
 
 
 def _check_voxel(env: Environment, voxel, what: str) -> tuple[int, int, int]:
@@ -193,7 +167,7 @@ def theta_star(env: Environment, source) -> ThetaStarResult:
     [[1, 0, 0], [1, 2, 1], [1, 2, 3], [1, 0, 4]]
     """
     k, i, j = _check_voxel(env, source, "source")
-    grid = _grid(env)
+    grid = voxel_grid(env)
     src = int(np.ravel_multi_index((k, i, j), grid.shape))
     g, parent = _tk.theta_star_from(
         grid.colmask, grid.sat, grid.zlo, grid.zhi, grid.moves, grid.z, _tk.OFFSETS, src
@@ -335,6 +309,29 @@ def distance_matrix(
     """
     if symmetrize not in ("min", "none"):
         raise InputError(f"symmetrize: expected 'min' or 'none', got {symmetrize!r}")
+    pts = _checked_points(env, points)
+    t0 = time.perf_counter()
+    grid = voxel_grid(env)
+    flat = np.ravel_multi_index(tuple(pts.T), grid.shape).astype(np.int64)
+    directed, chunks = _directed_rows(grid, flat)
+    dist, kept = _symmetrized(directed, symmetrize)
+    ptr, nodes = _path_chains(chunks, flat, kept)
+    seconds = time.perf_counter() - t0
+    for a in (pts, dist, kept, ptr, nodes):
+        a.setflags(write=False)
+    return DistanceMatrix(
+        points=pts,
+        D=dist,
+        kept=kept,
+        seconds=seconds,
+        _shape=grid.shape,
+        _ptr=ptr,
+        _nodes=nodes,
+    )
+
+
+def _checked_points(env: Environment, points) -> np.ndarray:
+    """(n, 3) int64 free voxels, or an error naming the first bad one."""
     pts = np.asarray(points)
     if pts.size == 0:
         pts = pts.reshape(0, 3).astype(np.int64)
@@ -342,11 +339,12 @@ def distance_matrix(
     if pts.ndim != 2 or pts.shape[1] != 3 or not integer:
         raise InputError(f"points: expected an integer (n, 3) array of voxels, got {pts.shape}")
     pts = np.array([_check_voxel(env, p, f"points[{n}]") for n, p in enumerate(pts)], np.int64)
-    pts = pts.reshape(-1, 3)
-    t0 = time.perf_counter()
-    grid = _grid(env)
-    n = len(pts)
-    flat = np.ravel_multi_index(tuple(pts.T), grid.shape).astype(np.int64)
+    return pts.reshape(-1, 3)
+
+
+def _directed_rows(grid: VoxelGrid, flat: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Directed distances (n, n), row a from the search at a, and the parents per chunk."""
+    n = len(flat)
     directed = np.empty((n, n), dtype=np.float64)
     chunks = []
     for start in range(0, n, _CHUNK):
@@ -363,6 +361,12 @@ def distance_matrix(
         )
         directed[start : start + len(rows)] = rows
         chunks.append(parents)
+    return directed, chunks
+
+
+def _symmetrized(directed: np.ndarray, symmetrize: str) -> tuple[np.ndarray, np.ndarray]:
+    """Distances (zero diagonal) and the `DistanceMatrix.kept` mask of the searches used."""
+    n = len(directed)
     if symmetrize == "min":
         # Ties go to the lower-indexed source so that exactly one direction is kept.
         upper = np.triu(np.ones((n, n), bool))
@@ -373,6 +377,12 @@ def distance_matrix(
         dist = directed
     kept &= np.isfinite(dist)
     np.fill_diagonal(dist, 0.0)
+    return dist, kept
+
+
+def _path_chains(chunks, flat: np.ndarray, kept: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """CSR-like (ptr, nodes) of the kept pairs' parent chains, row-major over (a, b)."""
+    n = len(flat)
     counts = np.zeros((n, n), dtype=np.int64)
     node_parts = []
     for c, parents in enumerate(chunks):
@@ -383,15 +393,4 @@ def distance_matrix(
     ptr = np.zeros(n * n + 1, dtype=np.int64)
     np.cumsum(counts.reshape(-1), out=ptr[1:])
     nodes = np.concatenate(node_parts) if node_parts else np.zeros(0, np.int32)
-    seconds = time.perf_counter() - t0
-    for a in (pts, dist, kept, ptr, nodes):
-        a.setflags(write=False)
-    return DistanceMatrix(
-        points=pts,
-        D=dist,
-        kept=kept,
-        seconds=seconds,
-        _shape=grid.shape,
-        _ptr=ptr,
-        _nodes=nodes,
-    )
+    return ptr, nodes

@@ -1,26 +1,27 @@
 """Compiled checks behind `dicpp.planning.tour.validate`: a tour's coverage and free segments.
 
-They recompute from the occupancy grid alone (through
-`dicpp.geometry._segment_kernels.segment_free`), never from the planner's coverage
-matrices or distance tables, so a bug in those caches cannot hide itself. Plain-Python
-references written from the definitions (exact box intersection,
-`dicpp.geometry._segment_reference.segment_free_ref`) sit beside each kernel; the
-tests compare the two.
+They recompute from the occupancy grid alone (the column masks of
+`dicpp.geometry.grid.VoxelGrid`, through `dicpp.geometry._segment_kernels.segment_free`),
+never from the planner's coverage matrices or distance tables, so a bug in those
+caches cannot hide itself. Their plain-Python twins of the same names and arguments,
+written from the definitions with the exact segment test, are in
+`dicpp.planning._tour_reference`; the tests run both on the same cases.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from dicpp.geometry._jit import kernel
 from dicpp.geometry._segment_kernels import segment_free
-from dicpp.geometry._segment_reference import segment_free_ref
+
+__all__ = ["R_EPS", "covered_mask", "first_blocked_segment"]
 
 #: Tolerance on the ground radius (design note section 2).
 R_EPS = 1e-9
 
 
-@njit(cache=True)
+@kernel
 def covered_mask(colmask, zlo, zhi, pts, zs, radii, required):
     """(R, C) bool: the ``required`` cells seen from at least one point.
 
@@ -50,35 +51,12 @@ def covered_mask(colmask, zlo, zhi, pts, zs, radii, required):
     return covered
 
 
-def covered_mask_ref(occ, zlo, zhi, pts, zs, radii, required) -> np.ndarray:
-    """Reference of `covered_mask`: every (point, cell) pair by the definition."""
-    rows, cols = required.shape
-    covered = np.zeros((rows, cols), dtype=bool)
-    for (i, j), z, r in zip(np.asarray(pts).tolist(), zs, radii, strict=True):
-        for ti in range(rows):
-            for tj in range(cols):
-                near = np.hypot(ti - i, tj - j) <= r + R_EPS
-                if required[ti, tj] and near and not covered[ti, tj]:
-                    covered[ti, tj] = segment_free_ref(occ, zlo, zhi, i, j, z, ti, tj, 0.0)
-    return covered
-
-
-@njit(cache=True)
+@kernel
 def first_blocked_segment(colmask, zlo, zhi, ii, jj, zz):
     """Index s of the first segment (vertex s -> s + 1) that is not free, or -1."""
     for s in range(ii.shape[0] - 1):
         if not segment_free(
             colmask, zlo, zhi, ii[s], jj[s], zz[s], ii[s + 1], jj[s + 1], zz[s + 1]
-        ):
-            return s
-    return -1
-
-
-def first_blocked_segment_ref(occ, zlo, zhi, ii, jj, zz) -> int:
-    """Reference of `first_blocked_segment` with the exact segment test."""
-    for s in range(len(ii) - 1):
-        if not segment_free_ref(
-            occ, zlo, zhi, ii[s], jj[s], zz[s], ii[s + 1], jj[s + 1], zz[s + 1]
         ):
             return s
     return -1

@@ -26,9 +26,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
-from numba import njit
 
 from dicpp.errors import CoverInputError
+from dicpp.planning import _artgallery_kernels
 
 if TYPE_CHECKING:
     from dicpp.geometry.sensing import Coverage
@@ -131,116 +131,6 @@ def _mask(mask, size: int, name: str) -> np.ndarray:
     return a
 
 
-def _gather_ranges(indptr: np.ndarray, indices: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    """Concatenation of ``indices[indptr[c]:indptr[c + 1]]`` over ``cols``, vectorised."""
-    starts = indptr[cols].astype(np.int64)
-    lengths = indptr[cols + 1].astype(np.int64) - starts
-    total = int(lengths.sum())
-    if total == 0:
-        return np.empty(0, dtype=indices.dtype)
-    offsets = np.cumsum(lengths) - lengths
-    pos = np.repeat(starts - offsets, lengths) + np.arange(total, dtype=np.int64)
-    return indices[pos]
-
-
-def _greedy_reference(
-    indptr: np.ndarray,
-    indices: np.ndarray,
-    n_cols: int,
-    tgt: np.ndarray,
-    cand: np.ndarray,
-    priority: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Uncompiled numpy version of `_greedy_kernel`, kept as its test reference.
-
-    Gain and priority are packed into one integer key ``gain * n + (n - 1 - priority)``
-    so that one argmax applies the tie rule.
-    """
-    n = indptr.size - 1
-    if n == 0:
-        return np.empty(0, np.int64), np.empty(0, np.int64), tgt.copy()
-    csr = sp.csr_matrix((np.ones(indices.size, bool), indices, indptr), shape=(n, n_cols))
-    csc = csr.tocsc()
-    hits = np.concatenate(([0], np.cumsum(tgt[indices], dtype=np.int64)))
-    key = (hits[indptr[1:]] - hits[indptr[:-1]]) * n + (n - 1 - priority)
-    # Disallowed rows start so low that decrements keep them below every allowed row.
-    key[~cand] = -(n_cols + 2) * n
-    unc = tgt.copy()
-    chosen: list[int] = []
-    gains: list[int] = []
-    while True:
-        v = int(np.argmax(key))
-        if key[v] < n:  # best gain is 0
-            break
-        row = indices[indptr[v] : indptr[v + 1]]
-        new = row[unc[row]]
-        unc[new] = False
-        hit_rows = _gather_ranges(csc.indptr, csc.indices, new)
-        key -= np.bincount(hit_rows, minlength=n).astype(np.int64) * n
-        chosen.append(v)
-        gains.append(int(new.size))
-    return np.asarray(chosen, np.int64), np.asarray(gains, np.int64), unc
-
-
-@njit(cache=True)
-def _greedy_kernel(indptr, indices, n_cols, tgt, cand, priority):
-    """Compiled greedy: transpose the target entries, then choose and decrement.
-
-    Returns (chosen, gains, still-uncovered target mask); same rule as
-    `_greedy_reference`. Only entries in target columns are transposed, so a call
-    on a few leftover targets (TwoHeights at K) costs little beyond one pass.
-    """
-    n = indptr.size - 1
-    gain = np.zeros(n, np.int64)
-    cptr = np.zeros(n_cols + 1, np.int64)
-    for p in range(indices.size):
-        e = indices[p]
-        if tgt[e]:
-            cptr[e + 1] += 1
-    for e in range(n_cols):
-        cptr[e + 1] += cptr[e]
-    fill = cptr[:-1].copy()
-    crow = np.empty(cptr[n_cols], indices.dtype)
-    for v in range(n):
-        for p in range(indptr[v], indptr[v + 1]):
-            e = indices[p]
-            if tgt[e]:
-                crow[fill[e]] = v
-                fill[e] += 1
-                gain[v] += 1
-    unc = tgt.copy()
-    chosen = np.empty(n_cols, np.int64)
-    gains = np.empty(n_cols, np.int64)
-    k = 0
-    while True:
-        best = -1
-        for v in range(n):
-            if cand[v] and gain[v] > 0:
-                if (
-                    best < 0
-                    or gain[v] > gain[best]
-                    or (gain[v] == gain[best] and priority[v] < priority[best])
-                ):
-                    best = v
-        if best < 0:
-            break
-        g = 0
-        for p in range(indptr[best], indptr[best + 1]):
-            e = indices[p]
-            if unc[e]:
-                unc[e] = False
-                g += 1
-                for q in range(cptr[e], cptr[e + 1]):
-                    gain[crow[q]] -= 1
-        if g == 0:
-            # Unreachable while the gain bookkeeping is right; guards the writes below.
-            raise RuntimeError("greedy_set_cover: gain vector out of sync with coverage")
-        chosen[k] = best
-        gains[k] = g
-        k += 1
-    return chosen[:k].copy(), gains[:k].copy(), unc
-
-
 def greedy_set_cover(matrix, targets=None, candidates=None, *, seed: int = 0) -> SetCoverResult:
     """Greedy set cover with a seeded, reproducible tie-break.
 
@@ -276,7 +166,8 @@ def greedy_set_cover(matrix, targets=None, candidates=None, *, seed: int = 0) ->
     Gains are kept in one vector and, after each choice, decremented through the
     transposed (column-wise) entries of the newly covered elements only, so the total
     update work is O(nnz); each step adds an O(n) argmax. The work runs in a numba
-    kernel (`_greedy_kernel`); `_greedy_reference` is the same algorithm in numpy.
+    kernel (`dicpp.planning._artgallery_kernels.greedy`); its twin
+    `dicpp.planning._artgallery_reference.greedy` is the same algorithm in numpy.
 
     Examples
     --------
@@ -290,7 +181,7 @@ def greedy_set_cover(matrix, targets=None, candidates=None, *, seed: int = 0) ->
     tgt = _mask(targets, m, "targets")
     cand = _mask(candidates, n, "candidates")
     priority = np.random.default_rng(seed).permutation(n).astype(np.int64)
-    chosen, gains, unc = _greedy_kernel(
+    chosen, gains, unc = _artgallery_kernels.greedy(
         csr.indptr,
         csr.indices,
         m,

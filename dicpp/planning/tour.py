@@ -29,13 +29,15 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import NoReturn
 
 import numpy as np
 
 from dicpp._validators import check_alpha
 from dicpp.errors import InputError, TourValidationError
-from dicpp.geometry import _segment_kernels as _kernels
+from dicpp.geometry.grid import VoxelGrid, voxel_grid
 from dicpp.geometry.thetastar import DistanceMatrix, distance_matrix
 from dicpp.planning import _tour_kernels as _tk
 from dicpp.world.environment import Environment
@@ -240,7 +242,8 @@ def validate(
 ) -> None:
     """Check a tour against the occupancy grid alone; raise on the first failure.
 
-    Everything is recomputed from ``env.occ`` with `dicpp.geometry._segment_kernels.segment_free`
+    Everything is recomputed from the occupancy grid (the column masks of
+    `dicpp.geometry.grid.voxel_grid`) with `dicpp.geometry._segment_kernels.segment_free`
     (own ray casts, not the planner's coverage matrices or distance table):
 
     1. the covering points are voxels of the map at a flight level (>= 1), free,
@@ -294,11 +297,32 @@ of its 1 covering points (0 within range, 4 required cells uncovered)
     ground = np.asarray(ground_cells, dtype=bool)
     if ground.shape != env.shape:
         raise InputError(f"ground_cells: shape {ground.shape} is not the map's {env.shape}")
+    fail = _failure(tour)
+    points, poly, kinds = _tour_arrays(tour, fail)
+    grid = voxel_grid(env)
+    _check_points(env, points, tour.levels, fail)  # 1.
+    _check_polyline(env, poly, kinds, fail)  # 2. and 3.
+    _check_segments(env, grid, poly, fail)  # 2.
+    _check_order(points, poly, kinds, fail)  # 4.
+    _check_length_and_cost(env, tour, points, poly, atol, fail)  # 5.
+    _check_coverage(env, grid, points, ground, alpha_deg, fail)  # 6.
+
+
+Fail = Callable[[str], NoReturn]
+
+
+def _failure(tour: Tour) -> Fail:
+    """The function that raises `TourValidationError` with the tour's name in front."""
     prefix = f"tour {tour.zone}: " if tour.zone else "tour: "
 
-    def fail(msg: str):
+    def fail(msg: str) -> NoReturn:
         raise TourValidationError(prefix + msg)
 
+    return fail
+
+
+def _tour_arrays(tour: Tour, fail: Fail) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(points, polyline, kinds) of the tour, int64, once their shapes are checked."""
     points = np.asarray(tour.points)
     poly = np.asarray(tour.polyline)
     kinds = np.asarray(tour.kinds)
@@ -308,25 +332,29 @@ of its 1 covering points (0 within range, 4 required cells uncovered)
         fail(f"polyline: expected shape (p, 3) with p >= 1, got {poly.shape}")
     if kinds.shape != (len(poly),):
         fail(f"kinds: shape {kinds.shape} does not match the {len(poly)} polyline vertices")
-    points = points.astype(np.int64)
-    poly = poly.astype(np.int64)
-    occ = env.occ
-    _check_points(env, points, tour.levels, fail)
-    _check_polyline(env, poly, kinds, fail)
+    return points.astype(np.int64), poly.astype(np.int64), kinds
 
-    # 2. free segments (bounds were checked, so the kernel never reads outside the grid)
-    colmask = _kernels.column_masks(occ)
-    zz = np.ascontiguousarray(env.z[poly[:, 0]], dtype=np.float64)
+
+def _vertex_coords(env: Environment, poly: np.ndarray):
+    """Contiguous (rows, cols, altitudes) of the polyline vertices, for the kernels."""
     ii = np.ascontiguousarray(poly[:, 1])
     jj = np.ascontiguousarray(poly[:, 2])
-    s = int(_tk.first_blocked_segment(colmask, env.zlo, env.zhi, ii, jj, zz))
+    zz = np.ascontiguousarray(env.z[poly[:, 0]], dtype=np.float64)
+    return ii, jj, zz
+
+
+def _check_segments(env: Environment, grid: VoxelGrid, poly: np.ndarray, fail: Fail) -> None:
+    # The vertices are known to be in the grid, so the kernel never reads outside it.
+    ii, jj, zz = _vertex_coords(env, poly)
+    s = int(_tk.first_blocked_segment(grid.colmask, grid.zlo, grid.zhi, ii, jj, zz))
     if s >= 0:
         fail(f"segment {s} from {_vox(poly[s])} to {_vox(poly[s + 1])} crosses an obstacle")
 
-    # 4. cover vertices = covering points, in order
-    _check_order(points, poly, kinds, fail)
 
-    # 5. length and cost
+def _check_length_and_cost(
+    env: Environment, tour: Tour, points: np.ndarray, poly: np.ndarray, atol: float, fail: Fail
+) -> None:
+    ii, jj, zz = _vertex_coords(env, poly)
     xyz = np.stack([jj + 0.5, ii + 0.5, zz], axis=1)
     length = float(np.sqrt((np.diff(xyz, axis=0) ** 2).sum(axis=1)).sum())
     if not abs(float(tour.length) - length) <= atol * max(1.0, length):
@@ -337,12 +365,21 @@ of its 1 covering points (0 within range, 4 required cells uncovered)
     if not abs(float(tour.cost) - cost) <= atol * max(1.0, abs(cost)):
         fail(f"cost {float(tour.cost)!r} differs from length + P x n = {cost!r}")
 
-    # 6. coverage, with own ray casts
+
+def _check_coverage(
+    env: Environment,
+    grid: VoxelGrid,
+    points: np.ndarray,
+    ground: np.ndarray,
+    alpha_deg: float,
+    fail: Fail,
+) -> None:
+    # Own ray casts from the covering points, over the required free ground cells.
     required = np.ascontiguousarray(ground & env.free_ground)
     zs = np.ascontiguousarray(env.z[points[:, 0]], dtype=np.float64)
     radii = zs * np.tan(np.radians(float(alpha_deg)))
     pts = np.ascontiguousarray(points[:, 1:])
-    covered = _tk.covered_mask(colmask, env.zlo, env.zhi, pts, zs, radii, required)
+    covered = _tk.covered_mask(grid.colmask, grid.zlo, grid.zhi, pts, zs, radii, required)
     missing = np.argwhere(required & ~covered)
     if len(missing):
         i, j = (int(v) for v in missing[0])
@@ -354,7 +391,7 @@ of its 1 covering points (0 within range, 4 required cells uncovered)
         )
 
 
-def _check_points(env: Environment, points: np.ndarray, levels, fail) -> None:
+def _check_points(env: Environment, points: np.ndarray, levels, fail: Fail) -> None:
     k_n, r_n, c_n = env.occ.shape
     for q, (k, i, j) in enumerate(points.tolist()):
         if not (0 <= i < r_n and 0 <= j < c_n):
@@ -370,7 +407,7 @@ def _check_points(env: Environment, points: np.ndarray, levels, fail) -> None:
             )
 
 
-def _check_polyline(env: Environment, poly: np.ndarray, kinds: np.ndarray, fail) -> None:
+def _check_polyline(env: Environment, poly: np.ndarray, kinds: np.ndarray, fail: Fail) -> None:
     k_n, r_n, c_n = env.occ.shape
     bad = np.nonzero(~np.isin(kinds, (KIND_DEPOT, KIND_COVER, KIND_VIA)))[0]
     if bad.size:
@@ -420,7 +457,7 @@ def _dedup_consecutive(a: np.ndarray) -> np.ndarray:
     return np.nonzero(keep)[0]
 
 
-def _check_order(points: np.ndarray, poly: np.ndarray, kinds: np.ndarray, fail) -> None:
+def _check_order(points: np.ndarray, poly: np.ndarray, kinds: np.ndarray, fail: Fail) -> None:
     cv = np.nonzero(kinds == KIND_COVER)[0]
     cv = cv[_dedup_consecutive(poly[cv])]
     pq = _dedup_consecutive(points)

@@ -2,6 +2,9 @@
 
 `Environment` itself checks the structure (shapes, heights, depot, zones); this
 module checks what the planners rely on (design note section 3, thesis section 5.1).
+It stands on the environment model alone, so its visibility check is the one that
+holds at every field of view; the check at one half apex angle needs the sensing
+rule and lives above, in `dicpp.geometry.sensing.validate_visibility`.
 """
 
 from __future__ import annotations
@@ -67,37 +70,28 @@ def check_zone_types(env: Environment) -> None:
             )
 
 
-def unseen_ground_cells(env: Environment, alpha_deg: float | None = None) -> np.ndarray:
-    """(N, 2) rows and columns of free ground cells that no viewpoint of their zone sees.
+def unseen_ground_cells(env: Environment) -> np.ndarray:
+    """(N, 2) rows and columns of free ground cells that some field of view cannot see.
 
-    With ``alpha_deg=None`` the test holds for every field of view: a cell counts
-    as seen when the voxel straight above it at level 1 is free (that viewpoint
-    sees it at any alpha, and any higher one straight above looks through it).
-    With an ``alpha_deg`` the cells failing that test are checked with the full
-    sensing rule at that alpha, from every free viewpoint in the cell's zone.
+    The test holds for every field of view: a cell counts as seen when the voxel
+    straight above it at level 1 is free (that viewpoint sees it at any alpha, and
+    any higher one straight above looks through it). For the check at one alpha,
+    see `dicpp.geometry.sensing.unseen_ground_cells`.
+
+    Examples
+    --------
+    >>> occ = np.zeros((2, 2, 3), bool); occ[1, 0, 2] = True   # a block over (0, 2)
+    >>> unseen_ground_cells(Environment(occ, [0, 2])).tolist()
+    [[0, 2]]
     """
-    suspects = env.free_ground & env.occ[1]
-    if alpha_deg is None or not suspects.any():
-        return np.argwhere(suspects)
-    from dicpp.geometry.sensing import coverage  # deferred: sensing imports the world model
-
-    seen = np.zeros(env.shape, dtype=bool)
-    labels = env.division.labels() if env.division is not None else np.zeros(env.shape, int)
-    for k in range(1, env.n_levels):
-        cov = coverage(env, k, alpha_deg)
-        vp_zone = labels[cov.viewpoints[:, 0], cov.viewpoints[:, 1]]
-        coo = cov.matrix.tocoo()
-        gi, gj = cov.ground[coo.col, 0], cov.ground[coo.col, 1]
-        same = vp_zone[coo.row] == labels[gi, gj]
-        seen[gi[same], gj[same]] = True
-    return np.argwhere(suspects & ~seen)
+    return np.argwhere(env.free_ground & env.occ[1])
 
 
 def validate(
     env: Environment,
     *,
     unreachable: Unreachable = "error",
-    alpha_deg: float | None = None,
+    any_fov: bool = True,
     source: str = "",
 ) -> Environment:
     """Run every geometric check; return the environment (changed only as asked).
@@ -109,8 +103,10 @@ def validate(
         What to do with free voxels that cannot be reached from the depot:
         raise `UnreachableCellError` (default, the thesis's "no closed yards"), or
         turn them into obstacles and go on.
-    alpha_deg : float, optional
-        Check visibility at this half apex angle; None checks it for every FOV.
+    any_fov : bool
+        Check that every free ground cell is visible at every field of view
+        (`unseen_ground_cells`). False leaves visibility to the caller, as
+        `dicpp.geometry.sensing.validate_visibility` does to check it at one alpha.
     source : str
         Prefix for error messages (the map file).
 
@@ -123,37 +119,45 @@ def validate(
     prefix = f"{source}: " if source else ""
     if unreachable not in ("error", "obstacle"):
         raise InputError(f"unreachable must be 'error' or 'obstacle', got {unreachable!r}")
+    _check_zone_types(env, prefix)
+    env = _reachable(env, unreachable, prefix)
+    if any_fov:
+        _check_visible_at_any_fov(env, prefix)
+    return env
+
+
+def _check_zone_types(env: Environment, prefix: str) -> None:
     try:
         check_zone_types(env)
     except ZoneTypeError as e:
         raise ZoneTypeError(prefix + str(e)) from None
+
+
+def _reachable(env: Environment, unreachable: Unreachable, prefix: str) -> Environment:
+    """``env``, or with its unreachable voxels made obstacles (and zone types checked again)."""
     lost = unreachable_voxels(env)
-    if lost.any():
-        if unreachable == "error":
-            k, i, j = (int(v) for v in np.argwhere(lost)[0])
-            raise UnreachableCellError(
-                f"{prefix}{int(lost.sum())} free voxels cannot be reached from the depot "
-                f"{env.depot} in 3D, e.g. level {k} row {i} col {j} (a closed yard or "
-                "room); open it, or set `unreachable: obstacle` to treat them as obstacles"
-            )
-        env = env.replace(occ=env.occ | lost)
-        try:
-            check_zone_types(env)
-        except ZoneTypeError as e:
-            raise ZoneTypeError(prefix + str(e)) from None
-    unseen = unseen_ground_cells(env, alpha_deg)
+    if not lost.any():
+        return env
+    if unreachable == "error":
+        k, i, j = (int(v) for v in np.argwhere(lost)[0])
+        raise UnreachableCellError(
+            f"{prefix}{int(lost.sum())} free voxels cannot be reached from the depot "
+            f"{env.depot} in 3D, e.g. level {k} row {i} col {j} (a closed yard or "
+            "room); open it, or set `unreachable: obstacle` to treat them as obstacles"
+        )
+    env = env.replace(occ=env.occ | lost)
+    _check_zone_types(env, prefix)
+    return env
+
+
+def _check_visible_at_any_fov(env: Environment, prefix: str) -> None:
+    unseen = unseen_ground_cells(env)
     if unseen.size:
         i, j = (int(v) for v in unseen[0])
-        if alpha_deg is None:
-            # Without an alpha the check must hold for every FOV, and a narrow cone
-            # sees a cell only from straight above it.
-            raise UncoverableCellError(
-                f"{prefix}free ground cell ({i}, {j}) lies under an obstacle at level 1, so "
-                f"a narrow field of view cannot see it from any viewpoint ({len(unseen)} "
-                "such cells); free the voxel above it or make the cell an obstacle"
-            )
+        # The check must hold for every FOV, and a narrow cone sees a cell only from
+        # straight above it.
         raise UncoverableCellError(
-            f"{prefix}free ground cell ({i}, {j}) cannot be seen from any viewpoint of its "
-            f"zone with alpha = {alpha_deg:g} deg ({len(unseen)} such cells)"
+            f"{prefix}free ground cell ({i}, {j}) lies under an obstacle at level 1, so "
+            f"a narrow field of view cannot see it from any viewpoint ({len(unseen)} "
+            "such cells); free the voxel above it or make the cell an obstacle"
         )
-    return env

@@ -1,17 +1,33 @@
-"""Sensing: hand-checked geometry, kernel vs exact reference, properties."""
+"""Sensing: hand-checked geometry, the kernel and its twin on the same cases, properties.
+
+The coverage kernel (`dicpp.geometry._sensing_kernels`) and its plain-Python twin
+(`dicpp.geometry._sensing_reference`, selected by ``coverage(..., kernel="python")``)
+run the hand-checked cases below; on random grids they must agree exactly.
+"""
+
+import inspect
 
 import numpy as np
 import pytest
 
-from dicpp.geometry import _segment_kernels as _kernels
-from dicpp.geometry._segment_reference import segment_free_ref
-from dicpp.geometry.sensing import coverage, ground_radius
-from dicpp.world import Environment
+from dicpp.errors import UncoverableCellError, UnreachableCellError
+from dicpp.geometry import _sensing_kernels, _sensing_reference
+from dicpp.geometry.grid import column_masks
+from dicpp.geometry.sensing import (
+    coverage,
+    ground_radius,
+    unseen_ground_cells,
+    validate_visibility,
+)
+from dicpp.world import Division, Environment, Zone
+from dicpp.world import validate as validate_world
+
+KERNELS = ["numba", "python"]
 
 
-def _seen(env, level, alpha, vp):
+def _seen(env, level, alpha, vp, kernel="numba"):
     """Set of ground cells seen from viewpoint cell vp = (i, j) at `level`."""
-    cov = coverage(env, level, alpha)
+    cov = coverage(env, level, alpha, kernel=kernel)
     v = cov.viewpoint_index(env.shape)[vp]
     assert v >= 0, "viewpoint must be a free voxel"
     cols = cov.matrix[v].indices
@@ -28,19 +44,53 @@ def _disc(center, r2, shape):
     }
 
 
-def test_open_field_sees_exactly_the_disc_including_its_boundary():
+def test_twins_share_names_and_signatures():
+    for name in _sensing_reference.__all__:
+        kernel = getattr(_sensing_kernels, name)
+        ref = getattr(_sensing_reference, name)
+        assert list(inspect.signature(kernel).parameters) == list(inspect.signature(ref).parameters)
+
+
+@pytest.mark.parametrize("twin", [_sensing_kernels, _sensing_reference], ids=["kernel", "ref"])
+def test_coverage_csr_of_a_hand_made_case(twin):
+    # 3x4 map, a full-height pillar at (1, 2) (x in [2, 3], y in [1, 2]); viewpoints at
+    # z = 1 with r = 2 (squared distance <= 4). From (1, 0): (1, 0), (0, 0), (2, 0),
+    # (1, 1), (0, 1), (2, 1), all rays at x <= 1.5; (1, 2) is the pillar (no ground,
+    # gidx -1); (0, 2) and (2, 2) at squared distance 5 are out of range. From (0, 3):
+    # (0, 3), (1, 3), (2, 3) along x = 3.5 and (0, 2), (0, 1) along y = 0.5 miss the
+    # pillar. From (1, 3): the ray to (1, 1) runs through the pillar and those to (0, 2)
+    # and (2, 2) pass its corners (3, 1) and (3, 2): only its own column is seen.
+    occ = np.zeros((2, 3, 4), bool)
+    occ[:, 1, 2] = True
+    env = Environment(occ, [0, 2], cell_m=2.0)
+    gidx = np.full(env.shape, -1, np.int64)
+    ground = np.argwhere(env.free_ground)
+    gidx[ground[:, 0], ground[:, 1]] = np.arange(len(ground))
+    vp = np.array([[1, 0], [0, 3], [1, 3]], np.int64)
+    cm = column_masks(env.occ)
+    indptr, indices = twin.coverage_csr(cm, env.zlo, env.zhi, vp, 1.0, 2.0, gidx)
+    rows = [{tuple(ground[g]) for g in indices[indptr[v] : indptr[v + 1]]} for v in range(len(vp))]
+    assert rows[0] == {(1, 1), (0, 0), (1, 0), (2, 0), (0, 1), (2, 1)}
+    assert rows[1] == {(0, 3), (1, 3), (2, 3), (0, 2), (0, 1)}
+    assert rows[2] == {(0, 3), (1, 3), (2, 3)}
+    assert all((np.diff(indices[indptr[v] : indptr[v + 1]]) > 0).all() for v in range(len(vp)))
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_open_field_sees_exactly_the_disc_including_its_boundary(kernel):
     env = Environment(np.zeros((2, 11, 11), bool), [0, 2], cell_m=2.0)  # z1 = 1 cell
     # r = sqrt(5): the 8 lattice points at squared distance 5 lie on the boundary.
-    on = _seen(env, 1, np.degrees(np.arctan(np.sqrt(5.0))), (5, 5))
+    on = _seen(env, 1, np.degrees(np.arctan(np.sqrt(5.0))), (5, 5), kernel)
     assert on == _disc((5, 5), 5, env.shape)
     assert len(on) == 21  # 1 + 4 + 4 + 4 + 8, counted by hand
-    inside = _seen(env, 1, np.degrees(np.arctan(np.sqrt(5.0) - 1e-6)), (5, 5))
+    inside = _seen(env, 1, np.degrees(np.arctan(np.sqrt(5.0) - 1e-6)), (5, 5), kernel)
     assert len(inside) == 13
 
 
-def test_disc_is_clipped_at_the_map_border():
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_disc_is_clipped_at_the_map_border(kernel):
     env = Environment(np.zeros((2, 6, 6), bool), [0, 2], cell_m=2.0)
-    assert _seen(env, 1, 45.0, (0, 0)) == {(0, 0), (0, 1), (1, 0)}
+    assert _seen(env, 1, 45.0, (0, 0), kernel) == {(0, 0), (0, 1), (1, 0)}
 
 
 def test_radius_grows_with_level_and_alpha():
@@ -64,11 +114,12 @@ def test_roof_blocks_the_view_from_above_but_not_from_level_1_under_it():
     assert _seen(env, 1, 80.0, (4, 4)) == _disc((4, 4), ground_radius(env, 1, 80.0) ** 2, (9, 9))
 
 
-def test_full_height_wall_shadow_with_the_corner_rule():
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_full_height_wall_shadow_with_the_corner_rule(kernel):
     occ = np.zeros((2, 11, 8), bool)
     occ[:, 4:7, 3] = True  # wall: x in [3, 4], y in [4, 7], all levels
     env = Environment(occ, [0, 2], cell_m=2.0)
-    seen = _seen(env, 1, 85.0, (5, 1))  # viewpoint at x = 1.5, y = 5.5
+    seen = _seen(env, 1, 85.0, (5, 1), kernel)  # viewpoint at x = 1.5, y = 5.5
     assert (5, 6) not in seen  # straight behind the wall
     # Ray to (2, 4), i.e. (4.5, 2.5): slope -1, crosses x = 3 at y = 4 -- exactly the
     # wall's corner, which the conservative rule counts as touching.
@@ -106,34 +157,19 @@ def test_type1_coverage_only_grows_with_height():
 
 
 @pytest.mark.parametrize("seed", range(6))
-def test_kernel_matches_exact_reference_on_random_grids(seed):
+def test_kernel_matches_its_twin_on_random_grids(seed):
     rng = np.random.default_rng(seed)
     k = int(rng.integers(2, 5))
     occ = rng.random((k, int(rng.integers(3, 8)), int(rng.integers(3, 8)))) < 0.25
     occ[0, 0, 0] = False
     steps = rng.integers(1, 4, k - 1)  # non-uniform level spacing
     env = Environment(occ, np.concatenate([[0], np.cumsum(steps)]), cell_m=1.0)
-    colmask = _kernels.column_masks(env.occ)
-    r, c = env.shape
-    for _ in range(150):
-        i0, i1 = rng.integers(0, r, 2)
-        j0, j1 = rng.integers(0, c, 2)
-        z0, z1 = env.z[rng.integers(0, k, 2)]
-        got = _kernels.segment_free(colmask, env.zlo, env.zhi, i0, j0, z0, i1, j1, z1)
-        assert got == segment_free_ref(env.occ, env.zlo, env.zhi, i0, j0, z0, i1, j1, z1)
     for level in range(1, k):
         for alpha in (40.0, 70.0):
-            fast = coverage(env, level, alpha).matrix.toarray()
-            slow = coverage(env, level, alpha, kernel="python").matrix.toarray()
-            np.testing.assert_array_equal(fast, slow)
-
-
-def test_diagonal_between_two_obstacles_is_blocked():
-    occ = np.zeros((2, 2, 2), bool)
-    occ[:, 0, 1] = occ[:, 1, 0] = True  # the segment (0,0)->(1,1) only grazes both
-    env = Environment(occ, [0, 2])
-    colmask = _kernels.column_masks(env.occ)
-    assert not _kernels.segment_free(colmask, env.zlo, env.zhi, 0, 0, 1.0, 1, 1, 1.0)
+            fast = coverage(env, level, alpha).matrix
+            slow = coverage(env, level, alpha, kernel="python").matrix
+            np.testing.assert_array_equal(fast.indptr, slow.indptr)
+            np.testing.assert_array_equal(fast.indices, slow.indices)
 
 
 def test_bad_alpha_and_level_are_rejected():
@@ -142,6 +178,8 @@ def test_bad_alpha_and_level_are_rejected():
         coverage(env, 1, 90.0)
     with pytest.raises(ValueError, match="level"):
         coverage(env, 0, 60.0)
+    with pytest.raises(ValueError, match="kernel"):
+        coverage(env, 1, 60.0, kernel="fortran")
 
 
 def test_matrix_layout_matches_viewpoint_and_ground_orders():
@@ -154,3 +192,61 @@ def test_matrix_layout_matches_viewpoint_and_ground_orders():
     np.testing.assert_array_equal(cov.ground, np.argwhere(~occ[0]))
     assert cov.matrix.shape == (len(cov.viewpoints), len(cov.ground))
     assert cov.matrix.has_sorted_indices
+
+
+# -- visibility of a map at one field of view -------------------------------------------
+
+
+def _block_env(division=None) -> Environment:
+    """3x5 map, z = 0, 1, 2; a block at level 1 (z in [0.5, 1.5]) over ground cell (1, 3).
+
+    A ray to (1, 3) from level k, d cells away along a row or column, enters the
+    cell's column at z = z_k * 0.5 / d: from level 1, d = 1 touches the block's bottom
+    and d = 2 passes under it; from level 2, d <= 2 touches and d = 3 passes. Diagonal
+    neighbours pass its corner at z >= 0.5. At alpha = 50 deg (r = 1.19 and 2.38
+    cells) no viewpoint sees it; at 70 deg (r = 2.75 and 5.49) (1, 1) at level 1 and
+    (1, 0) at level 2 do, both in columns 0-2.
+    """
+    occ = np.zeros((3, 3, 5), bool)
+    occ[1, 1, 3] = True
+    return Environment(occ, [0, 2, 4], cell_m=2.0, division=division)
+
+
+def _split_at_column_3() -> Division:
+    left = np.zeros((3, 5), bool)
+    left[:, :3] = True
+    return Division((Zone("left", 1, left), Zone("right", 2, ~left)))
+
+
+def test_unseen_ground_cells_at_one_alpha():
+    env = _block_env()
+    assert unseen_ground_cells(env, 50.0).tolist() == [[1, 3]]
+    assert unseen_ground_cells(env, 70.0).shape == (0, 2)
+    # Only the left zone sees the cell, and it belongs to the right zone.
+    divided = _block_env(_split_at_column_3())
+    assert unseen_ground_cells(divided, 70.0).tolist() == [[1, 3]]
+    with pytest.raises(ValueError, match="alpha_deg"):
+        unseen_ground_cells(env, 0.0)
+
+
+def test_validate_visibility_replaces_the_any_fov_check():
+    env = _block_env()
+    with pytest.raises(UncoverableCellError, match="lies under an obstacle at level 1"):
+        validate_world(env)
+    assert validate_visibility(env, 70.0) is env
+    with pytest.raises(UncoverableCellError) as e:
+        validate_visibility(_block_env(_split_at_column_3()), 70.0, source="m.yaml")
+    assert str(e.value) == (
+        "m.yaml: free ground cell (1, 3) cannot be seen from any viewpoint of its zone "
+        "with alpha = 70 deg (1 such cells)"
+    )
+
+
+def test_validate_visibility_runs_the_world_checks_first():
+    occ = np.zeros((2, 3, 3), bool)
+    occ[:, 1, :] = True  # a full-height wall: the far row cannot be reached
+    env = Environment(occ, [0, 2])
+    with pytest.raises(UnreachableCellError, match="^6 free voxels"):
+        validate_visibility(env, 60.0)
+    out = validate_visibility(env, 60.0, unreachable="obstacle")
+    assert out.occ.all(axis=0)[1:].all() and not out.occ[:, 0].any()

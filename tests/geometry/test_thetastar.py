@@ -1,13 +1,15 @@
-"""Theta*: hand-computed geometry, bounds, paths, and the compiled kernel vs a reference.
+"""Theta*: hand-computed geometry, bounds, paths, and the compiled kernels vs their twins.
 
-The reference below is Basic Theta* written from the paper's pseudocode
-(line-of-sight test first, then path 2 or path 1) with heapq and the exact
-rational segment test `segment_free_ref`; it shares no code with the kernels.
+The twin `dicpp.geometry._theta_reference` is Basic Theta* written from the paper's
+pseudocode (line-of-sight test first, then path 2 or path 1) with heapq and the
+exact rational segment test; it shares no code with the kernels. Both run the
+hand-computed cases; on random grids their distances agree to 1e-9. The bounds come
+from oracles written here: 26-connected Dijkstra by scipy and the visibility graph.
 """
 
 from __future__ import annotations
 
-import heapq
+import inspect
 import math
 
 import numpy as np
@@ -16,11 +18,13 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
 from dicpp.errors import UnreachableCellError
-from dicpp.geometry import _segment_kernels as _kernels
+from dicpp.geometry import _segment_kernels, _segment_reference, _theta_reference
 from dicpp.geometry import _theta_kernels as tk
-from dicpp.geometry._segment_reference import segment_free_ref
+from dicpp.geometry.grid import column_masks, level_tables
 from dicpp.geometry.thetastar import distance_matrix, path_length, theta_star
 from dicpp.world import Environment
+
+TWINS = [tk, _theta_reference]
 
 NEIGHBOURS = [
     (dk, di, dj)
@@ -36,6 +40,7 @@ class RefGrid:
 
     def __init__(self, env: Environment):
         self.occ = np.asarray(env.occ)
+        self.colmask = column_masks(self.occ)
         self.z = [float(v) for v in env.z]
         self.zlo, self.zhi = env.zlo, env.zhi
         self.shape = self.occ.shape
@@ -48,8 +53,8 @@ class RefGrid:
             self._seg[key] = bool(
                 not self.occ[k0, i0, j0]
                 and not self.occ[k1, i1, j1]
-                and segment_free_ref(
-                    self.occ, self.zlo, self.zhi, i0, j0, self.z[k0], i1, j1, self.z[k1]
+                and _segment_reference.segment_free(
+                    self.colmask, self.zlo, self.zhi, i0, j0, self.z[k0], i1, j1, self.z[k1]
                 )
             )
         return self._seg[key]
@@ -71,37 +76,17 @@ class RefGrid:
         return (v[0] * self.shape[1] + v[1]) * self.shape[2] + v[2]
 
 
-def theta_star_ref(grid: RefGrid, source):
-    """Basic Theta* with re-opening and chain-length g (see dicpp.geometry._theta_kernels)."""
-    source = tuple(int(v) for v in source)
-    g = {source: 0.0}
-    parent = {source: None}
-    heap = [(0.0, grid.flat(source), source)]
-    while heap:
-        gs, _, s = heapq.heappop(heap)
-        if gs > g[s]:
-            continue  # stale entry
-        p = parent[s]
-        for t in grid.neighbours(s):
-            if p is not None and grid.free(p, t):
-                cand, par = g[p] + grid.dist(p, t), p
-            else:
-                cand, par = gs + grid.dist(s, t), s
-            if cand < g.get(t, math.inf):
-                g[t] = cand
-                parent[t] = par
-                heapq.heappush(heap, (cand, grid.flat(t), t))
-
-    def length(v):
-        return 0.0 if parent[v] is None else length(parent[v]) + grid.dist(parent[v], v)
-
-    out = np.full(grid.shape, np.inf)
-    for v in g:
-        out[v] = length(v)
-    return out, parent
+def search(twin, env: Environment, source):
+    """(g, parent) as (K, R, C) arrays of ``twin``'s Theta* with its own move masks."""
+    cm = column_masks(env.occ)
+    moves = twin.move_masks(cm, env.zlo, env.zhi, ~env.occ, env.z, tk.OFFSETS)
+    src = int(np.ravel_multi_index(tuple(source), env.occ.shape))
+    sat = level_tables(env.occ)
+    g, parent = twin.theta_star_from(cm, sat, env.zlo, env.zhi, moves, env.z, tk.OFFSETS, src)
+    return g.reshape(env.occ.shape), parent.reshape(env.occ.shape)
 
 
-def dijkstra26_ref(grid: RefGrid, source) -> np.ndarray:
+def dijkstra26_scipy(grid: RefGrid, source) -> np.ndarray:
     """26-connected grid distances by scipy on a graph built with the exact test."""
     nk, nr, nc = grid.shape
     rows, cols, w = [], [], []
@@ -155,8 +140,11 @@ def euclid(env: Environment, a, b) -> float:
 def assert_path_ok(env: Environment, path, start, end, length):
     path = np.asarray(path)
     assert path[0].tolist() == list(start) and path[-1].tolist() == list(end)
+    cm = column_masks(env.occ)
     for (k0, i0, j0), (k1, i1, j1) in zip(path[:-1], path[1:], strict=True):
-        assert segment_free_ref(env.occ, env.zlo, env.zhi, i0, j0, env.z[k0], i1, j1, env.z[k1])
+        assert _segment_reference.segment_free(
+            cm, env.zlo, env.zhi, i0, j0, env.z[k0], i1, j1, env.z[k1]
+        )
     assert path_length(env, path) == pytest.approx(length, abs=1e-9)
 
 
@@ -247,7 +235,8 @@ def test_low_wall_is_flown_over_clear_of_its_top_edge():
     path = res.path_to((2, 1, 6))
     assert path.tolist() == [[1, 1, 0], [2, 1, 4], [2, 1, 6]]
     assert_path_ok(env, path, (1, 1, 0), (2, 1, 6), want)
-    assert not segment_free_ref(env.occ, env.zlo, env.zhi, 1, 0, 1.0, 1, 5, 2.0)
+    cm = column_masks(env.occ)
+    assert not _segment_reference.segment_free(cm, env.zlo, env.zhi, 1, 0, 1.0, 1, 5, 2.0)
 
 
 def test_diagonal_squeeze_between_obstacles_is_blocked():
@@ -288,11 +277,63 @@ def test_closed_room_is_unreachable():
     assert np.isfinite(res.g[~inside & ~occ]).all()
 
 
+# -- the twins on the hand-computed cases -------------------------------------------
+
+
+def test_twins_share_names_and_signatures():
+    for name in _theta_reference.__all__:
+        kernel = getattr(tk, name).py_func
+        ref = getattr(_theta_reference, name)
+        assert list(inspect.signature(kernel).parameters) == list(inspect.signature(ref).parameters)
+
+
+@pytest.mark.parametrize("twin", TWINS, ids=["kernel", "reference"])
+def test_twins_on_the_hand_computed_cases(twin):
+    # The geometry of each case is worked out in the tests above.
+    occ = np.zeros((3, 5, 5), bool)
+    occ[:, 2, 2] = True
+    g, parent = search(twin, Environment(occ, [0, 2, 4], cell_m=2.0), (1, 2, 0))
+    assert g[1, 2, 4] == pytest.approx(2 * math.sqrt(5), abs=1e-9)
+    assert g[1, 2, 0] == 0.0 and parent[1, 2, 0] == -1
+    occ = np.zeros((2, 7, 7), bool)
+    occ[:, :, 3] = True
+    occ[:, 3, 3] = False
+    wall = Environment(occ, [0, 2], cell_m=2.0)
+    assert search(twin, wall, (1, 0, 2))[0][1, 0, 4] == pytest.approx(8.0, abs=1e-9)
+    assert search(twin, wall, (1, 0, 0))[0][1, 0, 6] == pytest.approx(2 + 2 * math.sqrt(13))
+    occ = np.zeros((4, 3, 7), bool)
+    occ[:2, :, 3] = True
+    low = Environment(occ, [0, 2, 4, 6], cell_m=2.0)
+    assert search(twin, low, (1, 1, 0))[0][2, 1, 6] == pytest.approx(math.sqrt(17) + 2)
+    occ = np.zeros((3, 4, 4), bool)
+    occ[:, 0, 1] = occ[:, 1, 0] = True
+    g, parent = search(twin, Environment(occ, [0, 2, 4], cell_m=2.0), (1, 0, 0))
+    assert np.isfinite(g).sum() == 3 and (parent[np.isinf(g)] == -1).all()
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_twins_agree_on_random_grids(seed):
+    env = random_env(30 + seed, shape=(3, 6, 6), fill=0.3)
+    free = np.argwhere(~env.occ)
+    cm = column_masks(env.occ)
+    kernel_moves = tk.move_masks(cm, env.zlo, env.zhi, ~env.occ, env.z, tk.OFFSETS)
+    ref_moves = _theta_reference.move_masks(cm, env.zlo, env.zhi, ~env.occ, env.z, tk.OFFSETS)
+    np.testing.assert_array_equal(kernel_moves, ref_moves)
+    for src in free[np.random.default_rng(seed).choice(len(free), size=3, replace=False)]:
+        g, _ = search(tk, env, src)
+        ref, _ = search(_theta_reference, env, src)
+        np.testing.assert_allclose(g, ref, rtol=0, atol=1e-9)
+        flat = int(np.ravel_multi_index(tuple(src), env.occ.shape))
+        d, _ = tk.dijkstra26_from(kernel_moves, env.z, tk.OFFSETS, flat)
+        d_ref, _ = _theta_reference.dijkstra26_from(ref_moves, env.z, tk.OFFSETS, flat)
+        np.testing.assert_allclose(d, d_ref, rtol=0, atol=1e-9)
+
+
 # -- properties on random grids -------------------------------------------------------
 
 
 @pytest.mark.parametrize("seed", range(4))
-def test_kernel_matches_reference_and_bounds(seed):
+def test_kernel_matches_its_twin_and_bounds(seed):
     env = random_env(seed)
     grid = RefGrid(env)
     free = np.argwhere(~env.occ)
@@ -300,9 +341,9 @@ def test_kernel_matches_reference_and_bounds(seed):
     for src in free[rng.choice(len(free), size=3, replace=False)]:
         src = tuple(int(v) for v in src)
         res = theta_star(env, src)
-        ref, _ = theta_star_ref(grid, src)
+        ref, _ = search(_theta_reference, env, src)
         np.testing.assert_allclose(res.g, ref, rtol=0, atol=1e-9)
-        d26 = dijkstra26_ref(grid, src)
+        d26 = dijkstra26_scipy(grid, src)
         vg = visibility_graph_ref(grid, src)
         k, i, j = np.indices(env.occ.shape)
         eu = np.sqrt((i - src[1]) ** 2 + (j - src[2]) ** 2 + (env.z[k] - env.z[src[0]]) ** 2)
@@ -316,22 +357,29 @@ def test_kernel_matches_reference_and_bounds(seed):
             assert_path_ok(env, res.path_to(tgt), src, tgt, res.g[tuple(tgt)])
 
 
+@pytest.mark.parametrize("twin", TWINS, ids=["kernel", "reference"])
 @pytest.mark.parametrize("seed", range(2))
-def test_dijkstra_kernel_matches_scipy(seed):
+def test_dijkstra_matches_scipy(twin, seed):
     env = random_env(10 + seed, shape=(3, 7, 6))
     grid = RefGrid(env)
-    cm = _kernels.column_masks(env.occ)
-    moves = tk.move_masks(cm, env.zlo, env.zhi, ~env.occ, env.z, tk.OFFSETS)
+    cm = column_masks(env.occ)
+    moves = twin.move_masks(cm, env.zlo, env.zhi, ~env.occ, env.z, tk.OFFSETS)
     src = (1, 3, 3) if not env.occ[1, 3, 3] else (0, 0, 0)
-    g, parent = tk.dijkstra26_from(moves, env.z, tk.OFFSETS, grid.flat(src))
-    np.testing.assert_allclose(g.reshape(env.occ.shape), dijkstra26_ref(grid, src), atol=1e-9)
+    g, parent = twin.dijkstra26_from(moves, env.z, tk.OFFSETS, grid.flat(src))
+    np.testing.assert_allclose(g.reshape(env.occ.shape), dijkstra26_scipy(grid, src), atol=1e-9)
+    # The parents describe shortest paths: every reached voxel's g is its parent's plus a step.
+    for v in np.flatnonzero(parent >= 0):
+        a = np.unravel_index(int(parent[v]), env.occ.shape)
+        b = np.unravel_index(int(v), env.occ.shape)
+        assert g[v] == pytest.approx(g[parent[v]] + grid.dist(a, b), abs=1e-12)
 
 
-def test_move_masks_match_exact_segment_test():
+@pytest.mark.parametrize("twin", TWINS, ids=["kernel", "reference"])
+def test_move_masks_match_exact_segment_test(twin):
     env = random_env(7, shape=(3, 5, 6), fill=0.35)
     grid = RefGrid(env)
-    cm = _kernels.column_masks(env.occ)
-    moves = tk.move_masks(cm, env.zlo, env.zhi, ~env.occ, env.z, tk.OFFSETS)
+    cm = column_masks(env.occ)
+    moves = twin.move_masks(cm, env.zlo, env.zhi, ~env.occ, env.z, tk.OFFSETS)
     for v in np.ndindex(env.occ.shape):
         want = 0
         if not env.occ[v]:
@@ -346,14 +394,14 @@ def test_box_fast_path_never_changes_a_segment_answer():
     rng = np.random.default_rng(3)
     for seed in range(3):
         env = random_env(20 + seed, shape=(4, 12, 12), fill=0.15)
-        cm = _kernels.column_masks(env.occ)
-        sat = tk.level_tables(env.occ)
+        cm = column_masks(env.occ)
+        sat = level_tables(env.occ)
         accepted = 0
         for _ in range(400):
             k0, k1 = rng.integers(0, 4, size=2)
             i0, j0, i1, j1 = rng.integers(0, 12, size=4)
             args = (env.zlo, env.zhi, i0, j0, env.z[k0], i1, j1, env.z[k1])
-            exact = _kernels.segment_free(cm, *args)
+            exact = _segment_kernels.segment_free(cm, *args)
             if tk._box_free(sat, *args):
                 accepted += 1
                 assert exact

@@ -7,6 +7,7 @@ hand-made tiny coverage sets.
 
 from __future__ import annotations
 
+import inspect
 import itertools
 import math
 from dataclasses import dataclass
@@ -15,13 +16,14 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+from dicpp.planning import _artgallery_kernels, _artgallery_reference
 from dicpp.planning.artgallery import (
     CoverInputError,
-    _greedy_kernel,
-    _greedy_reference,
     art_gallery,
     greedy_set_cover,
 )
+
+TWINS = [_artgallery_kernels, _artgallery_reference]
 
 # ----------------------------------------------------------------------------- helpers
 
@@ -132,15 +134,38 @@ def test_classic_instance_where_greedy_is_not_optimal():
     assert exact_optimum(dense, np.ones(14, bool), np.ones(5, bool)) == 2
 
 
-def test_kernel_agrees_with_numpy_reference_on_larger_instances():
+def test_twins_share_names_and_signatures():
+    for name in _artgallery_reference.__all__:
+        kernel = getattr(_artgallery_kernels, name).py_func
+        ref = getattr(_artgallery_reference, name)
+        assert list(inspect.signature(kernel).parameters) == list(inspect.signature(ref).parameters)
+
+
+@pytest.mark.parametrize("twin", TWINS, ids=["kernel", "reference"])
+@pytest.mark.parametrize("case", range(20))
+def test_twins_equal_brute_force_greedy(twin, case):
+    rng = np.random.default_rng(4000 + case)
+    n, m = int(rng.integers(1, 16)), int(rng.integers(1, 21))
+    dense, tgt, cand = random_instance(rng, n, m, rng.uniform(0.05, 0.6), masked=case % 2 == 1)
+    seed = int(rng.integers(0, 2**31))
+    csr = sp.csr_matrix(dense)
+    pri = np.random.default_rng(seed).permutation(n).astype(np.int64)
+    chosen, gains, unc = twin.greedy(csr.indptr, csr.indices, m, tgt, cand, pri)
+    want_chosen, want_gains, want_unc = brute_greedy(dense, tgt, cand, seed)
+    assert chosen.tolist() == want_chosen
+    assert gains.tolist() == want_gains
+    assert np.flatnonzero(unc).tolist() == want_unc
+
+
+def test_kernel_agrees_with_its_twin_on_larger_instances():
     rng = np.random.default_rng(7)
     for case in range(8):
         n, m = int(rng.integers(50, 300)), int(rng.integers(50, 250))
         dense, tgt, cand = random_instance(rng, n, m, rng.uniform(0.005, 0.2), masked=case % 2)
         csr = sp.csr_matrix(dense)
         pri = np.random.default_rng(case).permutation(n).astype(np.int64)
-        a = _greedy_kernel(csr.indptr, csr.indices, m, tgt, cand, pri)
-        b = _greedy_reference(csr.indptr, csr.indices, m, tgt, cand, pri)
+        a = _artgallery_kernels.greedy(csr.indptr, csr.indices, m, tgt, cand, pri)
+        b = _artgallery_reference.greedy(csr.indptr, csr.indices, m, tgt, cand, pri)
         for x, y in zip(a, b, strict=True):
             np.testing.assert_array_equal(x, y)
 

@@ -1,21 +1,23 @@
 """Tests of dicpp.planning.tour.validate and its kernels (dicpp.planning._tour_kernels).
 
-Expected answers: coverage of a tiny map worked out by hand (the geometry is in the
-comments), the exact rational segment test of dicpp.geometry._segment_reference for everything
-else, and tours corrupted one way at a time, each of which must be rejected by the
-check that names it.
+The kernels and their twins (dicpp.planning._tour_reference, exact rational segment
+test) run the same cases. Expected answers: coverage of a tiny map worked out by hand
+(the geometry is in the comments), the twins' agreement on random maps, and tours
+corrupted one way at a time, each of which must be rejected by the check that names it.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import inspect
 
 import numpy as np
 import pytest
 
-from dicpp.geometry import _segment_kernels as _kernels
+from dicpp.geometry.grid import column_masks, voxel_grid
 from dicpp.geometry.sensing import coverage
 from dicpp.planning import _tour_kernels as tk
+from dicpp.planning import _tour_reference as tr
 from dicpp.planning.artgallery import art_gallery
 from dicpp.planning.tour import (
     KIND_COVER,
@@ -77,32 +79,60 @@ def corrupt(tour, **changes):
     return dataclasses.replace(tour, **changes)
 
 
+def seen_by(env, points, alpha, required):
+    """Reference coverage of ``required`` from ``points`` (exact segment test)."""
+    pts, zs, radii = kernel_args(env, points, alpha)
+    return tr.covered_mask(column_masks(env.occ), env.zlo, env.zhi, pts, zs, radii, required)
+
+
+TWINS = pytest.mark.parametrize("twin", [tk, tr], ids=["kernel", "reference"])
+
+
 # ----------------------------------------------------------------------------- kernels
 
 
-def test_covered_mask_matches_hand_computed_coverage():
+def test_twins_share_names_and_signatures():
+    for name in tr.__all__:
+        kernel = getattr(tk, name).py_func
+        ref = getattr(tr, name)
+        assert list(inspect.signature(kernel).parameters) == list(inspect.signature(ref).parameters)
+
+
+@TWINS
+def test_covered_mask_matches_hand_computed_coverage(twin):
     env = pillar_env()
     pts, zs, radii = kernel_args(env, [P1, P2], 45.0)
     required = np.ascontiguousarray(env.free_ground)
-    colmask = _kernels.column_masks(env.occ)
-    got = tk.covered_mask(colmask, env.zlo, env.zhi, pts, zs, radii, required)
-    ref = tk.covered_mask_ref(env.occ, env.zlo, env.zhi, pts, zs, radii, required)
+    colmask = column_masks(env.occ)
+    got = twin.covered_mask(colmask, env.zlo, env.zhi, pts, zs, radii, required)
     np.testing.assert_array_equal(got, SEEN)
-    np.testing.assert_array_equal(ref, SEEN)
 
 
-def test_covered_mask_only_reports_required_cells():
+@TWINS
+def test_covered_mask_only_reports_required_cells(twin):
     env = pillar_env()
     pts, zs, radii = kernel_args(env, [P1, P2], 45.0)
     required = cells((2, 1), (2, 3), (0, 0))
-    got = tk.covered_mask(
-        _kernels.column_masks(env.occ), env.zlo, env.zhi, pts, zs, radii, required
-    )
+    got = twin.covered_mask(column_masks(env.occ), env.zlo, env.zhi, pts, zs, radii, required)
     np.testing.assert_array_equal(got, cells((2, 1)))
 
 
+@TWINS
+def test_first_blocked_segment_of_a_hand_made_polyline(twin):
+    env = wall_env()  # the wall: column 4, rows 0..4, all levels
+    # (1, 1, 2) -> (1, 6, 2) -> (1, 6, 6) -> (1, 1, 6) -> (1, 1, 2): the first three legs
+    # go round the wall through the gap, the last one crosses it.
+    verts = np.array([[1, 1, 2], [1, 6, 2], [1, 6, 6], [1, 1, 6], [1, 1, 2]])
+    ii, jj = np.ascontiguousarray(verts[:, 1]), np.ascontiguousarray(verts[:, 2])
+    zz = np.ascontiguousarray(env.z[verts[:, 0]])
+    cm = column_masks(env.occ)
+    assert twin.first_blocked_segment(cm, env.zlo, env.zhi, ii, jj, zz) == 3
+    assert twin.first_blocked_segment(cm, env.zlo, env.zhi, ii[:4], jj[:4], zz[:4]) == -1
+    assert twin.first_blocked_segment(cm, env.zlo, env.zhi, ii[:1], jj[:1], zz[:1]) == -1
+
+
 @pytest.mark.parametrize("seed", range(6))
-def test_kernels_agree_with_references_on_random_maps(seed):
+def test_kernels_agree_with_their_twins_on_random_maps(seed):
     rng = np.random.default_rng(seed)
     occ = rng.random((4, 6, 7)) < 0.25
     occ[0, 0, 0] = False
@@ -112,9 +142,9 @@ def test_kernels_agree_with_references_on_random_maps(seed):
     alpha = float(rng.uniform(20, 80))
     pts, zs, radii = kernel_args(env, points, alpha)
     required = np.ascontiguousarray(rng.random((6, 7)) < 0.8)
-    colmask = _kernels.column_masks(occ)
+    colmask = column_masks(occ)
     got = tk.covered_mask(colmask, env.zlo, env.zhi, pts, zs, radii, required)
-    ref = tk.covered_mask_ref(occ, env.zlo, env.zhi, pts, zs, radii, required)
+    ref = tr.covered_mask(colmask, env.zlo, env.zhi, pts, zs, radii, required)
     np.testing.assert_array_equal(got, ref)
 
     # Random polylines: the first blocked segment, if any, is the same.
@@ -124,7 +154,7 @@ def test_kernels_agree_with_references_on_random_maps(seed):
         zz = np.ascontiguousarray(env.z[verts[:, 0]])
         assert tk.first_blocked_segment(
             colmask, env.zlo, env.zhi, ii, jj, zz
-        ) == tk.first_blocked_segment_ref(occ, env.zlo, env.zhi, ii, jj, zz)
+        ) == tr.first_blocked_segment(colmask, env.zlo, env.zhi, ii, jj, zz)
 
 
 # ----------------------------------------------------------------------------- coverage
@@ -175,8 +205,7 @@ def test_validate_rejects_a_dropped_covering_point(wall_tour):
     # The last greedy choice has a positive gain: without it some cells are unseen.
     rest = tour.points[:-1]
     short = tour_from_sequence(table, table.rows(rest), zone="west", levels=(1,))
-    pts, zs, radii = kernel_args(env, rest, 45.0)
-    seen = tk.covered_mask_ref(env.occ, env.zlo, env.zhi, pts, zs, radii, env.free_ground)
+    seen = seen_by(env, rest, 45.0, env.free_ground)
     missing = np.argwhere(env.free_ground & ~seen)
     assert len(missing) > 0
     i, j = missing[0]
@@ -208,8 +237,7 @@ def polyline_length(env, poly):
 
 
 def ab_cells(env):
-    pts, zs, radii = kernel_args(env, [A, B], 45.0)
-    return tk.covered_mask_ref(env.occ, env.zlo, env.zhi, pts, zs, radii, env.free_ground)
+    return seen_by(env, [A, B], 45.0, env.free_ground)
 
 
 def test_ab_tour_is_valid_and_detours(ab_tour):
@@ -347,8 +375,8 @@ def test_validate_a_builtin_map_tour_and_agree_with_sensing():
     env = load_builtin("A")
     ag = art_gallery(coverage(env, 1, 85.0), np.ones(env.shape, bool), seed=0)
     pts, zs, radii = kernel_args(env, ag.viewpoints, 85.0)
-    colmask = _kernels.column_masks(env.occ)
-    seen = tk.covered_mask(colmask, env.zlo, env.zhi, pts, zs, radii, env.free_ground.copy())
+    grid = voxel_grid(env)
+    seen = tk.covered_mask(grid.colmask, grid.zlo, grid.zhi, pts, zs, radii, env.free_ground.copy())
     np.testing.assert_array_equal(seen, ag.covered)  # two ray casters, one answer
     table = PointTable.build(env, ag.viewpoints)
     tour = tour_from_sequence(table, table.rows(ag.viewpoints), zone="map", levels=(1,))

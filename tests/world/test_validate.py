@@ -194,6 +194,16 @@ def test_ground_under_level_1_obstacle_is_uncoverable():
     assert "(2 such cells)" in msg and "\n" not in msg
 
 
+def test_visibility_can_be_left_to_the_caller():
+    # dicpp.geometry.sensing.validate_visibility checks it at one alpha instead.
+    occ = np.zeros((3, 4, 5), bool)
+    occ[1, 1, 2] = True
+    env = Environment(occ, [0, 2, 4])
+    with pytest.raises(UncoverableCellError):
+        validate(env)
+    assert validate(env, any_fov=False) is env
+
+
 def test_buildings_hide_nothing():
     occ = np.zeros((3, 4, 5), bool)
     occ[:2, 1:3, 1:3] = True  # obstacles on the ground are not cells to cover
