@@ -47,7 +47,7 @@ report: $(STAMP)
 	$(PY) -m dicpp.report results/runs/thesis --out results/report
 
 # Compiled kernels are cached in dicpp/__pycache__/numba-<digest of every kernel source>/
-# (dicpp/geometry/_jit.py): an edit to any kernel compiles all of them afresh, so no stale
+# (dicpp/_jit.py): an edit to any kernel compiles all of them afresh, so no stale
 # code can load and nothing needs cleaning. The directories of earlier sources only take
 # disk space; this removes them all (the next run compiles again).
 clean-cache:

@@ -4,7 +4,7 @@ Everything here reads an `Environment` and nothing above it. The compiled form o
 an environment (`VoxelGrid`: column bit masks, slab bounds, level tables, move
 masks) is built once per environment by `voxel_grid` and shared by sensing, Theta*
 and tour validation. Compiled kernels live in private ``_x_kernels.py`` modules,
-decorated by `dicpp.geometry._jit.kernel` (numba's cache keyed on every kernel
+decorated by `dicpp._jit.kernel` (numba's cache keyed on every kernel
 source), each with a plain-Python ``_x_reference.py`` twin of the same names and
 signatures that the tests run on the same cases.
 

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dicpp.geometry._jit import kernel
+from dicpp._jit import kernel
 
 __all__ = ["Z_EPS", "segment_free"]
 

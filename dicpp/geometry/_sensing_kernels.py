@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from dicpp.geometry._jit import kernel
+from dicpp._jit import kernel
 from dicpp.geometry._segment_kernels import segment_free
 
 __all__ = ["coverage_csr", "disc_offsets"]

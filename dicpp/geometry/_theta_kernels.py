@@ -45,7 +45,7 @@ import math
 import numpy as np
 from numba import prange
 
-from dicpp.geometry._jit import kernel
+from dicpp._jit import kernel
 from dicpp.geometry._segment_kernels import Z_EPS, segment_free
 
 __all__ = [

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dicpp.geometry._jit import kernel
+from dicpp._jit import kernel
 from dicpp.geometry._segment_kernels import segment_free
 
 __all__ = ["R_EPS", "covered_mask", "first_blocked_segment"]

@@ -1,6 +1,6 @@
 """numba's cache follows every kernel source: an edit anywhere can never load stale code.
 
-`dicpp.geometry._jit.kernel` caches compiled kernels in a directory named by a digest
+`dicpp._jit.kernel` caches compiled kernels in a directory named by a digest
 of all kernel sources. Checked here on temporary copies (never by editing the
 package): the digest changes with any kernel byte and only then, every kernel of the
 package is cached there, and end to end a kernel calling one from another file picks
@@ -20,8 +20,8 @@ from pathlib import Path
 import pytest
 from numba.core.registry import CPUDispatcher
 
-from dicpp.geometry import _jit
-from dicpp.geometry._jit import kernel_cache_dir, kernel_sources, sources_digest
+from dicpp import _jit
+from dicpp._jit import kernel_cache_dir, kernel_sources, sources_digest
 
 
 @pytest.fixture()
@@ -108,7 +108,7 @@ def test_kernel_modules_import_only_what_the_digest_covers():
 
 CALLEE = """
 from pathlib import Path
-from dicpp.geometry._jit import kernel, kernel_cache_dir
+from dicpp._jit import kernel, kernel_cache_dir
 import numba
 
 CACHE = kernel_cache_dir(Path(__file__).parent)
