@@ -1,4 +1,4 @@
-"""Atomic writes: the file's mode follows the umask, like a plain open() would."""
+"""Atomic writes (dicpp._atomic): all or nothing, and the mode a plain open() would give."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import stat
 
 import pytest
 
-from dicpp._atomic import write_text_atomic
+from dicpp._atomic import atomic_file, write_text_atomic
 
 
 @pytest.mark.parametrize("umask", [0o022, 0o077, 0o002])
@@ -21,3 +21,13 @@ def test_written_file_mode_follows_umask(tmp_path, umask):
         os.umask(old)
     mode = stat.S_IMODE((tmp_path / "a.txt").stat().st_mode)
     assert mode == stat.S_IMODE((tmp_path / "b.txt").stat().st_mode) == 0o666 & ~umask
+
+
+def test_atomic_file_keeps_the_earlier_file_on_error(tmp_path):
+    path = tmp_path / "f.txt"
+    path.write_text("old")
+    with pytest.raises(ValueError, match="boom"):
+        with atomic_file(path, "w") as fh:
+            fh.write("new, half written")
+            raise ValueError("boom")
+    assert path.read_text() == "old" and os.listdir(tmp_path) == ["f.txt"]

@@ -31,7 +31,8 @@ from dicpp.io.mcap_log import read_config, read_logs, read_tours
 from dicpp.io.results import ROW_COLUMNS, read_rows, read_waypoints, tour_from_waypoints
 from dicpp.planning.options import PlanOptions
 from dicpp.planning.tour import TourValidationError, validate
-from dicpp.world import Division, Environment, Zone, save
+from dicpp.world import Environment, save
+from tests.maps import split_at_column
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -43,9 +44,7 @@ def small_env() -> Environment:
     occ[0:3, 8:10, 1:3] = True
     occ[2:, 4:8, 10:14] = True
     occ[0:2, 4, 10] = True
-    west = np.zeros((12, 16), bool)
-    west[:, :8] = True
-    div = Division((Zone("west", 1, west), Zone("east", 2, ~west)))
+    div = split_at_column((12, 16), 8)
     return Environment(occ, [0, 2, 4, 6], cell_m=2.0, name="small", division=div)
 
 

@@ -15,6 +15,7 @@ import pytest
 from dicpp.geometry import _segment_kernels, _segment_reference
 from dicpp.geometry.grid import column_masks
 from dicpp.world import Environment
+from tests.maps import open_field
 
 TWINS = [_segment_kernels, _segment_reference]
 
@@ -46,7 +47,7 @@ def test_diagonal_between_two_obstacles_is_blocked(twin):
     assert not free(twin, env, 0, 0, 1, 1, 1, 1)
     occ[:, 1, 0] = False  # one obstacle left: its corner is still touched
     assert not free(twin, Environment(occ, [0, 2]), 0, 0, 1, 1, 1, 1)
-    assert free(twin, Environment(np.zeros((2, 2, 2), bool), [0, 2]), 0, 0, 1, 1, 1, 1)
+    assert free(twin, open_field(2, 2, 2), 0, 0, 1, 1, 1, 1)
 
 
 def test_pillar_blocks_through_and_not_beside(twin):

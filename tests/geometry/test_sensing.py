@@ -19,8 +19,9 @@ from dicpp.geometry.sensing import (
     unseen_ground_cells,
     validate_visibility,
 )
-from dicpp.world import Division, Environment, Zone
+from dicpp.world import Division, Environment
 from dicpp.world import validate as validate_world
+from tests.maps import open_field, split_at_column
 
 KERNELS = ["numba", "python"]
 
@@ -78,7 +79,7 @@ def test_coverage_csr_of_a_hand_made_case(twin):
 
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_open_field_sees_exactly_the_disc_including_its_boundary(kernel):
-    env = Environment(np.zeros((2, 11, 11), bool), [0, 2], cell_m=2.0)  # z1 = 1 cell
+    env = open_field(2, 11, 11, cell_m=2.0)  # z1 = 1 cell
     # r = sqrt(5): the 8 lattice points at squared distance 5 lie on the boundary.
     on = _seen(env, 1, np.degrees(np.arctan(np.sqrt(5.0))), (5, 5), kernel)
     assert on == _disc((5, 5), 5, env.shape)
@@ -89,12 +90,12 @@ def test_open_field_sees_exactly_the_disc_including_its_boundary(kernel):
 
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_disc_is_clipped_at_the_map_border(kernel):
-    env = Environment(np.zeros((2, 6, 6), bool), [0, 2], cell_m=2.0)
+    env = open_field(2, 6, 6, cell_m=2.0)
     assert _seen(env, 1, 45.0, (0, 0), kernel) == {(0, 0), (0, 1), (1, 0)}
 
 
 def test_radius_grows_with_level_and_alpha():
-    env = Environment(np.zeros((4, 30, 30), bool), [0, 2, 4, 6], cell_m=2.0)
+    env = open_field(4, 30, 30, cell_m=2.0)
     assert ground_radius(env, 3, 60.0) == pytest.approx(3 * np.tan(np.radians(60.0)))
     sizes = [[len(_seen(env, k, a, (15, 15))) for a in (30.0, 45.0, 60.0)] for k in (1, 2, 3)]
     sizes = np.array(sizes)
@@ -173,7 +174,7 @@ def test_kernel_matches_its_twin_on_random_grids(seed):
 
 
 def test_bad_alpha_and_level_are_rejected():
-    env = Environment(np.zeros((2, 3, 3), bool), [0, 2])
+    env = open_field(2, 3, 3)
     with pytest.raises(ValueError, match="alpha_deg"):
         coverage(env, 1, 90.0)
     with pytest.raises(ValueError, match="level"):
@@ -213,9 +214,7 @@ def _block_env(division=None) -> Environment:
 
 
 def _split_at_column_3() -> Division:
-    left = np.zeros((3, 5), bool)
-    left[:, :3] = True
-    return Division((Zone("left", 1, left), Zone("right", 2, ~left)))
+    return split_at_column((3, 5), 3, names=("left", "right"))
 
 
 def test_unseen_ground_cells_at_one_alpha():

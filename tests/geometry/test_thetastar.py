@@ -23,6 +23,7 @@ from dicpp.geometry import _theta_kernels as tk
 from dicpp.geometry.grid import column_masks, level_tables
 from dicpp.geometry.thetastar import distance_matrix, path_length, theta_star
 from dicpp.world import Environment
+from tests.maps import open_field
 
 TWINS = [tk, _theta_reference]
 
@@ -152,7 +153,7 @@ def assert_path_ok(env: Environment, path, start, end, length):
 
 
 def test_free_space_is_euclidean():
-    env = Environment(np.zeros((4, 9, 11), bool), [0, 2, 3, 7], cell_m=2.0)  # z = 0, 1, 1.5, 3.5
+    env = open_field(4, 9, 11, heights_m=[0, 2, 3, 7], cell_m=2.0)  # z = 0, 1, 1.5, 3.5
     rng = np.random.default_rng(0)
     k, i, j = np.indices(env.occ.shape)
     for _ in range(3):
@@ -475,7 +476,7 @@ def test_bad_points_are_named():
 
 
 def test_path_length_uses_level_altitudes():
-    env = Environment(np.zeros((3, 2, 5), bool), [0, 2, 6], cell_m=2.0)  # z = 0, 1, 3
+    env = open_field(3, 2, 5, heights_m=[0, 2, 6], cell_m=2.0)  # z = 0, 1, 3
     assert path_length(env, [[0, 0, 0], [2, 0, 4], [2, 1, 4]]) == pytest.approx(6.0)
     assert path_length(env, [[1, 1, 1]]) == 0.0
     with pytest.raises(ValueError, match="path"):
@@ -483,6 +484,6 @@ def test_path_length_uses_level_altitudes():
 
 
 def test_distance_matrix_of_no_points_is_empty():
-    env = Environment(np.zeros((2, 3, 3), bool), [0, 2])
+    env = open_field(2, 3, 3)
     dm = distance_matrix(env, [])
     assert dm.D.shape == (0, 0) and dm.points.shape == (0, 3)

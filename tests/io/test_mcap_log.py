@@ -43,8 +43,8 @@ CONFIG = "env:\n  name: walls\nfov:\n  alpha_deg: 60.0\nseed: 0\n"
 
 
 @pytest.fixture(scope="module")
-def mcap_file(case, tmp_path_factory):
-    env, tours = case
+def mcap_file(walls_tours, tmp_path_factory):
+    env, tours = walls_tours
     path = tmp_path_factory.mktemp("mcap") / "log.mcap"
     clock = iter(range(1_000, 10**6, 1_000))
     with McapLog(path, clock=lambda: next(clock)) as log:
@@ -65,8 +65,8 @@ def raw_messages(path):
         return [(s, c, json.loads(m.data)) for s, c, m in make_reader(fh).iter_messages()]
 
 
-def test_mcap_tours_round_trip_exactly(mcap_file, case):
-    env, tours = case
+def test_mcap_tours_round_trip_exactly(mcap_file, walls_tours):
+    env, tours = walls_tours
     back = read_tours(mcap_file)
     assert list(back) == list(tours)
     for key, tour in tours.items():
@@ -83,8 +83,8 @@ def test_mcap_tours_round_trip_exactly(mcap_file, case):
         assert json.loads(t.metadata["levels"]) == list(tour.levels)
 
 
-def test_mcap_channels_schemas_and_encodings(mcap_file, case):
-    env, tours = case
+def test_mcap_channels_schemas_and_encodings(mcap_file, walls_tours):
+    env, tours = walls_tours
     with open(mcap_file, "rb") as fh:
         summary = make_reader(fh).get_summary()
     channels = {c.topic: c for c in summary.channels.values()}
@@ -151,8 +151,8 @@ def test_messages_conform_to_the_foxglove_schemas(mcap_file):
     }  # fmt: skip
 
 
-def test_grid_messages_hold_the_levels(mcap_file, case):
-    env, _ = case
+def test_grid_messages_hold_the_levels(mcap_file, walls_tours):
+    env, _ = walls_tours
     rows, cols = env.shape
     grids = {c.topic: m for s, c, m in raw_messages(mcap_file) if s.name == "foxglove.Grid"}
     assert len(grids) == env.n_levels
@@ -173,8 +173,8 @@ def test_grid_messages_hold_the_levels(mcap_file, case):
         np.testing.assert_array_equal(occ, env.occ[k])
 
 
-def test_scene_update_draws_line_strip_and_spheres(mcap_file, case):
-    env, tours = case
+def test_scene_update_draws_line_strip_and_spheres(mcap_file, walls_tours):
+    env, tours = walls_tours
     scenes = {c.topic: m for s, c, m in raw_messages(mcap_file) if s.name == "foxglove.SceneUpdate"}
     for n, (key, tour) in enumerate(tours.items()):
         (entity,) = scenes[tour_topic(key)]["entities"]
@@ -215,8 +215,8 @@ def test_logs_timings_and_config(mcap_file):
     assert (att.name, att.media_type) == ("config.yaml", "application/yaml")
 
 
-def test_crash_inside_the_log_leaves_no_file(tmp_path, case):
-    env, tours = case
+def test_crash_inside_the_log_leaves_no_file(tmp_path, walls_tours):
+    env, tours = walls_tours
     path = tmp_path / "log.mcap"
     with pytest.raises(RuntimeError, match="solver died"):
         with McapLog(path) as log:
@@ -236,8 +236,8 @@ def test_crash_inside_the_log_leaves_no_file(tmp_path, case):
     assert read_logs(path) == [("INFO", "first run")]
 
 
-def test_bad_calls_are_rejected(tmp_path, case):
-    env, tours = case
+def test_bad_calls_are_rejected(tmp_path, walls_tours):
+    env, tours = walls_tours
     key, tour = next(iter(tours.items()))
     with pytest.raises(McapLogError, match="inside a 'with' block"):
         McapLog(tmp_path / "a.mcap").log("INFO", "x")

@@ -1,4 +1,4 @@
-"""Tests of dicpp.io.results: Parquet result rows and waypoint tables, atomic writes."""
+"""Tests of dicpp.io.results: Parquet result rows and waypoint tables, kept whole on failure."""
 
 from __future__ import annotations
 
@@ -10,7 +10,6 @@ import pandas as pd
 import pytest
 
 import dicpp._atomic as atomic_module
-from dicpp._atomic import atomic_file
 from dicpp.io import (
     ROW_COLUMNS,
     ROW_SCHEMA,
@@ -111,8 +110,8 @@ def test_read_rows_rejects_a_foreign_table(tmp_path):
 # -- waypoint tables --------------------------------------------------------------------
 
 
-def test_waypoint_frame_is_the_waypoint_rows(case):
-    env, tours = case
+def test_waypoint_frame_is_the_waypoint_rows(walls_tours):
+    env, tours = walls_tours
     key, tour = next(iter(tours.items()))
     frame = tour_waypoints_frame(env, tour, key)
     rows = waypoint_rows(env, tour)
@@ -136,8 +135,8 @@ def test_waypoint_frame_is_the_waypoint_rows(case):
     assert frame["seq"].dtype == np.int64 and frame["x"].dtype == np.float64
 
 
-def test_waypoints_round_trip_exactly(tmp_path, case):
-    env, tours = case
+def test_waypoints_round_trip_exactly(tmp_path, walls_tours):
+    env, tours = walls_tours
     frames = [tour_waypoints_frame(env, t, k) for k, t in tours.items()]
     path = tmp_path / "waypoints.parquet"
     write_waypoints(frames, path)
@@ -153,19 +152,6 @@ def test_waypoints_round_trip_exactly(tmp_path, case):
     with pytest.raises(ResultsFileError, match="repeats seq"):
         write_waypoints([frames[0], frames[0]], tmp_path / "dup.parquet")
     assert not (tmp_path / "dup.parquet").exists()
-
-
-# -- atomic writes ----------------------------------------------------------------------
-
-
-def test_atomic_file_keeps_the_earlier_file_on_error(tmp_path):
-    path = tmp_path / "f.txt"
-    path.write_text("old")
-    with pytest.raises(ValueError, match="boom"):
-        with atomic_file(path, "w") as fh:
-            fh.write("new, half written")
-            raise ValueError("boom")
-    assert path.read_text() == "old" and os.listdir(tmp_path) == ["f.txt"]
 
 
 def test_schema_columns_and_vocabulary_errors(tmp_path, make_row):

@@ -21,15 +21,13 @@ from dicpp.io import (
     write_waypoints_json,
 )
 from dicpp.planning.tour import PointTable, TourValidationError, tour_from_sequence
-from dicpp.world import Environment
+from tests.maps import open_field, walls_env
 
 
 @pytest.fixture(scope="module")
 def case():
     """A wall with a gap, uneven level heights and cell_m = 1.7, so no value is trivial."""
-    occ = np.zeros((3, 7, 9), bool)
-    occ[:, :5, 4] = True
-    env = Environment(occ, [0, 2.5, 4.1], cell_m=1.7, depot=(0, 1), name="walls")
+    env = walls_env()
     pts = [[1, 1, 2], [2, 1, 6], [1, 3, 7]]
     table = PointTable.build(env, pts)
     tour = tour_from_sequence(
@@ -164,7 +162,7 @@ def test_readers_reject_foreign_files(case, tmp_path):
 
 def test_tour_from_another_environment_is_rejected(case):
     env, tour = case
-    small = Environment(np.zeros((2, 3, 3), bool), [0, 2])
+    small = open_field(2, 3, 3)
     with pytest.raises(TourValidationError, match="is outside the 2x3x3 grid"):
         waypoint_rows(small, tour)
 

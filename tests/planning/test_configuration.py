@@ -1,4 +1,4 @@
-"""plan_configuration and whole_map_row on the hand-made maps of test_coverage."""
+"""plan_configuration and whole_map_row on the hand-made maps of tests/maps.py."""
 
 from __future__ import annotations
 
@@ -6,7 +6,6 @@ import logging
 
 import numpy as np
 import pytest
-from test_zones import DEPOT, C, R, hand_env, shed_env, xyz  # tests/ is on sys.path
 
 import dicpp.planning.merge as merge_mod
 from dicpp.planning import context as coverage_mod
@@ -16,7 +15,9 @@ from dicpp.planning.options import PlanOptions
 from dicpp.planning.tour import validate
 from dicpp.planning.zones import PlanInputError
 from dicpp.world import Division, Zone
+from tests.maps import DEPOT_XYZ, HAND_SHED_SHAPE, hand_env, shed_env, voxel_xyz
 
+R, C = HAND_SHED_SHAPE
 EVERYTHING = np.ones((R, C), bool)
 
 
@@ -42,8 +43,10 @@ def test_hand_checked_merged_cost(hand_results):
         p1 = res.zone_plans["west"][3].tour.points
         p2 = res.zone_plans["east"][1].tour.points
         assert len(p1) == len(p2) == 1
-        a, b = xyz(env, p1[0]), xyz(env, p2[0])
-        expected = np.linalg.norm(a - DEPOT) + np.linalg.norm(b - a) + np.linalg.norm(DEPOT - b)
+        a, b = voxel_xyz(env, p1[0]), voxel_xyz(env, p2[0])
+        expected = (
+            np.linalg.norm(a - DEPOT_XYZ) + np.linalg.norm(b - a) + np.linalg.norm(DEPOT_XYZ - b)
+        )
         assert res.costs[res.single_levels.index(3), 0] == pytest.approx(expected, abs=1e-9)
         assert res.tours[(3, 1)].cost == pytest.approx(expected, abs=1e-9)
         assert res.tours[(3, 1)].n_points == 2
@@ -137,7 +140,7 @@ def test_zone_tours_are_planned_once_and_reused(monkeypatch):
 
 
 def test_infeasible_cells_are_nan_and_best_is_the_finite_argmin(caplog):
-    """With K = 2 the shed's deep cells are seen by neither level 2 nor 3 (test_coverage)."""
+    """With K = 2 the shed's deep cells are seen by neither level 2 nor 3 (test_zones)."""
     env = shed_env()
     with caplog.at_level(logging.INFO, logger="dicpp.planning"):
         res = plan_configuration(env, 60.0, "merge2", options=PlanOptions(K=2))

@@ -14,6 +14,7 @@ from dicpp.planning.merge import MergeInputError, merge1, merge2, merge_zones, t
 from dicpp.planning.options import PlanOptions
 from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, PointTable, tour_from_sequence
 from dicpp.world import Environment
+from tests.maps import open_field
 
 # -- fixtures ---------------------------------------------------------------------------
 
@@ -70,7 +71,7 @@ def test_merge1_hand_checked_free_space():
     # On an empty grid Theta* distances are Euclidean between voxel centres, so the
     # answer is computed here from coordinates alone. For these tours the thesis's test
     # (compare removed edges only) would keep A first; the full cost puts B first.
-    env = Environment(np.zeros((2, 12, 12), bool), [0, 2], cell_m=2.0)
+    env = open_field(2, 12, 12, cell_m=2.0)
     A = [(1, 10, 2), (1, 6, 9)]
     B = [(1, 4, 2), (1, 5, 0)]
     table = PointTable.build(env, A + B)
@@ -183,7 +184,7 @@ def test_merge2_ties_go_to_the_first_candidate():
     # Symmetric layout: the external tour is the single point (1,0,4) on a 1-row map;
     # the internal point (1,0,2) lies on the way out and on the way back, so splicing
     # it into (d, c1) or (c1, d) costs the same: the depot edge (d, c1) comes first.
-    env = Environment(np.zeros((2, 1, 6), bool), [0, 2], cell_m=2.0)
+    env = open_field(2, 1, 6, cell_m=2.0)
     table = PointTable.build(env, [[1, 0, 4], [1, 0, 2]])
     ext = tour_from_sequence(table, [1])
     inner = tour_from_sequence(table, [2])
@@ -282,7 +283,7 @@ def test_bad_inputs_raise(walled):
     rows = table.rows(pool)
     a = tour_from_sequence(table, rows[:3], zone="a")
     overlap = tour_from_sequence(table, rows[2:5], zone="b")
-    env2 = Environment(np.zeros((2, 3, 3), bool), [0, 2], cell_m=2.0)
+    env2 = open_field(2, 3, 3, cell_m=2.0)
     other = PointTable.build(env2, [[1, 2, 2]])
     stranger = tour_from_sequence(other, [1], zone="x")
     heavy = tour_from_sequence(table, rows[5:7], zone="h", perception=1.0)

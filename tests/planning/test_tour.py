@@ -29,6 +29,7 @@ from dicpp.planning.tour import (
     validate,
 )
 from dicpp.world import Environment
+from tests.maps import wall_with_gap
 
 # ----------------------------------------------------------------------------- maps
 
@@ -38,13 +39,6 @@ def pillar_env() -> Environment:
     occ = np.zeros((3, 5, 7), bool)
     occ[:2, 2, 4] = True
     return Environment(occ, [0, 2, 4], cell_m=2.0, name="pillar")
-
-
-def wall_env() -> Environment:
-    """7x9 map, z = 0, 1, 2; a full-height wall in column 4, rows 0..4 (gap at rows 5-6)."""
-    occ = np.zeros((3, 7, 9), bool)
-    occ[:, :5, 4] = True
-    return Environment(occ, [0, 2, 4], cell_m=2.0, name="wall")
 
 
 def cells(*ij) -> np.ndarray:
@@ -119,7 +113,7 @@ def test_covered_mask_only_reports_required_cells(twin):
 
 @TWINS
 def test_first_blocked_segment_of_a_hand_made_polyline(twin):
-    env = wall_env()  # the wall: column 4, rows 0..4, all levels
+    env = wall_with_gap(name="wall")  # the wall: column 4, rows 0..4, all levels
     # (1, 1, 2) -> (1, 6, 2) -> (1, 6, 6) -> (1, 1, 6) -> (1, 1, 2): the first three legs
     # go round the wall through the gap, the last one crosses it.
     verts = np.array([[1, 1, 2], [1, 6, 2], [1, 6, 6], [1, 1, 6], [1, 1, 2]])
@@ -184,7 +178,7 @@ def test_validate_ignores_obstacle_cells_in_the_mask():
 @pytest.fixture(scope="module")
 def wall_tour():
     """An Art Gallery cover of the wall map at level 1 (alpha 45), flown in choice order."""
-    env = wall_env()
+    env = wall_with_gap(name="wall")
     ag = art_gallery(coverage(env, 1, 45.0), np.ones(env.shape, bool), seed=0)
     assert len(ag.uncovered) == 0
     table = PointTable.build(env, ag.viewpoints)
@@ -225,7 +219,7 @@ A, B = (1, 1, 2), (1, 1, 6)  # either side of the wall
 
 @pytest.fixture(scope="module")
 def ab_tour():
-    env = wall_env()
+    env = wall_with_gap(name="wall")
     table = PointTable.build(env, [A, B])
     tour = tour_from_sequence(table, [1, 2], zone="ab", levels=(1,))
     return env, table, tour

@@ -1,7 +1,8 @@
 """SingleHeight / TwoHeights / whole map on small hand-made divided maps.
 
-Two 4-level maps (z = 0, 1, 2, 3 cells), 12 x 16 cells, depot (0, 0), west half
-(columns 0..7) type 1, east half (columns 8..15) type 2:
+Two 4-level maps of tests/maps.py (``hand_env`` and ``shed_env``, sketched there; z = 0,
+1, 2, 3 cells), 12 x 16 cells, depot (0, 0), west half (columns 0..7) type 1, east half
+(columns 8..15) type 2:
 
 * ``hand`` (alpha 85 deg, radii 11.4 / 22.9 / 34.3 cells): a 2 x 2 box on the
   ground only (rows 8-9, cols 3-4) in the west, a 2 x 2 roof at levels 2-3 in the
@@ -22,36 +23,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dicpp.geometry.sensing import validate_visibility
 from dicpp.planning.context import PlanningContext, subseed
 from dicpp.planning.options import PlanOptions
 from dicpp.planning.tour import validate
 from dicpp.planning.zones import PlanInputError, single_height, two_heights, whole_map
-from dicpp.world import Division, Environment, Zone
+from dicpp.world import Environment, Zone
+from tests.maps import DEPOT_XYZ, HAND_SHED_SHAPE, hand_env, shed_env, voxel_xyz
 
-R, C = 12, 16
-
-
-def _division() -> Division:
-    west = np.zeros((R, C), bool)
-    west[:, :8] = True
-    return Division((Zone("west", 1, west), Zone("east", 2, ~west)))
-
-
-def hand_env() -> Environment:
-    occ = np.zeros((4, R, C), bool)
-    occ[0, 8:10, 3:5] = True
-    occ[2:4, 10:12, 14:16] = True
-    env = Environment(occ, [0, 2, 4, 6], cell_m=2.0, name="hand", division=_division())
-    return validate_visibility(env, 85.0)
-
-
-def shed_env() -> Environment:
-    occ = np.zeros((4, R, C), bool)
-    occ[0:2, 8:10, 2:4] = True
-    occ[2:4, 5:12, 8:16] = True
-    env = Environment(occ, [0, 2, 4, 6], cell_m=2.0, name="shed", division=_division())
-    return validate_visibility(env, 60.0)
+R, C = HAND_SHED_SHAPE
 
 
 @pytest.fixture(scope="module")
@@ -64,13 +43,6 @@ def hand():
 def shed():
     env = shed_env()
     return env, PlanningContext(env, 60.0)
-
-
-def xyz(env: Environment, p) -> np.ndarray:
-    return np.array([p[2] + 0.5, p[1] + 0.5, env.z[p[0]]])
-
-
-DEPOT = np.array([0.5, 0.5, 0.0])
 
 
 def test_single_height_one_point_cost_is_out_and_back(hand):
@@ -86,7 +58,7 @@ def test_single_height_one_point_cost_is_out_and_back(hand):
     t = plan.tour
     assert t.n_points == 1 and t.points[0, 0] == 3
     assert env.division.zone("west").mask[t.points[0, 1], t.points[0, 2]]
-    expected = 2 * np.linalg.norm(xyz(env, t.points[0]) - DEPOT)
+    expected = 2 * np.linalg.norm(voxel_xyz(env, t.points[0]) - DEPOT_XYZ)
     assert t.cost == pytest.approx(expected, abs=1e-9)
     validate(env, t, env.division.zone("west").mask, alpha_deg=85.0)
 
@@ -98,7 +70,7 @@ def test_two_heights_at_K_alone_is_one_level_one_point(hand):
     t = plan.tour
     assert t.n_points == 1 and t.points[0, 0] == 1
     # z <= 1 all the way, under the roof (z >= 1.5) and far from the west's box
-    expected = 2 * np.linalg.norm(xyz(env, t.points[0]) - DEPOT)
+    expected = 2 * np.linalg.norm(voxel_xyz(env, t.points[0]) - DEPOT_XYZ)
     assert t.cost == pytest.approx(expected, abs=1e-9)
     validate(env, t, env.division.zone("east").mask, alpha_deg=85.0)
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import pytest
-from report_helpers import ALPHAS, DPI, METHODS, TOUR_DPI, tiny_env
 
 from dicpp.campaign.config import (
     CampaignConfig,
@@ -15,6 +14,8 @@ from dicpp.campaign.config import (
 )
 from dicpp.report import write_report
 from dicpp.world import save
+from tests.maps import tiny_env
+from tests.report.report_helpers import ALPHAS, DPI, METHODS, TOUR_DPI
 
 
 # Session scope: the pipeline runs once per test process, whichever test files need it.

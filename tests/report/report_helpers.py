@@ -1,7 +1,7 @@
-"""What the report tests share: the small divided map, result-row and image helpers.
+"""What the report tests share: the sweep they run, result-row and image helpers.
 
-Imported by name (``from report_helpers import ...``): pytest puts this folder on
-``sys.path`` for its test files and conftest.py.
+Imported by path (``from tests.report.report_helpers import ...``); the map they run,
+``tiny_env``, is in tests/maps.py.
 """
 
 from __future__ import annotations
@@ -11,25 +11,11 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from dicpp.world import Division, Environment, Zone
-
 ALPHAS = (60.0, 85.0)
 METHODS = ("whole_map", "merge1", "merge2", "tsp_union")
 DPI, TOUR_DPI = 40, 30  # small PNGs keep the test fast; sizes are checked exactly
 # The thesis text sits in shared/ beside the repository's folder (here, and in CI).
 THESIS_MD = Path(__file__).resolve().parents[2].parent / "shared" / "thesis.md"
-
-
-def tiny_env() -> Environment:
-    occ = np.zeros((4, 10, 14), bool)
-    occ[:3, 2:4, 2:4] = True       # west: a building up to level 2
-    occ[:2, 6:8, 4:6] = True       # west: a lower one
-    occ[2:, 3:6, 9:12] = True      # east: a roof over free ground (type 2)
-    occ[:, 7:9, 10:11] = True      # east: a pillar through every level
-    west = np.zeros((10, 14), bool)
-    west[:, :7] = True
-    div = Division((Zone("west", 1, west), Zone("east", 2, ~west)))
-    return Environment(occ, [0, 2, 4, 6], cell_m=2.0, name="tiny", division=div)
 
 
 def base_row(**kw) -> dict:

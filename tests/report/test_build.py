@@ -14,13 +14,13 @@ from pathlib import Path
 import pandas as pd
 import pytest
 from PIL import Image
-from report_helpers import ALPHAS, DPI, METHODS, TOUR_DPI
 
 from dicpp.campaign import store as results
 from dicpp.io.results import write_rows
 from dicpp.report import ReportInputError, write_report
 from dicpp.report.__main__ import main
 from dicpp.report.tours import tour_pixels
+from tests.report.report_helpers import ALPHAS, DPI, METHODS, TOUR_DPI
 
 
 def test_every_expected_file_is_written(stored):

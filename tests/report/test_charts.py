@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import pandas as pd
-from report_helpers import DPI, nonblank
 
 from dicpp.report.charts import chart_pixels, save_time_charts
 from dicpp.report.data import config_tag, safe_name
+from tests.report.report_helpers import DPI, nonblank
 
 
 def test_charts_have_the_expected_size(stored):

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import pandas as pd
-from report_helpers import base_row
 
 from dicpp.io.results import rows_frame
 from dicpp.report.readme import render_readme, run_metadata
+from tests.report.report_helpers import base_row
 
 
 def _meta_rows(**per_env) -> pd.DataFrame:

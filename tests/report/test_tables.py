@@ -9,12 +9,12 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from report_helpers import ALPHAS, METHODS, base_row
 
 from dicpp.campaign import store as results
 from dicpp.io.results import rows_frame
 from dicpp.report.data import prepare
 from dicpp.report.tables import config_tables, latex_table, markdown_table
+from tests.report.report_helpers import ALPHAS, METHODS, base_row
 
 
 def md_blocks(text: str) -> list[tuple[str, list[list[str]]]]:

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
-from report_helpers import THESIS_MD
 
 from dicpp.report import check_findings, load_thesis
+from tests.report.report_helpers import THESIS_MD
 
 
 def test_thesis_transcription_spot_checks():

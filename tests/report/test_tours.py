@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from report_helpers import TOUR_DPI, nonblank, tiny_env
 
 from dicpp.campaign import store as results
 from dicpp.report.tours import background, stretches, tour_figure, tour_pixels
+from tests.maps import tiny_env
+from tests.report.report_helpers import TOUR_DPI, nonblank
 
 
 def test_tour_figures_have_one_panel_per_level_with_covering_points(stored):

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from world_cases import round_trip_cases
-
 from dicpp.world import Division, Zone, environment_equal
 from dicpp.world.builtin import load_builtin
 from dicpp.world.compare import environment_differences
+from tests.world.world_cases import round_trip_cases
 
 
 def test_environment_equal_detects_each_field():

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from PIL import Image
-from world_cases import free, one_line, rect, shed_occ
 
 from dicpp.errors import (
     LevelShapeError,
@@ -15,6 +14,7 @@ from dicpp.errors import (
     ZoneTypeError,
 )
 from dicpp.world import load, read_label_image
+from tests.world.world_cases import free, one_line, rect, shed_occ
 
 
 # ----------------------------------------------------------------------------- yaml errors

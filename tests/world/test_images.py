@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from PIL import Image
-from world_cases import free, one_line
 
 from dicpp.errors import MapFormatError
 from dicpp.world import load, read_level_image
+from tests.world.world_cases import free, one_line
 
 
 def mode_of(path) -> str:

@@ -8,16 +8,6 @@ import numpy as np
 import pytest
 import yaml
 from PIL import Image
-from world_cases import (
-    big_occ,
-    ell_mask,
-    free,
-    one_line,
-    opened,
-    rect,
-    round_trip_cases,
-    walled_yard,
-)
 
 from dicpp.errors import (
     DepotError,
@@ -28,6 +18,16 @@ from dicpp.errors import (
     UnreachableCellError,
 )
 from dicpp.world import downsample, environment_equal, load, save
+from tests.world.world_cases import (
+    big_occ,
+    ell_mask,
+    free,
+    one_line,
+    opened,
+    rect,
+    round_trip_cases,
+    walled_yard,
+)
 
 
 # ----------------------------------------------------------------------------- basic load

@@ -6,10 +6,10 @@ import os
 
 import numpy as np
 import pytest
-from world_cases import big_occ, one_line, round_trip_cases, walled_yard
 
 from dicpp.errors import DepotError, MapFormatError, UnreachableCellError
 from dicpp.world import Environment, downsample, environment_equal, load, save_npz
+from tests.world.world_cases import big_occ, one_line, round_trip_cases, walled_yard
 
 
 # ----------------------------------------------------------------------------- round trips

@@ -17,12 +17,11 @@ from dicpp.world import (
     unseen_ground_cells,
     validate,
 )
+from tests.maps import open_field, split_at_column
 
 
 def halves(shape, t_left, t_right, split):
-    left = np.zeros(shape, bool)
-    left[:, :split] = True
-    return Division((Zone("left", t_left, left), Zone("right", t_right, ~left)))
+    return split_at_column(shape, split, types=(t_left, t_right), names=("left", "right"))
 
 
 def bfs_unreachable(occ, depot):
@@ -127,7 +126,7 @@ def test_filled_room_can_contradict_zone_type():
 
 
 def test_bad_unreachable_argument():
-    env = Environment(np.zeros((2, 2, 2), bool), [0, 2])
+    env = open_field(2, 2, 2)
     with pytest.raises(ValueError, match="unreachable"):
         validate(env, unreachable="drop")
 

@@ -1,4 +1,7 @@
-"""Maps and helpers shared by the loader tests of tests/world (not a test module)."""
+"""Maps and helpers shared by the loader tests of tests/world (not a test module).
+
+Imported by path: ``from tests.world.world_cases import free``.
+"""
 
 from __future__ import annotations
 

@@ -20,8 +20,8 @@ from dicpp.io import (
 # -- results.load -----------------------------------------------------------------------
 
 
-def test_load_gathers_all_jobs_and_skips_temp_files(tmp_path, case, make_row):
-    env, tours = case
+def test_load_gathers_all_jobs_and_skips_temp_files(tmp_path, walls_tours, make_row):
+    env, tours = walls_tours
     runs = tmp_path / "runs" / "camp"
     write_rows([make_row("A|60|merge1|1|2|0", job="j1"), make_row("A|60|merge1|2|1|0", job="j1")],
                runs / "j1" / "rows.parquet")  # fmt: skip
@@ -56,8 +56,8 @@ def test_load_gathers_all_jobs_and_skips_temp_files(tmp_path, case, make_row):
         np.testing.assert_array_equal(kinds, tour.kinds)
 
 
-def test_load_done_only_reads_finished_jobs(tmp_path, case, make_row):
-    env, tours = case
+def test_load_done_only_reads_finished_jobs(tmp_path, walls_tours, make_row):
+    env, tours = walls_tours
     tour = next(iter(tours.values()))
     runs = tmp_path / "runs" / "camp"
     status = {"done": '{"status": "done", "config_hash": "x"}', "running": '{"status": "running"}',
