@@ -25,6 +25,7 @@ LAYERS = {
     "dicpp._validators": 1,
     "dicpp._atomic": 1,
     "dicpp._jit": 1,
+    "dicpp._progress": 1,
     "dicpp": 1,
     "dicpp.world": 2,
     "dicpp.tsp": 2,

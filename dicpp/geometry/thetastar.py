@@ -39,12 +39,14 @@ True
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
+from dicpp._progress import Progress
 from dicpp._validators import check_voxel
 from dicpp.errors import InputError, UnreachableCellError
 from dicpp.geometry import _theta_kernels as _tk
@@ -58,6 +60,8 @@ __all__ = [
     "distance_matrix",
     "path_length",
 ]
+
+logger = logging.getLogger(__name__)
 
 # Sources per parallel call: bounds the memory of the parent arrays kept at once.
 _CHUNK = 32
@@ -347,6 +351,7 @@ def _directed_rows(grid: VoxelGrid, flat: np.ndarray) -> tuple[np.ndarray, list[
     n = len(flat)
     directed = np.empty((n, n), dtype=np.float64)
     chunks = []
+    progress = Progress(logger, f"Theta* table of {n} points", n, unit="sources")
     for start in range(0, n, _CHUNK):
         rows, parents = _tk.theta_star_rows(
             grid.colmask,
@@ -361,6 +366,7 @@ def _directed_rows(grid: VoxelGrid, flat: np.ndarray) -> tuple[np.ndarray, list[
         )
         directed[start : start + len(rows)] = rows
         chunks.append(parents)
+        progress.step(start + len(rows))
     return directed, chunks
 
 
