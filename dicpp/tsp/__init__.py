@@ -6,9 +6,13 @@
   that takes the model are present: the pip licence accepts up to n = 63
   (refuses n >= 64);
 - ``highs``: licence-free branch and cut on HiGHS;
-- ``heuristic``: fast_tsp or a built-in 2-opt/Or-opt search, certified by the
-  Held–Karp 1-tree bound;
-- ``auto`` (default): exact within a time budget, else heuristic plus bound.
+- ``heuristic``: a deterministic iterated local search (2-opt, Or-opt, Or-3opt; numba),
+  certified by the Held–Karp 1-tree bound;
+- ``auto`` (default): exact under deterministic work limits (`TspSettings`), else the
+  heuristic tour with its certified bound.
+
+No clock decides a result unless ``time_limit`` is given (a safety net; the result then
+says ``stopped_by_clock``): the same ``(D, method, settings, seed)`` gives the same tour.
 
 Set the environment variable ``DICPP_DISABLE_GUROBI=1`` to make dicpp behave as if
 gurobipy were not installed (same answers, from HiGHS).
@@ -24,21 +28,33 @@ Examples
 (True, 0.0, 0)
 """
 
-from dicpp.tsp._common import TspInputError, TspMethod, TspResult, gurobi_disabled, tour_cost
+from dicpp.tsp._common import (
+    HeuristicEngine,
+    TspInputError,
+    TspMethod,
+    TspResult,
+    TspSettings,
+    default_iterations,
+    gurobi_disabled,
+    tour_cost,
+)
 from dicpp.tsp._gurobi import available as gurobi_available
-from dicpp.tsp._solve import DEFAULT_AUTO_BUDGET, METHODS, solve_tsp
+from dicpp.tsp._solve import METHODS, solve_tsp
 from dicpp.tsp.bound import OneTreeBound, held_karp_bound
 from dicpp.tsp.brute import brute_force_tsp
-from dicpp.tsp.heuristic import heuristic_tour
+from dicpp.tsp.heuristic import HeuristicTour, heuristic_tour
 
 __all__ = [
-    "DEFAULT_AUTO_BUDGET",
     "METHODS",
+    "HeuristicEngine",
+    "HeuristicTour",
     "OneTreeBound",
     "TspInputError",
     "TspMethod",
     "TspResult",
+    "TspSettings",
     "brute_force_tsp",
+    "default_iterations",
     "gurobi_available",
     "gurobi_disabled",
     "heuristic_tour",

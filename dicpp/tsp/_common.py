@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass
 from enum import StrEnum
@@ -42,9 +43,16 @@ class TspResult:
         The engine that produced the tour (``"gurobi"``, ``"highs"``, ``"fast_tsp"``,
         ``"local_search"``, ``"trivial"``).
     status : str
-        What happened, including why an engine was skipped (e.g. licence limits).
+        What happened, including why an engine was skipped (e.g. licence limits) and
+        ``"stopped by the clock"`` when ``time_limit`` fired.
     seconds : float
-        Wall-clock time of the whole call.
+        Wall-clock time of the whole call (measured, never used to decide anything
+        unless ``time_limit`` was given).
+    stopped_by_clock : bool
+        True when the ``time_limit`` safety net cut an engine short: the answer then
+        depends on machine load and is not reproducible. Always False without a
+        ``time_limit`` (and for the ``fast_tsp`` heuristic, which stops on its own clock,
+        True).
     """
 
     order: np.ndarray
@@ -55,6 +63,7 @@ class TspResult:
     solver: str
     status: str
     seconds: float
+    stopped_by_clock: bool = False
 
 
 @dataclass
@@ -65,6 +74,109 @@ class Outcome:
     lower_bound: float
     optimal: bool
     status: str
+    stopped_by_clock: bool = False
+
+
+class HeuristicEngine(StrEnum):
+    """Tour heuristics: ``ils`` (deterministic, the default) or ``fast_tsp`` (clock-stopped)."""
+
+    ils = "ils"
+    fast_tsp = "fast_tsp"
+
+
+@dataclass(frozen=True)
+class TspSettings:
+    """Work limits of :func:`dicpp.tsp.solve_tsp`: counts, never clocks, so that a result
+    is a pure function of ``(D, method, settings, seed)``.
+
+    Attributes
+    ----------
+    iterations : int, optional
+        Kicks of the iterated local search; None means :func:`default_iterations`.
+    neighbours : int
+        Length of the candidate lists (nearest nodes) of the local search.
+    kick_length : int
+        Longest stretch (nodes) a double-bridge kick moves.
+    shuffle_length : int
+        Nodes a shuffle kick reorders; half the kicks are shuffles (0 or 1: none).
+    threshold : float
+        Acceptance threshold at the first kick, in average edge lengths of the best tour;
+        it falls linearly to 0 at the last kick (threshold accepting).
+    heuristic : HeuristicEngine
+        ``ils``, or ``fast_tsp`` (stops on its clock, so never reproducible; for
+        comparisons only).
+    bound_iterations : int, optional
+        Subgradient steps of the Held–Karp bound; None means its default.
+    lp_rounds : int
+        Separation rounds of the HiGHS subtour LP.
+    mip_rounds : int
+        Row-generation rounds (MIP re-solves) of HiGHS.
+    mip_max_nodes : int
+        Branch-and-bound nodes per HiGHS MIP round.
+    exact_max_n : int
+        Largest n for which ``auto`` runs the exact MIP (HiGHS); above it, ``auto``
+        stops after the subtour LP bound. The methods ``highs``/``gurobi`` ignore it.
+    gurobi_work_limit : float
+        Gurobi ``WorkLimit`` (deterministic work units, roughly seconds on one core).
+
+    Examples
+    --------
+    >>> TspSettings(iterations=500).iterations
+    500
+    >>> TspSettings(mip_max_nodes=0)
+    Traceback (most recent call last):
+    ...
+    dicpp.errors.TspInputError: settings.mip_max_nodes: must be a positive integer, got 0
+    """
+
+    iterations: int | None = None
+    neighbours: int = 16
+    kick_length: int = 50
+    shuffle_length: int = 30
+    threshold: float = 2.0
+    heuristic: HeuristicEngine = HeuristicEngine.ils
+    bound_iterations: int | None = None
+    lp_rounds: int = 200
+    mip_rounds: int = 30
+    mip_max_nodes: int = 1000
+    exact_max_n: int = 250
+    gurobi_work_limit: float = 30.0
+
+    def __post_init__(self):
+        for name in ("neighbours", "kick_length", "lp_rounds", "mip_rounds", "mip_max_nodes",
+                     "exact_max_n"):
+            _check_count(name, getattr(self, name))
+        for name in ("iterations", "bound_iterations", "shuffle_length"):
+            if getattr(self, name) is not None:
+                _check_count(name, getattr(self, name), zero=True)
+        for name in ("threshold", "gurobi_work_limit"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
+                raise TspInputError(f"settings.{name}: must be a finite number >= 0, got {v!r}")
+        if self.heuristic not in tuple(HeuristicEngine):
+            raise TspInputError(
+                f"settings.heuristic: unknown engine {self.heuristic!r}, expected one of "
+                f"{tuple(str(e) for e in HeuristicEngine)}"
+            )
+        object.__setattr__(self, "heuristic", HeuristicEngine(self.heuristic))
+
+
+def _check_count(name: str, v, zero: bool = False) -> None:
+    ok = isinstance(v, int | np.integer) and not isinstance(v, bool) and v >= (0 if zero else 1)
+    if not ok:
+        what = "an integer >= 0" if zero else "a positive integer"
+        raise TspInputError(f"settings.{name}: must be {what}, got {v!r}")
+
+
+def default_iterations(n: int) -> int:
+    """Default number of ILS kicks for ``n`` nodes (measured: experiments/bench_tsp.py).
+
+    Examples
+    --------
+    >>> default_iterations(10), default_iterations(500)
+    (5000, 100000)
+    """
+    return max(5000, 200 * n)
 
 
 class TspMethod(StrEnum):

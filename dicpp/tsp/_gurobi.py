@@ -9,12 +9,14 @@ as an :class:`Outcome` without a tour and with the reason in ``status``; it neve
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
 from dicpp.tsp._common import (
     OPT_TOL,
     Outcome,
+    TspSettings,
     components,
     cycle_from_edges,
     degree_matrix,
@@ -51,14 +53,19 @@ def solve_gurobi(
     A: np.ndarray,
     start: np.ndarray,
     *,
-    time_limit: float | None = None,
+    settings: TspSettings | None = None,
+    deadline: float | None = None,
     lower_bound: float = 0.0,
     seed: int = 0,
 ) -> Outcome:
     """Solve the TSP on the validated matrix ``A`` (n >= 4) with Gurobi, from ``start``.
 
-    ``Outcome.order`` is None when Gurobi could not run; ``status`` says why.
+    One thread and a deterministic ``WorkLimit`` (``settings.gurobi_work_limit``) make
+    the answer reproducible; ``deadline`` (a ``time.perf_counter()`` value) adds a
+    ``TimeLimit`` safety net. ``Outcome.order`` is None when Gurobi could not run;
+    ``status`` says why.
     """
+    limits = settings if settings is not None else TspSettings()
     gp, why = _import()
     if gp is None:
         return Outcome(None, lower_bound, False, why)
@@ -78,10 +85,12 @@ def solve_gurobi(
         model.addMConstr(degree_matrix(n, iu, ju), x, "=", np.full(n, 2.0))
         model.Params.LazyConstraints = 1
         model.Params.MIPGap = OPT_TOL
+        # One thread and a work (not time) limit: Gurobi is then deterministic.
         model.Params.Threads = 1
+        model.Params.WorkLimit = float(limits.gurobi_work_limit)
         model.Params.Seed = int(seed) % 2_000_000_000
-        if time_limit is not None:
-            model.Params.TimeLimit = max(float(time_limit), 0.0)
+        if deadline is not None:
+            model.Params.TimeLimit = max(deadline - time.perf_counter(), 0.0)
         start_x = np.zeros(iu.size)
         start_x[colmap[start, np.roll(start, -1)]] = 1.0
         x.Start = start_x
@@ -110,12 +119,13 @@ def solve_gurobi(
         cost = tour_cost(A, order)
         lb = max(lower_bound, bound if math.isfinite(bound) else 0.0)
         optimal = status == gp.GRB.OPTIMAL or cost - lb <= OPT_TOL * max(abs(cost), 1.0)
-        word = (
-            "optimal"
-            if optimal
-            else ("time limit" if status == gp.GRB.TIME_LIMIT else f"status {status}")
-        )
-        return Outcome(order, cost if optimal else min(lb, cost), optimal, f"gurobi: {word}")
+        clock = not optimal and status == gp.GRB.TIME_LIMIT
+        words = {gp.GRB.TIME_LIMIT: "time limit (stopped by the clock)",
+                 gp.GRB.WORK_LIMIT: f"work limit (settings.gurobi_work_limit = "
+                                    f"{limits.gurobi_work_limit:g})"}
+        word = "optimal" if optimal else words.get(status, f"status {status}")
+        lb = cost if optimal else min(lb, cost)
+        return Outcome(order, lb, optimal, f"gurobi: {word}", clock)
     except gp.GurobiError as exc:
         errno = getattr(exc, "errno", None)
         if errno == 10010:

@@ -11,7 +11,11 @@
    adding the SECs of every improving solution HiGHS saved (row generation).
 
 Every relaxation's optimum (and the MIP dual bound) is a valid lower bound on the TSP,
-so a time limit still returns the best tour with a certified bound.
+so a stop at any limit still returns the best tour with a certified bound.
+
+All limits are counts (separation rounds, MIP rounds, branch-and-bound nodes per round)
+and HiGHS runs on one thread, so the result is reproducible; a wall-clock deadline is
+only watched when the caller gives one (``TspResult.stopped_by_clock`` then says so).
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ import numpy as np
 from dicpp.tsp._common import (
     OPT_TOL,
     Outcome,
+    TspSettings,
     components,
     cycle_from_edges,
     edge_data,
@@ -71,6 +76,9 @@ def _new_highs():
             os.close(devnull)
         _banner_silenced = True
     h.setOptionValue("output_flag", False)
+    # One thread: HiGHS's parallel parts may take different paths under load.
+    h.setOptionValue("threads", 1)
+    h.setOptionValue("random_seed", 0)
     return h
 
 
@@ -162,7 +170,8 @@ class _Search:
     """What the three steps of `solve_highs` share: the edges, the incumbent, the bound."""
 
     A: np.ndarray
-    deadline: float
+    limits: TspSettings
+    deadline: float | None
     iu: np.ndarray
     ju: np.ndarray
     colmap: np.ndarray
@@ -173,6 +182,7 @@ class _Search:
     tol: float
     known: set = field(default_factory=set)
     cuts: list = field(default_factory=list)
+    clock: bool = False
 
     @property
     def n(self) -> int:
@@ -183,27 +193,46 @@ class _Search:
         """The bound meets the incumbent: the incumbent is optimal."""
         return self.ub - self.lb <= self.tol
 
-    def left(self) -> float:
-        return self.deadline - time.perf_counter()
+    def arm_clock(self, h) -> bool:
+        """Hand the time left to HiGHS; False when the deadline has passed."""
+        if self.deadline is None:
+            return True
+        left = self.deadline - time.perf_counter()
+        if left <= 0:
+            self.clock = True
+            return False
+        h.setOptionValue("time_limit", float(left))
+        return True
 
     def done(self, status: str, optimal: bool = False) -> Outcome:
-        return Outcome(self.best, self.ub if optimal else min(self.lb, self.ub), optimal, status)
+        if self.clock:
+            status += " (stopped by the clock)"
+        lb = self.ub if optimal else min(self.lb, self.ub)
+        return Outcome(self.best, lb, optimal, status, self.clock)
 
 
 def solve_highs(
-    A: np.ndarray, start: np.ndarray, *, time_limit: float | None = None, lower_bound: float = 0.0
+    A: np.ndarray,
+    start: np.ndarray,
+    *,
+    settings: TspSettings | None = None,
+    deadline: float | None = None,
+    lower_bound: float = 0.0,
+    mip: bool = True,
 ) -> Outcome:
     """Solve the TSP on the validated matrix ``A`` (n >= 4) from the start tour ``start``.
 
-    Returns the best tour found with a valid lower bound; ``optimal`` when proven.
+    ``settings`` gives the limits (``lp_rounds``, ``mip_rounds``, ``mip_max_nodes``);
+    ``deadline`` is an optional ``time.perf_counter()`` value; ``mip=False`` stops after
+    the subtour LP (its bound). Returns the best tour found with a valid lower bound;
+    ``optimal`` when proven.
     """
-    t0 = time.perf_counter()
     n = A.shape[0]
     iu, ju, colmap = edge_data(n)
     best = np.asarray(start, dtype=np.int64)
     ub = tour_cost(A, best)
     s = _Search(
-        A=A, deadline=math.inf if time_limit is None else t0 + float(time_limit),
+        A=A, limits=settings if settings is not None else TspSettings(), deadline=deadline,
         iu=iu, ju=ju, colmap=colmap, cost=A[iu, ju].copy(), best=best, ub=ub,
         lb=float(lower_bound), tol=OPT_TOL * max(abs(ub), 1.0),
     )
@@ -218,6 +247,8 @@ def solve_highs(
     if cyc is not None and np.all(np.abs(x - np.rint(x)) < 1e-6):
         s.best, s.ub = cyc, tour_cost(A, cyc)
         return s.done("optimal (subtour LP is integral)", True)
+    if not mip:
+        return s.done("subtour LP bound (exact MIP skipped: n above settings.exact_max_n)")
     return _mip_rounds(s, *_reduced_cost_fixing(s, np.asarray(h.getSolution().col_dual)))
 
 
@@ -232,14 +263,13 @@ def _subtour_lp(s: _Search):
     h = _new_highs()
     _load_model(h, s.cost, np.zeros(s.cost.size), np.ones(s.cost.size), s.iu, s.ju, s.n,
                 integer=False)
-    while True:
-        left = s.left()
-        if left <= 0:
+    for _ in range(s.limits.lp_rounds):
+        if not s.arm_clock(h):
             return h, None, s.done("time limit in the subtour LP")
-        h.setOptionValue("time_limit", float(min(left, 1e7)))
         h.run()
         st = h.getModelStatus()
         if st == highspy.HighsModelStatus.kTimeLimit:
+            s.clock = True
             return h, None, s.done("time limit in the subtour LP")
         if st != highspy.HighsModelStatus.kOptimal:
             return h, None, s.done(f"subtour LP stopped: {h.modelStatusToString(st)}")
@@ -250,6 +280,8 @@ def _subtour_lp(s: _Search):
             return h, x, None
         s.cuts.extend(new)
         _add_cuts(h, new, s.colmap)
+    return h, None, s.done(f"subtour LP bound after {s.limits.lp_rounds} rounds "
+                           "(settings.lp_rounds)")
 
 
 def _reduced_cost_fixing(s: _Search, rc: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -281,14 +313,12 @@ def _mip_rounds(s: _Search, kept: np.ndarray, fixed: np.ndarray, sub_map: np.nda
     h.setOptionValue("mip_rel_gap", OPT_TOL)
     h.setOptionValue("mip_abs_gap", s.tol)
     h.setOptionValue("mip_improving_solution_save", True)
+    h.setOptionValue("mip_max_nodes", int(s.limits.mip_max_nodes))
     note = f"{kept.size}/{s.cost.size} edges kept by reduced-cost fixing"
-    rounds = 0
-    while True:
-        left = s.left()
-        if left <= 0:
-            return s.done(f"time limit in the MIP ({note}, {rounds} rounds)")
-        rounds += 1
-        h.setOptionValue("time_limit", float(min(left, 1e7)))
+    status = highspy.HighsModelStatus
+    for rounds in range(1, s.limits.mip_rounds + 1):
+        if not s.arm_clock(h):
+            return s.done(f"time limit in the MIP ({note}, {rounds - 1} rounds)")
         start_x = np.zeros(kept.size)
         start_x[sub_map[s.best, np.roll(s.best, -1)]] = 1.0
         h.setSolution(kept.size, np.arange(kept.size, dtype=np.int32), start_x)
@@ -296,21 +326,27 @@ def _mip_rounds(s: _Search, kept: np.ndarray, fixed: np.ndarray, sub_map: np.nda
         st = h.getModelStatus()
         new = _absorb_solutions(s, h, kiu, kju)
         dual = h.getInfo().mip_dual_bound
-        if st == highspy.HighsModelStatus.kOptimal:
+        if st == status.kOptimal:
             s.lb = max(s.lb, min(h.getInfo().objective_function_value, dual))
         elif math.isfinite(dual):
             s.lb = max(s.lb, dual)
         if s.closed:
             return s.done(f"optimal ({note}, {rounds} MIP rounds)", True)
-        if st == highspy.HighsModelStatus.kTimeLimit:
+        if st == status.kTimeLimit:
+            s.clock = True
             return s.done(f"time limit in the MIP ({note}, {rounds} rounds)")
-        if st != highspy.HighsModelStatus.kOptimal:
+        node_limit = st in (status.kSolutionLimit, status.kIterationLimit)
+        if st != status.kOptimal and not node_limit:
             return s.done(f"MIP stopped: {h.modelStatusToString(st)} ({note}, {rounds} rounds)")
         if not new:
+            if node_limit:
+                return s.done(f"MIP node limit (settings.mip_max_nodes = "
+                              f"{s.limits.mip_max_nodes}; {note}, {rounds} rounds)")
             # Optimal for the relaxation yet neither a tour nor a new cut: numerical trouble.
             return s.done(f"MIP made no progress ({note}, {rounds} rounds)")
         s.cuts.extend(new)
         _add_cuts(h, new, sub_map)
+    return s.done(f"MIP round limit (settings.mip_rounds = {s.limits.mip_rounds}; {note})")
 
 
 def _absorb_solutions(s: _Search, h, kiu: np.ndarray, kju: np.ndarray) -> list[np.ndarray]:

@@ -139,3 +139,193 @@ def _or_opt(D, t, eps):
                     t[:] = rest[: k + 1] + seg + rest[k + 1 :]
                     return True
     return False
+
+
+# -- Deterministic iterated local search (twin of the kernels' ILS) --------------------
+
+_M64 = (1 << 64) - 1
+
+
+def next_random(state) -> int:
+    """Reference :func:`dicpp.tsp._kernels.next_random` (``state``: one-element list)."""
+    s = (state[0] + 0x9E3779B97F4A7C15) & _M64
+    state[0] = s
+    z = ((s ^ (s >> 30)) * 0xBF58476D1CE4E5B9) & _M64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _M64
+    return z ^ (z >> 31)
+
+
+def _randint(state, m: int) -> int:
+    return (next_random(state) >> 11) % m
+
+
+class _Queue:
+    """The kernels' circular queue of dirty nodes, with its membership flags."""
+
+    def __init__(self, n: int):
+        self.items: list[int] = []
+        self.inq = [False] * n
+
+    def push(self, v: int) -> None:
+        if not self.inq[v]:
+            self.items.append(v)
+            self.inq[v] = True
+
+    def pop(self) -> int:
+        v = self.items.pop(0)
+        self.inq[v] = False
+        return v
+
+
+def _reverse(t, pos, i, j):
+    n = len(t)
+    m = (j - i) % n + 1
+    if 2 * m > n:
+        i, j, m = (j + 1) % n, (i - 1) % n, n - m
+    for k in range(m // 2):
+        a, b = (i + k) % n, (j - k) % n
+        t[a], t[b] = t[b], t[a]
+        pos[t[a]], pos[t[b]] = a, b
+
+
+def _move_segment(t, pos, i, L, u, rev):
+    n = len(t)
+    seg = [t[(i + q) % n] for q in range(L)]
+    gf = (pos[u] - (i + L - 1)) % n
+    gb = n - L - gf
+    if gf <= gb:
+        for q in range(gf):
+            t[(i + q) % n] = t[(i + L + q) % n]
+            pos[t[(i + q) % n]] = (i + q) % n
+        start = (i + gf) % n
+    else:
+        for q in range(gb):
+            src = (i - 1 - q) % n
+            t[(src + L) % n] = t[src]
+            pos[t[src]] = (src + L) % n
+        start = (i - gb) % n
+    if rev:
+        seg.reverse()
+    for q, w in enumerate(seg):
+        t[(start + q) % n] = w
+        pos[w] = (start + q) % n
+
+
+def _try_two_opt(D, neigh, t, pos, a, queue, eps):
+    n = len(t)
+    for step in (1, -1):
+        pa = pos[a]
+        b = t[(pa + step) % n]
+        dab = D[a, b]
+        for c in neigh[a]:
+            dac = D[a, c]
+            if dab - dac <= eps:
+                break
+            pc = pos[c]
+            d = t[(pc + step) % n]
+            if c == b or d == a:
+                continue
+            delta = dac + D[b, d] - dab - D[c, d]
+            if delta < -eps:
+                if step == 1:
+                    _reverse(t, pos, pos[b], pc)
+                else:
+                    _reverse(t, pos, pa, pos[d])
+                for w in (a, b, c, d):
+                    queue.push(w)
+                return delta
+    return 0.0
+
+
+def _try_or_opt(D, neigh, t, pos, a, queue, eps):
+    n = len(t)
+    for L in (1, 2, 3):
+        for side in range(2 if L > 1 else 1):
+            i = pos[a] if side == 0 else (pos[a] - L + 1) % n
+            s1, s2 = t[i], t[(i + L - 1) % n]
+            p, nx = t[(i - 1) % n], t[(i + L) % n]
+            g = D[p, s1] + D[s2, nx] - D[p, nx]
+            if g <= eps:
+                continue
+            for end in range(2 if L > 1 else 1):
+                e = s1 if end == 0 else s2
+                for c in neigh[e]:
+                    if g - D[e, c] <= eps:
+                        break
+                    if (pos[c] - i) % n < L:
+                        continue
+                    for opt in (0, 1):
+                        if opt == 0:
+                            u, v = c, t[(pos[c] + 1) % n]
+                        else:
+                            u, v = t[(pos[c] - 1) % n], c
+                        if (pos[u] - i) % n < L or (pos[v] - i) % n < L:
+                            continue
+                        rev = (end == 1) if opt == 0 else (end == 0)
+                        if rev:
+                            delta = D[u, s2] + D[s1, v] - D[u, v] - g
+                        else:
+                            delta = D[u, s1] + D[s2, v] - D[u, v] - g
+                        if delta < -eps:
+                            _move_segment(t, pos, i, L, u, rev)
+                            for w in (a, s1, s2, p, nx, u, v):
+                                queue.push(w)
+                            return delta
+    return 0.0
+
+
+def _improve(D, neigh, t, pos, queue, eps):
+    total = 0.0
+    while queue.items:
+        a = queue.pop()
+        d = _try_two_opt(D, neigh, t, pos, a, queue, eps)
+        if d == 0.0:
+            d = _try_or_opt(D, neigh, t, pos, a, queue, eps)
+        total += d
+    return total
+
+
+def _kick(D, t, pos, state, max_len, queue):
+    n = len(t)
+    cap = min(max_len, (n - 2) // 2)
+    i = _randint(state, n)
+    L1 = 1 + _randint(state, cap)
+    L2 = 1 + _randint(state, cap)
+    a, b0, b1 = t[i], t[(i + 1) % n], t[(i + L1) % n]
+    c0, c1, nx = t[(i + L1 + 1) % n], t[(i + L1 + L2) % n], t[(i + L1 + L2 + 1) % n]
+    delta = D[a, c0] + D[c1, b0] + D[b1, nx] - D[a, b0] - D[b1, c0] - D[c1, nx]
+    block = [t[(i + 1 + q) % n] for q in range(L1 + L2)]
+    for q, w in enumerate(block[L1:] + block[:L1]):
+        t[(i + 1 + q) % n] = w
+        pos[w] = (i + 1 + q) % n
+    for w in (a, b0, b1, c0, c1, nx):
+        queue.push(w)
+    return delta
+
+
+def tour_length(D, t) -> float:
+    """Reference :func:`dicpp.tsp._kernels.tour_length`."""
+    n = len(t)
+    total = 0.0
+    for k in range(n):
+        total += D[t[k], t[(k + 1) % n]]
+    return total
+
+
+def _positions(t):
+    pos = [0] * len(t)
+    for k, v in enumerate(t):
+        pos[v] = k
+    return pos
+
+
+def polish(D, neigh, tour, eps) -> float:
+    """Reference :func:`dicpp.tsp._kernels.polish` (in place on ``tour``)."""
+    t = [int(v) for v in tour]
+    nb = [[int(c) for c in row] for row in neigh]
+    queue = _Queue(len(t))
+    for v in t:
+        queue.push(v)
+    cost = tour_length(D, t) + _improve(D, nb, t, _positions(t), queue, eps)
+    tour[:] = t
+    return cost

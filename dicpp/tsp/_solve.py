@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -13,22 +14,25 @@ from dicpp.tsp._common import (
     TspInputError,
     TspMethod,
     TspResult,
+    TspSettings,
     canonical,
+    default_iterations,
     tour_cost,
     validate_matrix,
 )
 from dicpp.tsp.bound import held_karp_bound
-from dicpp.tsp.heuristic import default_budget, heuristic_tour
+from dicpp.tsp.heuristic import heuristic_tour, start_tour
 
 METHODS = tuple(TspMethod)
 
-#: Wall-clock budget of ``method="auto"`` when ``time_limit`` is None, in seconds.
-#: HiGHS proves optimality within it on the bench instances up to n = 150 (and usually
-#: beyond); past it, the tour comes with its certified gap. See experiments/bench_tsp.py.
-DEFAULT_AUTO_BUDGET = 10.0
+#: Share of the ILS kicks run before the Held–Karp bound is computed from their tour;
+#: the remaining kicks stop early if the tour meets the bound.
+_FIRST_SHARE = 0.25
+
+_CLOCK = "stopped by the clock (time_limit): not reproducible"
 
 
-def _result(A, order, lb, optimal, solver, status, t0) -> TspResult:
+def _result(A, order, lb, optimal, solver, status, t0, clock=False) -> TspResult:
     order = canonical(order) if len(order) else np.asarray(order, dtype=np.int64)
     cost = tour_cost(A, order)
     tol = OPT_TOL * max(abs(cost), 1.0)
@@ -37,6 +41,8 @@ def _result(A, order, lb, optimal, solver, status, t0) -> TspResult:
         optimal, lb, gap = True, cost, 0.0
     else:
         gap = (cost - lb) / lb if lb > 0 else math.inf
+    if clock and _CLOCK not in status:
+        status = f"{status}; {_CLOCK}"
     return TspResult(
         order=np.asarray(order, dtype=np.int64),
         cost=cost,
@@ -46,6 +52,7 @@ def _result(A, order, lb, optimal, solver, status, t0) -> TspResult:
         solver=solver,
         status=status,
         seconds=time.perf_counter() - t0,
+        stopped_by_clock=bool(clock),
     )
 
 
@@ -54,8 +61,32 @@ def _same_tour(a, b) -> bool:
     return np.array_equal(canonical(a), canonical(b))
 
 
-def solve_tsp(D, *, method: str = "auto", time_limit: float | None = None, seed: int = 0):
+def _check_args(method, time_limit, settings) -> TspSettings:
+    if method not in METHODS:
+        raise TspInputError(f"method: unknown TSP method {method!r}, expected one of {METHODS}")
+    if time_limit is not None and not (time_limit >= 0):
+        raise TspInputError(f"time_limit: must be >= 0 seconds or None, got {time_limit}")
+    if settings is None:
+        return TspSettings()
+    if not isinstance(settings, TspSettings):
+        raise TspInputError(f"settings: expected a TspSettings, got {type(settings).__name__}")
+    return settings
+
+
+def solve_tsp(
+    D,
+    *,
+    method: str = "auto",
+    time_limit: float | None = None,
+    seed: int = 0,
+    settings: TspSettings | None = None,
+    start=None,
+) -> TspResult:
     """Shortest closed tour through all nodes of ``D``, from and back to the depot 0.
+
+    Without ``time_limit`` the result is a pure function of ``(D, method, settings,
+    seed, start)``: every limit is a count (kicks, subgradient steps, LP and MIP rounds,
+    branch-and-bound nodes, Gurobi work units) and the engines run on one thread.
 
     Parameters
     ----------
@@ -63,18 +94,24 @@ def solve_tsp(D, *, method: str = "auto", time_limit: float | None = None, seed:
         Symmetric, finite, non-negative distances (the diagonal is ignored). Node 0 is
         the depot.
     method : {"auto", "gurobi", "highs", "heuristic"}
-        ``gurobi``: DFJ with lazy subtour cuts (thesis §4.1.3); ``highs``: licence-free
-        exact branch and cut; ``heuristic``: fast_tsp (or the built-in local search)
-        certified by the Held–Karp bound; ``auto``: gurobi when its licence takes the
-        model, else highs, within the time budget, and the heuristic tour with its
-        bound when that runs out. When gurobi cannot run, ``method="gurobi"`` returns
-        the heuristic tour and says why in ``status``; it does not raise.
+        ``heuristic``: the deterministic iterated local search, certified by the
+        Held–Karp bound; ``gurobi``: DFJ with lazy subtour cuts (thesis §4.1.3);
+        ``highs``: licence-free exact branch and cut; ``auto``: gurobi when its licence
+        takes the model, else highs (the MIP only up to ``settings.exact_max_n`` nodes,
+        above it the subtour LP bound), each under its work limits, starting from the
+        heuristic tour. When gurobi cannot run, ``method="gurobi"`` returns the
+        heuristic tour and says why in ``status``; it does not raise.
     time_limit : float, optional
-        Wall-clock budget in seconds for the whole call (approximate: an engine is
-        stopped at its own clock). None means ``DEFAULT_AUTO_BUDGET`` for ``auto``,
-        no limit for ``gurobi``/``highs`` and :func:`default_budget` for ``heuristic``.
+        Wall-clock safety net in seconds for the whole call (approximate: engines check
+        it between steps). None (default): no clock at all. When it fires, the answer
+        is still a valid tour with a valid bound, and ``TspResult.stopped_by_clock``
+        and ``status`` say so.
     seed : int
-        Seeds the heuristic and Gurobi.
+        Seeds the kicks of the local search (and Gurobi).
+    settings : TspSettings, optional
+        Work limits; None means ``TspSettings()``.
+    start : sequence of int, optional
+        A tour to start from (e.g. a merged tour); the result is never longer.
 
     Returns
     -------
@@ -83,7 +120,7 @@ def solve_tsp(D, *, method: str = "auto", time_limit: float | None = None, seed:
     Raises
     ------
     TspInputError
-        If ``D`` is malformed or ``method`` unknown.
+        If ``D``, ``method``, ``time_limit``, ``settings`` or ``start`` is malformed.
 
     Examples
     --------
@@ -91,65 +128,69 @@ def solve_tsp(D, *, method: str = "auto", time_limit: float | None = None, seed:
     >>> P = np.array([[0, 0], [3, 0], [3, 4], [0, 4], [1, 2]], dtype=float)
     >>> D = np.linalg.norm(P[:, None] - P[None], axis=-1)
     >>> r = solve_tsp(D)
-    >>> int(r.order[0]), r.optimal, r.gap
-    (0, True, 0.0)
+    >>> int(r.order[0]), r.optimal, r.gap, r.stopped_by_clock
+    (0, True, 0.0, False)
     """
     t0 = time.perf_counter()
-    if method not in METHODS:
-        raise TspInputError(f"method: unknown TSP method {method!r}, expected one of {METHODS}")
-    if time_limit is not None and not (time_limit >= 0):
-        raise TspInputError(f"time_limit: must be >= 0 seconds, got {time_limit}")
+    s = _check_args(method, time_limit, settings)
     A = validate_matrix(D)
     n = A.shape[0]
+    first = start_tour(A, start)
     if n <= 3:
         order = np.arange(n, dtype=np.int64)
         return _result(A, order, tour_cost(A, order), True, "trivial", "optimal (n <= 3)", t0)
-
-    budget = DEFAULT_AUTO_BUDGET if (time_limit is None and method == "auto") else time_limit
-    deadline = math.inf if budget is None else t0 + float(budget)
-
-    h_budget = default_budget(n)
-    if method == "heuristic" and time_limit is not None:
-        h_budget = 0.8 * float(time_limit)
-    elif budget is not None:
-        h_budget = min(h_budget, 0.2 * float(budget))
-    order, engine = heuristic_tour(A, time_limit=h_budget, seed=seed)
-    cost = tour_cost(A, order)
-    left = deadline - time.perf_counter()
-    bnd = held_karp_bound(
-        A, upper_bound=cost, time_limit=max(left, 0.05) if budget is not None else None
-    )
-    lb = bnd.value
-    if cost - lb <= OPT_TOL * max(cost, 1.0):
-        return _result(A, order, lb, True, engine, "optimal (Held-Karp bound meets the tour)", t0)
-    heur_status = f"heuristic {engine}, certified by the Held-Karp bound"
+    deadline = None if time_limit is None else t0 + float(time_limit)
+    heur, lb = _heuristic_and_bound(A, first, s, seed, deadline)
+    order, engine, clock = heur.order, heur.engine, heur.stopped_by_clock
+    kicks = f"{heur.kicks} kicks" if engine == "ils" else engine
+    if heur.cost - lb <= OPT_TOL * max(heur.cost, 1.0):
+        status = f"optimal (Held-Karp bound meets the {engine} tour, {kicks})"
+        return _result(A, order, lb, True, engine, status, t0, clock)
+    heur_status = f"heuristic {engine} ({kicks}), certified by the Held-Karp bound"
     if method == "heuristic":
-        return _result(A, order, lb, False, engine, heur_status, t0)
+        return _result(A, order, lb, False, engine, heur_status, t0, clock)
+    return _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, t0)
 
+
+def _heuristic_and_bound(A, first, s: TspSettings, seed: int, deadline):
+    """The heuristic tour and the Held–Karp bound, the bound computed from the tour of
+    the first kicks so that the rest can stop as soon as the tour meets it."""
+    left = (lambda: None) if deadline is None else (lambda: max(deadline - time.perf_counter(), 0))
+    iters = default_iterations(A.shape[0]) if s.iterations is None else s.iterations
+    head = dataclasses.replace(s, iterations=int(math.ceil(_FIRST_SHARE * iters)))
+    h1 = heuristic_tour(A, seed=seed, settings=head, start=first, time_limit=left())
+    lb = held_karp_bound(A, upper_bound=h1.cost, max_iter=s.bound_iterations).value
+    rest = dataclasses.replace(s, iterations=iters - head.iterations)
+    if rest.iterations == 0 or h1.stopped_by_clock or s.heuristic != "ils":
+        return h1, lb
+    # A second run from the first's tour, on a stream seeded differently (seed + 1
+    # would collide with the next seed's first run).
+    h2 = heuristic_tour(A, seed=seed ^ 0x5DEECE66D, settings=rest, start=h1.order,
+                        target=lb * (1 + OPT_TOL), time_limit=left())
+    return dataclasses.replace(h2, kicks=h1.kicks + h2.kicks), lb
+
+
+def _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, t0):
+    """The exact stage of ``solve_tsp`` (gurobi, then highs), from the heuristic tour."""
+    n = A.shape[0]
     notes: list[str] = []
     if method in ("auto", "gurobi"):
-        left = deadline - time.perf_counter()
-        out = _gurobi.solve_gurobi(
-            A,
-            order,
-            time_limit=None if budget is None else max(left, 0.0),
-            lower_bound=lb,
-            seed=seed,
-        )
+        out = _gurobi.solve_gurobi(A, order, settings=s, deadline=deadline, lower_bound=lb,
+                                   seed=seed)
         if out.order is not None:
             solver = "gurobi" if not _same_tour(out.order, order) else engine
-            return _result(A, out.order, out.lower_bound, out.optimal, solver, out.status, t0)
+            return _result(A, out.order, out.lower_bound, out.optimal, solver, out.status, t0,
+                           clock or out.stopped_by_clock)
         notes.append(out.status)
         if method == "gurobi":
-            return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0)
-
+            return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0,
+                           clock)
     if not _highs.available():
         notes.append("highs unavailable: highspy not importable")
-        return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0)
-    left = deadline - time.perf_counter()
-    out = _highs.solve_highs(
-        A, order, time_limit=None if budget is None else max(left, 0.0), lower_bound=lb
-    )
+        return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0, clock)
+    mip = method == "highs" or n <= s.exact_max_n
+    out = _highs.solve_highs(A, order, settings=s, deadline=deadline, lower_bound=lb, mip=mip)
     solver = "highs" if not _same_tour(out.order, order) else engine
     notes.append(f"highs: {out.status}")
-    return _result(A, out.order, out.lower_bound, out.optimal, solver, "; ".join(notes), t0)
+    return _result(A, out.order, out.lower_bound, out.optimal, solver, "; ".join(notes), t0,
+                   clock or out.stopped_by_clock)

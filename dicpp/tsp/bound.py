@@ -3,11 +3,13 @@
 For any node penalties ``pi``, the minimum 1-tree of ``D[i, j] + pi[i] + pi[j]`` minus
 ``2 * sum(pi)`` is a lower bound on every tour, because a tour is a 1-tree in which each
 node has degree 2. The subgradient method moves ``pi`` towards degree 2 everywhere.
+
+The number of steps is capped, never a clock: the bound is a pure function of ``D``,
+``upper_bound`` and ``max_iter``.
 """
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,12 +41,22 @@ class OneTreeBound:
     tight: bool
 
 
+def default_bound_iterations(n: int) -> int:
+    """Default cap on subgradient steps: ``max(100, 10 * n)``, at most 3000.
+
+    Examples
+    --------
+    >>> default_bound_iterations(50), default_bound_iterations(1000)
+    (500, 3000)
+    """
+    return min(3000, max(100, 10 * n))
+
+
 def held_karp_bound(
     D,
     *,
     upper_bound: float | None = None,
     max_iter: int | None = None,
-    time_limit: float | None = None,
 ) -> OneTreeBound:
     """Held–Karp lower bound on the length of every tour of ``D``.
 
@@ -57,9 +69,7 @@ def held_karp_bound(
         it, 1.05 times the plain 1-tree value is used as a guess, which only slows
         convergence, never invalidates the bound.
     max_iter : int, optional
-        Cap on subgradient steps (default ``max(100, 10 * n)``, at most 3000).
-    time_limit : float, optional
-        Wall-clock cap in seconds.
+        Cap on subgradient steps (default :func:`default_bound_iterations`).
 
     Returns
     -------
@@ -78,9 +88,8 @@ def held_karp_bound(
     if n <= 3:
         # At most one tour exists; its length is the bound.
         return OneTreeBound(tour_cost(A, np.arange(n)), np.zeros(n), 0, True)
-    t0 = time.perf_counter()
     if max_iter is None:
-        max_iter = min(3000, max(100, 10 * n))
+        max_iter = default_bound_iterations(n)
     pi = np.zeros(n)
     best_value, deg = one_tree(A, pi)
     best_pi = pi.copy()
@@ -124,7 +133,5 @@ def held_karp_bound(
                 if lam < 1e-5:
                     break
         if best_value >= ub * (1 - 1e-12):
-            break
-        if time_limit is not None and time.perf_counter() - t0 > time_limit:
             break
     return OneTreeBound(float(best_value), best_pi, it, tight)

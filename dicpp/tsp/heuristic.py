@@ -1,123 +1,226 @@
-"""Fast tours without a proof: fast_tsp (MIT) when installed, then 2-opt/Or-opt on floats.
+"""Tours without a proof: a deterministic iterated local search, or fast_tsp on request.
 
-fast_tsp works on 16-bit integers, so ``D`` is scaled to ``[0, 60000]`` and rounded; the
-tour is then polished by a float local search so that the rounding costs nothing. Without
-fast_tsp, an iterated local search (2-opt/Or-opt with double-bridge kicks, seeded) runs
-for the same budget. LKH (elkai) is not used: its licence is academic/non-commercial
-only, and fast_tsp reached the same optima on dicpp's instances (see
-``experiments/bench_tsp.py``).
+The default engine, ``ils``, is an iterated local search compiled with numba
+(:mod:`dicpp.tsp._kernels`): 2-opt, Or-opt and Or-3opt (segment insertion) moves over
+K-nearest candidate lists with a queue of dirty nodes, kicked by local double bridges
+and shuffles drawn from a splitmix64 stream seeded by ``seed``, for a fixed number of
+kicks. Its tour is a pure function of ``(D, settings, seed, start)``: no clock decides
+anything unless a ``time_limit`` is given as a safety net.
+
+``fast_tsp`` (MIT, C++) stops on a wall clock, so its tour depends on machine load; it
+is kept for comparisons (``experiments/bench_tsp.py``). LKH (elkai) is not used: its
+licence is academic/non-commercial only.
 """
 
 from __future__ import annotations
 
+import math
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
-from dicpp.tsp._common import TspInputError, canonical, tour_cost, validate_matrix
-from dicpp.tsp._kernels import local_search
+from dicpp.tsp._common import (
+    HeuristicEngine,
+    TspInputError,
+    TspSettings,
+    canonical,
+    default_iterations,
+    tour_cost,
+    validate_matrix,
+)
+from dicpp.tsp._kernels import ils, polish
+from dicpp.tsp.brute import brute_force_tsp
 
 _SCALE_MAX = 60000  # fast_tsp takes uint16 distances; keep headroom below 65535
 
-ENGINES = ("auto", "fast_tsp", "local_search")
+#: Kicks per compiled call when a ``time_limit`` is watched: the clock is read between
+#: calls only, and consecutive calls continue one run exactly.
+CLOCK_CHUNK = 2000
+
+#: Largest n solved by enumeration instead of the local search (2520 tours at n = 8).
+BRUTE_MAX_N = 8
+
+
+@dataclass(frozen=True)
+class HeuristicTour:
+    """Result of :func:`heuristic_tour`.
+
+    Attributes
+    ----------
+    order : numpy.ndarray
+        The tour, starting at node 0.
+    cost : float
+        Its length on ``D``.
+    engine : str
+        ``"ils"``, ``"fast_tsp"``, ``"brute_force"`` (n <= 8) or ``"trivial"`` (n <= 3).
+    kicks : int
+        ILS kicks done (0 for the other engines).
+    stopped_by_clock : bool
+        True when a clock cut the search short (always for ``fast_tsp``).
+    """
+
+    order: np.ndarray
+    cost: float
+    engine: str
+    kicks: int
+    stopped_by_clock: bool
 
 
 def default_budget(n: int) -> float:
-    """Default heuristic wall-clock budget in seconds for ``n`` nodes.
-
-    fast_tsp found the best tour it ever finds within 0.05 s up to n = 400 and within
-    0.5 s at n = 600 on random Euclidean instances (``experiments/bench_tsp.py``).
-    """
+    """fast_tsp's default wall-clock budget in seconds for ``n`` nodes."""
     return 0.05 + 0.001 * n
 
 
-def _have_fast_tsp() -> bool:
+def neighbour_lists(A: np.ndarray, k: int) -> np.ndarray:
+    """The ``k`` nearest other nodes of every node, nearest first (ties by index).
+
+    Examples
+    --------
+    >>> A = np.array([[0, 1, 3], [1, 0, 1], [3, 1, 0]], dtype=float)
+    >>> neighbour_lists(A, 5).tolist()
+    [[1, 2], [0, 2], [1, 0]]
+    """
+    n = A.shape[0]
+    B = A + np.diag(np.full(n, np.inf))
+    idx = np.argsort(B, axis=1, kind="stable")[:, : min(k, n - 1)]
+    return np.ascontiguousarray(idx, dtype=np.int64)
+
+
+def start_tour(A: np.ndarray, start=None) -> np.ndarray:
+    """``start`` checked and rotated to begin at 0, or the nearest-neighbour tour from 0.
+
+    Raises
+    ------
+    TspInputError
+        If ``start`` is not a permutation of ``0 .. n-1``.
+    """
+    n = A.shape[0]
+    if start is None:
+        return _nearest_neighbour(A)
     try:
-        import fast_tsp  # noqa: F401
-    except ImportError:
-        return False
-    return True
+        o = np.asarray(start, dtype=np.int64).ravel()
+    except (TypeError, ValueError) as exc:
+        raise TspInputError(f"start: cannot be read as node indices ({exc})") from None
+    if o.shape != (n,) or not np.array_equal(np.sort(o), np.arange(n)):
+        raise TspInputError(f"start: must be a permutation of 0..{n - 1}, got {o.tolist()[:12]}")
+    return canonical(o)
 
 
 def heuristic_tour(
-    D, *, time_limit: float | None = None, seed: int = 0, engine: str = "auto"
-) -> tuple[np.ndarray, str]:
-    """A good tour of ``D`` starting at node 0, and the name of the engine that made it.
+    D,
+    *,
+    seed: int = 0,
+    settings: TspSettings | None = None,
+    start=None,
+    target: float = -math.inf,
+    time_limit: float | None = None,
+) -> HeuristicTour:
+    """A good tour of ``D`` starting at node 0 (no proof of optimality).
 
     Parameters
     ----------
     D : array_like, shape (n, n)
         Symmetric non-negative distances.
-    time_limit : float, optional
-        Wall-clock budget in seconds (default :func:`default_budget`).
     seed : int
-        Seeds the node relabelling handed to fast_tsp and the kicks of the fallback
-        search. fast_tsp stops on a clock, so two runs may still differ when it has
-        not converged.
-    engine : {"auto", "fast_tsp", "local_search"}
-        ``auto`` uses fast_tsp when importable.
+        Seeds the kicks of the ILS (and fast_tsp's node relabelling).
+    settings : TspSettings, optional
+        ``iterations``, ``neighbours``, ``kick_length``, ``shuffle_length``,
+        ``threshold`` and ``heuristic`` apply here.
+    start : sequence of int, optional
+        A tour to start from; the result is never longer.
+    target : float
+        Stop as soon as the tour is at most this long (e.g. a proven lower bound).
+    time_limit : float, optional
+        Safety net in seconds; None (default) means no clock at all for ``ils``, and
+        :func:`default_budget` for ``fast_tsp``.
 
     Returns
     -------
-    order : numpy.ndarray
-    engine : str
+    HeuristicTour
 
     Raises
     ------
     TspInputError
-        If ``D`` is malformed or ``engine`` unknown.
+        If ``D`` or ``start`` is malformed.
 
     Examples
     --------
-    >>> import numpy as np
-    >>> P = np.array([[0, 0], [2, 2], [0, 2], [2, 0]], dtype=float)
+    >>> P = np.array([[0, 0], [2, 2], [0, 2], [2, 0], [1, 3], [3, 1], [1, -1], [-1, 1],
+    ...               [4, 4]], dtype=float)
     >>> D = np.linalg.norm(P[:, None] - P[None], axis=-1)
-    >>> order, _ = heuristic_tour(D)
-    >>> float(tour_cost(D, order))
-    8.0
+    >>> a, b = heuristic_tour(D, seed=1), heuristic_tour(D, seed=1)
+    >>> a.engine, bool(np.array_equal(a.order, b.order)), a.cost == b.cost
+    ('ils', True, True)
     """
-    if engine not in ENGINES:
-        raise TspInputError(
-            f"engine: unknown heuristic engine {engine!r}, expected one of {ENGINES}"
-        )
     A = validate_matrix(D)
+    s = settings if settings is not None else TspSettings()
     n = A.shape[0]
+    first = start_tour(A, start) if n > 0 else np.zeros(0, dtype=np.int64)
     if n <= 3:
-        return np.arange(n, dtype=np.int64), "trivial"
-    budget = default_budget(n) if time_limit is None else max(float(time_limit), 0.01)
-    if engine == "auto":
-        engine = "fast_tsp" if _have_fast_tsp() else "local_search"
-    eps = 1e-12 * max(float(A.max()), 1.0)
-    rng = np.random.default_rng(seed)
-    if engine == "fast_tsp":
-        import fast_tsp
-
-        perm = rng.permutation(n)
-        B = A[np.ix_(perm, perm)]
-        top = float(B.max())
-        S = np.rint(B * (_SCALE_MAX / top)).astype(np.int64) if top > 0 else np.zeros_like(B, int)
-        t = np.asarray(fast_tsp.find_tour(S, budget, 1), dtype=np.int64)
-        tour = perm[t]
-        local_search(A, tour, eps)
-        return canonical(tour), "fast_tsp"
-    return canonical(_iterated_local_search(A, budget, rng, eps)), "local_search"
-
-
-def _iterated_local_search(A: np.ndarray, budget: float, rng, eps: float) -> np.ndarray:
-    """2-opt/Or-opt from a nearest-neighbour tour, then double-bridge kicks until the budget."""
+        return HeuristicTour(np.arange(n, dtype=np.int64), tour_cost(A, np.arange(n)),
+                             "trivial", 0, False)
+    if n <= BRUTE_MAX_N:
+        order, cost = brute_force_tsp(A)
+        return HeuristicTour(canonical(order), tour_cost(A, canonical(order)), "brute_force",
+                             0, False)
     t0 = time.perf_counter()
+    if s.heuristic == HeuristicEngine.fast_tsp:
+        budget = default_budget(n) if time_limit is None else max(float(time_limit), 0.01)
+        order, kicks, clock = _fast_tsp(A, budget, seed, s), 0, True
+    else:
+        deadline = None if time_limit is None else t0 + float(time_limit)
+        order, kicks, clock = _run_ils(A, first, s, seed, target, deadline)
+    order = canonical(order)
+    if start is not None and tour_cost(A, order) > tour_cost(A, first):
+        order = first  # rounding drift of the tracked length must not cost the caller
+    return HeuristicTour(order, tour_cost(A, order), str(s.heuristic), kicks, clock)
+
+
+def _eps(A: np.ndarray) -> float:
+    """Smallest improvement a move must bring: rounding noise must not drive moves."""
+    return 1e-12 * max(float(A.max()), 1.0)
+
+
+def _run_ils(A, first, s: TspSettings, seed: int, target: float, deadline):
+    """Polish ``first``, then kick; returns ``(best tour, kicks done, stopped_by_clock)``."""
     n = A.shape[0]
-    tour = _nearest_neighbour(A)
-    local_search(A, tour, eps)
-    best, best_cost = tour.copy(), tour_cost(A, tour)
-    while time.perf_counter() - t0 < budget:
-        i, j, k = np.sort(rng.choice(np.arange(1, n), size=3, replace=False))
-        cand = np.concatenate([best[:i], best[j:k], best[i:j], best[k:]])
-        local_search(A, cand, eps)
-        c = tour_cost(A, cand)
-        if c < best_cost - eps:
-            best, best_cost = cand, c
-    return best
+    eps = _eps(A)
+    neigh = neighbour_lists(A, s.neighbours)
+    tour = first.copy()
+    cost = polish(A, neigh, tour, eps, True)
+    total = default_iterations(n) if s.iterations is None else int(s.iterations)
+    best = tour.copy()
+    costs = np.array([cost, cost])
+    state = np.array([int(seed) % 2**64], dtype=np.uint64)
+    # The threshold is in average edge lengths, so it means the same at every n.
+    threshold = float(s.threshold) * cost / n
+    kick = np.array([s.kick_length, s.shuffle_length, 1], dtype=np.int64)
+    done = 0
+    while done < total:
+        if deadline is not None and time.perf_counter() >= deadline:
+            return best, done, True
+        stop = total if deadline is None else min(done + CLOCK_CHUNK, total)
+        done_now = ils(A, neigh, tour, best, costs, state, done, stop, total, kick,
+                       threshold, target, eps)
+        if done_now < stop:  # the target was reached
+            return best, done_now, False
+        done = done_now
+    return best, done, False
+
+
+def _fast_tsp(A: np.ndarray, budget: float, seed: int, s: TspSettings) -> np.ndarray:
+    """fast_tsp on integer-scaled distances (it takes uint16), polished on the floats."""
+    import fast_tsp
+
+    n = A.shape[0]
+    perm = np.random.default_rng(seed).permutation(n)
+    B = A[np.ix_(perm, perm)]
+    top = float(B.max())
+    S = np.rint(B * (_SCALE_MAX / top)).astype(np.int64) if top > 0 else np.zeros_like(B, int)
+    tour = perm[np.asarray(fast_tsp.find_tour(S, budget, 1), dtype=np.int64)]
+    polish(A, neighbour_lists(A, s.neighbours), tour, _eps(A), True)
+    return tour
 
 
 def _nearest_neighbour(A: np.ndarray) -> np.ndarray:
