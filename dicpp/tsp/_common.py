@@ -137,9 +137,9 @@ class TspSettings:
     heuristic: HeuristicEngine = HeuristicEngine.ils
     bound_iterations: int | None = None
     lp_rounds: int = 200
-    mip_rounds: int = 30
-    mip_max_nodes: int = 1000
-    exact_max_n: int = 250
+    mip_rounds: int = 8
+    mip_max_nodes: int = 200
+    exact_max_n: int = 200
     gurobi_work_limit: float = 30.0
 
     def __post_init__(self):

@@ -88,59 +88,6 @@ def stoer_wagner_cuts(W: np.ndarray, threshold: float):
     return min_value, min_mask, masks, values
 
 
-def local_search(D: np.ndarray, tour: np.ndarray, eps: float) -> int:
-    """Reference :func:`dicpp.tsp._kernels.local_search` (in place on ``tour``)."""
-    n = len(tour)
-    moves = 0
-    if n < 4:
-        return 0
-    t = [int(x) for x in tour]
-    while True:
-        if _two_opt(D, t, eps) or _or_opt(D, t, eps):
-            moves += 1
-            continue
-        break
-    tour[:] = t
-    return moves
-
-
-def _two_opt(D, t, eps):
-    n = len(t)
-    for i in range(n - 2):
-        a, b = t[i], t[i + 1]
-        for j in range(i + 2, n):
-            if i == 0 and j == n - 1:
-                continue
-            c, d = t[j], t[(j + 1) % n]
-            if D[a, c] + D[b, d] - D[a, b] - D[c, d] < -eps:
-                t[i + 1 : j + 1] = t[i + 1 : j + 1][::-1]
-                return True
-    return False
-
-
-def _or_opt(D, t, eps):
-    n = len(t)
-    for L in range(1, 4):
-        if L > n - 3:
-            break
-        for i in range(n):
-            p, s0 = t[(i - 1) % n], t[i]
-            s1, nx = t[(i + L - 1) % n], t[(i + L) % n]
-            gain = D[p, s0] + D[s1, nx] - D[p, nx]
-            rest = [t[(i + L + q) % n] for q in range(n - L)]
-            for k in range(n - L - 1):
-                u, v = rest[k], rest[k + 1]
-                fwd = D[u, s0] + D[s1, v] - D[u, v]
-                rev = D[u, s1] + D[s0, v] - D[u, v]
-                if min(fwd, rev) - gain < -eps:
-                    seg = [t[(i + q) % n] for q in range(L)]
-                    if rev < fwd:
-                        seg.reverse()
-                    t[:] = rest[: k + 1] + seg + rest[k + 1 :]
-                    return True
-    return False
-
-
 # -- Deterministic iterated local search (twin of the kernels' ILS) --------------------
 
 _M64 = (1 << 64) - 1
@@ -177,10 +124,10 @@ class _Queue:
         return v
 
 
-def _reverse(t, pos, i, j):
+def _reverse(t, pos, i, j, shortest):
     n = len(t)
     m = (j - i) % n + 1
-    if 2 * m > n:
+    if shortest and 2 * m > n:
         i, j, m = (j + 1) % n, (i - 1) % n, n - m
     for k in range(m // 2):
         a, b = (i + k) % n, (j - k) % n
@@ -228,9 +175,9 @@ def _try_two_opt(D, neigh, t, pos, a, queue, eps):
             delta = dac + D[b, d] - dab - D[c, d]
             if delta < -eps:
                 if step == 1:
-                    _reverse(t, pos, pos[b], pc)
+                    _reverse(t, pos, pos[b], pc, True)
                 else:
-                    _reverse(t, pos, pa, pos[d])
+                    _reverse(t, pos, pa, pos[d], True)
                 for w in (a, b, c, d):
                     queue.push(w)
                 return delta
@@ -274,18 +221,79 @@ def _try_or_opt(D, neigh, t, pos, a, queue, eps):
     return 0.0
 
 
-def _improve(D, neigh, t, pos, queue, eps):
+def _swap_blocks(t, pos, i, L1, L2):
+    n = len(t)
+    block = [t[(i + q) % n] for q in range(L1 + L2)]
+    for q, w in enumerate(block[L1:] + block[:L1]):
+        t[(i + q) % n] = w
+        pos[w] = (i + q) % n
+
+
+def _try_or3opt(D, neigh, t, pos, a, queue, eps):
+    n = len(t)
+    for step in (1, -1):
+        b = t[(pos[a] + step) % n]
+        g1 = D[a, b]
+        for c in neigh[b]:
+            g1c = g1 - D[b, c]
+            if g1c <= eps:
+                break
+            if c == a:
+                continue
+            d = t[(pos[c] + step) % n]
+            if d == a or d == b:
+                continue
+            span = ((pos[c] - pos[b]) * step) % n
+            g2 = g1c + D[c, d]
+            for e in neigh[d]:
+                g3 = g2 - D[d, e]
+                if g3 <= eps:
+                    break
+                off = ((pos[e] - pos[b]) * step) % n
+                if off >= span:
+                    continue
+                for fs in (0, 1):
+                    if fs == 1 and off == 0:
+                        continue
+                    f = t[(pos[e] + step) % n] if fs == 0 else t[(pos[e] - step) % n]
+                    delta = D[f, a] - D[e, f] - g3
+                    if delta < -eps:
+                        _apply_or3opt(t, pos, b, c, e, f, step, fs, span, off)
+                        for w in (a, b, c, d, e, f):
+                            queue.push(w)
+                        return delta
+    return 0.0
+
+
+def _apply_or3opt(t, pos, b, c, e, f, step, fs, span, off):
+    if fs == 0:
+        if step == 1:
+            _swap_blocks(t, pos, pos[b], off + 1, span - off)
+        else:
+            _swap_blocks(t, pos, pos[c], span - off, off + 1)
+        return
+    if step == 1:
+        i1, j1, i2, j2 = pos[b], pos[f], pos[e], pos[c]
+    else:
+        i1, j1, i2, j2 = pos[c], pos[e], pos[f], pos[b]
+    _reverse(t, pos, i1, j1, False)
+    _reverse(t, pos, i2, j2, False)
+
+
+def _improve(D, neigh, t, pos, queue, eps, use_3opt):
     total = 0.0
     while queue.items:
         a = queue.pop()
         d = _try_two_opt(D, neigh, t, pos, a, queue, eps)
         if d == 0.0:
             d = _try_or_opt(D, neigh, t, pos, a, queue, eps)
+        if d == 0.0 and use_3opt:
+            d = _try_or3opt(D, neigh, t, pos, a, queue, eps)
         total += d
     return total
 
 
-def _kick(D, t, pos, state, max_len, queue):
+def _bridge_kick(D, t, pos, state, max_len, queue):
     n = len(t)
     cap = min(max_len, (n - 2) // 2)
     i = _randint(state, n)
@@ -294,13 +302,36 @@ def _kick(D, t, pos, state, max_len, queue):
     a, b0, b1 = t[i], t[(i + 1) % n], t[(i + L1) % n]
     c0, c1, nx = t[(i + L1 + 1) % n], t[(i + L1 + L2) % n], t[(i + L1 + L2 + 1) % n]
     delta = D[a, c0] + D[c1, b0] + D[b1, nx] - D[a, b0] - D[b1, c0] - D[c1, nx]
-    block = [t[(i + 1 + q) % n] for q in range(L1 + L2)]
-    for q, w in enumerate(block[L1:] + block[:L1]):
-        t[(i + 1 + q) % n] = w
-        pos[w] = (i + 1 + q) % n
+    _swap_blocks(t, pos, (i + 1) % n, L1, L2)
     for w in (a, b0, b1, c0, c1, nx):
         queue.push(w)
     return delta
+
+
+def _shuffle_kick(D, t, pos, state, width, queue):
+    n = len(t)
+    W = min(width, n - 2)
+    i = _randint(state, n)
+    before = 0.0
+    for q in range(W + 1):
+        before += D[t[(i + q) % n], t[(i + q + 1) % n]]
+    for q in range(W - 1, 0, -1):
+        r = _randint(state, q + 1)
+        x, y = (i + 1 + q) % n, (i + 1 + r) % n
+        t[x], t[y] = t[y], t[x]
+        pos[t[x]], pos[t[y]] = x, y
+    after = 0.0
+    for q in range(W + 1):
+        after += D[t[(i + q) % n], t[(i + q + 1) % n]]
+    for q in range(W + 2):
+        queue.push(t[(i + q) % n])
+    return after - before
+
+
+def _kick(D, t, pos, state, max_len, width, queue):
+    if width > 1 and _randint(state, 2) == 0:
+        return _shuffle_kick(D, t, pos, state, width, queue)
+    return _bridge_kick(D, t, pos, state, max_len, queue)
 
 
 def tour_length(D, t) -> float:
@@ -319,13 +350,49 @@ def _positions(t):
     return pos
 
 
-def polish(D, neigh, tour, eps) -> float:
+def polish(D, neigh, tour, eps, use_3opt) -> float:
     """Reference :func:`dicpp.tsp._kernels.polish` (in place on ``tour``)."""
     t = [int(v) for v in tour]
     nb = [[int(c) for c in row] for row in neigh]
     queue = _Queue(len(t))
     for v in t:
         queue.push(v)
-    cost = tour_length(D, t) + _improve(D, nb, t, _positions(t), queue, eps)
+    cost = tour_length(D, t) + _improve(D, nb, t, _positions(t), queue, eps, use_3opt)
     tour[:] = t
     return cost
+
+
+def ils(D, neigh, tour, best, costs, state, done, stop, total, kick, threshold, target, eps):
+    """Reference :func:`dicpp.tsp._kernels.ils` (``state``: one-element uint64 array)."""
+    n = len(tour)
+    if n < 8:
+        return stop
+    t = [int(v) for v in tour]
+    nb = [[int(c) for c in row] for row in neigh]
+    rng = [int(state[0])]
+    pos = _positions(t)
+    queue = _Queue(n)
+    saved = list(t)
+    cost = float(costs[0])
+    best_cost = float(costs[1])
+    best_t = [int(v) for v in best]
+    max_len, width, use_3opt = int(kick[0]), int(kick[1]), bool(kick[2] != 0)
+    while done < stop and best_cost > target:
+        trial = cost + _kick(D, t, pos, rng, max_len, width, queue)
+        trial += _improve(D, nb, t, pos, queue, eps, use_3opt)
+        allowed = threshold * (1.0 - done / total)
+        done += 1
+        if trial <= cost + eps or trial < best_cost + allowed:
+            cost = trial
+            saved = list(t)
+            if cost < best_cost - eps:
+                best_cost = cost
+                best_t = list(t)
+        else:
+            t = list(saved)
+            pos = _positions(t)
+    tour[:] = t
+    best[:] = best_t
+    costs[0], costs[1] = cost, best_cost
+    state[0] = np.uint64(rng[0])
+    return done

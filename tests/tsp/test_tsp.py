@@ -1,6 +1,7 @@
 """solve_tsp and its engines: brute force on tiny cases, agreement, fallbacks, bounds."""
 
 import sys
+import time
 import tracemalloc
 
 import numpy as np
@@ -11,6 +12,7 @@ from dicpp.errors import DicppError
 from dicpp.tsp import (
     METHODS,
     TspInputError,
+    TspSettings,
     _gurobi,
     _highs,
     brute_force_tsp,
@@ -148,13 +150,26 @@ def test_gurobi_over_the_licence_size_falls_back_cleanly():
 def test_time_limited_exact_solve_returns_a_valid_tour():
     D = validate_matrix(_euclid(150, 3))
     start = _nearest_neighbour(D)
-    out = _highs.solve_highs(D, start, time_limit=0.05)
+    out = _highs.solve_highs(D, start, deadline=time.perf_counter() + 0.05)
     assert out.order is not None
     assert np.array_equal(np.sort(out.order), np.arange(150)) and out.order[0] == 0
-    assert out.optimal or "time limit" in out.status
+    assert out.stopped_by_clock and "time limit" in out.status
     assert out.lower_bound <= tour_cost(D, out.order)
     r = solve_tsp(D, method="highs", time_limit=0.3)
     _check(r, 150, D)
+    assert r.stopped_by_clock and "stopped by the clock" in r.status
+
+
+def test_highs_node_and_round_limits_are_reported():
+    D = validate_matrix(_grid(60, 60))
+    start = _nearest_neighbour(D)
+    one = TspSettings(mip_rounds=1, mip_max_nodes=1)
+    out = _highs.solve_highs(D, start, settings=one)
+    assert not out.stopped_by_clock
+    assert out.lower_bound <= tour_cost(D, out.order) + 1e-9
+    assert out.optimal or "limit" in out.status
+    lp = _highs.solve_highs(D, start, mip=False)
+    assert lp.optimal or "subtour LP bound" in lp.status
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -239,44 +254,108 @@ def test_gurobipy_missing(monkeypatch):
     assert a.cost == pytest.approx(solve_tsp(D, method="highs").cost, rel=1e-9)
 
 
-def test_fast_tsp_missing_falls_back_to_local_search(monkeypatch):
-    monkeypatch.setitem(sys.modules, "fast_tsp", None)
+def test_fast_tsp_on_request_is_flagged_as_clock_stopped():
+    pytest.importorskip("fast_tsp")
     D = _grid(40, 4)
-    h = solve_tsp(D, method="heuristic", seed=3)
+    h = solve_tsp(D, method="heuristic", settings=TspSettings(heuristic="fast_tsp"))
     _check(h, 40, D)
-    assert h.solver == "local_search"
+    assert h.solver == "fast_tsp" and h.stopped_by_clock
     a = solve_tsp(D, method="highs")
-    assert a.optimal
+    assert a.optimal and not a.stopped_by_clock
     assert h.cost >= a.cost * (1 - 1e-9)
     assert h.lower_bound <= a.cost * (1 + 1e-9)
 
 
-def _record_bound_calls(monkeypatch):
-    calls = []
-    real = solve_module.held_karp_bound
-
-    def spy(D, **kw):
-        calls.append(kw)
-        return real(D, **kw)
-
-    monkeypatch.setattr(solve_module, "held_karp_bound", spy)
-    return calls
+@pytest.mark.parametrize("method", METHODS)
+def test_a_time_limit_that_fires_is_reported(method):
+    D = _euclid(200, 11)
+    r = solve_tsp(D, method=method, time_limit=0.0)
+    _check(r, 200, D)
+    assert r.stopped_by_clock and "stopped by the clock" in r.status
+    assert r.cost <= tour_cost(D, _nearest_neighbour(validate_matrix(D))) + 1e-9
 
 
 @pytest.mark.parametrize("method", METHODS)
-def test_zero_time_limit_caps_the_bound(monkeypatch, method):
-    calls = _record_bound_calls(monkeypatch)
-    D = _euclid(30, 11)
-    r = solve_tsp(D, method=method, time_limit=0.0)
-    _check(r, 30, D)
-    assert len(calls) == 1
-    assert calls[0]["time_limit"] is not None  # 0 s is a budget, not "no limit"
+def test_no_time_limit_means_no_clock(method, monkeypatch):
+    """Without a time_limit the engines never read the clock for a decision: a clock
+    that jumps a day ahead at every reading changes nothing."""
+    D = _grid(70, 5)
+    ref = solve_tsp(D, method=method, seed=4)
+    real = time.perf_counter
+    calls = []
+
+    def jumpy():
+        calls.append(1)
+        return real() + 86400.0 * len(calls)
+
+    monkeypatch.setattr(time, "perf_counter", jumpy)
+    r = solve_tsp(D, method=method, seed=4)
+    monkeypatch.undo()
+    assert not r.stopped_by_clock and not ref.stopped_by_clock
+    assert np.array_equal(r.order, ref.order) and r.cost == ref.cost
+    assert r.lower_bound == ref.lower_bound and _status(r) == _status(ref)
 
 
-def test_no_time_limit_leaves_the_bound_uncapped(monkeypatch):
-    calls = _record_bound_calls(monkeypatch)
-    solve_tsp(_euclid(30, 11), method="highs", time_limit=None)
-    assert calls[0]["time_limit"] is None
+def _status(r):
+    """The status without the note that the licence refusal was remembered."""
+    return r.status.replace(", known from an earlier try", "")
+
+
+@pytest.mark.parametrize("method", ["heuristic", "auto"])
+@pytest.mark.parametrize("shape", ["euclid", "grid"])
+def test_same_input_gives_the_same_answer(method, shape):
+    D = _euclid(120, 8) if shape == "euclid" else _grid(120, 8)
+    a = solve_tsp(D, method=method, seed=2)
+    b = solve_tsp(D.copy(), method=method, seed=2)
+    assert np.array_equal(a.order, b.order)
+    assert a.cost == b.cost and a.lower_bound == b.lower_bound and _status(a) == _status(b)
+
+
+def test_different_seeds_take_different_walks():
+    D = _euclid(200, 9)
+    few = TspSettings(iterations=40)
+    orders = {tuple(solve_tsp(D, method="heuristic", seed=s, settings=few).order)
+              for s in range(4)}
+    assert len(orders) > 1
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_never_worse_than_the_start_tour(seed):
+    D = _grid(90, seed)
+    A = validate_matrix(D)
+    # a good start (an optimal tour) and a bad one (random)
+    good = _highs.solve_highs(A, _nearest_neighbour(A)).order
+    bad = np.random.default_rng(seed).permutation(90)
+    for start in (good, bad, np.roll(good[::-1], 7)):
+        for method in ("heuristic", "auto"):
+            r = solve_tsp(D, method=method, start=start, settings=TspSettings(iterations=30))
+            _check(r, 90, D)
+            assert r.cost <= tour_cost(A, start) + 1e-12 * tour_cost(A, start)
+        h = heuristic_tour(D, start=start, settings=TspSettings(iterations=10), seed=seed)
+        assert h.cost <= tour_cost(A, start) + 1e-12 * tour_cost(A, start)
+
+
+@pytest.mark.parametrize(
+    "start, word",
+    [([0, 1, 2], "permutation"), ([0, 1, 2, 3, 4, 5, 6, 6], "permutation"),
+     ([["a"]], "start")],
+)
+def test_bad_start_is_rejected(start, word):
+    with pytest.raises(TspInputError, match=word):
+        solve_tsp(_euclid(8, 0), start=start)
+
+
+@pytest.mark.parametrize(
+    "kw, word",
+    [(dict(mip_max_nodes=0), "mip_max_nodes"), (dict(iterations=-1), "iterations"),
+     (dict(threshold=float("nan")), "threshold"), (dict(heuristic="lkh"), "heuristic"),
+     (dict(neighbours=2.5), "neighbours")],
+)
+def test_bad_settings_are_rejected(kw, word):
+    with pytest.raises(TspInputError, match=word):
+        TspSettings(**kw)
+    with pytest.raises(TspInputError, match="settings"):
+        solve_tsp(_euclid(8, 0), settings={"iterations": 3})
 
 
 def _weak_bound(D, **kw):
@@ -290,7 +369,8 @@ def test_solver_label_compares_tours_not_spellings(monkeypatch, engine, same):
     """An exact engine that hands back the heuristic tour reversed (and rotated) found
     nothing new, so the heuristic keeps the credit; a genuinely different tour does not."""
     D = _euclid(8, 5)
-    heur, heur_engine = heuristic_tour(D, seed=0)
+    h = heuristic_tour(D, seed=0)
+    heur, heur_engine = h.order, h.engine
     if same:
         back = np.roll(heur[::-1], 3)
         assert not np.array_equal(back, heur)
@@ -345,9 +425,3 @@ def test_gurobi_model_over_the_licence_is_refused_without_a_dense_matrix(monkeyp
         pytest.skip(f"this Gurobi licence did not refuse n = {n}: {out.status}")
     assert out.order is None
     assert peak < 100e6, f"peak Python allocation {peak / 1e6:.0f} MB"
-
-
-@pytest.mark.parametrize("n", [3, 6])
-def test_unknown_heuristic_engine_is_a_tsp_input_error(n):
-    with pytest.raises(TspInputError, match="engine: unknown heuristic engine 'lkh'"):
-        heuristic_tour(_euclid(n, 0), engine="lkh")

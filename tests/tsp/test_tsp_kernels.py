@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dicpp.tsp import _kernels, _reference, brute_force_tsp, held_karp_bound, tour_cost
-from dicpp.tsp.heuristic import heuristic_tour
+from dicpp.tsp.heuristic import _nearest_neighbour, neighbour_lists
 
 
 def _euclid(n, seed, scale=70.0):
@@ -60,30 +60,6 @@ def test_stoer_wagner_matches_reference_and_brute_force(seed):
     assert W[mask][:, ~mask].sum() == pytest.approx(val, abs=1e-12)
 
 
-def _two_opt_improvable(D, t, eps):
-    n = len(t)
-    for i in range(n):
-        for j in range(i + 2, n):
-            a, b, c, d = t[i], t[(i + 1) % n], t[j], t[(j + 1) % n]
-            if len({a, b, c, d}) == 4 and D[a, c] + D[b, d] - D[a, b] - D[c, d] < -eps:
-                return True
-    return False
-
-
-@pytest.mark.parametrize("seed", range(3))
-def test_local_search_matches_reference_and_is_two_opt_optimal(seed):
-    D = _euclid(25, seed)
-    start = np.random.default_rng(seed).permutation(25).astype(np.int64)
-    t_fast, t_ref = start.copy(), start.copy()
-    mv = _kernels.local_search(D, t_fast, 1e-12)
-    rmv = _reference.local_search(D, t_ref, 1e-12)
-    assert mv == rmv > 0
-    assert np.array_equal(t_fast, t_ref)
-    assert np.array_equal(np.sort(t_fast), np.arange(25))
-    assert tour_cost(D, t_fast) < tour_cost(D, start)
-    assert not _two_opt_improvable(D, t_fast, 1e-9)
-
-
 @pytest.mark.parametrize("seed", range(6))
 def test_held_karp_bound_below_brute_force(seed):
     n = 5 + seed % 5
@@ -104,38 +80,89 @@ def test_held_karp_is_exact_on_a_convex_polygon():
     assert held_karp_bound(D).value == pytest.approx(perimeter, rel=1e-9)
 
 
-@pytest.mark.parametrize("engine", ["fast_tsp", "local_search"])
-def test_heuristic_engines_give_tours(engine):
-    pytest.importorskip("fast_tsp") if engine == "fast_tsp" else None
-    D = _euclid(9, 3)
-    order, used = heuristic_tour(D, time_limit=0.1, seed=1, engine=engine)
-    assert used == engine
-    assert order[0] == 0 and np.array_equal(np.sort(order), np.arange(9))
-    _, opt = brute_force_tsp(D)
-    assert tour_cost(D, order) >= opt - 1e-9
-    assert not _two_opt_improvable(D, list(order), 1e-9)  # always polished by 2-opt
-    if engine == "fast_tsp":  # fast_tsp solves n <= 20 exactly
-        assert tour_cost(D, order) == pytest.approx(opt, rel=1e-9)
+# -- The deterministic ILS: kernel against its twin, move for move ------------------------
 
 
-def test_local_search_reaches_the_optimum_at_n4_from_every_start():
-    """Four nodes have three tours and each is one 2-opt move from the other two."""
-    for seed in range(20):
-        D = _euclid(4, 500 + seed)
-        _, opt = brute_force_tsp(D)
-        for perm in itertools.permutations(range(4)):
-            t_fast = np.array(perm, dtype=np.int64)
-            t_ref = t_fast.copy()
-            mv = _kernels.local_search(D, t_fast, 1e-12)
-            assert mv == _reference.local_search(D, t_ref, 1e-12)
-            assert np.array_equal(t_fast, t_ref)
-            assert np.array_equal(np.sort(t_fast), np.arange(4))
-            assert tour_cost(D, t_fast) == pytest.approx(opt, rel=1e-12)
+def test_splitmix_matches_the_published_stream_and_the_twin():
+    """splitmix64 from state 0: the first outputs of Vigna's reference implementation."""
+    state = np.array([0], dtype=np.uint64)
+    ref = [0]
+    expected = [0xE220A8397B1DCDAF, 0x6E789E6AA1B965F4, 0x06C45D188009454F]
+    for want in expected:
+        assert int(_kernels.next_random(state)) == want
+        assert _reference.next_random(ref) == want
+    assert int(state[0]) == ref[0]
 
 
-def test_local_search_engine_is_optimal_at_n4():
-    for seed in range(100):
-        D = _euclid(4, seed)
-        order, used = heuristic_tour(D, engine="local_search", time_limit=0.01, seed=seed)
-        assert used == "local_search"
-        assert tour_cost(D, order) == pytest.approx(brute_force_tsp(D)[1], rel=1e-12)
+@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("use_3opt", [False, True])
+def test_polish_matches_reference(seed, use_3opt):
+    """Candidate lists and the dirty-node queue make the search incomplete (an improving
+    move may be left), so the twin, not brute force, is the yardstick here."""
+    n = 25
+    D = _euclid(n, seed)
+    neigh = neighbour_lists(D, n - 1)  # full lists: no move is out of reach
+    start = np.random.default_rng(seed).permutation(n).astype(np.int64)
+    t_fast, t_ref = start.copy(), start.copy()
+    c_fast = _kernels.polish(D, neigh, t_fast, 1e-12, use_3opt)
+    c_ref = _reference.polish(D, neigh, t_ref, 1e-12, use_3opt)
+    assert np.array_equal(t_fast, t_ref)
+    assert c_fast == pytest.approx(c_ref, rel=1e-12)
+    assert c_fast == pytest.approx(tour_cost(D, t_fast), rel=1e-9)
+    assert np.array_equal(np.sort(t_fast), np.arange(n))
+    assert tour_cost(D, t_fast) < tour_cost(D, start)
+
+
+def _ils_inputs(n, seed, k=8):
+    D = _euclid(n, seed)
+    neigh = neighbour_lists(D, k)
+    tour = _nearest_neighbour(D)
+    cost = _kernels.polish(D, neigh, tour, 1e-12, True)
+    return D, neigh, tour, np.array([cost, cost])
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("kick", [(5, 0, 0), (10, 6, 1), (50, 30, 1)])
+def test_ils_matches_reference_move_for_move(seed, kick):
+    D, neigh, tour, costs = _ils_inputs(20 + 5 * seed, seed)
+    kick = np.array(kick, dtype=np.int64)
+    runs = []
+    for mod in (_kernels, _reference):
+        t, b, c = tour.copy(), tour.copy(), costs.copy()
+        state = np.array([seed], dtype=np.uint64)
+        done = mod.ils(D, neigh, t, b, c, state, 0, 150, 150, kick, 2.0, -np.inf, 1e-12)
+        runs.append((t, b, c, int(state[0]), done))
+    (t1, b1, c1, s1, d1), (t2, b2, c2, s2, d2) = runs
+    assert d1 == d2 == 150
+    assert s1 == s2  # the same random draws were made
+    assert np.array_equal(t1, t2) and np.array_equal(b1, b2)
+    assert c1 == pytest.approx(c2, rel=1e-12)
+    assert c1[1] == pytest.approx(tour_cost(D, b1), rel=1e-9)
+    assert c1[1] <= costs[1] + 1e-9  # never worse than where it started
+
+
+def test_ils_in_chunks_is_one_run():
+    """The clock is read between calls; consecutive calls must continue one run exactly."""
+    D, neigh, tour, costs = _ils_inputs(60, 7, k=10)
+    kick = np.array([20, 10, 1], dtype=np.int64)
+    whole = (tour.copy(), tour.copy(), costs.copy(), np.array([3], dtype=np.uint64))
+    _kernels.ils(D, neigh, *whole[:3], whole[3], 0, 900, 900, kick, 3.0, -np.inf, 1e-12)
+    parts = (tour.copy(), tour.copy(), costs.copy(), np.array([3], dtype=np.uint64))
+    done = 0
+    for stop in (100, 101, 500, 900):
+        done = _kernels.ils(D, neigh, *parts[:3], parts[3], done, stop, 900, kick, 3.0,
+                            -np.inf, 1e-12)
+    assert done == 900
+    for a, b in zip(whole, parts, strict=True):
+        assert np.array_equal(a, b)
+
+
+def test_ils_stops_at_the_target():
+    D, neigh, tour, costs = _ils_inputs(30, 2)
+    kick = np.array([10, 0, 1], dtype=np.int64)
+    state = np.array([0], dtype=np.uint64)
+    b = tour.copy()
+    done = _kernels.ils(D, neigh, tour.copy(), b, costs, state, 0, 1000, 1000, kick, 1.0,
+                        np.inf, 1e-12)
+    assert done == 0  # already below an infinite target
+    assert np.array_equal(b, tour)
