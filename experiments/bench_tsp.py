@@ -4,6 +4,12 @@ Instances: random Euclidean points in a 70 x 70 square, and "grid" instances sha
 like dicpp's covering points: free cells of an 80 x 70 grid with rectangular buildings,
 distances = 8-connected shortest paths around the buildings (many equal distances).
 
+Engines side by side: the deterministic ILS (``heuristic``), the old clock-stopped
+fast_tsp (``fast_tsp``, 2 s clock, as ``auto`` used to run it), ``highs`` and
+``gurobi`` under their default work limits (``--highs-limit`` adds a clock safety net),
+and ``auto``. The ``repeat`` column says whether a second run of ``auto`` gave the same
+tour and bound (it must, without a clock).
+
 Run:  .venv/bin/python experiments/bench_tsp.py [--seeds 3] [--highs-limit 60]
 Writes experiments/results/bench_tsp.md (atomically) and prints the same table.
 """
@@ -22,7 +28,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
-from dicpp.tsp import DEFAULT_AUTO_BUDGET, solve_tsp
+from dicpp.tsp import TspSettings, solve_tsp
 
 SIZES = (30, 63, 100, 150, 250, 400)
 OUT = Path(__file__).resolve().parent / "results" / "bench_tsp.md"
@@ -74,33 +80,45 @@ def cpu_model() -> str:
     return platform.processor() or "unknown CPU"
 
 
-def run(seeds: int, highs_limit: float, sizes) -> str:
+def run(seeds: int, highs_limit: float | None, sizes) -> str:
     methods = [
+        ("fast_tsp", dict(method="heuristic", time_limit=2.0,
+                          settings=TspSettings(heuristic="fast_tsp"))),
+        ("heuristic", dict(method="heuristic")),
         ("gurobi", dict(method="gurobi")),
         ("highs", dict(method="highs", time_limit=highs_limit)),
-        ("heuristic", dict(method="heuristic")),
         ("auto", dict(method="auto")),
     ]
     lines = [
         f"Machine: {os.cpu_count()} cores, {cpu_model()}, Python {platform.python_version()}; "
         "other jobs shared the cores while this ran.",
         f"Medians over {seeds} seeds of wall time (s) and certified gap "
-        "((cost - bound) / bound, %); `opt` = proven optimal / runs. "
-        f"`highs` capped at {highs_limit:g} s; `auto` uses its default budget "
-        f"({DEFAULT_AUTO_BUDGET:g} s). `gurobi` beyond the pip licence (n >= 64) falls back "
-        "to the heuristic tour with its bound.",
+        "((cost - bound) / bound, %); `opt` = proven optimal / runs; `vs fast_tsp` = median "
+        "of (heuristic cost / fast_tsp cost - 1), %. `fast_tsp` stops on a 2 s clock "
+        "(not reproducible); the others on their default work limits (TspSettings()), "
+        f"`highs` with a {highs_limit} s clock safety net. `gurobi` beyond the pip licence "
+        "(n >= 64) falls back to the heuristic tour with its bound. `repeat`: runs of "
+        "`auto` whose second run gave the same tour and bound.",
         "",
-        "| instance | n | " + " | ".join(f"{m} s | {m} gap % | {m} opt" for m, _ in methods) + " |",
-        "|---|---|" + "---|---|---|" * len(methods),
+        "| instance | n | " + " | ".join(f"{m} s | {m} gap % | {m} opt" for m, _ in methods)
+        + " | vs fast_tsp % | repeat |",
+        "|---|---|" + "---|---|---|" * len(methods) + "---|---|",
     ]
     for shape, make in (("euclid", euclid_instance), ("grid", grid_instance)):
         for n in sizes:
             cells = []
+            costs: dict[str, list[float]] = {}
+            same = 0
             for name, kw in methods:
                 ts, gaps, opts = [], [], 0
                 for s in range(seeds):
                     D = make(n, 1000 * n + s)
                     r = solve_tsp(D, seed=s, **kw)
+                    costs.setdefault(name, []).append(r.cost)
+                    if name == "auto":
+                        r2 = solve_tsp(D, seed=s, **kw)
+                        same += bool(np.array_equal(r.order, r2.order)
+                                     and r.lower_bound == r2.lower_bound)
                     ts.append(r.seconds)
                     gaps.append(100 * r.gap)
                     opts += r.optimal
@@ -114,6 +132,9 @@ def run(seeds: int, highs_limit: float, sizes) -> str:
                     f"{statistics.median(gaps):.3f}",
                     f"{opts}/{seeds}",
                 ]
+            rel = [100 * (h / f - 1) for h, f in zip(costs["heuristic"], costs["fast_tsp"],
+                                                        strict=True)]
+            cells += [f"{statistics.median(rel):+.3f}", f"{same}/{seeds}"]
             lines.append(f"| {shape} | {n} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -130,7 +151,8 @@ def write_atomic(path: Path, text: str) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=3)
-    ap.add_argument("--highs-limit", type=float, default=60.0)
+    ap.add_argument("--highs-limit", type=float, default=None,
+                    help="clock safety net of the highs column, seconds (default none)")
     ap.add_argument("--sizes", type=int, nargs="*", default=list(SIZES))
     ap.add_argument("--out", type=Path, default=OUT)
     a = ap.parse_args()

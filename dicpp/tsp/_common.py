@@ -174,9 +174,9 @@ def default_iterations(n: int) -> int:
     Examples
     --------
     >>> default_iterations(10), default_iterations(500)
-    (5000, 100000)
+    (5000, 50000)
     """
-    return max(5000, 200 * n)
+    return max(5000, 100 * n)
 
 
 class TspMethod(StrEnum):
