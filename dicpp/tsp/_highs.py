@@ -76,9 +76,13 @@ def _new_highs():
             os.close(devnull)
         _banner_silenced = True
     h.setOptionValue("output_flag", False)
-    # One thread: HiGHS's parallel parts may take different paths under load.
+    # One thread: HiGHS's parallel parts may take different paths under load. HiGHS
+    # keeps one task scheduler per process, sized by the first solve; if another caller
+    # sized it differently, a solve with threads=1 would refuse to run ("Not Set"), so
+    # the scheduler is rebuilt for one thread.
     h.setOptionValue("threads", 1)
     h.setOptionValue("random_seed", 0)
+    highspy.Highs.resetGlobalScheduler(True)
     return h
 
 

@@ -160,6 +160,23 @@ def test_time_limited_exact_solve_returns_a_valid_tour():
     assert r.stopped_by_clock and "stopped by the clock" in r.status
 
 
+def test_highs_runs_after_another_caller_sized_its_scheduler():
+    """HiGHS sizes one task scheduler per process at its first solve; a later solve
+    with threads=1 refused to run ("Not Set") until dicpp rebuilt the scheduler."""
+    import highspy
+
+    other = highspy.Highs()
+    other.setOptionValue("output_flag", False)
+    other.setOptionValue("threads", 2)
+    highspy.Highs.resetGlobalScheduler(True)
+    other.addVar(0.0, 1.0)
+    other.run()
+    D = validate_matrix(_grid(40, 3))
+    out = _highs.solve_highs(D, _bad_start(D), lower_bound=0.0)
+    assert out.optimal and "Not Set" not in out.status
+    assert tour_cost(D, out.order) == pytest.approx(solve_tsp(D, method="highs").cost)
+
+
 def test_highs_node_and_round_limits_are_reported():
     D = validate_matrix(_grid(60, 60))
     start = _nearest_neighbour(D)
