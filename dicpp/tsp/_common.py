@@ -114,8 +114,12 @@ class TspSettings:
     mip_max_nodes : int
         Branch-and-bound nodes per HiGHS MIP round.
     exact_max_n : int
-        Largest n for which ``auto`` runs the exact MIP (HiGHS); above it, ``auto``
-        stops after the subtour LP bound. The methods ``highs``/``gurobi`` ignore it.
+        Largest n for which ``auto`` runs all ``mip_rounds`` of the HiGHS MIP; above
+        it, ``auto`` runs ``large_mip_rounds`` rounds only (for the bound: one round's
+        root cuts took the gap from about 1.3 % to about 0.5 % on campaign instances).
+        The methods ``highs``/``gurobi`` ignore it.
+    large_mip_rounds : int
+        MIP rounds of ``auto`` above ``exact_max_n`` (0: the subtour LP bound only).
     gurobi_work_limit : float
         Gurobi ``WorkLimit`` (deterministic work units, roughly seconds on one core).
 
@@ -140,13 +144,14 @@ class TspSettings:
     mip_rounds: int = 8
     mip_max_nodes: int = 200
     exact_max_n: int = 200
+    large_mip_rounds: int = 1
     gurobi_work_limit: float = 30.0
 
     def __post_init__(self):
         for name in ("neighbours", "kick_length", "lp_rounds", "mip_rounds", "mip_max_nodes",
                      "exact_max_n"):
             _check_count(name, getattr(self, name))
-        for name in ("iterations", "bound_iterations", "shuffle_length"):
+        for name in ("iterations", "bound_iterations", "shuffle_length", "large_mip_rounds"):
             if getattr(self, name) is not None:
                 _check_count(name, getattr(self, name), zero=True)
         for name in ("threshold", "gurobi_work_limit"):

@@ -252,7 +252,7 @@ def solve_highs(
         s.best, s.ub = cyc, tour_cost(A, cyc)
         return s.done("optimal (subtour LP is integral)", True)
     if not mip:
-        return s.done("subtour LP bound (exact MIP skipped: n above settings.exact_max_n)")
+        return s.done("subtour LP bound (MIP skipped: settings.large_mip_rounds = 0)")
     return _mip_rounds(s, *_reduced_cost_fixing(s, np.asarray(h.getSolution().col_dual)))
 
 

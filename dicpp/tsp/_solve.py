@@ -97,10 +97,11 @@ def solve_tsp(
         ``heuristic``: the deterministic iterated local search, certified by the
         Held–Karp bound; ``gurobi``: DFJ with lazy subtour cuts (thesis §4.1.3);
         ``highs``: licence-free exact branch and cut; ``auto``: gurobi when its licence
-        takes the model, else highs (the MIP only up to ``settings.exact_max_n`` nodes,
-        above it the subtour LP bound), each under its work limits, starting from the
-        heuristic tour. When gurobi cannot run, ``method="gurobi"`` returns the
-        heuristic tour and says why in ``status``; it does not raise.
+        takes the model, else highs (all MIP rounds up to ``settings.exact_max_n`` nodes,
+        above it ``settings.large_mip_rounds`` for the bound), each under its work
+        limits, starting from the heuristic tour. When gurobi cannot run,
+        ``method="gurobi"`` returns the heuristic tour and says why in ``status``; it
+        does not raise.
     time_limit : float, optional
         Wall-clock safety net in seconds for the whole call (approximate: engines check
         it between steps). None (default): no clock at all. When it fires, the answer
@@ -188,7 +189,11 @@ def _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, 
     if not _highs.available():
         notes.append("highs unavailable: highspy not importable")
         return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0, clock)
-    mip = method == "highs" or n <= s.exact_max_n
+    if method == "auto" and n > s.exact_max_n:
+        s = dataclasses.replace(s, mip_rounds=max(s.large_mip_rounds, 1))
+        mip = s.large_mip_rounds > 0
+    else:
+        mip = True
     out = _highs.solve_highs(A, order, settings=s, deadline=deadline, lower_bound=lb, mip=mip)
     solver = "highs" if not _same_tour(out.order, order) else engine
     notes.append(f"highs: {out.status}")
