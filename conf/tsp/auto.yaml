@@ -1,3 +1,3 @@
-# exact (Gurobi up to 63 nodes, else HiGHS) within the time limit, else heuristic + bound
+# exact (Gurobi up to 63 nodes, else HiGHS) under its work limits, else heuristic + bound
 method: auto
-time_limit: 2.0
+time_limit: null   # no clock: every solve stops on counts (dicpp.tsp.TspSettings), so results repeat

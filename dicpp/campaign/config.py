@@ -108,10 +108,16 @@ class HeightsConfig:
 
 @dataclass
 class TspConfig:
-    """TSP engine and the time limit of each solve, seconds (None: the engine's default)."""
+    """TSP engine, and an optional wall-clock safety net per solve, seconds.
+
+    ``time_limit`` None (the default) reads no clock: every solve stops on its
+    iteration, node and round counts (`dicpp.tsp.TspSettings`), so a job's results are
+    a function of its configuration alone. A limit that fires is flagged in the row's
+    TSP status.
+    """
 
     method: TspMethod = TspMethod.auto
-    time_limit: float | None = 2.0
+    time_limit: float | None = None
 
 
 @dataclass
@@ -235,7 +241,7 @@ def _num(x) -> str:
 
 
 #: The values `job_name` leaves out of the name (the configuration defaults).
-NAME_DEFAULTS = {"seed": 0, "K": 1, "perception": 0.0, "tsp_method": "auto", "time_limit": 2.0}
+NAME_DEFAULTS = {"seed": 0, "K": 1, "perception": 0.0, "tsp_method": "auto", "time_limit": None}
 
 
 def job_name(
@@ -248,13 +254,13 @@ def job_name(
     K=1,
     perception=0.0,
     tsp_method="auto",
-    time_limit=2.0,
+    time_limit=None,
 ) -> str:
     """Folder name of a job: ``{env}-fov{alpha:g}-{method}`` and a suffix per non-default.
 
     Suffixes, in this order: ``-s{single}`` (not for ``whole_map``), ``-t{two}``,
-    ``-K{K}``, ``-P{perception}``, ``-tsp_{tsp_method}``, ``-tl{time_limit}``
-    (``-tlnone`` for None), ``-seed{seed}``; a value equal to its default in
+    ``-K{K}``, ``-P{perception}``, ``-tsp_{tsp_method}``, ``-tl{time_limit}``,
+    ``-seed{seed}``; a value equal to its default in
     `NAME_DEFAULTS` adds nothing. So two jobs of one map name, campaign and field of
     view that compute different things do not share a folder. The arguments after
     ``two`` may be given positionally, as the ``dicpp_job`` resolver of conf/ does.
@@ -263,8 +269,8 @@ def job_name(
     --------
     >>> job_name("A", 60.0, "whole_map", None, 3)
     'A-fov60-whole_map-t3'
-    >>> job_name("B", 85.0, "merge2", seed=1, K=2, perception=0.5, time_limit=None)
-    'B-fov85-merge2-K2-P0.5-tlnone-seed1'
+    >>> job_name("B", 85.0, "merge2", seed=1, K=2, perception=0.5, time_limit=5)
+    'B-fov85-merge2-K2-P0.5-tl5-seed1'
     """
     name = f"{env}-fov{float(alpha_deg):g}-{_plain(method)}"
     if single is not None and _plain(method) != "whole_map":
@@ -277,9 +283,7 @@ def job_name(
         name += f"-P{_num(perception)}"
     if _plain(tsp_method) != NAME_DEFAULTS["tsp_method"]:
         name += f"-tsp_{_plain(tsp_method)}"
-    if time_limit is None:
-        name += "-tlnone"
-    elif float(time_limit) != NAME_DEFAULTS["time_limit"]:
+    if time_limit is not None:
         name += f"-tl{_num(time_limit)}"
     if int(seed) != NAME_DEFAULTS["seed"]:
         name += f"-seed{int(seed)}"

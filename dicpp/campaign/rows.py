@@ -30,10 +30,15 @@ from dicpp.planning.tour import Tour
 from dicpp.planning.zones import ZonePlan
 from dicpp.world.environment import Environment
 
-__all__ = ["WHOLE_MAP", "Cell", "RowMaker", "cell_label", "grid_table", "row_label"]
+__all__ = ["CLOCK_NOTE", "WHOLE_MAP", "Cell", "RowMaker", "cell_label", "grid_table", "row_label"]
 
 #: The ``single_level`` of the whole-map baseline's rows (it has no type-1 zone).
 WHOLE_MAP = -1
+
+#: The message of a row whose tour a TSP safety-net clock (``tsp.time_limit``) decided.
+CLOCK_NOTE = (
+    "a TSP was stopped by its clock (tsp.time_limit): this tour may differ between runs"
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -182,7 +187,8 @@ class RowMaker:
         else:
             out.update(
                 cost=float(tour.cost), cost_m=float(tour.cost) * float(self.env.cell_m),
-                length=float(tour.length), status=RowStatus.ok.value, message="",
+                length=float(tour.length), status=RowStatus.ok.value,
+                message=CLOCK_NOTE if tour.tsp_clock else "",
             )  # fmt: skip
         return out
 

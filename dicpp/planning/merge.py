@@ -15,7 +15,8 @@ Bookkeeping shared by every merged `~dicpp.planning.tour.Tour`:
   wall time of the merge call itself (`tsp_union` puts its solve under ``"tsp"``
   and only the rest under ``"merge"``);
 - ``tsp_solver`` is ``"+".join`` of the parts' non-empty solver names, ``tsp_gap``
-  the largest gap of the parts and ``tsp_optimal`` whether every part was proven
+  the largest gap of the parts, ``tsp_clock`` whether any part's TSP was stopped by
+  its clock, and ``tsp_optimal`` whether every part was proven
   optimal: these describe the parts' orders, the merge itself has no bound.
   `tsp_union` reports its own solve instead.
 
@@ -101,9 +102,11 @@ def _build(
         solver = "+".join(t.tsp_solver for t in parts if t.tsp_solver)
         gap = max((float(t.tsp_gap) for t in parts), default=0.0)
         optimal = all(t.tsp_optimal for t in parts)
+        clock = any(t.tsp_clock for t in parts)
         solve_s = 0.0
     else:
         solver, gap, optimal, solve_s = solve.solver, solve.gap, solve.optimal, solve.seconds
+        clock = solve.stopped_by_clock
         seconds["tsp"] = seconds.get("tsp", 0.0) + solve_s
     levels = sorted({int(k) for t in parts for k in t.levels})
     tour = tour_from_sequence(
@@ -116,6 +119,7 @@ def _build(
         tsp_solver=solver,
         tsp_gap=gap,
         tsp_optimal=optimal,
+        tsp_clock=clock,
     )
     # timed after the polyline is built, so "merge" includes it
     seconds["merge"] = seconds.get("merge", 0.0) + (time.perf_counter() - t0 - solve_s)

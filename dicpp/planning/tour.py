@@ -90,6 +90,9 @@ class Tour:
         Certified optimality gap of the order (0 when proven optimal); for a merged
         tour, the largest gap of its parts (the merge itself has no bound).
     tsp_optimal : bool
+    tsp_clock : bool
+        Whether a TSP behind the order was stopped by its wall-clock safety net
+        (`dicpp.tsp.TspResult.stopped_by_clock`): such a tour may differ between runs.
     """
 
     points: np.ndarray
@@ -103,6 +106,7 @@ class Tour:
     tsp_solver: str = ""
     tsp_gap: float = 0.0
     tsp_optimal: bool = False
+    tsp_clock: bool = False
 
     @property
     def n_points(self) -> int:
@@ -207,6 +211,7 @@ def tour_from_sequence(
     tsp_solver: str = "",
     tsp_gap: float = 0.0,
     tsp_optimal: bool = False,
+    tsp_clock: bool = False,
 ) -> Tour:
     """The `Tour` visiting the table rows ``seq`` (depot excluded) in that order."""
     seq = np.asarray(seq, dtype=np.int64).reshape(-1)
@@ -225,6 +230,7 @@ def tour_from_sequence(
         tsp_solver=tsp_solver,
         tsp_gap=float(tsp_gap),
         tsp_optimal=bool(tsp_optimal),
+        tsp_clock=bool(tsp_clock),
     )
 
 

@@ -180,6 +180,7 @@ def _ordered_plan(ctx: PlanningContext, cs: CoveringSet, options: PlanOptions) -
         tsp_solver=res.solver,
         tsp_gap=res.gap,
         tsp_optimal=res.optimal,
+        tsp_clock=res.stopped_by_clock,
     )
     return ZonePlan(
         feasible=True,

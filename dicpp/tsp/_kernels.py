@@ -1,14 +1,17 @@
-"""Compiled kernels of the TSP engine: 1-tree, Stoer–Wagner cuts, 2-opt/Or-opt.
+"""Compiled kernels of the TSP engine's bounds: the 1-tree and the Stoer–Wagner cuts.
 
 Each kernel has a plain-Python twin in :mod:`dicpp.tsp._reference` that follows the
-same steps in the same order; the tests check that both give the same answer.
+same steps in the same order; the tests check that both give the same answer. The
+heuristic's search kernels are in :mod:`dicpp.tsp._search_kernels`.
+
 """
 
 import numpy as np
-from numba import njit
+
+from dicpp._jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def one_tree(D, pi):
     """Minimum 1-tree of ``D[i, j] + pi[i] + pi[j]`` with node 0 as the special node.
 
@@ -64,7 +67,7 @@ def one_tree(D, pi):
     return total, degree
 
 
-@njit(cache=True)
+@kernel
 def stoer_wagner_cuts(W, threshold):
     """Stoer–Wagner minimum cut, also collecting every cut of a phase below ``threshold``.
 
@@ -123,87 +126,3 @@ def stoer_wagner_cuts(W, threshold):
             if group[u] == last:
                 group[u] = prev
     return min_value, min_mask, masks, values, count
-
-
-@njit(cache=True)
-def _two_opt_pass(D, t, eps):
-    n = t.shape[0]
-    for i in range(n - 2):
-        a = t[i]
-        b = t[i + 1]
-        for j in range(i + 2, n):
-            if i == 0 and j == n - 1:
-                continue
-            c = t[j]
-            d = t[(j + 1) % n]
-            delta = D[a, c] + D[b, d] - D[a, b] - D[c, d]
-            if delta < -eps:
-                t[i + 1 : j + 1] = t[i + 1 : j + 1][::-1].copy()
-                return True
-    return False
-
-
-@njit(cache=True)
-def _or_opt_pass(D, t, eps):
-    n = t.shape[0]
-    for L in range(1, 4):
-        if L > n - 3:
-            break
-        for i in range(n):
-            # Segment t[i], ..., t[i+L-1] (cyclically), moved between two other nodes.
-            p = t[(i - 1) % n]
-            s0 = t[i]
-            s1 = t[(i + L - 1) % n]
-            nx = t[(i + L) % n]
-            gain = D[p, s0] + D[s1, nx] - D[p, nx]
-            # Insertion between u = t[i+L+k] and v = t[i+L+k+1]; the pair (p, nx) that
-            # exists only after removal is where the segment came from, so it is skipped.
-            for k in range(n - L - 1):
-                u = t[(i + L + k) % n]
-                v = t[(i + L + k + 1) % n]
-                fwd = D[u, s0] + D[s1, v] - D[u, v]
-                rev = D[u, s1] + D[s0, v] - D[u, v]
-                best = fwd if fwd <= rev else rev
-                if best - gain < -eps:
-                    seg = np.empty(L, dtype=t.dtype)
-                    for q in range(L):
-                        seg[q] = t[(i + q) % n]
-                    if rev < fwd:
-                        seg = seg[::-1].copy()
-                    rest = np.empty(n - L, dtype=t.dtype)
-                    for q in range(n - L):
-                        rest[q] = t[(i + L + q) % n]
-                    out = np.empty(n, dtype=t.dtype)
-                    pos = 0
-                    for q in range(n - L):
-                        out[pos] = rest[q]
-                        pos += 1
-                        if q == k:
-                            for r in range(L):
-                                out[pos] = seg[r]
-                                pos += 1
-                    t[:] = out
-                    return True
-    return False
-
-
-@njit(cache=True)
-def local_search(D, tour, eps):
-    """2-opt and Or-opt (segments of 1-3 nodes, both orientations), first improvement.
-
-    Works in place on ``tour`` until no move improves the cost by more than ``eps``;
-    returns the number of moves made.
-    """
-    moves = 0
-    # n <= 3 has a single tour; at n = 4 a tour's two 2-opt moves give the other two.
-    if tour.shape[0] < 4:
-        return moves
-    while True:
-        if _two_opt_pass(D, tour, eps):
-            moves += 1
-            continue
-        if _or_opt_pass(D, tour, eps):
-            moves += 1
-            continue
-        break
-    return moves

@@ -86,7 +86,7 @@ def test_defaults(hydra_conf):
     )
     assert (j.heights.single, j.heights.two, j.heights.K) == (None, None, 1)
     assert (j.seed, j.force, j.campaign.name, j.tsp.method) == (0, False, "default", TspMethod.auto)
-    assert j.tsp.time_limit == 2.0
+    assert j.tsp.time_limit is None  # no clock decides a default result
 
 
 def test_defaults_hash_as_the_schema_defaults(hydra_conf):
@@ -158,14 +158,12 @@ def test_heights_pair(hydra_conf):
     assert j.job_name == "B-fov85-merge2-s5-t4"
 
 
-@pytest.mark.parametrize(
-    ("opt", "limit"), [("auto", 2.0), ("gurobi", 10.0), ("highs", 30.0), ("heuristic", 1.0)]
-)
-def test_tsp(hydra_conf, opt, limit):
+@pytest.mark.parametrize("opt", ["auto", "gurobi", "highs", "heuristic"])
+def test_tsp(hydra_conf, opt):
     j = job([f"tsp={opt}"])
-    assert (j.tsp.method, j.tsp.time_limit) == (TspMethod(opt), limit)
+    assert (j.tsp.method, j.tsp.time_limit) == (TspMethod(opt), None)  # no clock
     assert j.tsp.method is TspMethod(opt)
-    assert job([f"tsp={opt}", "tsp.time_limit=null"]).tsp.time_limit is None
+    assert job([f"tsp={opt}", "tsp.time_limit=30"]).tsp.time_limit == 30.0
 
 
 def test_seed_force(hydra_conf):
@@ -357,10 +355,10 @@ def test_quote_group_numbers():
         (["seed=1"], "-seed1"),
         (["heights.K=2"], "-K2"),
         (["perception=0.5"], "-P0.5"),
-        (["tsp=highs"], "-tsp_highs-tl30"),
+        (["tsp=highs"], "-tsp_highs"),
         (["tsp.time_limit=10"], "-tl10"),
-        (["tsp.time_limit=null"], "-tlnone"),
-        (["tsp=heuristic", "seed=3", "heights.two=2"], "-t2-tsp_heuristic-tl1-seed3"),
+        (["tsp.time_limit=null"], ""),
+        (["tsp=heuristic", "seed=3", "heights.two=2"], "-t2-tsp_heuristic-seed3"),
     ],
 )
 def test_output_dirs_name_non_default_settings(hydra_conf, overrides, suffix):

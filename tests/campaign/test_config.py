@@ -38,7 +38,7 @@ def test_job_name_and_hash():
 def test_job_name_suffixes_for_non_defaults():
     base = JobConfig(env=EnvConfig(name="B"), fov=FovConfig(85.0))
     assert base.job_name == "B-fov85-merge2"
-    assert job_name("B", 85.0, "merge2", None, None, 0, 1, 0.0, "auto", 2.0) == "B-fov85-merge2"
+    assert job_name("B", 85.0, "merge2", None, None, 0, 1, 0.0, "auto", None) == "B-fov85-merge2"
     variants = {
         "seed": (JobConfig(env=base.env, fov=base.fov, seed=1), "-seed1"),
         "K": (JobConfig(env=base.env, fov=base.fov, heights=HeightsConfig(K=2)), "-K2"),
@@ -46,8 +46,8 @@ def test_job_name_suffixes_for_non_defaults():
         "method": (JobConfig(env=base.env, fov=base.fov, tsp=TspConfig(TspMethod.highs)),
                    "-tsp_highs"),
         "limit": (JobConfig(env=base.env, fov=base.fov, tsp=TspConfig(time_limit=10.0)), "-tl10"),
-        "none": (JobConfig(env=base.env, fov=base.fov, tsp=TspConfig(time_limit=None)),
-                 "-tlnone"),
+        "clock": (JobConfig(env=base.env, fov=base.fov, tsp=TspConfig(time_limit=2.0)),
+                  "-tl2"),
     }
     for cfg, suffix in variants.values():
         assert cfg.job_name == "B-fov85-merge2" + suffix
@@ -108,11 +108,14 @@ def test_paths_are_recorded_but_not_hashed():
         "results_dir": "results", "runs_dir": "results/runs", "cache_dir": "results/cache",
     }
     assert config_hash(moved) == config_hash(JobConfig())
-    # the hashes stored in done.json and the rows before the schema had `paths`: a campaign
-    # computed then stays up to date
-    a60 = JobConfig(env=EnvConfig("A"), fov=FovConfig(60.0), merge=MergeConfig(Method.merge1))
+    # the hashes stored in done.json and the rows before the schema had `paths` (when the
+    # TSP default was a 2 s clock): adding a field that is not hashed moved no hash
+    old = TspConfig(time_limit=2.0)
+    a60 = JobConfig(env=EnvConfig("A"), fov=FovConfig(60.0), merge=MergeConfig(Method.merge1),
+                    tsp=old)  # fmt: skip
     assert config_hash(a60) == "a61dce0c025565ce"
-    assert config_hash(JobConfig(env=EnvConfig("B"), fov=FovConfig(85.0))) == "8de7d121203b58a3"
+    b85 = JobConfig(env=EnvConfig("B"), fov=FovConfig(85.0), tsp=old)
+    assert config_hash(b85) == "8de7d121203b58a3"
 
 
 def test_plan_options_carry_the_job_settings():
@@ -122,4 +125,4 @@ def test_plan_options_carry_the_job_settings():
     assert opts == PlanOptions(K=2, perception=0.5, tsp_method="highs", tsp_time_limit=30.0,
                                seed=3)  # fmt: skip
     assert opts.tsp_method is dicpp.tsp.TspMethod.highs
-    assert JobConfig().plan_options() == PlanOptions(tsp_time_limit=2.0)
+    assert JobConfig().plan_options() == PlanOptions(tsp_time_limit=None)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import os
@@ -23,9 +24,11 @@ from dicpp.campaign.config import (
     JobConfig,
     MergeConfig,
     MergeMethod,
+    TspConfig,
     config_hash,
 )
 from dicpp.campaign.job import grid_table, load_env, run_job
+from dicpp.campaign.rows import CLOCK_NOTE
 from dicpp.campaign.store import load
 from dicpp.io.mcap_log import read_config, read_logs, read_tours
 from dicpp.io.results import ROW_COLUMNS, read_rows, read_waypoints, tour_from_waypoints
@@ -203,7 +206,7 @@ def test_disabling_gurobi_changes_cache_key_and_resume_record(map_dir, tmp_path,
     args = (env, 85.0, None)
 
     def opts(m: str) -> PlanOptions:
-        return PlanOptions(K=1, perception=0.0, tsp_method=m, tsp_time_limit=2.0, seed=0)
+        return PlanOptions(K=1, perception=0.0, tsp_method=m, tsp_time_limit=None, seed=0)
 
     keys = {m: stages._plan_key(*args, opts(m)) for m in ("auto", "gurobi", "heuristic")}
     record = campaign._done_record(cfg_for(map_dir, "merge1"), "h", "e")
@@ -336,3 +339,15 @@ def test_multirun_sweep_round_trip_and_resume(map_dir, tmp_path):
     assert np.array_equal(again.sort_values("row_key").cost, rows.sort_values("row_key").cost)
     assert {j: json.loads((sweep / j / "done.json").read_text())["cold_stages"]
             for j in jobs} == {j: ["merge"] for j in jobs}
+
+
+def test_rows_say_when_a_tsp_clock_decided_the_tour(map_dir, tmp_path):
+    """The default reads no clock; a safety-net limit that fires is named in the rows."""
+    # a narrow cone at level 1 needs many covering points, so every TSP reaches a clock check
+    base = dataclasses.replace(cfg_for(map_dir, "tsp_union", single=1, two=1),
+                               fov=FovConfig(alpha_deg=30.0))  # fmt: skip
+    plain = run_job(base, tmp_path / "a", cache_dir=tmp_path / "cache")
+    assert set(plain.rows.message) == {""} and min(plain.rows.n_points) > 20
+    clocked = dataclasses.replace(base, tsp=TspConfig(time_limit=1e-9))
+    out = run_job(clocked, tmp_path / "b", cache_dir=tmp_path / "cache")
+    assert set(out.rows.status) == {"ok"} and set(out.rows.message) == {CLOCK_NOTE}
