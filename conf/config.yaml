@@ -17,4 +17,4 @@ defaults:
 seed: 0          # drives every random choice (Art Gallery ties, TSP)
 force: false     # true: recompute jobs whose results are up to date
 perception: 0.0  # perception cost P per covering point (thesis eq. 3.1)
-cache_dir: ${paths.cache_dir}  # stage cache; null: $DICPP_CACHE, else results/cache
+cache_dir: ${paths.cache_dir}  # stage cache: $DICPP_CACHE when set, else ${paths.results_dir}/cache

@@ -36,11 +36,28 @@ __all__ = ["TEMP_SUFFIX", "atomic_file", "write_text_atomic", "write_bytes_atomi
 TEMP_SUFFIX = ".tmp"
 
 
-def _umask_mode() -> int:
-    """0o666 less the process's umask: the mode ``open(path, "w")`` would create."""
+def _umask() -> int:
+    """The process's umask, read without changing it where the system says it.
+
+    Linux lists it in ``/proc/self/status`` (``Umask:``, since 4.7). Elsewhere the only
+    way is to set it and put it back, which for that instant gives a file another
+    thread creates the wrong mode.
+    """
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split(":", 1)[1], 8)
+    except (OSError, ValueError):
+        pass
     mask = os.umask(0)
     os.umask(mask)
-    return 0o666 & ~mask
+    return mask
+
+
+def _umask_mode() -> int:
+    """0o666 less the process's umask: the mode ``open(path, "w")`` would create."""
+    return 0o666 & ~_umask()
 
 
 def is_temp(path: str | os.PathLike) -> bool:

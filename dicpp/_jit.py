@@ -12,6 +12,10 @@ directories only take disk space (``make clean-cache`` removes them).
 
 For the digest to cover everything compiled, a kernel module imports only numpy,
 numba, the standard library, other kernel modules and this one (a test checks it).
+This is also the one place where a layer imports another layer's private module:
+`dicpp.planning._tour_kernels` imports `dicpp.geometry._segment_kernels` so that
+numba inlines the segment test (and the plain-Python twin
+`dicpp.planning._tour_reference` imports `dicpp.geometry._segment_reference`).
 
 Examples
 --------

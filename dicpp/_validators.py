@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from enum import Enum
 
 import numpy as np
 
@@ -48,12 +49,84 @@ def check_level(
     return k
 
 
+def check_int(value, low: int, field: str, error: type[InputError] = InputError) -> int:
+    """``value`` as an int >= ``low``; a bool, a float or text is refused.
+
+    >>> check_int(np.int64(3), 0, "seed")
+    3
+    >>> check_int(1.0, 1, "K")
+    Traceback (most recent call last):
+    ...
+    dicpp.errors.InputError: K: expected an integer >= 1, got 1.0
+    """
+    integral = isinstance(value, int | np.integer) and not isinstance(value, bool)
+    if not integral or int(value) < low:
+        raise error(f"{field}: expected an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+def check_finite(
+    value,
+    field: str,
+    error: type[InputError] = InputError,
+    *,
+    at_least: float | None = None,
+    above: float | None = None,
+) -> float:
+    """``value`` as a finite float, >= ``at_least`` and > ``above`` when given.
+
+    >>> check_finite("0.5", "perception", at_least=0)
+    0.5
+    >>> check_finite(float("inf"), "tsp.time_limit", above=0)
+    Traceback (most recent call last):
+    ...
+    dicpp.errors.InputError: tsp.time_limit: expected a finite number > 0, got inf
+    """
+    bound = "" if at_least is None else f" >= {at_least:g}"
+    bound += "" if above is None else f" > {above:g}"
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        x = math.nan
+    if isinstance(value, bool) or not math.isfinite(x):
+        raise error(f"{field}: expected a finite number{bound}, got {value!r}")
+    if (at_least is not None and x < at_least) or (above is not None and x <= above):
+        raise error(f"{field}: expected a finite number{bound}, got {value!r}")
+    return x
+
+
 def check_choice(value, choices: Iterable, field: str, error: type[InputError] = InputError):
-    """``value`` if it is one of ``choices``, else an error listing them."""
+    """``value`` if it is one of ``choices``, else an error listing them as plain text.
+
+    An enum member is listed by its value (``merge1``, not ``<Method.merge1: ...>``).
+
+    >>> check_choice("merge3", ("merge1", "merge2"), "merge")
+    Traceback (most recent call last):
+    ...
+    dicpp.errors.InputError: merge: expected one of merge1, merge2, got 'merge3'
+    """
     options = tuple(choices)
     if value not in options:
-        listed = ", ".join(repr(c) for c in options)
+        listed = ", ".join(_plain(c) for c in options)
         raise error(f"{field}: expected one of {listed}, got {value!r}")
+    return value
+
+
+def _plain(choice) -> str:
+    return str(choice.value) if isinstance(choice, Enum) else str(choice)
+
+
+def blank_as_none(value):
+    """None for None, empty or all-blank text (an unset setting), else ``value`` itself.
+
+    One rule for every optional path setting: ``DICPP_CACHE=""`` and a configuration
+    value interpolated from it both mean "not set".
+
+    >>> blank_as_none("  "), blank_as_none("results/cache")
+    (None, 'results/cache')
+    """
+    if value is None or (isinstance(value, str) and not value.strip()):
+        return None
     return value
 
 
@@ -69,4 +142,12 @@ def check_voxel(voxel, shape: tuple[int, int, int], field: str) -> tuple[int, in
     return k, i, j
 
 
-__all__ = ["check_alpha", "check_choice", "check_level", "check_voxel"]
+__all__ = [
+    "blank_as_none",
+    "check_alpha",
+    "check_choice",
+    "check_finite",
+    "check_int",
+    "check_level",
+    "check_voxel",
+]

@@ -1,10 +1,17 @@
 """The shape of the package: layers import only downward, modules and functions stay short.
 
-The layers, bottom to top (README, "Module map"): the error tree and the shared
-helpers; the environment model and the TSP engine; geometry; planning; io; the
-campaign; the report. A module may import its own layer and the layers below it,
-never one above, so data flows one way and each floor can be read alone. The
-library never imports Hydra: the front end (run.py) composes the configuration.
+The layers, bottom to top (README, "Module map"): the error tree, the shared checks,
+atomic writes, the kernel decorator and progress lines; the environment model and
+the TSP engine; geometry; planning; io; the campaign; the report. A module may import
+its own layer and the layers below it, never one above, so data flows one way and
+each floor can be read alone. The library never imports Hydra: the front end (run.py)
+composes the configuration.
+
+A layer imports another one through its public modules, with one exception: a kernel
+module imports the segment test of `dicpp.geometry` privately, so that numba inlines
+it (`dicpp.planning._tour_kernels` imports `dicpp.geometry._segment_kernels`, and its
+twin `dicpp.planning._tour_reference` imports `dicpp.geometry._segment_reference`;
+see `dicpp._jit`).
 """
 
 from __future__ import annotations

@@ -7,6 +7,7 @@ import stat
 
 import pytest
 
+import dicpp._atomic as atomic
 from dicpp._atomic import atomic_file, write_text_atomic
 
 
@@ -31,3 +32,30 @@ def test_atomic_file_keeps_the_earlier_file_on_error(tmp_path):
             fh.write("new, half written")
             raise ValueError("boom")
     assert path.read_text() == "old" and os.listdir(tmp_path) == ["f.txt"]
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="no /proc (not Linux)")
+def test_umask_is_read_without_setting_it(monkeypatch):
+    old = os.umask(0o027)
+    try:
+        def no_umask(_mask):
+            raise AssertionError("os.umask called: the umask was changed to read it")
+
+        monkeypatch.setattr(atomic.os, "umask", no_umask)
+        assert atomic._umask() == 0o027 and atomic._umask_mode() == 0o640
+    finally:
+        monkeypatch.undo()
+        os.umask(old)
+
+
+def test_umask_without_proc_falls_back_to_setting_it_back(monkeypatch):
+    def no_proc(*_args, **_kwargs):
+        raise FileNotFoundError("/proc/self/status")
+
+    old = os.umask(0o037)
+    try:
+        monkeypatch.setattr(atomic, "open", no_proc, raising=False)
+        assert atomic._umask() == 0o037
+        assert os.umask(0o037) == 0o037  # and it was put back
+    finally:
+        os.umask(old)

@@ -27,7 +27,8 @@ the second waits and reads the first one's entry instead of computing it again.
 The planners log each zone plan they compute (``dicpp.planning.*`` loggers), so a
 stage read from disk logs nothing.
 
-The cache folder is ``cache_dir``, else ``$DICPP_CACHE``, else ``results/cache``.
+The cache folder is ``cache_dir``, else ``$DICPP_CACHE``, else ``results/cache`` (an
+empty value counts as unset).
 
 Examples
 --------
@@ -59,6 +60,7 @@ from pathlib import Path
 import joblib
 import numpy as np
 
+from dicpp._validators import blank_as_none
 from dicpp.geometry.sensing import Coverage, coverage
 from dicpp.planning.configuration import BaselineRow, plan_zone_tours, whole_map_row
 from dicpp.planning.context import PlanningContext
@@ -66,15 +68,33 @@ from dicpp.planning.options import DEFAULT_OPTIONS, ZONE_STAGES, PlanOptions, St
 from dicpp.tsp import TspMethod, gurobi_available
 from dicpp.world.environment import Environment
 
-__all__ = ["CachedContext", "StageCache", "cache_dir", "code_hash", "env_hash", "gurobi_used"]
+__all__ = [
+    "PLANNING_SOURCES",
+    "CachedContext",
+    "StageCache",
+    "cache_dir",
+    "code_files",
+    "code_hash",
+    "env_hash",
+    "gurobi_used",
+]
 
 
 def cache_dir(path: str | os.PathLike | None = None) -> Path:
-    """The cache folder: ``path``, else ``$DICPP_CACHE``, else ``results/cache``."""
-    if path is not None:
-        return Path(path)
-    env = os.environ.get("DICPP_CACHE")
-    return Path(env) if env else Path("results") / "cache"
+    """The cache folder: ``path``, else ``$DICPP_CACHE``, else ``results/cache``.
+
+    An empty or blank ``path`` or variable counts as unset (`dicpp._validators.blank_as_none`,
+    the rule `dicpp.campaign.config.JobConfig.check` applies too): it would otherwise put
+    the cache in the working directory.
+
+    >>> cache_dir("/scratch/c").as_posix(), cache_dir("").as_posix() == cache_dir().as_posix()
+    ('/scratch/c', True)
+    """
+    for choice in (path, os.environ.get("DICPP_CACHE")):
+        chosen = blank_as_none(choice)
+        if chosen is not None:
+            return Path(chosen)
+    return Path("results") / "cache"
 
 
 def env_hash(env: Environment) -> str:
@@ -122,24 +142,45 @@ def gurobi_used(tsp_method: TspMethod | str) -> bool:
     return str(tsp_method) in (TspMethod.auto, TspMethod.gurobi) and gurobi_available()
 
 
-#: What the cached stages run: the layers below the campaign, as whole folders, and the
-#: top-level modules they share. Not dicpp/io or dicpp/report: they never change a plan.
-PLANNING_SOURCES = ("*.py", "world/**/*.py", "geometry/**/*.py", "planning/**/*.py", "tsp/**/*.py")
+#: What the cached stages run: the layers below the campaign, as whole folders, the
+#: top-level modules they share, and this module (`CachedContext` and the entries' keys
+#: are part of what an entry holds). Not dicpp/io or dicpp/report: they never change a plan.
+PLANNING_SOURCES = (
+    "*.py",
+    "world/**/*.py",
+    "geometry/**/*.py",
+    "planning/**/*.py",
+    "tsp/**/*.py",
+    "campaign/cache.py",
+)
+
+#: The ``dicpp`` package folder, which `code_files` patterns start from.
+_PACKAGE = Path(__file__).resolve().parent.parent
+
+
+def code_files(patterns: tuple[str, ...] = PLANNING_SOURCES) -> list[str]:
+    """The ``dicpp`` files matching the glob ``patterns`` (any file type), sorted.
+
+    Paths are relative to the package folder, with ``/`` separators.
+
+    >>> "campaign/cache.py" in code_files(), "io/results.py" in code_files()
+    (True, False)
+    """
+    found = {p for pat in patterns for p in _PACKAGE.glob(pat) if p.is_file()}
+    return sorted(p.relative_to(_PACKAGE).as_posix() for p in found)
 
 
 @lru_cache(maxsize=4)
 def code_hash(patterns: tuple[str, ...] = PLANNING_SOURCES) -> str:
-    """SHA-256 (16 hex digits) of the ``dicpp`` sources matching ``patterns``.
+    """SHA-256 (16 hex digits) of the ``dicpp`` files matching ``patterns`` (`code_files`).
 
     Part of every cache key (default: the planning sources) and of the resume check
-    (`dicpp.campaign.code_version` adds the modules that build and write the rows),
-    so editing the code, committed or not, never serves a stale result.
+    (`dicpp.campaign.provenance.code_version` adds the modules and data files that build
+    and write the rows), so editing the code, committed or not, never serves a stale result.
     """
-    root = Path(__file__).resolve().parent.parent
-    files = sorted({p for pat in patterns for p in root.glob(pat)})
     h = hashlib.sha256()
-    for p in files:
-        h.update(str(p.relative_to(root)).encode() + b"\0" + p.read_bytes() + b"\0")
+    for rel in code_files(patterns):
+        h.update(rel.encode() + b"\0" + (_PACKAGE / rel).read_bytes() + b"\0")
     return h.hexdigest()[:16]
 
 

@@ -28,13 +28,12 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import math
 import os
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
-from dicpp._validators import check_alpha
+from dicpp._validators import blank_as_none, check_alpha, check_finite, check_int
 from dicpp.errors import ConfigError
 from dicpp.planning.options import Method, PlanOptions
 from dicpp.tsp import TspMethod
@@ -42,13 +41,11 @@ from dicpp.tsp import TspMethod
 __all__ = [
     "BUILTIN_ENVS",
     "CampaignConfig",
-    "ConfigError",
     "EnvConfig",
     "FovConfig",
     "HeightsConfig",
     "JobConfig",
     "MergeConfig",
-    "MergeMethod",
     "NAME_DEFAULTS",
     "PathsConfig",
     "TspConfig",
@@ -60,10 +57,6 @@ __all__ = [
 ]
 
 BUILTIN_ENVS = ("A", "B", "C")
-
-
-#: `Method` under the name this module gave it first (``MergeMethod.merge2`` is ``Method.merge2``).
-MergeMethod = Method
 
 
 @dataclass
@@ -149,7 +142,8 @@ class JobConfig:
     ``seed`` drives every random choice; ``force`` recomputes a job whose results are
     up to date (it does not enter the config hash); ``perception`` is the cost P per
     covering point (thesis eq. 3.1); ``cache_dir`` overrides the stage cache folder
-    (default: ``$DICPP_CACHE`` or ``results/cache``; conf/ sets ``paths.cache_dir``);
+    (None, empty or blank: ``$DICPP_CACHE``, else ``results/cache``; conf/ sets
+    ``paths.cache_dir``);
     ``paths`` are the run's folders (`PathsConfig`).
     """
 
@@ -188,17 +182,22 @@ class JobConfig:
     def check(self) -> JobConfig:
         """Checks beyond the types; returns self.
 
+        An empty or blank ``cache_dir`` counts as unset and becomes None (the rule of
+        `dicpp.campaign.cache.cache_dir`, `dicpp._validators.blank_as_none`): it is what
+        conf/ passes on when ``$DICPP_CACHE`` is set to an empty string.
+
         Raises
         ------
         ConfigError
             Naming the field at fault.
         """
-        self._check_places()
+        self._check_map()
+        self.cache_dir = blank_as_none(self.cache_dir)
         self._check_numbers()
         return self
 
-    def _check_places(self) -> None:
-        """The map exists (built in or a folder); the cache folder is not empty text."""
+    def _check_map(self) -> None:
+        """The map exists: built in, or a folder."""
         e = self.env
         if e.path is None and e.name not in BUILTIN_ENVS:
             raise ConfigError(
@@ -207,9 +206,6 @@ class JobConfig:
             )
         if e.path is not None and not os.path.exists(e.path):
             raise ConfigError(f"env.path: {e.path!r} does not exist")
-        if self.cache_dir is not None and not str(self.cache_dir).strip():
-            # an empty path would put the cache in the working directory
-            raise ConfigError("cache_dir: empty (is $DICPP_CACHE set to an empty string?)")
 
     def _check_numbers(self) -> None:
         """Angle, levels, time limit, seed and P in range (written so nan and inf fail)."""
@@ -218,16 +214,10 @@ class JobConfig:
             v = getattr(self.heights, name)
             if v is not None and v < 1:
                 raise ConfigError(f"heights.{name}: flight levels start at 1, got {v}")
-        tl = self.tsp.time_limit
-        if tl is not None and not (math.isfinite(float(tl)) and tl > 0):
-            raise ConfigError(
-                f"tsp.time_limit: must be a positive finite number of seconds or null, got {tl}"
-            )
-        if self.seed < 0:
-            raise ConfigError(f"seed: must be a non-negative integer, got {self.seed}")
-        p = float(self.perception)
-        if not (math.isfinite(p) and p >= 0):
-            raise ConfigError(f"perception: must be a finite non-negative number, got {p}")
+        if self.tsp.time_limit is not None:
+            check_finite(self.tsp.time_limit, "tsp.time_limit", ConfigError, above=0)
+        check_int(self.seed, 0, "seed", ConfigError)
+        check_finite(self.perception, "perception", ConfigError, at_least=0)
 
 
 def _plain(v: Any) -> str:

@@ -35,14 +35,15 @@ Examples
 >>> import tempfile, pathlib
 >>> import numpy as np
 >>> from dicpp.world import Division, Environment, Zone, save
->>> from dicpp.campaign.config import EnvConfig, FovConfig, JobConfig, MergeConfig, MergeMethod
+>>> from dicpp.campaign.config import EnvConfig, FovConfig, JobConfig, MergeConfig
+>>> from dicpp.planning.options import Method
 >>> occ = np.zeros((3, 4, 8), bool); occ[2, 1:3, 5:7] = True     # a roof in the east
 >>> west = np.zeros((4, 8), bool); west[:, :4] = True
 >>> div = Division((Zone("west", 1, west), Zone("east", 2, ~west)))
 >>> tmp = pathlib.Path(tempfile.mkdtemp())
 >>> save(Environment(occ, [0, 2, 4], cell_m=2.0, name="tiny", division=div), tmp / "tiny")
 >>> cfg = JobConfig(env=EnvConfig(name="tiny", path=str(tmp / "tiny")),
-...                 fov=FovConfig(alpha_deg=70.0), merge=MergeConfig(MergeMethod.merge2))
+...                 fov=FovConfig(alpha_deg=70.0), merge=MergeConfig(Method.merge2))
 >>> out = run_job(cfg, tmp / "job", cache_dir=tmp / "cache")
 >>> str(out.status), len(out.rows), sorted(out.rows["status"].unique())
 ('done', 4, ['ok'])
@@ -68,11 +69,11 @@ import yaml
 from dicpp._atomic import write_text_atomic
 from dicpp._validators import check_level
 from dicpp.campaign.cache import StageCache, env_hash, gurobi_used
-from dicpp.campaign.config import ConfigError, JobConfig, config_dict, config_hash
+from dicpp.campaign.config import JobConfig, config_dict, config_hash
 from dicpp.campaign.joblog import recording, silenced
-from dicpp.campaign.provenance import code_version, machine
+from dicpp.campaign.provenance import code_version
 from dicpp.campaign.rows import WHOLE_MAP, Cell, RowMaker, cell_label, grid_table
-from dicpp.errors import DicppError
+from dicpp.errors import ConfigError, DicppError
 from dicpp.io.mcap_log import McapLog
 from dicpp.io.results import (
     DONE_FILE,
@@ -93,7 +94,7 @@ from dicpp.planning.tour import Tour, validate
 from dicpp.world import load, load_builtin
 from dicpp.world.environment import Environment
 
-__all__ = ["JobOutcome", "code_version", "grid_table", "load_env", "machine", "run_job"]
+__all__ = ["JobOutcome", "load_env", "run_job"]
 
 logger = logging.getLogger(__name__)
 
@@ -292,7 +293,7 @@ def _check(cfg: JobConfig, out_dir: Path) -> _Job:
         v = getattr(cfg.heights, name)
         if v is not None:
             check_level(v, env.n_levels, f"heights.{name} (map {env.name!r})", ConfigError)
-    method = Method(cfg.merge.method.value)
+    method = cfg.merge.method
     if method.merges and (env.division is None or len(env.division) != 2):
         n = 0 if env.division is None else len(env.division)
         raise ConfigError(

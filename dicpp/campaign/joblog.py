@@ -7,8 +7,10 @@ its ``log.mcap`` (`dicpp.io.mcap_log`), whatever the configuration shows:
 `recording` collects every INFO-or-higher record of a ``dicpp`` logger of this
 process while its block runs (a job runs alone in its process: ``run.py``'s
 sweeps use worker processes). When the configuration shows less than INFO, the
-``dicpp`` logger is lowered to INFO inside the block to keep the records, and only
-what the configuration would have shown is handed on to the handlers above it.
+``dicpp`` logger is lowered to INFO inside the block to keep the records, and every
+handler of the configuration, on ``dicpp``, on a child of it or above it, is given a
+filter (`AsConfigured`) so that it still receives only what the configuration would
+have shown: collecting for ``log.mcap`` never changes what a console or file shows.
 
 Examples
 --------
@@ -26,7 +28,7 @@ import logging
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-__all__ = ["JobRecords", "foxglove_level", "recording", "silenced"]
+__all__ = ["AsConfigured", "JobRecords", "foxglove_level", "recording", "silenced"]
 
 #: The logger above every module of the library.
 TOP = "dicpp"
@@ -52,40 +54,81 @@ class JobRecords(logging.Handler):
     Attributes
     ----------
     lines : list of (str, str)
-    shown : int or None
-        When set, records at this level or above are also handed to the handlers of
-        ``top``'s parents (what propagation would have shown; see `recording`).
     """
 
-    def __init__(self, top: logging.Logger) -> None:
+    def __init__(self) -> None:
         super().__init__(logging.INFO)
-        self.top = top
         self.lines: list[tuple[str, str]] = []
-        self.shown: int | None = None
 
     def emit(self, record: logging.LogRecord) -> None:
         self.lines.append((foxglove_level(record.levelno), record.getMessage()))
-        if self.shown is not None and record.levelno >= self.shown and self.top.parent:
-            self.top.parent.callHandlers(record)
+
+
+class AsConfigured(logging.Filter):
+    """Passes a record only if the logging configuration before `recording` made it.
+
+    `recording` lowers ``top`` from ``shown`` (its effective level before) to INFO. A
+    record of ``top`` or of a child without a level of its own then exists only
+    because of that, unless it is at ``shown`` or above; a child with a level of its
+    own decides as before. Records of other loggers pass.
+    """
+
+    def __init__(self, top: logging.Logger, shown: int) -> None:
+        super().__init__()
+        self.top, self.shown = top, shown
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.levelno >= self.shown or not _under(record.name, self.top.name):
+            return True
+        logger = logging.getLogger(record.name)
+        while logger is not self.top:
+            if logger.level != logging.NOTSET:
+                return True  # its own level let the record through, as without recording
+            logger = logger.parent
+        return False
+
+
+def _under(name: str, top: str) -> bool:
+    return name == top or name.startswith(top + ".")
+
+
+def _handlers_reached(top: logging.Logger) -> set[logging.Handler]:
+    """The handlers a record of ``top`` or of one of its children can reach."""
+    loggers = [top, *(lg for name, lg in logging.Logger.manager.loggerDict.items()
+                      if isinstance(lg, logging.Logger) and _under(name, top.name))]
+    parent = top.parent
+    while parent is not None:
+        loggers.append(parent)
+        parent = parent.parent
+    return {h for lg in loggers for h in lg.handlers}
 
 
 @contextmanager
 def recording() -> Iterator[JobRecords]:
-    """The records of every ``dicpp`` logger of this process while the block runs."""
+    """The records of every ``dicpp`` logger of this process while the block runs.
+
+    When the configuration shows less than INFO, the ``dicpp`` logger is lowered to
+    INFO inside the block, and every handler configured when the block starts (on
+    ``dicpp``, its children or above it) gets an `AsConfigured` filter: it receives
+    exactly the records it would have received without the block.
+    """
     top = logging.getLogger(TOP)
-    handler = JobRecords(top)
-    level, propagate, shown = top.level, top.propagate, top.getEffectiveLevel()
-    top.addHandler(handler)
+    handler = JobRecords()
+    level, shown = top.level, top.getEffectiveLevel()
+    guard = AsConfigured(top, shown)
+    guarded = _handlers_reached(top) if shown > logging.INFO else set()
+    for h in guarded:
+        h.addFilter(guard)
     if shown > logging.INFO:
-        handler.shown = shown if propagate else None
         top.setLevel(logging.INFO)
-        top.propagate = False
+    top.addHandler(handler)
     try:
         yield handler
     finally:
         top.removeHandler(handler)
         top.setLevel(level)
-        top.propagate = propagate
+        for h in guarded:
+            h.removeFilter(guard)
 
 
 @contextmanager

@@ -23,7 +23,12 @@ from pathlib import Path
 from dicpp import __version__
 from dicpp.campaign.cache import PLANNING_SOURCES, code_hash
 
-__all__ = ["code_version", "machine"]
+__all__ = ["RESULT_SOURCES", "code_version", "machine"]
+
+#: Every file whose edit can change a stored result: the planning sources (the stage
+#: cache's), and the modules and data files that build and write the rows, among them the
+#: MCAP log's JSON schemas (``io/mcap_log/schemas/``).
+RESULT_SOURCES = (*PLANNING_SOURCES, "io/**/*.py", "io/**/*.json", "campaign/**/*.py")
 
 
 @lru_cache(maxsize=1)
@@ -46,13 +51,13 @@ def _git_rev() -> str:
 def code_version() -> dict[str, str]:
     """``dicpp_version``, ``git_rev`` (``-dirty`` with local changes), ``source_hash``.
 
-    ``source_hash`` covers the planning sources and the modules that build and
-    write the results (`dicpp.campaign`, `dicpp.io`).
+    ``source_hash`` covers `RESULT_SOURCES`: the planning sources and the modules and
+    data files that build and write the results (`dicpp.campaign`, `dicpp.io`).
     """
     return {
         "dicpp_version": __version__,
         "git_rev": _git_rev(),
-        "source_hash": code_hash((*PLANNING_SOURCES, "io/**/*.py", "campaign/**/*.py")),
+        "source_hash": code_hash(RESULT_SOURCES),
     }
 
 

@@ -25,35 +25,28 @@ from pathlib import Path
 import pandas as pd
 
 from dicpp._atomic import is_temp
+from dicpp.errors import ResultsFileError
 from dicpp.io.results import (
     DONE_FILE,
     MCAP_FILE,
-    ROW_COLUMNS,
     ROWS_FILE,
-    WAYPOINT_COLUMNS,
     WAYPOINTS_FILE,
     JobStatus,
-    ResultsFileError,
     empty_rows,
     empty_waypoints,
     read_rows,
     read_waypoints,
-    tour_from_waypoints,
 )
 
 __all__ = [
     "DONE_FILE",
     "MCAP_FILE",
     "ROWS_FILE",
-    "ROW_COLUMNS",
-    "WAYPOINT_COLUMNS",
     "WAYPOINTS_FILE",
-    "ResultsFileError",
     "find_files",
     "is_done",
     "load",
     "load_waypoints",
-    "tour_from_waypoints",
 ]
 
 

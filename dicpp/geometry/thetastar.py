@@ -24,6 +24,10 @@ polyline that the parents describe.
 Theta* distances are slightly asymmetric (d(a, b) != d(b, a)); `distance_matrix`
 keeps the shorter direction of every pair and its path.
 
+Progress: `distance_matrix` logs how far the Theta* table of a large point set is
+(the share of sources done and the time left, through `dicpp._progress.Progress`) on
+this module's logger, ``dicpp.geometry.thetastar``, at INFO.
+
 Examples
 --------
 >>> import numpy as np
@@ -157,7 +161,7 @@ def theta_star(env: Environment, source) -> ThetaStarResult:
 
     Raises
     ------
-    ValueError
+    dicpp.errors.InputError
         If ``source`` is outside the grid or inside an obstacle.
 
     Examples
@@ -298,8 +302,9 @@ def distance_matrix(
 
     Raises
     ------
-    ValueError
-        If a point is outside the grid or inside an obstacle (the message names it).
+    dicpp.errors.InputError
+        If a point is outside the grid or inside an obstacle (the message names it),
+        or ``symmetrize`` is not one of its choices.
 
     Examples
     --------

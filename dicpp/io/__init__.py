@@ -17,9 +17,9 @@ Examples
 (['ok', 'infeasible', 'error'], ('row_key', 'campaign', 'job'))
 """
 
+from dicpp.errors import McapLogError, ResultsFileError, WaypointFileError
 from dicpp.io.mcap_log import (
     McapLog,
-    McapLogError,
     McapTour,
     read_config,
     read_grids,
@@ -33,7 +33,6 @@ from dicpp.io.results import (
     WAYPOINT_COLUMNS,
     WAYPOINT_SCHEMA,
     JobStatus,
-    ResultsFileError,
     RowStatus,
     read_rows,
     read_waypoints,
@@ -46,7 +45,6 @@ from dicpp.io.results import (
 from dicpp.io.waypoints import (
     COLUMNS,
     FRAME,
-    WaypointFileError,
     read_waypoints_csv,
     read_waypoints_json,
     waypoint_rows,

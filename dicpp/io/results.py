@@ -56,7 +56,6 @@ __all__ = [
     "WAYPOINT_SCHEMA",
     "WAYPOINT_COLUMNS",
     "JobStatus",
-    "ResultsFileError",
     "RowStatus",
     "rows_frame",
     "empty_rows",

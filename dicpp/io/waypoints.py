@@ -72,7 +72,6 @@ __all__ = [
     "COLUMNS",
     "FRAME",
     "KIND_NAMES",
-    "WaypointFileError",
     "waypoint_rows",
     "write_waypoints_csv",
     "write_waypoints_json",

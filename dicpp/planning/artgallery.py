@@ -35,7 +35,6 @@ if TYPE_CHECKING:
 
 __all__ = [
     "ArtGalleryResult",
-    "CoverInputError",
     "SetCoverResult",
     "art_gallery",
     "greedy_set_cover",

@@ -70,7 +70,6 @@ from dicpp.world.environment import Environment, Zone
 __all__ = [
     "BaselineRow",
     "ConfigurationResult",
-    "NotDividedError",
     "ZoneTours",
     "plan_configuration",
     "plan_zone_tours",

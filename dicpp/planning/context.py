@@ -42,7 +42,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dicpp._validators import check_alpha, check_level
+from dicpp._validators import check_alpha, check_int, check_level
 from dicpp.errors import PlanInputError
 from dicpp.geometry.sensing import Coverage, coverage
 from dicpp.planning.artgallery import ArtGalleryResult, art_gallery
@@ -77,13 +77,6 @@ def subseed(seed: int, *parts: int | str) -> int:
 def zone_key(zone: Zone) -> tuple[str, int]:
     """A hashable key of a zone: its name and the CRC-32 of its mask."""
     return zone.name, zlib.crc32(np.packbits(zone.mask).tobytes())
-
-
-def _check_seed(seed) -> int:
-    """``seed`` as a non-negative int, else `PlanInputError`."""
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise PlanInputError(f"seed: expected a non-negative integer, got {seed!r}")
-    return int(seed)
 
 
 @dataclass(frozen=True, eq=False)
@@ -287,7 +280,7 @@ class PlanningContext:
         """
         h = self.check_level(level)
         k = None if K is None else self.check_level(K, "K")
-        seed = _check_seed(seed)
+        seed = check_int(seed, 0, "seed", PlanInputError)
         key = (zone_key(zone), h, k, seed)
         cs = self._sets.get(key)
         if cs is None:

@@ -49,10 +49,10 @@ from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, merge_m
 from dicpp.planning.tour import PointTable, Tour, tour_from_sequence
 from dicpp.tsp import solve_tsp
 
-__all__ = ["MergeInputError", "merge1", "merge2", "merge_zones", "tsp_union"]
+__all__ = ["merge1", "merge2", "merge_zones", "tsp_union"]
 
 
-# -- shared helpers ---------------------------------------------------------------------
+# -- what the three merges share --------------------------------------------------------
 
 
 def _rows(table: PointTable, tour: Tour, what: str) -> np.ndarray:

@@ -19,10 +19,10 @@ Examples
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
-from enum import StrEnum
+from enum import Enum, StrEnum
 
+from dicpp._validators import check_choice, check_finite, check_int
 from dicpp.errors import InputError, PlanInputError
 from dicpp.tsp import TspMethod
 
@@ -51,10 +51,7 @@ def merge_method(value, field: str = "merge", error: type[InputError] = PlanInpu
     >>> merge_method("merge2") is Method.merge2
     True
     """
-    if isinstance(value, str) and value in MERGES:
-        return Method(value)
-    listed = ", ".join(m.value for m in MERGES)
-    raise error(f"{field}: unknown merge method {value!r}, expected one of {listed}")
+    return Method(check_choice(value, MERGES, field, error))
 
 
 class Stage(StrEnum):
@@ -97,32 +94,31 @@ class PlanOptions:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__  # frozen: normalise the fields once, here
-        set_(self, "K", _int_at_least(self.K, 1, "K"))
-        set_(self, "seed", _int_at_least(self.seed, 0, "seed"))
-        p = _finite(self.perception, "perception")
-        if p < 0:
-            raise PlanInputError(f"perception: must be a finite number >= 0, got {self.perception}")
-        set_(self, "perception", p)
-        try:
-            set_(self, "tsp_method", TspMethod(str(self.tsp_method)))
-        except ValueError:
-            listed = ", ".join(m.value for m in TspMethod)
-            raise PlanInputError(
-                f"tsp_method: expected one of {listed}, got {self.tsp_method!r}"
-            ) from None
+        set_(self, "K", check_int(self.K, 1, "K", PlanInputError))
+        set_(self, "seed", check_int(self.seed, 0, "seed", PlanInputError))
+        set_(self, "perception", check_finite(self.perception, "perception", PlanInputError,
+                                              at_least=0))  # fmt: skip
+        method = check_choice(self.tsp_method, tuple(TspMethod), "tsp_method", PlanInputError)
+        set_(self, "tsp_method", TspMethod(str(method)))
         if self.tsp_time_limit is not None:
-            t = _finite(self.tsp_time_limit, "tsp_time_limit")
-            if t <= 0:
-                raise PlanInputError(f"tsp_time_limit: must be > 0 seconds, got {t}")
-            set_(self, "tsp_time_limit", t)
+            limit = check_finite(self.tsp_time_limit, "tsp_time_limit", PlanInputError, above=0)
+            set_(self, "tsp_time_limit", limit)
 
     def replace(self, **changes) -> PlanOptions:
         """A copy with ``changes`` applied (and checked)."""
         return dataclasses.replace(self, **changes)
 
     def key(self) -> tuple:
-        """A hashable, plain-typed spelling of the options (cache keys, dict keys)."""
-        return (self.K, self.perception, str(self.tsp_method), self.tsp_time_limit, self.seed)
+        """A hashable, plain-typed spelling of the options (cache keys, dict keys).
+
+        One entry per field, in declaration order (an enum by its plain string), so a
+        field added later is part of every key without anyone having to remember it.
+
+        >>> PlanOptions(seed=3, tsp_method="highs").key()
+        (1, 0.0, 'highs', None, 3)
+        """
+        values = (getattr(self, f.name) for f in dataclasses.fields(self))
+        return tuple(v.value if isinstance(v, Enum) else v for v in values)
 
     def tsp_kwargs(self, seed: int | None = None) -> dict:
         """Keyword arguments of `dicpp.tsp.solve_tsp` (``seed`` overrides the options')."""
@@ -144,24 +140,6 @@ class PlanOptions:
         if not isinstance(options, PlanOptions):
             raise PlanInputError(f"{what}: expected a PlanOptions, got {type(options).__name__}")
         return options
-
-
-def _int_at_least(v, low: int, field: str) -> int:
-    if isinstance(v, bool) or not (isinstance(v, int) or (hasattr(v, "__index__"))):
-        raise PlanInputError(f"{field}: expected an integer >= {low}, got {v!r}")
-    if int(v) < low:
-        raise PlanInputError(f"{field}: expected an integer >= {low}, got {v!r}")
-    return int(v)
-
-
-def _finite(v, field: str) -> float:
-    try:
-        x = float(v)
-    except (TypeError, ValueError):
-        raise PlanInputError(f"{field}: expected a number, got {v!r}") from None
-    if not math.isfinite(x):
-        raise PlanInputError(f"{field}: must be finite, got {v!r}")
-    return x
 
 
 #: The thesis's settings (K = 1, P = 0, ``auto`` TSP, no time limit, seed 0): every

@@ -9,7 +9,7 @@ covering point.
 
 `PointTable` holds one Theta* distance matrix, with paths, over the depot and a set
 of covering points; the planners index into it instead of searching again, so the
-merges' double loops never run Theta* (issue: "no Theta* inside the double loop").
+merges' double loops never run Theta*: each pair costs a table look-up.
 
 `validate` checks a finished tour against the occupancy grid alone (coverage,
 free segments, depot, order, length), independently of the caches that built it.
@@ -49,7 +49,6 @@ __all__ = [
     "Tour",
     "PointTable",
     "tour_from_sequence",
-    "TourValidationError",
     "validate",
 ]
 

@@ -54,7 +54,7 @@ from dicpp.planning.tour import Tour, tour_from_sequence
 from dicpp.tsp import solve_tsp
 from dicpp.world.environment import Environment, Zone
 
-__all__ = ["PlanInputError", "ZonePlan", "single_height", "two_heights", "whole_map"]
+__all__ = ["ZonePlan", "single_height", "two_heights", "whole_map"]
 
 logger = logging.getLogger(__name__)
 
@@ -194,7 +194,8 @@ def _ordered_plan(ctx: PlanningContext, cs: CoveringSet, options: PlanOptions) -
 
 def _plan(ctx: PlanningContext, cs: CoveringSet, options: PlanOptions) -> ZonePlan:
     """The plan of ``cs`` under ``options``: from the context, else computed and logged."""
-    # K is not part of the key: the covering set already holds it (0 for SingleHeight)
+    # cs.K is in the key (the fixed level the covering set was built with, 0 for
+    # SingleHeight); options.K is not, as it only chose cs. Every other option is.
     key = (
         cs.algorithm,
         zone_key(cs.zone),

@@ -20,8 +20,9 @@ Examples
 '5.4'
 """
 
+from dicpp.errors import ReportInputError
 from dicpp.report.build import Report, write_report
-from dicpp.report.data import ReportInputError, computational_time
+from dicpp.report.data import computational_time
 from dicpp.report.findings import Finding, check_findings
 from dicpp.report.thesis import ThesisData, load_thesis
 

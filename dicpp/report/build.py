@@ -235,7 +235,7 @@ def write_report(
     ------
     ReportInputError
         When there are no result rows.
-    dicpp.campaign.store.ResultsFileError
+    dicpp.errors.ResultsFileError
         When the folder does not exist or a stored table is damaged.
     """
     stored = read_stored(results_dir)

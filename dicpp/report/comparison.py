@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import pandas as pd
 
-from dicpp.planning.grid import fmt_cost, pair_label, single_label
+from dicpp.planning.grid import fmt_cost
 from dicpp.planning.options import MERGES
-from dicpp.report.data import METHOD_LABELS, alpha_label, fmt_seconds
+from dicpp.report.data import METHOD_LABELS, alpha_label, fmt_seconds, heights_label
 from dicpp.report.findings import Finding
 from dicpp.report.tables import ConfigTable, markdown_table
 from dicpp.report.thesis import ThesisData, load_thesis
@@ -54,20 +54,12 @@ def findings_markdown(ours: list[Finding], theirs: list[Finding] | None = None) 
     return "\n".join(out)
 
 
-def _heights(single: int, two: int) -> str:
-    if single < 0 and two < 0:
-        return _NOT_AVAILABLE
-    if single < 0:
-        return f"Two {pair_label(two)}"
-    return f"{single_label(single)}, Two {pair_label(two)}"
-
-
 def _thesis_cells(t: pd.DataFrame) -> list[str]:
     """Cost, heights and seconds of the thesis's summary entry ``t`` (one row or none)."""
     if not len(t):
         return [_NOT_AVAILABLE] * 3
     r = t.iloc[0]
-    return [fmt_cost(r["cost"]), _heights(int(r["single_level"]), int(r["two_level"])),
+    return [fmt_cost(r["cost"]), heights_label(int(r["single_level"]), int(r["two_level"])),
             fmt_seconds(r["seconds"])]
 
 

@@ -35,12 +35,12 @@ import pandas as pd
 
 from dicpp.errors import ReportInputError
 from dicpp.io.results import RowStatus
+from dicpp.planning.grid import INFEASIBLE, pair_label, single_label
 from dicpp.planning.options import MERGES, Method, Stage
 
 __all__ = [
     "METHOD_LABELS",
     "METHOD_ORDER",
-    "ReportInputError",
     "STAGE_COLUMNS",
     "alpha_label",
     "best_rows",
@@ -48,6 +48,7 @@ __all__ = [
     "config_tag",
     "configurations",
     "fmt_seconds",
+    "heights_label",
     "method_label",
     "prepare",
     "safe_name",
@@ -172,7 +173,25 @@ def best_rows(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def fmt_seconds(value: float) -> str:
-    """Seconds with a precision that suits their size."""
+    """Seconds with a precision that suits their size; `INFEASIBLE` when there are none.
+
+    >>> fmt_seconds(2.0), fmt_seconds(42.25), fmt_seconds(float("nan")) == INFEASIBLE
+    ('2.000', '42.2', True)
+    """
     if value is None or not math.isfinite(value):
-        return "—"
+        return INFEASIBLE
     return f"{value:.3f}" if value < 10 else f"{value:.1f}"
+
+
+def heights_label(single: int | None, two: int) -> str:
+    """The flight heights of a summary entry: ``Single h4, Two h1,5``.
+
+    ``single`` None or negative: the entry has no type-1 zone (the whole-map
+    baseline), only ``Two ...``; ``two`` negative as well: no tour (`INFEASIBLE`).
+
+    >>> heights_label(4, 5), heights_label(None, 1), heights_label(-1, -1) == INFEASIBLE
+    ('Single h4, Two h1,5', 'Two h1', True)
+    """
+    if single is None or single < 0:
+        return INFEASIBLE if two < 0 else f"Two {pair_label(two)}"
+    return f"{single_label(single)}, Two {pair_label(two)}"

@@ -36,6 +36,7 @@ import yaml
 
 from dicpp.campaign import store
 from dicpp.errors import DicppError, ReportInputError
+from dicpp.io.mcap_log import read_config
 from dicpp.planning.options import Stage
 from dicpp.report.data import prepare
 from dicpp.world import BUILTIN_NAMES, load, load_builtin
@@ -71,7 +72,7 @@ class Stored:
 
     def job_dir(self, campaign: str, job: str) -> Path | None:
         """The folder of a job, or None."""
-        return self.dirs.get((campaign, job)) or self.dirs.get(("", job))
+        return _find_dir(self.dirs, campaign, job)
 
     def row(self, row_key: str) -> pd.Series:
         """The result row of ``row_key``."""
@@ -106,7 +107,7 @@ def read_stored(results_dir: str | os.PathLike) -> Stored:
     ------
     ReportInputError
         When no finished job has result rows (the message names the skipped folders).
-    dicpp.campaign.store.ResultsFileError
+    dicpp.errors.ResultsFileError
         When the folder does not exist or a stored table is damaged.
     """
     results_dir = Path(results_dir)
@@ -149,11 +150,16 @@ def _job_dirs(results_dir: Path) -> dict[JobKey, Path]:
     return out
 
 
+def _find_dir(dirs: dict[JobKey, Path], campaign: str, job: str) -> Path | None:
+    """The folder of (campaign, job), else of a job of that name laid out differently."""
+    return dirs.get((campaign, job)) or dirs.get(("", job))
+
+
 def _done_records(df: pd.DataFrame, dirs: dict[JobKey, Path]) -> dict[JobKey, dict]:
     out = {}
     for campaign, job in df[["campaign", "job"]].drop_duplicates().itertuples(index=False):
         key = (str(campaign), str(job))
-        d = dirs.get(key) or dirs.get(("", key[1]))
+        d = _find_dir(dirs, *key)
         f = d / store.DONE_FILE if d is not None else None
         if f is None or not f.is_file():
             continue
@@ -177,8 +183,6 @@ def _job_config(d: Path | None) -> dict | None:
     mcap = d / store.MCAP_FILE
     if mcap.is_file():
         try:
-            from dicpp.io.mcap_log import read_config
-
             return yaml.safe_load(read_config(mcap))
         except (DicppError, OSError, yaml.YAMLError):
             return None

@@ -44,6 +44,7 @@ from dicpp.report.data import (
     config_tag,
     configurations,
     fmt_seconds,
+    heights_label,
     method_label,
     usable,
 )
@@ -240,12 +241,6 @@ def latex_table(t: ConfigTable, digits: int = 4, *, caption: str | None = None) 
 # -- summaries (Tables 5.8-5.10) --------------------------------------------------------
 
 
-def _heights(method: str, single: int, two: int) -> str:
-    if method == Method.whole_map:
-        return f"Two {pair_label(two)}"
-    return f"{single_label(single)}, Two {pair_label(two)}"
-
-
 def _summary_row(env: str, alpha: float, method: Method, best: pd.DataFrame) -> dict:
     """The summary row of one environment x FOV x method from its best row, if any."""
     method = str(method)  # a plain string in the frame, as read from the rows
@@ -253,10 +248,11 @@ def _summary_row(env: str, alpha: float, method: Method, best: pd.DataFrame) -> 
         return dict(env=env, alpha_deg=alpha, method=method, cost=np.nan, single_level=-1,
                     two_level=-1, heights=INFEASIBLE, n_points=-1, seconds=np.nan, row_key="")
     r = best.iloc[0]
+    single = None if method == Method.whole_map else int(r["single_level"])  # no type-1 zone
     return dict(
         env=env, alpha_deg=alpha, method=method, cost=float(r["cost"]),
         single_level=int(r["single_level"]), two_level=int(r["two_level"]),
-        heights=_heights(method, int(r["single_level"]), int(r["two_level"])),
+        heights=heights_label(single, int(r["two_level"])),
         n_points=int(r["n_points"]), seconds=float(r["ct"]), row_key=str(r["row_key"]),
     )
 

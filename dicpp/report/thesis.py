@@ -37,9 +37,8 @@ import pandas as pd
 import yaml
 
 from dicpp.errors import FileFormatError
-from dicpp.planning.grid import pair_label, single_label
 from dicpp.planning.options import Method
-from dicpp.report.data import METHOD_LABELS, alpha_label
+from dicpp.report.data import METHOD_LABELS, alpha_label, heights_label
 from dicpp.report.findings import Finding, check_findings
 from dicpp.report.tables import ConfigTable
 
@@ -138,8 +137,8 @@ class ThesisData:
         if abs(lo - r.cost) <= _PRINTED:
             ii, jj = where[0]
             return (f"{what} is the minimum of {grid}, but at "
-                    f"{_heights(t.single_levels[ii], t.two_levels[jj])}, not "
-                    f"{_heights(r.single_level, r.two_level)} as printed")
+                    f"{heights_label(t.single_levels[ii], t.two_levels[jj])}, not "
+                    f"{heights_label(r.single_level, r.two_level)} as printed")
         if len(where):
             return f"{what} is in {grid} but is not its minimum ({lo:.10g})"
         others = self._tables_holding(r.cost)
@@ -155,10 +154,6 @@ _PRINTED = 5e-5
 
 def _close(a: np.ndarray, value: float) -> np.ndarray:
     return np.isclose(a, value, atol=_PRINTED, rtol=0)
-
-
-def _heights(single: int, two: int) -> str:
-    return f"{single_label(single)}, Two {pair_label(two)}"
 
 
 def _grid(entry: dict, levels: tuple[int, ...]) -> ConfigTable:

@@ -155,6 +155,66 @@ class Division:
         return len(self.zones)
 
 
+def _checked_occ(occ) -> np.ndarray:
+    """``occ`` as a bool (K, R, C) array with the ground and a flight level, rows and cols."""
+    occ = np.asarray(occ)
+    if occ.ndim != 3:
+        raise LevelShapeError(f"occ: expected a (levels, rows, cols) array, got shape {occ.shape}")
+    if occ.dtype != bool:
+        if not np.isin(occ, (0, 1)).all():
+            raise MapFormatError("occ: values must be boolean (0 = free, 1 = obstacle)")
+        occ = occ.astype(bool)
+    k, r, c = occ.shape
+    if k < 2:
+        raise HeightsError(
+            f"heights_m: need the ground and at least one flight level, got {k} level(s)"
+        )
+    if r < 1 or c < 1:
+        raise LevelShapeError(f"occ: empty grid of shape {occ.shape}")
+    return occ
+
+
+def _checked_heights(heights_m, k: int) -> np.ndarray:
+    """``heights_m`` as float64 (k,), finite, from 0 and strictly increasing."""
+    h = np.asarray(heights_m, dtype=np.float64).reshape(-1)
+    if h.shape != (k,):
+        raise HeightsError(f"heights_m: {h.size} heights given for {k} levels")
+    if not np.isfinite(h).all():
+        raise HeightsError(f"heights_m: not finite: {h.tolist()}")
+    if h[0] != 0.0:
+        raise HeightsError(f"heights_m: must start at 0 (the ground), got {h[0]:g}")
+    bad = np.nonzero(np.diff(h) <= 0)[0]
+    if bad.size:
+        n = int(bad[0])
+        raise HeightsError(
+            f"heights_m: not strictly increasing at index {n + 1} "
+            f"({h[n]:g} m then {h[n + 1]:g} m)"
+        )
+    return h
+
+
+def _checked_cell(cell_m) -> float:
+    """``cell_m`` as a positive finite float."""
+    cell = float(cell_m)
+    if not (np.isfinite(cell) and cell > 0):
+        raise MapFormatError(f"cell_m: must be a positive number of metres, got {cell_m!r}")
+    return cell
+
+
+def _checked_depot(depot, occ: np.ndarray) -> tuple[int, int]:
+    """``depot`` as an int (row, col) inside the map and free at the ground."""
+    try:
+        di, dj = (int(v) for v in depot)
+    except (TypeError, ValueError):
+        raise DepotError(f"depot: expected [row, col], got {depot!r}") from None
+    _, r, c = occ.shape
+    if not (0 <= di < r and 0 <= dj < c):
+        raise DepotError(f"depot: ({di}, {dj}) is outside the {r}x{c} map")
+    if occ[0, di, dj]:
+        raise DepotError(f"depot: ({di}, {dj}) is on an obstacle at the ground")
+    return di, dj
+
+
 @dataclass(frozen=True, eq=False)
 class Environment:
     """A 3D environment: occupancy voxels, level heights, depot and division.
@@ -197,57 +257,18 @@ class Environment:
     zhi: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        occ = np.asarray(self.occ)
-        if occ.ndim != 3:
-            raise LevelShapeError(
-                f"occ: expected a (levels, rows, cols) array, got shape {occ.shape}"
-            )
-        if occ.dtype != bool:
-            if not np.isin(occ, (0, 1)).all():
-                raise MapFormatError("occ: values must be boolean (0 = free, 1 = obstacle)")
-            occ = occ.astype(bool)
-        k, r, c = occ.shape
-        if k < 2:
-            raise HeightsError(
-                f"heights_m: need the ground and at least one flight level, got {k} level(s)"
-            )
-        if r < 1 or c < 1:
-            raise LevelShapeError(f"occ: empty grid of shape {occ.shape}")
-        h = np.asarray(self.heights_m, dtype=np.float64).reshape(-1)
-        if h.shape != (k,):
-            raise HeightsError(f"heights_m: {h.size} heights given for {k} levels")
-        if not np.isfinite(h).all():
-            raise HeightsError(f"heights_m: not finite: {h.tolist()}")
-        if h[0] != 0.0:
-            raise HeightsError(f"heights_m: must start at 0 (the ground), got {h[0]:g}")
-        bad = np.nonzero(np.diff(h) <= 0)[0]
-        if bad.size:
-            n = int(bad[0])
-            raise HeightsError(
-                f"heights_m: not strictly increasing at index {n + 1} "
-                f"({h[n]:g} m then {h[n + 1]:g} m)"
-            )
-        cell_m = float(self.cell_m)
-        if not (np.isfinite(cell_m) and cell_m > 0):
-            raise MapFormatError(
-                f"cell_m: must be a positive number of metres, got {self.cell_m!r}"
-            )
-        try:
-            di, dj = (int(v) for v in self.depot)
-        except (TypeError, ValueError):
-            raise DepotError(f"depot: expected [row, col], got {self.depot!r}") from None
-        if not (0 <= di < r and 0 <= dj < c):
-            raise DepotError(f"depot: ({di}, {dj}) is outside the {r}x{c} map")
-        if occ[0, di, dj]:
-            raise DepotError(f"depot: ({di}, {dj}) is on an obstacle at the ground")
+        occ = _checked_occ(self.occ)
+        h = _checked_heights(self.heights_m, occ.shape[0])
+        cell_m = _checked_cell(self.cell_m)
+        depot = _checked_depot(self.depot, occ)
         if self.division is not None:
-            _check_division(self.division, (r, c))
+            _check_division(self.division, occ.shape[1:])
         z = h / cell_m
         zlo, zhi = slab_bounds(z)
         object.__setattr__(self, "occ", _readonly(occ))
         object.__setattr__(self, "heights_m", _readonly(h))
         object.__setattr__(self, "cell_m", cell_m)
-        object.__setattr__(self, "depot", (di, dj))
+        object.__setattr__(self, "depot", depot)
         object.__setattr__(self, "z", _readonly(z))
         object.__setattr__(self, "zlo", _readonly(zlo))
         object.__setattr__(self, "zhi", _readonly(zhi))

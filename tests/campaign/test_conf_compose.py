@@ -19,13 +19,13 @@ from omegaconf import OmegaConf, open_dict
 from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 
 from dicpp.campaign.config import (
-    ConfigError,
     EnvConfig,
     FovConfig,
     JobConfig,
     PathsConfig,
     config_hash,
 )
+from dicpp.errors import ConfigError
 from dicpp.planning.options import Method
 from dicpp.tsp import TspMethod
 
@@ -239,6 +239,14 @@ def test_paths_move_every_folder(hydra_conf, monkeypatch):
     # ... and cache_dir= over both; null hands the choice to dicpp.campaign.cache.cache_dir
     assert job([*moved, "cache_dir=/mine"]).cache_dir == "/mine"
     assert job(["cache_dir=null"]).cache_dir is None
+
+
+def test_an_empty_cache_variable_reads_as_unset(hydra_conf, monkeypatch):
+    # conf/ passes DICPP_CACHE="" through; the check reads it as unset, as cache_dir() does
+    monkeypatch.setenv("DICPP_CACHE", "")
+    j = job()
+    assert (j.paths.cache_dir, j.cache_dir) == ("", "")
+    assert j.check().cache_dir is None
 
 
 @pytest.fixture

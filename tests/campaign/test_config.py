@@ -5,17 +5,18 @@ The same schema composed from conf/ with Hydra is tested in test_conf_compose.py
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 import dicpp.tsp
+from dicpp.campaign.cache import cache_dir
 from dicpp.campaign.config import (
-    ConfigError,
     EnvConfig,
     FovConfig,
     HeightsConfig,
     JobConfig,
     MergeConfig,
-    MergeMethod,
     PathsConfig,
     TspConfig,
     TspMethod,
@@ -23,6 +24,7 @@ from dicpp.campaign.config import (
     config_hash,
     job_name,
 )
+from dicpp.errors import ConfigError
 from dicpp.planning.options import Method, PlanOptions
 
 
@@ -80,16 +82,20 @@ def test_check_rejects_non_finite_numbers(field, kwargs):
         JobConfig(**kwargs).check()
 
 
-def test_check_rejects_an_empty_cache_dir():
-    # what ${oc.env:DICPP_CACHE,...} gives for DICPP_CACHE set to ""
+def test_check_treats_an_empty_cache_dir_as_unset(monkeypatch):
+    # what ${oc.env:DICPP_CACHE,...} gives for DICPP_CACHE set to "": the rule of
+    # dicpp.campaign.cache.cache_dir, which reads the empty variable as unset too
+    monkeypatch.setenv("DICPP_CACHE", "")
     for empty in ("", "  "):
-        with pytest.raises(ConfigError, match="^cache_dir: "):
-            JobConfig(cache_dir=empty).check()
+        cfg = JobConfig(cache_dir=empty).check()
+        assert cfg.cache_dir is None
+        assert cache_dir(cfg.cache_dir) == Path("results") / "cache"
     assert JobConfig(cache_dir=None).check().cache_dir is None
+    assert JobConfig(cache_dir="/c").check().cache_dir == "/c"
 
 
 def test_fields_hold_the_shared_vocabularies():
-    assert MergeMethod is Method and TspMethod is dicpp.tsp.TspMethod
+    assert TspMethod is dicpp.tsp.TspMethod
     cfg = JobConfig()
     assert cfg.merge.method is Method.merge2 and cfg.tsp.method is dicpp.tsp.TspMethod.auto
     # StrEnum members are their strings: names, rows and hashes read the same

@@ -17,23 +17,22 @@ import dicpp.campaign.job as campaign
 import dicpp.campaign.provenance as provenance
 from dicpp.campaign.cache import StageCache
 from dicpp.campaign.config import (
-    ConfigError,
     EnvConfig,
     FovConfig,
     HeightsConfig,
     JobConfig,
     MergeConfig,
-    MergeMethod,
     TspConfig,
     config_hash,
 )
-from dicpp.campaign.job import grid_table, load_env, run_job
-from dicpp.campaign.rows import CLOCK_NOTE
+from dicpp.campaign.job import load_env, run_job
+from dicpp.campaign.rows import CLOCK_NOTE, grid_table
 from dicpp.campaign.store import load
+from dicpp.errors import ConfigError, TourValidationError
 from dicpp.io.mcap_log import read_config, read_logs, read_tours
 from dicpp.io.results import ROW_COLUMNS, read_rows, read_waypoints, tour_from_waypoints
-from dicpp.planning.options import PlanOptions
-from dicpp.planning.tour import TourValidationError, validate
+from dicpp.planning.options import Method, PlanOptions
+from dicpp.planning.tour import validate
 from dicpp.world import Environment, save
 from tests.maps import split_at_column
 
@@ -62,7 +61,7 @@ def cfg_for(map_dir: Path, method: str, **heights) -> JobConfig:
     return JobConfig(
         env=EnvConfig(name="small", path=str(map_dir)),
         fov=FovConfig(alpha_deg=85.0),
-        merge=MergeConfig(method=MergeMethod(method)),
+        merge=MergeConfig(method=Method(method)),
         heights=HeightsConfig(**heights),
     )
 

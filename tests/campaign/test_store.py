@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from dicpp.campaign import store as results
+from dicpp.errors import ResultsFileError
 from dicpp.io import (
     ROW_COLUMNS,
     WAYPOINT_COLUMNS,
-    ResultsFileError,
+    tour_from_waypoints,
     tour_waypoints_frame,
     write_rows,
     write_waypoints,
@@ -51,7 +52,7 @@ def test_load_gathers_all_jobs_and_skips_temp_files(tmp_path, walls_tours, make_
     wp = results.load_waypoints(tmp_path)
     assert wp["row_key"].unique().tolist() == [key_a, key_b]
     for key, tour in tours.items():
-        poly, kinds = results.tour_from_waypoints(wp, key)
+        poly, kinds = tour_from_waypoints(wp, key)
         np.testing.assert_array_equal(poly, tour.polyline)
         np.testing.assert_array_equal(kinds, tour.kinds)
 

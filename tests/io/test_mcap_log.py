@@ -12,15 +12,8 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from dicpp.io import (
-    McapLog,
-    McapLogError,
-    read_config,
-    read_grids,
-    read_logs,
-    read_timings,
-    read_tours,
-)
+from dicpp.errors import McapLogError
+from dicpp.io import McapLog, read_config, read_grids, read_logs, read_timings, read_tours
 from dicpp.io.mcap_log import LOG_LEVELS, SCHEMAS, tour_topic
 from dicpp.io.mcap_log._messages import LINE_STRIP, UINT8
 from dicpp.io.mcap_log._schemas import SCHEMA_NAMES

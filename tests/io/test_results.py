@@ -10,11 +10,11 @@ import pandas as pd
 import pytest
 
 import dicpp._atomic as atomic_module
+from dicpp.errors import ResultsFileError
 from dicpp.io import (
     ROW_COLUMNS,
     ROW_SCHEMA,
     WAYPOINT_COLUMNS,
-    ResultsFileError,
     read_rows,
     read_waypoints,
     tour_from_waypoints,

@@ -10,17 +10,17 @@ import numpy as np
 import pytest
 
 import dicpp.io.waypoints as wp_module
+from dicpp.errors import TourValidationError, WaypointFileError
 from dicpp.io import (
     COLUMNS,
     FRAME,
-    WaypointFileError,
     read_waypoints_csv,
     read_waypoints_json,
     waypoint_rows,
     write_waypoints_csv,
     write_waypoints_json,
 )
-from dicpp.planning.tour import PointTable, TourValidationError, tour_from_sequence
+from dicpp.planning.tour import PointTable, tour_from_sequence
 from tests.maps import open_field, walls_env
 
 

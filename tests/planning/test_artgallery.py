@@ -16,12 +16,9 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+from dicpp.errors import CoverInputError
 from dicpp.planning import _artgallery_kernels, _artgallery_reference
-from dicpp.planning.artgallery import (
-    CoverInputError,
-    art_gallery,
-    greedy_set_cover,
-)
+from dicpp.planning.artgallery import art_gallery, greedy_set_cover
 
 TWINS = [_artgallery_kernels, _artgallery_reference]
 

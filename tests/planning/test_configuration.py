@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 import dicpp.planning.merge as merge_mod
+from dicpp.errors import NotDividedError, PlanInputError
 from dicpp.planning import context as coverage_mod
-from dicpp.planning.configuration import NotDividedError, plan_configuration, whole_map_row
+from dicpp.planning.configuration import plan_configuration, whole_map_row
 from dicpp.planning.context import PlanningContext
 from dicpp.planning.options import PlanOptions
 from dicpp.planning.tour import validate
-from dicpp.planning.zones import PlanInputError
 from dicpp.world import Division, Zone
 from tests.maps import DEPOT_XYZ, HAND_SHED_SHAPE, hand_env, shed_env, voxel_xyz
 

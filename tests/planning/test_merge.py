@@ -7,10 +7,10 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from dicpp.errors import DicppError
+from dicpp.errors import DicppError, MergeInputError
 from dicpp.geometry._segment_reference import segment_free
 from dicpp.geometry.grid import column_masks
-from dicpp.planning.merge import MergeInputError, merge1, merge2, merge_zones, tsp_union
+from dicpp.planning.merge import merge1, merge2, merge_zones, tsp_union
 from dicpp.planning.options import PlanOptions
 from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, PointTable, tour_from_sequence
 from dicpp.world import Environment
@@ -294,7 +294,8 @@ def test_bad_inputs_raise(walled):
             f(a, stranger, table)
         with pytest.raises(MergeInputError, match="perception"):
             f(a, heavy, table)
-    with pytest.raises(MergeInputError, match="unknown merge"):
+    unknown = "^method: expected one of merge1, merge2, tsp_union, got 'merge3'$"
+    with pytest.raises(MergeInputError, match=unknown):
         merge_zones([a], table, "merge3")
     with pytest.raises(MergeInputError, match="unexpected keyword"):
         merge_zones([a], table, "merge1", both_roles=False)

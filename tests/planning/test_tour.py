@@ -14,6 +14,7 @@ import inspect
 import numpy as np
 import pytest
 
+from dicpp.errors import TourValidationError
 from dicpp.geometry.grid import column_masks, voxel_grid
 from dicpp.geometry.sensing import coverage
 from dicpp.planning import _tour_kernels as tk
@@ -24,7 +25,6 @@ from dicpp.planning.tour import (
     KIND_DEPOT,
     KIND_VIA,
     PointTable,
-    TourValidationError,
     tour_from_sequence,
     validate,
 )

@@ -23,10 +23,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from dicpp.errors import PlanInputError
 from dicpp.planning.context import PlanningContext, subseed
 from dicpp.planning.options import PlanOptions
 from dicpp.planning.tour import validate
-from dicpp.planning.zones import PlanInputError, single_height, two_heights, whole_map
+from dicpp.planning.zones import single_height, two_heights, whole_map
 from dicpp.world import Environment, Zone
 from tests.maps import DEPOT_XYZ, HAND_SHED_SHAPE, hand_env, shed_env, voxel_xyz
 

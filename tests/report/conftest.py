@@ -10,8 +10,8 @@ from dicpp.campaign.config import (
     FovConfig,
     JobConfig,
     MergeConfig,
-    MergeMethod,
 )
+from dicpp.planning.options import Method
 from dicpp.report import write_report
 from dicpp.world import save
 from tests.maps import tiny_env
@@ -29,7 +29,7 @@ def stored(tmp_path_factory):
     for a in ALPHAS:
         for m in METHODS:
             cfg = JobConfig(env=EnvConfig(name="tiny", path=str(root / "maps" / "tiny")),
-                            fov=FovConfig(alpha_deg=a), merge=MergeConfig(MergeMethod(m)),
+                            fov=FovConfig(alpha_deg=a), merge=MergeConfig(Method(m)),
                             campaign=CampaignConfig("test"))
             from dicpp.campaign.job import run_job
 

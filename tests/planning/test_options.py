@@ -1,0 +1,68 @@
+"""dicpp.planning.options: the planners' options, their checks and their cache key."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from dicpp.errors import PlanInputError
+from dicpp.planning.options import MERGES, Method, PlanOptions, merge_method
+from dicpp.tsp import TspMethod
+
+#: A value for every field, each different from its default.
+CHANGED = {"K": 2, "perception": 0.5, "tsp_method": "highs", "tsp_time_limit": 3.0, "seed": 7}
+
+
+def test_key_is_every_field_in_order():
+    opts = PlanOptions(**CHANGED)
+    assert [f.name for f in dataclasses.fields(PlanOptions)] == list(CHANGED)
+    assert opts.key() == (2, 0.5, "highs", 3.0, 7)
+    assert type(opts.key()[2]) is str  # a plain string, not the enum member
+    assert PlanOptions().key() == (1, 0.0, "auto", None, 0)
+
+
+@pytest.mark.parametrize("name", list(CHANGED))
+def test_key_changes_with_every_field(name):
+    # a field that does not change the key would share cache entries across its values
+    assert PlanOptions().replace(**{name: CHANGED[name]}).key() != PlanOptions().key()
+
+
+def test_fields_are_normalised():
+    opts = PlanOptions(K=np.int64(2), perception=1, tsp_method=TspMethod.gurobi,
+                       tsp_time_limit=5, seed=np.int32(3))  # fmt: skip
+    assert (type(opts.K), type(opts.seed), type(opts.perception)) == (int, int, float)
+    assert opts.tsp_method is TspMethod.gurobi and opts.tsp_time_limit == 5.0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"K": 0}, "K: expected an integer >= 1, got 0"),
+        ({"K": 1.0}, "K: expected an integer >= 1, got 1.0"),
+        ({"seed": -1}, "seed: expected an integer >= 0, got -1"),
+        ({"seed": True}, "seed: expected an integer >= 0, got True"),
+        ({"perception": -0.5}, "perception: expected a finite number >= 0, got -0.5"),
+        ({"perception": math.nan}, "perception: expected a finite number >= 0, got nan"),
+        ({"perception": "much"}, "perception: expected a finite number >= 0, got 'much'"),
+        ({"tsp_time_limit": 0}, "tsp_time_limit: expected a finite number > 0, got 0"),
+        ({"tsp_time_limit": math.inf}, "tsp_time_limit: expected a finite number > 0, got inf"),
+        ({"tsp_method": "fast"},
+         "tsp_method: expected one of auto, gurobi, highs, heuristic, got 'fast'"),
+    ],
+)
+def test_checks_name_the_field(kwargs, message):
+    with pytest.raises(PlanInputError) as e:
+        PlanOptions(**kwargs)
+    assert str(e.value) == message
+
+
+def test_merge_method():
+    assert [merge_method(str(m)) for m in MERGES] == list(MERGES)
+    for bad in ("whole_map", "merge3", 2):
+        with pytest.raises(PlanInputError) as e:
+            merge_method(bad)
+        assert str(e.value) == f"merge: expected one of merge1, merge2, tsp_union, got {bad!r}"
+    assert Method.whole_map not in MERGES
