@@ -242,15 +242,17 @@ def _chain_lengths(g, parent, nr, nc, z, source):
 
 
 @kernel
-def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent):
-    nk, nr, nc = moves.shape
-    mv = moves.reshape(-1)
-    n = mv.shape[0]
-    rc = nr * nc
-    n_off = offsets.shape[0]
-    step = np.empty(n_off, dtype=np.int64)
-    for o in range(n_off):
-        step[o] = offsets[o, 0] * rc + offsets[o, 1] * nc + offsets[o, 2]
+def _flat_steps(offsets, nr, nc):
+    """The flat-index step of each neighbour offset in an (nk, nr, nc) grid."""
+    step = np.empty(offsets.shape[0], dtype=np.int64)
+    for o in range(offsets.shape[0]):
+        step[o] = offsets[o, 0] * nr * nc + offsets[o, 1] * nc + offsets[o, 2]
+    return step
+
+
+@kernel
+def _start(n, source, g, parent):
+    """Reset ``g`` and ``parent`` for a search from ``source``; its heap holding the source."""
     hv = np.empty(n, dtype=np.int64)
     hk = np.empty(n, dtype=np.float64)
     pos = np.full(n, -1, dtype=np.int64)
@@ -258,6 +260,18 @@ def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent):
     parent[:] = -1
     g[source] = 0.0
     size = _push_or_decrease(hv, hk, pos, 0, source, 0.0)
+    return hv, hk, pos, size
+
+
+@kernel
+def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent):
+    nk, nr, nc = moves.shape
+    mv = moves.reshape(-1)
+    n = mv.shape[0]
+    rc = nr * nc
+    n_off = offsets.shape[0]
+    step = _flat_steps(offsets, nr, nc)
+    hv, hk, pos, size = _start(n, source, g, parent)
     while size > 0:
         s, size = _pop(hv, hk, pos, size)
         gs = g[s]
@@ -304,16 +318,8 @@ def _dijkstra_search(moves, z, offsets, source, g, parent):
     n = mv.shape[0]
     rc = nr * nc
     n_off = offsets.shape[0]
-    step = np.empty(n_off, dtype=np.int64)
-    for o in range(n_off):
-        step[o] = offsets[o, 0] * rc + offsets[o, 1] * nc + offsets[o, 2]
-    hv = np.empty(n, dtype=np.int64)
-    hk = np.empty(n, dtype=np.float64)
-    pos = np.full(n, -1, dtype=np.int64)
-    g[:] = np.inf
-    parent[:] = -1
-    g[source] = 0.0
-    size = _push_or_decrease(hv, hk, pos, 0, source, 0.0)
+    step = _flat_steps(offsets, nr, nc)
+    hv, hk, pos, size = _start(n, source, g, parent)
     while size > 0:
         s, size = _pop(hv, hk, pos, size)
         gs = g[s]
