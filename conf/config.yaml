@@ -11,6 +11,7 @@ defaults:
   - merge: "2"
   - heights: all
   - tsp: auto
+  - agp: greedy
   - campaign: default
   - _self_
 

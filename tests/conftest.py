@@ -103,6 +103,7 @@ def _make_row(key: str, *, ok: bool = True, job: str = "j") -> dict:
         "cost_m": cost * 2.0,
         "length": 100.5 if ok else float("nan"),
         "flight_s": 55.0 if ok else float("nan"),
+        "coverage": 1.0 if ok else float("nan"),
         "feasible": ok,
         "n_points": 31,
         "n_points_zone1": 12,

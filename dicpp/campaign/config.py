@@ -37,11 +37,12 @@ from dicpp._validators import blank_as_none, check_alpha, check_finite, check_in
 from dicpp.errors import ConfigError, InputError
 from dicpp.io.missions import check_formats
 from dicpp.planning.flight import FlightOptions
-from dicpp.planning.options import Method, PlanOptions
+from dicpp.planning.options import AgpMethod, Method, PlanOptions
 from dicpp.tsp import TspMethod
 from dicpp.world.georef import GeoOrigin, override_origin
 
 __all__ = [
+    "AgpConfig",
     "BUILTIN_ENVS",
     "CampaignConfig",
     "EnvConfig",
@@ -122,12 +123,27 @@ class HeightsConfig:
     ``single``: the SingleHeight level of the type-1 zone (None: every flight level);
     ``two``: the h of the TwoHeights pair (h, K) of the type-2 zone (None: every
     level; h == K is "h1"). ``K`` is TwoHeights' fixed level (thesis: 1).
-    The whole-map baseline uses ``two`` only.
+    The whole-map baseline uses ``two`` only. ``prune`` skips the pairs whose certified
+    lower bound shows they cannot beat the best pair found so far (the best is the
+    exhaustive search's; a skipped pair's row has status ``pruned``).
     """
 
     single: int | None = None
     two: int | None = None
     K: int = 1
+    prune: bool = False
+
+
+@dataclass
+class AgpConfig:
+    """How the Art Gallery step chooses covering points (`dicpp.planning.options.AgpMethod`).
+
+    ``node_limit`` bounds the ``exact`` set cover's branch and bound (a count, so the
+    result repeats); the other methods ignore it.
+    """
+
+    method: AgpMethod = AgpMethod.greedy
+    node_limit: int = 10_000
 
 
 @dataclass
@@ -185,6 +201,7 @@ class JobConfig:
     merge: MergeConfig = field(default_factory=MergeConfig)
     heights: HeightsConfig = field(default_factory=HeightsConfig)
     tsp: TspConfig = field(default_factory=TspConfig)
+    agp: AgpConfig = field(default_factory=AgpConfig)
     campaign: CampaignConfig = field(default_factory=CampaignConfig)
     seed: int = 0
     force: bool = False
@@ -201,7 +218,8 @@ class JobConfig:
         return job_name(
             self.env.name, self.fov.alpha_deg, self.merge.method, h.single, h.two,
             seed=self.seed, K=h.K, perception=self.perception, tsp_method=t.method,
-            time_limit=t.time_limit,
+            time_limit=t.time_limit, agp=self.agp.method, agp_node_limit=self.agp.node_limit,
+            prune=h.prune,
         )
 
     def plan_options(self) -> PlanOptions:
@@ -212,6 +230,8 @@ class JobConfig:
             tsp_method=self.tsp.method,
             tsp_time_limit=self.tsp.time_limit,
             seed=self.seed,
+            agp=self.agp.method,
+            agp_node_limit=self.agp.node_limit,
         )
 
     def flight_options(self) -> FlightOptions:
@@ -273,6 +293,7 @@ class JobConfig:
             check_finite(self.tsp.time_limit, "tsp.time_limit", ConfigError, above=0)
         check_int(self.seed, 0, "seed", ConfigError)
         check_finite(self.perception, "perception", ConfigError, at_least=0)
+        check_int(self.agp.node_limit, 1, "agp.node_limit", ConfigError)
 
 
 def _plain(v: Any) -> str:
@@ -286,7 +307,10 @@ def _num(x) -> str:
 
 
 #: The values `job_name` leaves out of the name (the configuration defaults).
-NAME_DEFAULTS = {"seed": 0, "K": 1, "perception": 0.0, "tsp_method": "auto", "time_limit": None}
+NAME_DEFAULTS = {
+    "seed": 0, "K": 1, "perception": 0.0, "tsp_method": "auto", "time_limit": None,
+    "agp": "greedy", "agp_node_limit": 10_000, "prune": False,
+}  # fmt: skip
 
 
 def job_name(
@@ -300,11 +324,15 @@ def job_name(
     perception=0.0,
     tsp_method="auto",
     time_limit=None,
+    agp="greedy",
+    agp_node_limit=10_000,
+    prune=False,
 ) -> str:
     """Folder name of a job: ``{env}-fov{alpha:g}-{method}`` and a suffix per non-default.
 
     Suffixes, in this order: ``-s{single}`` (not for ``whole_map``), ``-t{two}``,
     ``-K{K}``, ``-P{perception}``, ``-tsp_{tsp_method}``, ``-tl{time_limit}``,
+    ``-agp_{agp}``, ``-nl{agp_node_limit}`` (``exact`` only), ``-pruned``,
     ``-seed{seed}``; a value equal to its default in
     `NAME_DEFAULTS` adds nothing. So two jobs of one map name, campaign and field of
     view that compute different things do not share a folder. The arguments after
@@ -316,6 +344,8 @@ def job_name(
     'A-fov60-whole_map-t3'
     >>> job_name("B", 85.0, "merge2", seed=1, K=2, perception=0.5, time_limit=5)
     'B-fov85-merge2-K2-P0.5-tl5-seed1'
+    >>> job_name("C", 60.0, "tsp_union", agp="exact", agp_node_limit=500, prune=True)
+    'C-fov60-tsp_union-agp_exact-nl500-pruned'
     """
     name = f"{env}-fov{float(alpha_deg):g}-{_plain(method)}"
     if single is not None and _plain(method) != "whole_map":
@@ -330,6 +360,12 @@ def job_name(
         name += f"-tsp_{_plain(tsp_method)}"
     if time_limit is not None:
         name += f"-tl{_num(time_limit)}"
+    if _plain(agp) != NAME_DEFAULTS["agp"]:
+        name += f"-agp_{_plain(agp)}"
+        if _plain(agp) == "exact" and int(agp_node_limit) != NAME_DEFAULTS["agp_node_limit"]:
+            name += f"-nl{int(agp_node_limit)}"
+    if str(prune).lower() == "true":  # the conf/ resolver passes its arguments as text
+        name += "-pruned"
     if int(seed) != NAME_DEFAULTS["seed"]:
         name += f"-seed{int(seed)}"
     return name
@@ -371,5 +407,10 @@ def config_hash(cfg: JobConfig) -> str:
         d.pop("flight")
     if all(v is None for v in d["env"]["geo"].values()):
         d["env"].pop("geo")
+    # likewise the options beyond the thesis, at their defaults
+    if d["agp"] == config_dict(JobConfig())["agp"]:
+        d.pop("agp")
+    if not d["heights"]["prune"]:
+        d["heights"].pop("prune")
     text = json.dumps(d, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]

@@ -173,7 +173,8 @@ class RowMaker:
         nan = float("nan")
         reasons = [f"{p.zone} levels {p.levels}: {p.reason}" for p in plans if not p.feasible]
         return dict(
-            cost=nan, cost_m=nan, length=nan, flight_s=nan, feasible=False, n_points=-1,
+            cost=nan, cost_m=nan, length=nan, flight_s=nan, coverage=nan, feasible=False,
+            n_points=-1,
             tsp_solver="", tsp_gap=nan, tsp_optimal=False, status=RowStatus.infeasible.value,
             message="; ".join(reasons) or "no tour",
         )  # fmt: skip
@@ -185,7 +186,7 @@ class RowMaker:
             tsp_gap=float(tour.tsp_gap), tsp_optimal=bool(tour.tsp_optimal),
         )  # fmt: skip
         if error is not None:
-            out.update(cost=nan, cost_m=nan, length=nan, flight_s=nan,
+            out.update(cost=nan, cost_m=nan, length=nan, flight_s=nan, coverage=nan,
                        status=RowStatus.error.value,
                        message=f"validation failed: {error}")  # fmt: skip
         else:
@@ -193,6 +194,7 @@ class RowMaker:
                 cost=float(tour.cost), cost_m=float(tour.cost) * float(self.env.cell_m),
                 length=float(tour.length),
                 flight_s=tour_flight_time(self.env, tour, self.flight).seconds,
+                coverage=1.0,  # validate() passed: every required ground cell is seen
                 status=RowStatus.ok.value,
                 message=CLOCK_NOTE if tour.tsp_clock else "",
             )  # fmt: skip

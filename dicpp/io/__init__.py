@@ -14,7 +14,7 @@ Examples
 --------
 >>> from dicpp.io import ROW_COLUMNS, RowStatus
 >>> [str(s) for s in RowStatus], ROW_COLUMNS[:3]
-(['ok', 'infeasible', 'error'], ('row_key', 'campaign', 'job'))
+(['ok', 'infeasible', 'error', 'pruned'], ('row_key', 'campaign', 'job'))
 """
 
 from dicpp.errors import McapLogError, ResultsFileError, WaypointFileError

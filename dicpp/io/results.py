@@ -79,7 +79,9 @@ DONE_FILE = "done.json"
 # planning stage, in pipeline order, then the job's total. ``flight_s`` is the tour's
 # estimated flight time in seconds (`dicpp.planning.flight.tour_flight_time`: vertical
 # takeoff and landing at the depot, the job's speeds and hold per photo; NaN without
-# a tour).
+# a tour). ``coverage`` is the share of the map's required ground cells the tour sees
+# (1 for every tour that passed validation; below 1 only for the survey-grid baseline,
+# which does not aim at full coverage; NaN without a tour).
 ROW_SCHEMA: dict[str, str] = {
     "row_key": "str",
     "campaign": "str",
@@ -93,6 +95,7 @@ ROW_SCHEMA: dict[str, str] = {
     "cost_m": "float64",
     "length": "float64",
     "flight_s": "float64",
+    "coverage": "float64",
     "feasible": "bool",
     "n_points": "int64",
     "n_points_zone1": "int64",
@@ -121,6 +124,7 @@ class RowStatus(StrEnum):
     ok = "ok"  # a tour that passed `dicpp.planning.tour.validate`
     infeasible = "infeasible"  # a zone cannot be covered from the level (message says where)
     error = "error"  # the tour failed validation and was not stored
+    pruned = "pruned"  # a lower bound showed the pair cannot beat the best (message: both)
 
 
 class JobStatus(StrEnum):

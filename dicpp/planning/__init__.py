@@ -33,9 +33,11 @@ from dicpp.planning.context import CoveringSet, PlanningContext, planning_contex
 from dicpp.planning.grid import ThesisGrid, pair_label, single_label
 from dicpp.planning.merge import merge1, merge2, merge_zones, tsp_union
 from dicpp.planning.options import (
+    ALL_MERGES,
     DEFAULT_OPTIONS,
     MERGES,
     ZONE_STAGES,
+    AgpMethod,
     Method,
     PlanOptions,
     Stage,
@@ -64,6 +66,8 @@ __all__ = [
     "merge2",
     "merge_zones",
     "tsp_union",
+    "ALL_MERGES",
+    "AgpMethod",
     "DEFAULT_OPTIONS",
     "MERGES",
     "ZONE_STAGES",

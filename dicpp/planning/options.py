@@ -34,24 +34,49 @@ class Method(StrEnum):
     merge2 = "merge2"  # thesis Algorithm 6
     tsp_union = "tsp_union"  # one TSP over both zones' covering points (thesis 5.3.5)
     whole_map = "whole_map"  # TwoHeights on the undivided map, the baseline row
+    # beyond the thesis (options beside the faithful methods, never replacements)
+    merge1_opt = "merge1_opt"  # Merge 1, then a local search on the merged tour
+    merge2_opt = "merge2_opt"  # Merge 2, then a local search on the merged tour
+    lawnmower = "lawnmower"  # the survey grid of ground-station tools, judged by the same sensing
 
     @property
     def merges(self) -> bool:
-        """True for the methods that join zone tours (all but `whole_map`)."""
-        return self is not Method.whole_map
+        """True for the methods that join zone tours (the thesis's three and their ``_opt``)."""
+        return self not in (Method.whole_map, Method.lawnmower)
+
+    @property
+    def reoptimised(self) -> bool:
+        """True for a merge whose merged tour is improved by a local search afterwards."""
+        return self in (Method.merge1_opt, Method.merge2_opt)
+
+    @property
+    def base(self) -> Method:
+        """The thesis method a method starts from (``merge2_opt`` -> ``merge2``; else itself)."""
+        return {Method.merge1_opt: Method.merge1, Method.merge2_opt: Method.merge2}.get(self, self)
 
 
-#: The methods that join zone tours, in the thesis's order.
-MERGES = tuple(m for m in Method if m.merges)
+#: The thesis's methods that join zone tours, in its order (the tables of chapter 5).
+MERGES = (Method.merge1, Method.merge2, Method.tsp_union)
+
+#: Every method that joins zone tours: `MERGES` and their re-optimised variants.
+ALL_MERGES = tuple(m for m in Method if m.merges)
+
+
+class AgpMethod(StrEnum):
+    """How the Art Gallery step chooses a zone's covering points (its set cover)."""
+
+    greedy = "greedy"  # the thesis's greedy set cover (the default)
+    reduced = "reduced"  # greedy, then redundant points removed and swaps that save a point
+    exact = "exact"  # the set cover as an integer programme (fewest points, within a limit)
 
 
 def merge_method(value, field: str = "merge", error: type[InputError] = PlanInputError) -> Method:
-    """``value`` as one of `MERGES`, else ``error`` naming ``field`` and the choices.
+    """``value`` as one of `ALL_MERGES`, else ``error`` naming ``field`` and the choices.
 
-    >>> merge_method("merge2") is Method.merge2
-    True
+    >>> merge_method("merge2") is Method.merge2, merge_method("merge2_opt").base
+    (True, <Method.merge2: 'merge2'>)
     """
-    return Method(check_choice(value, MERGES, field, error))
+    return Method(check_choice(value, ALL_MERGES, field, error))
 
 
 class Stage(StrEnum):
@@ -84,6 +109,11 @@ class PlanOptions:
         Seconds per TSP solve (None: the engine's default).
     seed : int
         Drives every random choice (Art Gallery tie-breaks, the TSP), >= 0.
+    agp : AgpMethod or str
+        How the Art Gallery step chooses the covering points (thesis: ``greedy``).
+    agp_node_limit : int
+        Branch-and-bound nodes of the ``exact`` set cover before it returns its best
+        cover and bound (a count, not a clock, so the result repeats), >= 1.
     """
 
     K: int = 1
@@ -91,6 +121,8 @@ class PlanOptions:
     tsp_method: TspMethod = TspMethod.auto
     tsp_time_limit: float | None = None
     seed: int = 0
+    agp: AgpMethod = AgpMethod.greedy
+    agp_node_limit: int = 10_000
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__  # frozen: normalise the fields once, here
@@ -103,6 +135,10 @@ class PlanOptions:
         if self.tsp_time_limit is not None:
             limit = check_finite(self.tsp_time_limit, "tsp_time_limit", PlanInputError, above=0)
             set_(self, "tsp_time_limit", limit)
+        agp = check_choice(self.agp, tuple(AgpMethod), "agp", PlanInputError)
+        set_(self, "agp", AgpMethod(str(agp)))
+        set_(self, "agp_node_limit", check_int(self.agp_node_limit, 1, "agp_node_limit",
+                                               PlanInputError))  # fmt: skip
 
     def replace(self, **changes) -> PlanOptions:
         """A copy with ``changes`` applied (and checked)."""
@@ -115,7 +151,7 @@ class PlanOptions:
         field added later is part of every key without anyone having to remember it.
 
         >>> PlanOptions(seed=3, tsp_method="highs").key()
-        (1, 0.0, 'highs', None, 3)
+        (1, 0.0, 'highs', None, 3, 'greedy', 10000)
         """
         values = (getattr(self, f.name) for f in dataclasses.fields(self))
         return tuple(v.value if isinstance(v, Enum) else v for v in values)
@@ -147,6 +183,8 @@ class PlanOptions:
 DEFAULT_OPTIONS = PlanOptions()
 
 __all__ = [
+    "ALL_MERGES",
+    "AgpMethod",
     "DEFAULT_OPTIONS",
     "MERGES",
     "Method",

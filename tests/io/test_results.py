@@ -161,8 +161,10 @@ def test_schema_columns_and_vocabulary_errors(tmp_path, make_row):
     ]  # fmt: skip
     assert all(type(c) is str for c in ROW_COLUMNS)  # plain names, not enum members
     row = make_row("A|60|merge1|1|2|0")
-    with pytest.raises(ResultsFileError, match=r"is not one of \['ok', 'infeasible', 'error'\]$"):
+    statuses = r"\['ok', 'infeasible', 'error', 'pruned'\]$"
+    with pytest.raises(ResultsFileError, match=r"is not one of " + statuses):
         write_rows([{**row, "status": "done"}], tmp_path / "rows.parquet")
-    listed = r"\['merge1', 'merge2', 'tsp_union', 'whole_map'\]$"
+    listed = (r"\['merge1', 'merge2', 'tsp_union', 'whole_map', 'merge1_opt', 'merge2_opt', "
+              r"'lawnmower'\]$")
     with pytest.raises(ResultsFileError, match=r"method 'merge3' is not one of " + listed):
         write_rows([{**row, "method": "merge3"}], tmp_path / "rows.parquet")

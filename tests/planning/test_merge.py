@@ -294,7 +294,8 @@ def test_bad_inputs_raise(walled):
             f(a, stranger, table)
         with pytest.raises(MergeInputError, match="perception"):
             f(a, heavy, table)
-    unknown = "^method: expected one of merge1, merge2, tsp_union, got 'merge3'$"
+    unknown = ("^method: expected one of merge1, merge2, tsp_union, merge1_opt, merge2_opt, "
+               "got 'merge3'$")
     with pytest.raises(MergeInputError, match=unknown):
         merge_zones([a], table, "merge3")
     with pytest.raises(MergeInputError, match="unexpected keyword"):

@@ -9,19 +9,20 @@ import numpy as np
 import pytest
 
 from dicpp.errors import PlanInputError
-from dicpp.planning.options import MERGES, Method, PlanOptions, merge_method
+from dicpp.planning.options import ALL_MERGES, MERGES, Method, PlanOptions, merge_method
 from dicpp.tsp import TspMethod
 
 #: A value for every field, each different from its default.
-CHANGED = {"K": 2, "perception": 0.5, "tsp_method": "highs", "tsp_time_limit": 3.0, "seed": 7}
+CHANGED = {"K": 2, "perception": 0.5, "tsp_method": "highs", "tsp_time_limit": 3.0, "seed": 7,
+           "agp": "exact", "agp_node_limit": 50}
 
 
 def test_key_is_every_field_in_order():
     opts = PlanOptions(**CHANGED)
     assert [f.name for f in dataclasses.fields(PlanOptions)] == list(CHANGED)
-    assert opts.key() == (2, 0.5, "highs", 3.0, 7)
-    assert type(opts.key()[2]) is str  # a plain string, not the enum member
-    assert PlanOptions().key() == (1, 0.0, "auto", None, 0)
+    assert opts.key() == (2, 0.5, "highs", 3.0, 7, "exact", 50)
+    assert type(opts.key()[2]) is str and type(opts.key()[5]) is str  # plain, not enum members
+    assert PlanOptions().key() == (1, 0.0, "auto", None, 0, "greedy", 10_000)
 
 
 @pytest.mark.parametrize("name", list(CHANGED))
@@ -60,9 +61,12 @@ def test_checks_name_the_field(kwargs, message):
 
 
 def test_merge_method():
-    assert [merge_method(str(m)) for m in MERGES] == list(MERGES)
-    for bad in ("whole_map", "merge3", 2):
+    assert [merge_method(str(m)) for m in ALL_MERGES] == list(ALL_MERGES)
+    assert MERGES == (Method.merge1, Method.merge2, Method.tsp_union)  # the thesis's, in order
+    choices = "merge1, merge2, tsp_union, merge1_opt, merge2_opt"
+    for bad in ("whole_map", "lawnmower", "merge3", 2):
         with pytest.raises(PlanInputError) as e:
             merge_method(bad)
-        assert str(e.value) == f"merge: expected one of merge1, merge2, tsp_union, got {bad!r}"
-    assert Method.whole_map not in MERGES
+        assert str(e.value) == f"merge: expected one of {choices}, got {bad!r}"
+    assert {m.base for m in ALL_MERGES} == set(MERGES)
+    assert [m for m in Method if m.reoptimised] == [Method.merge1_opt, Method.merge2_opt]

@@ -22,7 +22,7 @@ def base_row(**kw) -> dict:
     r = dict(
         row_key="", campaign="c", job="j", env="A", alpha_deg=60.0, method="merge1",
         single_level=1, two_level=1, cost=10.0, cost_m=20.0, length=10.0, flight_s=40.0,
-        feasible=True,
+        coverage=1.0, feasible=True,
         n_points=5, n_points_zone1=2, n_points_zone2=3, sec_sensing=0.1, sec_art_gallery=0.1,
         sec_theta_star=0.1, sec_tsp=0.1, sec_merge=0.1, sec_total=0.5, cold_stages="",
         tsp_solver="x", tsp_gap=0.0, tsp_optimal=True, seed=0, config_hash="h",

@@ -1,0 +1,2 @@
+# the survey grid (boustrophedon) a ground-station tool draws, judged by the same sensing
+method: lawnmower
