@@ -6,7 +6,8 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.dicpp-installed
 
-.PHONY: all setup test test-no-gurobi lint bench bench-tsp maps reproduce report clean clean-cache
+.PHONY: all setup test test-no-gurobi lint bench bench-tsp maps reproduce reproduce-exact report \
+	clean clean-cache
 
 all: test
 
@@ -40,15 +41,31 @@ bench-tsp: $(STAMP)
 maps: $(STAMP)
 	$(PY) -m dicpp.world build
 
-# The whole thesis campaign (24 jobs on two joblib workers), then the report from the
-# stored results. Finished jobs are skipped on a re-run (resume); `make report` alone
-# rebuilds results/report/ in seconds.
+# The whole thesis campaign (24 jobs on two joblib workers), then the options beyond the
+# thesis (results/runs/beyond: re-optimised merges, the survey grid, the reduced and exact
+# Art Gallery covers, the pruned search; they share the thesis jobs' stage cache) and the
+# cover counts (results/beyond/), then the report from the stored results. Finished jobs
+# are skipped on a re-run (resume); `make report` alone rebuilds results/report/ in
+# seconds. The exact-TSP regime is separate (make reproduce-exact): it takes far longer.
+REPORT_ARGS = results/runs/thesis --out results/report --beyond results/runs/beyond \
+	$(if $(wildcard results/runs/thesis_exact),--exact results/runs/thesis_exact)
+
 reproduce: $(STAMP)
 	$(PY) run.py -m campaign=thesis
-	$(PY) -m dicpp.report results/runs/thesis --out results/report
+	$(PY) run.py -m campaign=beyond_merges
+	$(PY) run.py -m campaign=beyond_agp
+	$(PY) run.py -m campaign=beyond_pruned
+	$(PY) experiments/agp_gap.py
+	$(PY) -m dicpp.report $(REPORT_ARGS)
+
+# The thesis's regime: every TSP of Merge 1, Merge 2 and the whole map solved exactly
+# (tsp=exact), then the report again with its section on finding 3 under both regimes.
+reproduce-exact: $(STAMP)
+	$(PY) run.py -m campaign=thesis_exact
+	$(PY) -m dicpp.report $(REPORT_ARGS)
 
 report: $(STAMP)
-	$(PY) -m dicpp.report results/runs/thesis --out results/report
+	$(PY) -m dicpp.report $(REPORT_ARGS)
 
 # Compiled kernels are cached in dicpp/__pycache__/numba-<digest of every kernel source>/
 # (dicpp/_jit.py): an edit to any kernel compiles all of them afresh, so no stale

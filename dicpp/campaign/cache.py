@@ -18,6 +18,13 @@ whether Gurobi is usable (`gurobi_used`):
   of one configuration share one Theta* table (the merges index into it), which is
   why they are cached together and not one by one.
 * ``whole map``: the `dicpp.planning.configuration.BaselineRow` of the undivided map.
+* ``table stage``: the context of one (environment, alpha, levels, options), divided or
+  whole map, with the covering sets and their Theta* table but no TSP
+  (`dicpp.planning.pruning.covering_sets`): what a pruned search (``heights.prune``)
+  starts from, solving only the zone TSPs its bounds cannot rule out. The zone stage
+  and the whole-map entry are built on it, so the Theta* table is computed once for
+  pruned and exhaustive jobs alike; a pruned job whose zone stage is already on disk
+  starts from that entry instead (its zone tours are then free).
 
 An entry stores the seconds its computation took (the stage seconds inside the
 plans are those of the cold computation), so a job that reads it reports the same
@@ -73,7 +80,8 @@ from dicpp._validators import blank_as_none
 from dicpp.geometry.sensing import Coverage, coverage
 from dicpp.planning.configuration import BaselineRow, plan_zone_tours, whole_map_row
 from dicpp.planning.context import PlanningContext
-from dicpp.planning.options import DEFAULT_OPTIONS, ZONE_STAGES, PlanOptions, Stage
+from dicpp.planning.options import DEFAULT_OPTIONS, PlanOptions, Stage
+from dicpp.planning.pruning import covering_sets
 from dicpp.tsp import TspMethod, gurobi_available
 from dicpp.world.environment import Environment
 
@@ -159,7 +167,7 @@ def env_hash(env: Environment) -> str:
 def gurobi_used(tsp_method: TspMethod | str) -> bool:
     """Whether a TSP solve with ``tsp_method`` may run Gurobi in this process.
 
-    True for ``auto`` and ``gurobi`` when gurobipy is importable and not disabled by
+    True for ``auto``, ``gurobi`` and ``exact`` when gurobipy is importable and not disabled by
     ``DICPP_DISABLE_GUROBI``; those methods fall back to other engines otherwise,
     so this is part of every planning cache key and of a job's resume record.
 
@@ -168,7 +176,9 @@ def gurobi_used(tsp_method: TspMethod | str) -> bool:
     >>> gurobi_used("heuristic")
     False
     """
-    return str(tsp_method) in (TspMethod.auto, TspMethod.gurobi) and gurobi_available()
+    return str(tsp_method) in (TspMethod.auto, TspMethod.gurobi, TspMethod.exact) and (
+        gurobi_available()
+    )
 
 
 #: What the cached stages run: the layers below the campaign, as whole folders, the
@@ -248,23 +258,36 @@ def _coverage_entry(key: dict, env: Environment, cold: set) -> tuple[Coverage, f
     return cov, time.perf_counter() - t0
 
 
+def _table_stage_entry(
+    key: dict, env: Environment, cold: set, stages: StageCache, options: PlanOptions
+) -> tuple[CachedContext, float]:
+    cold.update((Stage.art_gallery.value, Stage.theta_star.value))
+    t0 = time.perf_counter()
+    ctx = CachedContext(env, key["alpha_deg"], stages)
+    covering_sets(env, key["alpha_deg"], levels=key["levels"], options=options, ctx=ctx,
+                  whole=key["whole"])  # fmt: skip
+    return ctx, time.perf_counter() - t0
+
+
 def _zone_stage_entry(
     key: dict, env: Environment, cold: set, stages: StageCache, options: PlanOptions
 ) -> tuple[CachedContext, float]:
-    cold.update(s.value for s in ZONE_STAGES)
     t0 = time.perf_counter()
-    ctx = CachedContext(env, key["alpha_deg"], stages)
-    plan_zone_tours(env, key["alpha_deg"], levels=key["levels"], options=options, ctx=ctx)
+    ctx = stages._table(env, key["alpha_deg"], key["levels"], options, whole=False)
+    cold.add(Stage.tsp.value)
+    # the table stage's copy of the map: a context is only used with its own env object
+    plan_zone_tours(ctx.env, key["alpha_deg"], levels=key["levels"], options=options, ctx=ctx)
     return ctx, time.perf_counter() - t0
 
 
 def _whole_map_entry(
     key: dict, env: Environment, cold: set, stages: StageCache, options: PlanOptions
 ) -> tuple[BaselineRow, float]:
-    cold.update(s.value for s in ZONE_STAGES)
     t0 = time.perf_counter()
-    ctx = CachedContext(env, key["alpha_deg"], stages)
-    row = whole_map_row(env, key["alpha_deg"], levels=key["levels"], options=options, ctx=ctx)
+    ctx = stages._table(env, key["alpha_deg"], key["levels"], options, whole=True)
+    cold.add(Stage.tsp.value)
+    row = whole_map_row(ctx.env, key["alpha_deg"], levels=key["levels"], options=options,
+                        ctx=ctx)  # fmt: skip
     return row, time.perf_counter() - t0
 
 
@@ -302,6 +325,7 @@ class StageCache:
         self._coverage = self.memory.cache(_coverage_entry, ignore=["env", "cold"])
         self._zone_stage = self.memory.cache(_zone_stage_entry, ignore=ignore)
         self._whole_map = self.memory.cache(_whole_map_entry, ignore=ignore)
+        self._table_stage = self.memory.cache(_table_stage_entry, ignore=ignore)
         self.cold: set[str] = set()
 
     @contextmanager
@@ -400,3 +424,46 @@ class StageCache:
         return self._cached(
             "whole_map", self._whole_map, BaselineRow, key, env, self.cold, self, options
         )
+
+    def _table(
+        self, env: Environment, alpha_deg: float, levels, options: PlanOptions, *, whole: bool
+    ) -> CachedContext:
+        """The table stage's context (its own lock and entry), attached to this cache."""
+        key = {**self._plan_key(env, alpha_deg, levels, options), "whole": bool(whole)}
+        if levels is not None and not whole:
+            # as for the zone stage: the entry over every level holds the same sets
+            full = {**self._plan_key(env, alpha_deg, None, options), "whole": False}
+            if self._table_stage.check_call_in_cache(full, env, None, None, None):
+                key = full
+        ctx, _ = self._cached(
+            "table", self._table_stage, CachedContext, key, env, self.cold, self, options
+        )
+        ctx.stages = self
+        return ctx
+
+    def table_stage(
+        self,
+        env: Environment,
+        alpha_deg: float,
+        *,
+        levels: Sequence[int] | None = None,
+        options: PlanOptions = DEFAULT_OPTIONS,
+        whole: bool = False,
+    ) -> CachedContext:
+        """The context of a configuration with its covering sets and Theta* table, no TSP.
+
+        What `dicpp.planning.pruning.prune_configuration` (``whole=False``) and
+        `dicpp.planning.pruning.prune_whole_map` (``whole=True``) start from. For a
+        divided map whose zone stage (`zone_stage`) is already on disk, that entry is
+        returned: it holds the same sets and table, and its zone plans too.
+
+        Pass ``ctx.env`` with the context to the planners (it is the entry's copy).
+        """
+        options = PlanOptions.check(options)
+        if not whole:
+            keys = [self._plan_key(env, alpha_deg, levels, options)]
+            if levels is not None:
+                keys.append(self._plan_key(env, alpha_deg, None, options))
+            if any(self._zone_stage.check_call_in_cache(k, env, None, None, None) for k in keys):
+                return self.zone_stage(env, alpha_deg, levels=levels, options=options)[0]
+        return self._table(env, alpha_deg, levels, options, whole=whole)

@@ -8,9 +8,9 @@ dependencies, so compiling belongs to setting up, like building the virtual
 environment, and a campaign loads ready kernels.
 
 It plans a toy divided map with every method (sensing, Art Gallery, Theta*, the three
-merges, the whole-map baseline, tour validation) and solves a small TSP with every
-engine path (iterated local search, Held–Karp bound, HiGHS cuts), so each kernel is
-compiled with the argument types the planner gives it.
+merges and their re-optimised variants, the whole-map baseline, tour validation) and
+solves a small TSP with every engine path (iterated local search, Held–Karp bound, HiGHS
+cuts), so each kernel is compiled with the argument types the planner gives it.
 
 Examples
 --------
@@ -31,7 +31,7 @@ from dicpp.geometry import _theta_kernels as _tk
 from dicpp.geometry.grid import voxel_grid
 from dicpp.planning.configuration import plan_configuration, whole_map_row
 from dicpp.planning.context import planning_context
-from dicpp.planning.options import MERGES
+from dicpp.planning.options import ALL_MERGES
 from dicpp.planning.tour import validate
 from dicpp.tsp import solve_tsp
 from dicpp.world.environment import Division, Environment, Zone
@@ -52,7 +52,7 @@ def toy_map() -> Environment:
 
 def _plan_every_method(env: Environment) -> None:
     ctx = planning_context(env, 60.0)
-    for merge in MERGES:
+    for merge in ALL_MERGES:  # the _opt merges run the local-search descent too
         res = plan_configuration(env, 60.0, merge, ctx=ctx)
         for tour in res.tours.values():
             validate(env, tour, env.free_ground, alpha_deg=60.0)

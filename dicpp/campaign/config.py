@@ -330,7 +330,8 @@ def job_name(
 ) -> str:
     """Folder name of a job: ``{env}-fov{alpha:g}-{method}`` and a suffix per non-default.
 
-    Suffixes, in this order: ``-s{single}`` (not for ``whole_map``), ``-t{two}``,
+    Suffixes, in this order: ``-s{single}`` (not for ``whole_map`` or ``lawnmower``,
+    which have no type-1 zone), ``-t{two}``,
     ``-K{K}``, ``-P{perception}``, ``-tsp_{tsp_method}``, ``-tl{time_limit}``,
     ``-agp_{agp}``, ``-nl{agp_node_limit}`` (``exact`` only), ``-pruned``,
     ``-seed{seed}``; a value equal to its default in
@@ -348,7 +349,7 @@ def job_name(
     'C-fov60-tsp_union-agp_exact-nl500-pruned'
     """
     name = f"{env}-fov{float(alpha_deg):g}-{_plain(method)}"
-    if single is not None and _plain(method) != "whole_map":
+    if single is not None and _plain(method) not in ("whole_map", "lawnmower"):
         name += f"-s{int(single)}"
     if two is not None:
         name += f"-t{int(two)}"

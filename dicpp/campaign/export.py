@@ -55,6 +55,8 @@ from dicpp.io.results import (
     read_waypoints,
     tour_from_waypoints,
 )
+from dicpp.planning.lawnmower import survey_environment
+from dicpp.planning.options import Method
 from dicpp.world.environment import Environment
 from dicpp.world.georef import GeoOrigin, override_origin
 
@@ -103,6 +105,12 @@ def check_export(cfg: JobConfig, env: Environment) -> None:
         )
 
 
+def _label(r) -> str:
+    """The grid label of a row (a named tuple or a Series)."""
+    sweep = str(r.method) == Method.lawnmower
+    return cell_label(int(r.single_level), int(r.two_level), sweep=sweep)
+
+
 def _select(rows: pd.DataFrame, row: str | None, job_dir: Path) -> pd.Series:
     """The cheapest ok row, or the ok row whose key or grid label is ``row``."""
     ok = rows[rows["status"] == RowStatus.ok]
@@ -110,7 +118,7 @@ def _select(rows: pd.DataFrame, row: str | None, job_dir: Path) -> pd.Series:
         raise ConfigError(f"{job_dir}: the job has no ok row, so no tour to export")
     if row is None:
         return ok.iloc[int(ok["cost"].to_numpy().argmin())]
-    labels = [cell_label(int(r.single_level), int(r.two_level)) for r in ok.itertuples()]
+    labels = [_label(r) for r in ok.itertuples()]
     for n, (key, label) in enumerate(zip(ok["row_key"], labels, strict=True)):
         if row in (key, label):
             return ok.iloc[n]
@@ -200,9 +208,11 @@ def export_job(
     if geo is None:
         raise ConfigError(f"{job_dir}: map {env.name!r} has no geodetic origin: {NO_GEO_HINT}")
     chosen = _select(read_rows(job_dir / ROWS_FILE), row, job_dir)
+    if str(chosen["method"]) == Method.lawnmower:
+        env = survey_environment(env)  # the sweep flies the clear level it adds (no-op if there)
     key = str(chosen["row_key"])
     polyline, kinds = tour_from_waypoints(read_waypoints(job_dir / WAYPOINTS_FILE), key)
-    label = cell_label(int(chosen["single_level"]), int(chosen["two_level"]))
+    label = _label(chosen)
     meta = {"row_key": key, "job": str(chosen["job"]), "method": str(chosen["method"]),
             "cell": label, "cost_cells": float(chosen["cost"]),
             "tour_length_m": float(chosen["length"]) * env.cell_m}  # fmt: skip

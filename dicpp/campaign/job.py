@@ -77,10 +77,11 @@ from dicpp.campaign.cache import StageCache, env_hash, gurobi_used
 from dicpp.campaign.config import JobConfig, config_dict, config_hash
 from dicpp.campaign.export import check_export, export_job, job_geo
 from dicpp.campaign.joblog import recording, silenced
+from dicpp.campaign.planned import JobSpec, Planned, plan_job, validate_cells
 from dicpp.campaign.provenance import code_version
-from dicpp.campaign.rows import WHOLE_MAP, Cell, RowMaker, cell_label, grid_table
+from dicpp.campaign.rows import RowMaker, cell_label, grid_table
 from dicpp.campaign.store import read_done, up_to_date
-from dicpp.errors import ConfigError, DicppError
+from dicpp.errors import ConfigError
 from dicpp.io.mcap_log import McapLog
 from dicpp.io.results import (
     DONE_FILE,
@@ -95,8 +96,7 @@ from dicpp.io.results import (
     write_rows,
     write_waypoints,
 )
-from dicpp.planning.configuration import plan_configuration
-from dicpp.planning.options import Method, PlanOptions, Stage
+from dicpp.planning.options import Method, Stage
 from dicpp.planning.tour import Tour, validate
 from dicpp.world import load, load_builtin
 from dicpp.world.environment import Environment
@@ -168,7 +168,8 @@ class JobOutcome:
             where = "no feasible pair"
         else:
             row = self.rows[self.rows["row_key"] == best[0]].iloc[0]
-            cell = cell_label(int(row["single_level"]), int(row["two_level"]), self.K)
+            cell = cell_label(int(row["single_level"]), int(row["two_level"]), self.K,
+                              sweep=str(row["method"]) == Method.lawnmower)  # fmt: skip
             where = f"best {best[1]:.2f} at {cell}"
         c = self.counts()
         state = "skipped (up to date)" if self.status == JobStatus.skipped else (
@@ -176,7 +177,8 @@ class JobOutcome:
         )
         return (
             f"{self.job}: {where}; {c['ok']} ok, {c['infeasible']} infeasible, "
-            f"{c['error']} errors; {self.seconds:.1f} s, {state}"
+            + (f"{c['pruned']} pruned, " if c["pruned"] else "")
+            + f"{c['error']} errors; {self.seconds:.1f} s, {state}"
         )
 
 
@@ -241,37 +243,7 @@ def _done_record(cfg: JobConfig, chash: str, ehash: str) -> dict:
 # -- the job's steps ------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, eq=False)
-class _Job:
-    """What every step of one job reads: the checked configuration and where it goes."""
-
-    cfg: JobConfig
-    env: Environment
-    method: Method
-    options: PlanOptions
-    out_dir: Path
-    paths: dict[str, Path]
-    chash: str
-    record: dict
-    title: str
-
-    @property
-    def name(self) -> str:
-        return self.cfg.job_name
-
-    @property
-    def alpha(self) -> float:
-        return float(self.cfg.fov.alpha_deg)
-
-
-@dataclass(frozen=True, eq=False)
-class _Planned:
-    env: Environment  # the planned map (the cached stage's copy)
-    cells: list[Cell]
-    stage_seconds: dict[str, float]
-
-
-def _check(cfg: JobConfig, out_dir: Path) -> _Job:
+def _check(cfg: JobConfig, out_dir: Path) -> JobSpec:
     """The job of ``cfg``, or a `ConfigError` before anything is computed or written."""
     cfg.check()
     env = load_env(cfg)
@@ -289,7 +261,7 @@ def _check(cfg: JobConfig, out_dir: Path) -> _Job:
         )
     chash = config_hash(cfg)
     files = {"rows": ROWS_FILE, "waypoints": WAYPOINTS_FILE, "mcap": MCAP_FILE, "done": DONE_FILE}
-    return _Job(
+    return JobSpec(
         cfg=cfg, env=env, method=method, options=cfg.plan_options(), out_dir=out_dir,
         paths={k: out_dir / f for k, f in files.items()}, chash=chash,
         record=_done_record(cfg, chash, env_hash(env)),
@@ -298,7 +270,7 @@ def _check(cfg: JobConfig, out_dir: Path) -> _Job:
     )  # fmt: skip
 
 
-def _skipped(job: _Job, done: dict, t_wall: float) -> JobOutcome:
+def _skipped(job: JobSpec, done: dict, t_wall: float) -> JobOutcome:
     rows = read_rows(job.paths["rows"])
     K = job.options.K
     return JobOutcome(
@@ -308,7 +280,7 @@ def _skipped(job: _Job, done: dict, t_wall: float) -> JobOutcome:
     )  # fmt: skip
 
 
-def _note_replaced(job: _Job) -> None:
+def _note_replaced(job: JobSpec) -> None:
     old = read_done(job.out_dir)
     if old is not None and old.get("config_hash") not in (None, job.chash):
         # job names are unique per configuration, so this is another map of the same
@@ -318,65 +290,7 @@ def _note_replaced(job: _Job) -> None:
         )
 
 
-def _plan_whole_map(job: _Job, stages: StageCache) -> _Planned:
-    two = job.cfg.heights.two
-    levels = None if two is None else [int(two)]
-    base, _ = stages.whole_map(job.env, job.alpha, levels=levels, options=job.options)
-    cells = []
-    for lv, _k in base.pairs:
-        p = base.plans[lv]
-        cells.append(Cell(WHOLE_MAP, lv, p.tour if p.feasible else None, (p,), merged=False))
-    seconds = {s.value: float(base.seconds.get(s.value, 0.0)) for s in Stage if s != Stage.merge}
-    return _Planned(job.env, cells, seconds)
-
-
-def _plan_merges(job: _Job, stages: StageCache) -> _Planned:
-    h = job.cfg.heights
-    all_levels = list(range(1, job.env.n_levels))
-    singles = all_levels if h.single is None else [int(h.single)]
-    twos = all_levels if h.two is None else [int(h.two)]
-    levels = None if (h.single is None or h.two is None) else sorted({*singles, *twos})
-    ctx, _ = stages.zone_stage(job.env, job.alpha, levels=levels, options=job.options)
-    computed = Stage.tsp.value in stages.cold
-    logger.info("zone tours %s; merging", "computed" if computed else "from cache")
-    res = plan_configuration(
-        ctx.env, job.alpha, job.method, levels=levels, options=job.options, ctx=ctx
-    )
-    z1, z2 = res.zones
-    cells = [
-        Cell(s, t, res.tours.get((s, t)), (res.zone_plans[z1][s], res.zone_plans[z2][t]), True)
-        for s in singles
-        for t in twos
-    ]
-    return _Planned(ctx.env, cells, {s.value: float(res.seconds.get(s.value, 0.0)) for s in Stage})
-
-
-def _plan(job: _Job, stages: StageCache) -> _Planned:
-    logger.info(
-        "planning %s at %g deg, %s, cache %s", job.env.name, job.alpha, job.method, stages.path
-    )
-    return _plan_merges(job, stages) if job.method.merges else _plan_whole_map(job, stages)
-
-
-def _validate(job: _Job, planned: _Planned) -> list[str | None]:
-    """Why each cell's tour fails `validate` against the occupancy grid (None: it passes)."""
-    ground = np.ones(planned.env.shape, dtype=bool)
-    errors: list[str | None] = []
-    for cell in planned.cells:
-        error = None
-        if cell.tour is not None:
-            try:
-                validate(planned.env, cell.tour, ground, alpha_deg=job.alpha)
-            except (ValueError, DicppError) as e:
-                error = str(e)
-        errors.append(error)
-    n_err = sum(e is not None for e in errors)
-    if n_err:
-        logger.info("%d tours failed validation and were not stored", n_err)
-    return errors
-
-
-def _write(job: _Job, planned: _Planned, maker: RowMaker, rows, lines, table: str) -> None:
+def _write(job: JobSpec, planned: Planned, maker: RowMaker, rows, lines, table: str) -> None:
     """Rows and waypoints, then the MCAP log; the old ``done.json`` goes first."""
     # Planning is over, so a failure from here on is in the writing; dropping the old
     # done.json first makes a half-replaced folder count as not done (resume reruns it).
@@ -404,7 +318,7 @@ def _write(job: _Job, planned: _Planned, maker: RowMaker, rows, lines, table: st
         log.attach_config(yaml.safe_dump(config_dict(job.cfg), sort_keys=False))
 
 
-def _mark_done(job: _Job, outcome: JobOutcome) -> None:
+def _mark_done(job: JobSpec, outcome: JobOutcome) -> None:
     """``done.json``, last: the record the next run compares (resume) and the counts."""
     done = {
         **job.record,
@@ -459,7 +373,7 @@ def run_job(
         return _run_locked(job, cfg, t_wall, cache_dir, force)
 
 
-def _run_locked(job: _Job, cfg: JobConfig, t_wall: float, cache_dir, force) -> JobOutcome:
+def _run_locked(job: JobSpec, cfg: JobConfig, t_wall: float, cache_dir, force) -> JobOutcome:
     """`run_job` once the job folder's lock is held."""
     force = cfg.force if force is None else bool(force)
     done = None if force else up_to_date(job.out_dir, job.record, _NOT_COMPARED)
@@ -470,8 +384,8 @@ def _run_locked(job: _Job, cfg: JobConfig, t_wall: float, cache_dir, force) -> J
     with recording() as records:
         _note_replaced(job)
         stages = StageCache(cache_dir if cache_dir is not None else cfg.cache_dir)
-        planned = _plan(job, stages)
-        errors = _validate(job, planned)
+        planned = plan_job(job, stages)
+        errors = validate_cells(job, planned)
     maker = RowMaker(cfg, planned.env, stages.cold, job.chash)
     for cell, error in zip(planned.cells, errors, strict=True):
         maker.add(cell, error)

@@ -22,17 +22,21 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from dicpp.campaign.config import JobConfig
+from dicpp.campaign.config import JobConfig, job_name
 from dicpp.campaign.provenance import code_version, machine
 from dicpp.io.results import RowStatus
 from dicpp.planning.flight import tour_flight_time
 from dicpp.planning.grid import ThesisGrid, pair_label, single_label
-from dicpp.planning.options import Stage
+from dicpp.planning.options import Method, Stage
+from dicpp.planning.pruning import PairOutcome, PairStatus, PrunedResult
 from dicpp.planning.tour import Tour
 from dicpp.planning.zones import ZonePlan
 from dicpp.world.environment import Environment
 
-__all__ = ["CLOCK_NOTE", "WHOLE_MAP", "Cell", "RowMaker", "cell_label", "grid_table", "row_label"]
+__all__ = [
+    "CLOCK_NOTE", "SWEEP_LABEL", "WHOLE_MAP", "Cell", "RowMaker", "cell_label", "grid_table",
+    "pruned_cells", "row_label",
+]  # fmt: skip
 
 #: The ``single_level`` of the whole-map baseline's rows (it has no type-1 zone).
 WHOLE_MAP = -1
@@ -59,6 +63,13 @@ class Cell:
         (type-1 plan, type-2 plan), or (the whole-map plan,).
     merged : bool
         Whether the tour joins zone tours (a merge ran for it).
+    coverage : float, optional
+        Share of the map's free ground cells the tour sees, for a tour not planned to
+        see them all (the survey sweep, `dicpp.planning.lawnmower`); None: a validated
+        tour sees every one (1.0).
+    pruned : PairOutcome, optional
+        Set when a pruned search (``heights.prune``, `dicpp.planning.pruning`) skipped
+        the cell: its bound, the best cost it could not beat, its covering points.
     """
 
     single: int
@@ -66,6 +77,26 @@ class Cell:
     tour: Tour | None
     plans: tuple[ZonePlan, ...]
     merged: bool
+    coverage: float | None = None
+    pruned: PairOutcome | None = None
+
+
+def pruned_cells(res: PrunedResult, keys, *, merged: bool) -> list[Cell]:
+    """The cells of ``keys`` (tuples of levels, as ``res.pairs``) of a pruned search.
+
+    ``merged=False`` for the whole-map baseline, whose keys are ``(h,)``.
+    """
+    cells = []
+    for key in keys:
+        o = res.pairs[tuple(key)]
+        single, two = key if merged else (WHOLE_MAP, key[0])
+        skipped = o if o.status is PairStatus.pruned else None
+        cells.append(Cell(int(single), int(two), o.tour, o.plans, merged, pruned=skipped))
+    return cells
+
+
+#: The grid's row label of the survey sweep (`Method.lawnmower`), whose columns are levels.
+SWEEP_LABEL = "survey grid"
 
 
 def row_label(single: int) -> str:
@@ -73,8 +104,13 @@ def row_label(single: int) -> str:
     return "whole map" if int(single) < 0 else single_label(single)
 
 
-def cell_label(single: int, two: int, K: int = 1) -> str:
-    """Where a cell is in the grid: ``Single h4 x h1,5``, ``whole map h1``."""
+def cell_label(single: int, two: int, K: int = 1, *, sweep: bool = False) -> str:
+    """Where a cell is in the grid: ``Single h4 x h1,5``, ``whole map h1``.
+
+    ``sweep``: a survey-sweep row, whose ``two`` is its one level (``survey grid h6``).
+    """
+    if sweep:
+        return f"{SWEEP_LABEL} h{int(two)}"
     pair = pair_label(two, K)
     return f"whole map {pair}" if int(single) < 0 else f"{single_label(single)} x {pair}"
 
@@ -133,11 +169,24 @@ class RowMaker:
         self.rows: list[dict] = []
 
     def key(self, single: int, two: int) -> str:
-        """The row key: ``env|alpha|method|single|two|seed``."""
-        return (
-            f"{self.env.name}|{float(self.cfg.fov.alpha_deg):g}|{self.cfg.merge.method.value}|"
-            f"{single}|{two}|{int(self.cfg.seed)}"
-        )
+        """The row key: ``env|alpha|method|single|two|seed``, then ``|<options>`` if any.
+
+        ``<options>`` is the job name's suffix (`dicpp.campaign.config.job_name`) for the
+        settings that change what is computed (K, P, the TSP, the cover, pruning), e.g.
+        ``agp_exact-pruned``: jobs of one map, FOV and method that compute different
+        things (one campaign may hold several) never share a key, while a job that only
+        selects pairs (``heights.single``/``two``) keys its rows as the full grid does.
+        """
+        cfg, h, t = self.cfg, self.cfg.heights, self.cfg.tsp
+        method, alpha = cfg.merge.method.value, float(cfg.fov.alpha_deg)
+        key = f"{self.env.name}|{alpha:g}|{method}|{single}|{two}|{int(cfg.seed)}"
+        name = job_name(
+            cfg.env.name, alpha, method, K=h.K, perception=cfg.perception,
+            tsp_method=t.method, time_limit=t.time_limit, agp=cfg.agp.method,
+            agp_node_limit=cfg.agp.node_limit, prune=h.prune,
+        )  # fmt: skip
+        options = name[len(job_name(cfg.env.name, alpha, method)):].lstrip("-")
+        return f"{key}|{options}" if options else key
 
     def add(self, cell: Cell, error: str | None = None) -> None:
         """One row for ``cell``; ``error`` is why its tour failed validation (None: passed)."""
@@ -145,6 +194,8 @@ class RowMaker:
         merged = cell.merged
         stages = [s.value for s in Stage if s.value in self.cold or (merged and s is Stage.merge)]
         n_zone = [p.tour.n_points if p.feasible else -1 for p in cell.plans]
+        if cell.pruned is not None:
+            n_zone = list(cell.pruned.n_points)  # what its tour would visit, zone by zone
         n_zone = n_zone if cell.merged else [-1, -1]
         row = {
             "row_key": key,
@@ -155,12 +206,17 @@ class RowMaker:
             "n_points_zone2": int(n_zone[1]),
             "cold_stages": ",".join(stages),
         }
-        if cell.tour is None:
+        if cell.pruned is not None:
+            seconds = dict(cell.pruned.seconds)
+            row.update(self._pruned(cell.pruned))
+        elif cell.tour is None:
             seconds = _summed_seconds(cell.plans)
             row.update(self._infeasible(cell.plans))
         else:
             seconds = dict(cell.tour.seconds)
             row.update(self._planned(cell.tour, error))
+            if error is None and cell.coverage is not None:
+                row["coverage"] = float(cell.coverage)  # the sweep's recounted share
             if error is None:
                 self.tours[key] = cell.tour
         st = _stage_dict(seconds)
@@ -177,6 +233,16 @@ class RowMaker:
             n_points=-1,
             tsp_solver="", tsp_gap=nan, tsp_optimal=False, status=RowStatus.infeasible.value,
             message="; ".join(reasons) or "no tour",
+        )  # fmt: skip
+
+    @staticmethod
+    def _pruned(outcome: PairOutcome) -> dict:
+        """A cell its bound ruled out: feasible (its covering sets see every cell), no tour."""
+        nan = float("nan")
+        return dict(
+            cost=nan, cost_m=nan, length=nan, flight_s=nan, coverage=nan, feasible=True,
+            n_points=int(sum(outcome.n_points)), tsp_solver="", tsp_gap=nan, tsp_optimal=False,
+            status=RowStatus.pruned.value, message=outcome.message(),
         )  # fmt: skip
 
     def _planned(self, tour: Tour, error: str | None) -> dict:
@@ -201,12 +267,17 @@ class RowMaker:
         return out
 
 
-def grid_table(rows: pd.DataFrame, title: str = "", K: int = 1) -> str:
+def grid_table(
+    rows: pd.DataFrame, title: str = "", K: int = 1, *, sweep: bool | None = None
+) -> str:
     """The thesis grid of one job's rows: SingleHeight rows x TwoHeights columns.
 
-    Costs in cell units; "—" infeasible, "ERR" failed validation, ``*`` the minimum.
+    Costs in cell units; "—" infeasible, "ERR" failed validation, "pruned" ruled out by
+    its lower bound (``heights.prune``), ``*`` the minimum.
     The whole-map baseline is one row. ``K`` is the job's fixed level, for the
-    column labels (pair (h, K): ``hK`` when h == K, else ``hmin,max``).
+    column labels (pair (h, K): ``hK`` when h == K, else ``hmin,max``). ``sweep``:
+    the rows of the survey sweep, one row whose columns are single levels (``h6``);
+    None: when every row's ``method`` is ``lawnmower``.
 
     Examples
     --------
@@ -220,6 +291,9 @@ def grid_table(rows: pd.DataFrame, title: str = "", K: int = 1) -> str:
     >>> print(grid_table(df, K=2).splitlines()[0])
                  h1,2      h2
     """
+    if sweep is None:
+        methods = rows["method"] if "method" in rows else pd.Series([], dtype=object)
+        sweep = len(methods) > 0 and bool((methods == Method.lawnmower).all())
     singles = sorted(int(v) for v in rows["single_level"].unique())
     twos = sorted(int(v) for v in rows["two_level"].unique())
     cells: dict[tuple[int, int], float] = {}
@@ -230,11 +304,15 @@ def grid_table(rows: pd.DataFrame, title: str = "", K: int = 1) -> str:
         key = (int(s), int(t))
         if status == RowStatus.ok:
             cells[key] = float(cost)
+        elif status == RowStatus.pruned:
+            notes[key] = "pruned"
         elif status != RowStatus.infeasible:
             notes[key] = "ERR"
     grid = ThesisGrid.from_cells(
-        title, singles, twos, cells, row_label=row_label,
-        col_label=lambda t: pair_label(t, K), notes=notes,
+        title, singles, twos, cells,
+        row_label=(lambda s: SWEEP_LABEL) if sweep else row_label,
+        col_label=(lambda t: f"h{int(t)}") if sweep else (lambda t: pair_label(t, K)),
+        notes=notes,
     )  # fmt: skip
     text = grid.text(digits=2)
     return f"{title}\n{text}" if title else text

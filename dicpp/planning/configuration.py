@@ -63,6 +63,7 @@ from dicpp.planning import merge as _merge
 from dicpp.planning.context import CoveringSet, PlanningContext, planning_context
 from dicpp.planning.grid import ThesisGrid, pair_label, single_label
 from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, Stage, merge_method
+from dicpp.planning.reopt import reoptimise
 from dicpp.planning.tour import PointTable, Tour
 from dicpp.planning.zones import ZonePlan, single_height, two_heights, whole_map
 from dicpp.world.environment import Environment, Zone
@@ -71,6 +72,8 @@ __all__ = [
     "BaselineRow",
     "ConfigurationResult",
     "ZoneTours",
+    "check_divided",
+    "merge_tours",
     "plan_configuration",
     "plan_zone_tours",
     "whole_map_row",
@@ -88,7 +91,7 @@ class ConfigurationResult:
     env_name : str
     alpha_deg : float
     merge : Method
-        `Method.merge1`, `Method.merge2` or `Method.tsp_union` (equal to their names).
+        One of `dicpp.planning.options.ALL_MERGES` (equal to their names).
     K : int
         TwoHeights' fixed level.
     zones : tuple of str
@@ -251,7 +254,8 @@ class ZoneTours:
     plans: dict[str, dict[int, ZonePlan]]
 
 
-def _check_divided(env: Environment) -> None:
+def check_divided(env: Environment) -> None:
+    """Raise `NotDividedError` unless ``env`` is divided into at least two zones."""
     if env.division is None or len(env.division) < 2:
         what = "no division" if env.division is None else "a single zone"
         raise NotDividedError(
@@ -295,14 +299,15 @@ def plan_zone_tours(
     >>> [z.name for z in zt.zones], zt.plans["east"][2].feasible, zt.ctx.n_builds
     (['west', 'east'], True, 1)
     """
-    _check_divided(env)
+    check_divided(env)
     options = PlanOptions.check(options)
     ctx = planning_context(env, alpha_deg, ctx)
     K = ctx.check_level(options.K, "K")
     lvls = ctx.check_levels(levels)
     zones = tuple(z for t in (1, 2) for z in env.division if z.type == t)
     sets = tuple(
-        ctx.covering_set(z, lv, None if z.type == 1 else K, seed=options.seed)
+        ctx.covering_set(z, lv, None if z.type == 1 else K, seed=options.seed,
+                         agp=options.agp, agp_node_limit=options.agp_node_limit)  # fmt: skip
         for z in zones
         for lv in lvls
     )
@@ -315,7 +320,14 @@ def plan_zone_tours(
 # -- step 4: the merges --------------------------------------------------------------------
 
 
-def _merge_tours(tours: Sequence[Tour], table, merge: Method, options: PlanOptions) -> Tour:
+def merge_tours(tours: Sequence[Tour], table, merge: Method, options: PlanOptions) -> Tour:
+    """The zone ``tours`` joined by ``merge`` on ``table`` (the one call every grid cell makes).
+
+    Two tours: the thesis's merge functions, the first tour as ``t1`` / ``t_ext``; more:
+    `dicpp.planning.merge.merge_zones`; an ``_opt`` method re-optimises its base's tour.
+    """
+    if merge.reoptimised:  # the base merge's tour, then a local search on its order
+        return reoptimise(merge_tours(tours, table, merge.base, options), table)
     if len(tours) == 2:
         t1, t2 = tours
         if merge is Method.merge1:
@@ -338,7 +350,7 @@ def _merge_all(zt: ZoneTours, merge: Method, options: PlanOptions):
         if not all(p.feasible for p in parts):
             continue
         t0 = time.perf_counter()
-        merged = _merge_tours([p.tour for p in parts], table, merge, options)
+        merged = merge_tours([p.tour for p in parts], table, merge, options)
         merge_s += time.perf_counter() - t0
         tours[key] = merged
         costs[idx] = merged.cost
@@ -369,9 +381,11 @@ def plan_configuration(
         A divided environment (at least two zones).
     alpha_deg : float
         Half apex angle of the camera, degrees.
-    merge : Method or {"merge1", "merge2", "tsp_union"}
+    merge : Method or {"merge1", "merge2", "tsp_union", "merge1_opt", "merge2_opt"}
         Thesis Algorithm 5, Algorithm 6 (both roles) or the TSP over the union
-        (§5.3.5, solved with the options' TSP engine and time limit).
+        (§5.3.5, solved with the options' TSP engine and time limit); the ``_opt``
+        methods re-optimise Merge 1's or Merge 2's tour by a local search
+        (`dicpp.planning.reopt.reoptimise`), its time counted as merge time.
     levels : sequence of int, optional
         The levels h of the rows and of the pairs (h, K); default 1 .. K_max - 1
         (all flight levels).
@@ -462,7 +476,8 @@ def whole_map_row(
     K = ctx.check_level(options.K, "K")
     lvls = ctx.check_levels(levels)
     zone = env.whole_zone()
-    sets = [ctx.covering_set(zone, lv, K, seed=options.seed) for lv in lvls]
+    sets = [ctx.covering_set(zone, lv, K, seed=options.seed, agp=options.agp,
+                             agp_node_limit=options.agp_node_limit) for lv in lvls]  # fmt: skip
     ctx.table_for(sets)
     plans = {lv: whole_map(env, lv, alpha_deg, options=options, ctx=ctx) for lv in lvls}
     costs = np.array([plans[lv].cost for lv in lvls], dtype=float)

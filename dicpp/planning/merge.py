@@ -1,6 +1,8 @@
 """Joining zone tours into one tour: Merge 1, Merge 2 and the TSP over the union.
 
-Thesis §4.3 (Algorithms 5 and 6) and §5.3.5. Every function works on one
+Thesis §4.3 (Algorithms 5 and 6) and §5.3.5; beyond the thesis, `merge_zones` also
+runs ``merge1_opt`` / ``merge2_opt``: the base merge, then `dicpp.planning.reopt.reoptimise`
+(a local search on the merged order). Every function works on one
 `~dicpp.planning.tour.PointTable` that holds the depot and the covering points of every tour
 it is given, so the search loops read ``table.D`` only and never run Theta*; the
 merged tour's polyline is then rebuilt from the table's stored Theta* paths by
@@ -46,6 +48,7 @@ import numpy as np
 
 from dicpp.errors import MergeInputError
 from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, merge_method
+from dicpp.planning.reopt import reoptimise
 from dicpp.planning.tour import PointTable, Tour, tour_from_sequence
 from dicpp.tsp import solve_tsp
 
@@ -374,17 +377,21 @@ def merge_zones(
     one is over the union of every point anyway: one TSP is solved over all the tours'
     points (the same final point set), and the zone name follows the order above.
 
+    For ``"merge1_opt"`` / ``"merge2_opt"`` the base merge runs as above and its final
+    tour is re-optimised once (`dicpp.planning.reopt.reoptimise`); the running tours in
+    between are the base merge's, so the points are merged exactly as by the base method.
+
     Parameters
     ----------
     tours : sequence of Tour
     table : PointTable
         Holds the depot and every tour's points.
-    method : Method or {"merge1", "merge2", "tsp_union"}
+    method : Method or {"merge1", "merge2", "tsp_union", "merge1_opt", "merge2_opt"}
     options : PlanOptions
         ``tsp_union``: the TSP engine, time limit and seed (as in `tsp_union`);
         unused by the other two.
     **kw
-        ``merge2``: ``both_roles``.
+        ``merge2`` and ``merge2_opt``: ``both_roles``.
 
     Returns
     -------
@@ -407,7 +414,7 @@ def merge_zones(
     'a+b+c'
     """
     method = merge_method(method, "method", MergeInputError)
-    extra = sorted(set(kw) - ({"both_roles"} if method is Method.merge2 else set()))
+    extra = sorted(set(kw) - ({"both_roles"} if method.base is Method.merge2 else set()))
     if extra:
         raise MergeInputError(f"{method}: unexpected keyword(s) {extra}")
     options = PlanOptions.check(options)
@@ -418,7 +425,9 @@ def merge_zones(
     order = sorted(range(len(tours)), key=lambda n: dist[n])  # stable: ties keep input order
     ordered = [tours[n] for n in order]
     if len(ordered) == 1:
-        return ordered[0]
+        return ordered[0]  # nothing merged, so nothing to re-optimise either
+    if method.reoptimised:
+        return reoptimise(merge_zones(ordered, table, method.base, options=options, **kw), table)
     if method is Method.tsp_union:
         return _union(ordered, [f"tours[{n}]" for n in order], table, options)
     merge = merge1 if method is Method.merge1 else merge2

@@ -3,11 +3,13 @@
 Usage::
 
     python -m dicpp.report RESULTS_DIR [--out DIR] [--dpi 150] [--tour-dpi 110] [--no-tours]
+                           [--beyond DIR] [--exact DIR]
 
 Reads the stored results below RESULTS_DIR (nothing is recomputed) and writes the
 report into DIR (default RESULTS_DIR/report); prints the README's path and the
-number of files. Bad input (no results, a damaged table) is one line on stderr
-and exit status 2.
+number of files. With ``--beyond`` (and ``--exact``) it also writes ``beyond.md``, the
+options beyond the thesis next to these results (`dicpp.report.beyond`). Bad input
+(no results, a damaged table) is one line on stderr and exit status 2.
 """
 
 from __future__ import annotations
@@ -28,6 +30,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--dpi", type=float, default=150.0, help="resolution of the charts")
     p.add_argument("--tour-dpi", type=float, default=110.0, help="resolution of the tour figures")
     p.add_argument("--no-tours", action="store_true", help="skip the tour figures")
+    p.add_argument("--beyond", type=Path, default=None, metavar="DIR",
+                   help="the beyond campaign's folder: write beyond.md against RESULTS_DIR")
+    p.add_argument("--exact", type=Path, default=None, metavar="DIR",
+                   help="the thesis_exact campaign's folder (the exact-TSP regime in beyond.md)")
     return p
 
 
@@ -38,7 +44,8 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         rep = write_report(args.results_dir, args.out, dpi=args.dpi, tour_dpi=args.tour_dpi,
-                           tours=not args.no_tours)
+                           tours=not args.no_tours, beyond_dir=args.beyond,
+                           exact_dir=args.exact)
     except DicppError as e:
         print(f"python -m dicpp.report: {e}", file=sys.stderr)
         return 2

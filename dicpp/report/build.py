@@ -40,6 +40,7 @@ from dicpp._atomic import is_temp, write_text_atomic
 from dicpp.campaign import store
 from dicpp.io.results import RowStatus
 from dicpp.planning.grid import fmt_cost
+from dicpp.report.beyond import BeyondInputs, write_beyond
 from dicpp.report.charts import save_time_charts
 from dicpp.report.comparison import comparison_markdown, findings_markdown
 from dicpp.report.data import (
@@ -194,6 +195,10 @@ def _write_readme(stored: Stored, out_dir: Path, files: dict[str, list[Path]],
     return readme
 
 
+def _read_optional(results_dir: str | os.PathLike | None) -> Stored | None:
+    return None if results_dir is None else read_stored(results_dir)
+
+
 def _clean_stale(out_dir: Path, written: set[Path]) -> None:
     """Remove the files of an earlier run in the owned sub-folders that this run did not write."""
     for sub, exts in _OWNED.items():
@@ -212,6 +217,8 @@ def write_report(
     dpi: float = 150,
     tour_dpi: float = 110,
     tours: bool = True,
+    beyond_dir: str | os.PathLike | None = None,
+    exact_dir: str | os.PathLike | None = None,
 ) -> Report:
     """Write the report of the results below ``results_dir`` (module docstring).
 
@@ -226,6 +233,10 @@ def write_report(
         `dicpp.report.tours.tour_pixels`).
     tours : bool
         Draw the tour figures (the slowest part).
+    beyond_dir, exact_dir : path-like, optional
+        The ``beyond`` and ``thesis_exact`` campaigns' folders: ``beyond.md`` compares
+        them with these results (`dicpp.report.beyond`); a folder without finished jobs
+        is a `ReportInputError`.
 
     Returns
     -------
@@ -255,6 +266,9 @@ def write_report(
     levels = flight_levels(stored.rows)
     findings = check_findings(summary, levels=levels)
     files["comparison"] = [_write_comparison(out, summary, grids, findings, thesis)]
+    if beyond_dir is not None or exact_dir is not None:
+        files["beyond"] = write_beyond(out, BeyondInputs(
+            stored, _read_optional(beyond_dir), _read_optional(exact_dir)), levels, dpi=dpi)
     files["readme"] = [_write_readme(stored, out, files, summaries_md, findings, thesis, notes)]
     _clean_stale(out, {p.resolve() for ps in files.values() for p in ps})
     return Report(out, files, summary, findings, notes, levels)

@@ -223,6 +223,17 @@ def _comparison_section(out_dir: Path, files: dict[str, list[Path]], findings_md
             "checked instead:", "", findings_md, ""]
 
 
+def _beyond_section(out_dir: Path, files: dict[str, list[Path]]) -> list[str]:
+    """The link to the "Beyond the thesis" page (nothing when it was not written)."""
+    pages = files.get("beyond", [])
+    if not pages:
+        return []
+    return ["## Beyond the thesis", "",
+            "Re-optimised merges, height pairs pruned by certified bounds, the exact Art "
+            "Gallery cover, the exact-TSP regime and the survey grid a ground station "
+            f"draws, each next to the plain methods: {_link(pages[0], out_dir)}.", ""]
+
+
 def _notes_section(notes: list[str], errors: list[str], limit: int = 20) -> list[str]:
     """The notes and the first ``limit`` rows with status error (nothing when neither)."""
     if not (notes or errors):
@@ -254,7 +265,7 @@ def render_readme(
     out_dir : Path
         The report folder; links are relative to it.
     files : dict of str to list of Path
-        By category ("tables", "summaries", "charts", "tours", "comparison").
+        By category ("tables", "summaries", "charts", "tours", "comparison", "beyond").
     summaries_md : dict of str to str
         The Markdown summary table of each method.
     findings_md : str
@@ -268,5 +279,6 @@ def render_readme(
     lines += _charts_section(out_dir, files)
     lines += _tours_section(out_dir, files)
     lines += _comparison_section(out_dir, files, findings_md)
+    lines += _beyond_section(out_dir, files)
     lines += _notes_section(notes, errors)
     return "\n".join(lines)

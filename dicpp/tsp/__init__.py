@@ -42,12 +42,13 @@ from dicpp.tsp._gurobi import available as gurobi_available
 from dicpp.tsp._solve import METHODS, solve_tsp
 from dicpp.tsp.bound import OneTreeBound, held_karp_bound
 from dicpp.tsp.brute import brute_force_tsp
-from dicpp.tsp.heuristic import HeuristicTour, heuristic_tour
+from dicpp.tsp.heuristic import HeuristicTour, LocalSearchTour, heuristic_tour, local_search
 
 __all__ = [
     "METHODS",
     "HeuristicEngine",
     "HeuristicTour",
+    "LocalSearchTour",
     "OneTreeBound",
     "TspInputError",
     "TspMethod",
@@ -59,6 +60,7 @@ __all__ = [
     "gurobi_disabled",
     "heuristic_tour",
     "held_karp_bound",
+    "local_search",
     "solve_tsp",
     "tour_cost",
 ]

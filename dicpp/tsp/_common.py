@@ -133,6 +133,9 @@ class TspSettings:
         1-tree bound is within a few tenths of a per cent of it on campaign instances.
     gurobi_work_limit : float
         Gurobi ``WorkLimit`` (deterministic work units, roughly seconds on one core).
+    exact_mip_rounds, exact_mip_max_nodes : int
+        The generous limits of method ``exact`` (HiGHS row-generation rounds and nodes per
+        round), for proving optimality where ``auto`` settles for a certified gap.
 
     Examples
     --------
@@ -159,10 +162,12 @@ class TspSettings:
     large_target_gap: float = 0.01
     lp_max_n: int = 800
     gurobi_work_limit: float = 30.0
+    exact_mip_rounds: int = 20
+    exact_mip_max_nodes: int = 2_000
 
     def __post_init__(self):
         for name in ("neighbours", "kick_length", "lp_rounds", "mip_rounds", "mip_max_nodes",
-                     "exact_max_n", "lp_max_n"):
+                     "exact_max_n", "lp_max_n", "exact_mip_rounds", "exact_mip_max_nodes"):
             _check_count(name, getattr(self, name))
         for name in ("iterations", "bound_iterations", "shuffle_length", "large_mip_rounds"):
             if getattr(self, name) is not None:
@@ -204,6 +209,7 @@ class TspMethod(StrEnum):
     gurobi = "gurobi"
     highs = "highs"
     heuristic = "heuristic"
+    exact = "exact"
 
 
 def gurobi_disabled() -> bool:

@@ -20,6 +20,7 @@ only watched when the caller gives one (``TspResult.stopped_by_clock`` then says
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import sys
@@ -38,6 +39,13 @@ from dicpp.tsp._common import (
     tour_cost,
 )
 from dicpp.tsp._kernels import stoer_wagner_cuts
+
+logger = logging.getLogger(__name__)
+
+#: Seconds a MIP must have run before its rounds are logged: the many small solves of a
+#: campaign stay silent, a long proof (``method="exact"`` on hundreds of points) says how
+#: far it is. The clock decides only what is logged, never what is computed.
+_QUIET_SECONDS = 10.0
 
 _banner_silenced = False
 
@@ -355,7 +363,12 @@ def _mip_rounds(s: _Search, kept: np.ndarray, fixed: np.ndarray, sub_map: np.nda
     h.setOptionValue("mip_max_nodes", int(s.limits.mip_max_nodes))
     note = f"{kept.size}/{s.cost.size} edges kept by reduced-cost fixing"
     status = highspy.HighsModelStatus
+    t_start = time.perf_counter()
     for rounds in range(1, s.limits.mip_rounds + 1):
+        if time.perf_counter() - t_start > _QUIET_SECONDS:
+            logger.info("TSP of %d nodes: MIP round %d of at most %d, tour %.4f, bound %.4f "
+                        "(gap %.3f %%)", s.n, rounds, s.limits.mip_rounds, s.ub, s.lb,
+                        100.0 * (s.ub - s.lb) / max(s.ub, 1e-12))
         if not s.arm_clock(h):
             return s.done(f"time limit in the MIP ({note}, {rounds - 1} rounds)")
         start_x = np.zeros(kept.size)

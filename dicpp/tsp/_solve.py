@@ -95,7 +95,7 @@ def solve_tsp(
     D : array_like, shape (n, n)
         Symmetric, finite, non-negative distances (the diagonal is ignored). Node 0 is
         the depot.
-    method : {"auto", "gurobi", "highs", "heuristic"}
+    method : {"auto", "gurobi", "highs", "heuristic", "exact"}
         ``heuristic``: the deterministic iterated local search, certified by the
         Held–Karp bound; ``gurobi``: DFJ with lazy subtour cuts (thesis §4.1.3);
         ``highs``: licence-free exact branch and cut; ``auto``: gurobi when its licence
@@ -105,7 +105,10 @@ def solve_tsp(
         limits, starting from the heuristic tour; above ``settings.lp_max_n`` nodes
         no HiGHS model is built and the Held–Karp bound stands. When gurobi cannot run,
         ``method="gurobi"`` returns the heuristic tour and says why in ``status``; it
-        does not raise.
+        does not raise. ``exact``: as ``auto``, but HiGHS runs at every size with the
+        generous ``settings.exact_mip_rounds`` and ``exact_mip_max_nodes`` (the regime of
+        the thesis, which solved every TSP to optimality); it is still bounded by counts,
+        and ``optimal`` says whether the proof finished.
     time_limit : float, optional
         Wall-clock safety net in seconds for the whole call (approximate: engines check
         it between steps). None (default): no clock at all. When it fires, the answer
@@ -180,7 +183,7 @@ def _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, 
     """The exact stage of ``solve_tsp`` (gurobi, then highs), from the heuristic tour."""
     n = A.shape[0]
     notes: list[str] = []
-    if method in ("auto", "gurobi"):
+    if method in ("auto", "gurobi", "exact"):
         out = _gurobi.solve_gurobi(A, order, settings=s, deadline=deadline, lower_bound=lb,
                                    seed=seed)
         if out.order is not None:
@@ -198,7 +201,11 @@ def _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, 
         notes.append(f"highs skipped: n = {n} > settings.lp_max_n = {s.lp_max_n}")
         return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0, clock)
     target = None
-    if method == "auto" and n > s.exact_max_n:
+    if method == "exact":
+        s = dataclasses.replace(s, mip_rounds=s.exact_mip_rounds,
+                                mip_max_nodes=s.exact_mip_max_nodes)
+        mip = True
+    elif method == "auto" and n > s.exact_max_n:
         s = dataclasses.replace(s, mip_rounds=max(s.large_mip_rounds, 1))
         mip = s.large_mip_rounds > 0
         target = s.large_target_gap or None

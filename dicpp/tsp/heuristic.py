@@ -1,5 +1,10 @@
 """Tours without a proof: a deterministic iterated local search, or fast_tsp on request.
 
+`local_search` is the plain descent without kicks: it improves a given tour with the
+same 2-opt and Or-opt moves (Or-3opt on request) until none is left (or a count of
+rounds is spent), for a caller that has a good tour already and wants it locally
+optimal at little cost.
+
 The default engine, ``ils``, is an iterated local search compiled with numba
 (:mod:`dicpp.tsp._kernels`): 2-opt, Or-opt and Or-3opt (segment insertion) moves over
 K-nearest candidate lists with a queue of dirty nodes, kicked by local double bridges
@@ -20,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dicpp._validators import check_int
 from dicpp.tsp._common import (
     HeuristicEngine,
     TspInputError,
@@ -40,6 +46,10 @@ CLOCK_CHUNK = 2000
 
 #: Largest n solved by enumeration instead of the local search (2520 tours at n = 8).
 BRUTE_MAX_N = 8
+
+#: Default cap on `local_search`'s rounds: a count, never reached on the thesis maps
+#: (a round applies every improving move it finds, so a handful of rounds suffices).
+LOCAL_SEARCH_ROUNDS = 1000
 
 
 @dataclass(frozen=True)
@@ -175,6 +185,112 @@ def heuristic_tour(
     if start is not None and tour_cost(A, order) > tour_cost(A, first):
         order = first  # rounding drift of the tracked length must not cost the caller
     return HeuristicTour(order, tour_cost(A, order), str(s.heuristic), kicks, clock)
+
+
+@dataclass(frozen=True)
+class LocalSearchTour:
+    """Result of :func:`local_search`.
+
+    Attributes
+    ----------
+    order : numpy.ndarray
+        The improved tour, starting at node 0 (`canonical` spelling).
+    cost : float
+        Its length on ``D``, never more than the start tour's.
+    start_cost : float
+        The start tour's length on ``D``.
+    rounds : int
+        Descent rounds run (each from every node, until no queued node has a move).
+    local_optimum : bool
+        True when the last round found no improving move, i.e. no move of the
+        kinds searched over the candidate lists shortens the tour by more than rounding noise
+        (with the default full lists: no 2-opt move at all); False when the count of
+        rounds ran out first.
+    """
+
+    order: np.ndarray
+    cost: float
+    start_cost: float
+    rounds: int
+    local_optimum: bool
+
+
+def local_search(
+    D,
+    start,
+    *,
+    neighbours: int | None = None,
+    or3opt: bool = False,
+    max_rounds: int = LOCAL_SEARCH_ROUNDS,
+) -> LocalSearchTour:
+    """Improve the tour ``start`` of ``D`` by 2-opt and Or-opt moves to a local optimum.
+
+    The descent of the ILS (:func:`dicpp.tsp._search_kernels.polish`) without kicks:
+    every node is examined for the first improving 2-opt move, then the first
+    improving move of a segment of 1-3 nodes ending at it (Or-opt), then (with
+    ``or3opt``) the first segment insertion of any length (Or-3opt), and the nodes
+    whose edges changed are examined again until none has a move. That leaves a tour
+    in which an improving move may survive around nodes whose own edges never
+    changed, so rounds are repeated, each from every node, until one changes nothing.
+    Deterministic: no random number and no clock, the result is a pure function of
+    the arguments.
+
+    Parameters
+    ----------
+    D : array_like, shape (n, n)
+        Symmetric non-negative distances.
+    start : sequence of int
+        A permutation of ``0 .. n-1`` (any rotation; the result starts at node 0).
+    neighbours : int, optional
+        Candidate-list length; None (default) takes every other node, so a local
+        optimum admits no improving 2-opt move at all (an improving 2-opt move
+        always adds an edge shorter than one it removes, and is found from that
+        edge's end).
+    or3opt : bool
+        Also try segment insertions of any length (Or-3opt), as the ILS does; the
+        default is 2-opt and Or-opt only.
+    max_rounds : int
+        Most rounds to run, >= 1 (a count, not a clock).
+
+    Returns
+    -------
+    LocalSearchTour
+
+    Raises
+    ------
+    TspInputError
+        If ``D`` or ``start`` is malformed, or ``max_rounds`` / ``neighbours`` < 1.
+
+    Examples
+    --------
+    >>> P = np.array([[0, 0], [0, 2], [2, 2], [2, 0]], dtype=float)  # a square
+    >>> D = np.linalg.norm(P[:, None] - P[None], axis=-1)
+    >>> r = local_search(D, [0, 2, 1, 3])   # a bow tie: both diagonals flown
+    >>> r.order.tolist(), round(r.start_cost, 4), r.cost, r.local_optimum
+    ([0, 1, 2, 3], 9.6569, 8.0, True)
+    """
+    A = validate_matrix(D)
+    n = A.shape[0]
+    max_rounds = check_int(max_rounds, 1, "max_rounds", TspInputError)
+    k = n - 1 if neighbours is None else check_int(neighbours, 1, "neighbours", TspInputError)
+    first = start_tour(A, start)
+    start_cost = tour_cost(A, first)
+    if n <= 3:  # every order of three nodes is the same cycle
+        return LocalSearchTour(first, start_cost, start_cost, 0, True)
+    neigh = neighbour_lists(A, k)
+    tour, eps = first.copy(), _eps(A)
+    rounds, optimum = 0, False
+    while rounds < max_rounds and not optimum:
+        before = tour.copy()
+        polish(A, neigh, tour, eps, bool(or3opt))
+        rounds += 1
+        # every move shortens the cycle, so an unchanged array means no move was made
+        optimum = bool(np.array_equal(tour, before))
+    order = canonical(tour)
+    cost = tour_cost(A, order)
+    if cost > start_cost:  # rounding drift of the tracked length must not cost the caller
+        order, cost = canonical(first), start_cost
+    return LocalSearchTour(order, cost, start_cost, rounds, optimum)
 
 
 def _eps(A: np.ndarray) -> float:

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import dicpp.campaign.job as campaign
+import dicpp.campaign.planned as planned
 import dicpp.campaign.provenance as provenance
 from dicpp.campaign.cache import StageCache
 from dicpp.campaign.config import (
@@ -142,7 +143,7 @@ def test_single_pair_matches_the_grid(map_dir, tmp_path):
 
 
 def test_failed_validation_is_an_error_row(map_dir, tmp_path, monkeypatch):
-    real = campaign.validate
+    real = planned.validate
     bad = {"n": 0}
 
     def flaky(env, tour, ground, *, alpha_deg):
@@ -151,7 +152,7 @@ def test_failed_validation_is_an_error_row(map_dir, tmp_path, monkeypatch):
             raise TourValidationError("tour x: segment 3 crosses an obstacle")
         return real(env, tour, ground, alpha_deg=alpha_deg)
 
-    monkeypatch.setattr(campaign, "validate", flaky)
+    monkeypatch.setattr(planned, "validate", flaky)
     out = run_job(cfg_for(map_dir, "merge1"), tmp_path / "job", cache_dir=tmp_path / "cache")
     err = out.rows[out.rows.status == "error"]
     assert len(err) == 1 and "segment 3 crosses" in err.message.iloc[0]

@@ -51,7 +51,7 @@ def test_fields_are_normalised():
         ({"tsp_time_limit": 0}, "tsp_time_limit: expected a finite number > 0, got 0"),
         ({"tsp_time_limit": math.inf}, "tsp_time_limit: expected a finite number > 0, got inf"),
         ({"tsp_method": "fast"},
-         "tsp_method: expected one of auto, gurobi, highs, heuristic, got 'fast'"),
+         "tsp_method: expected one of auto, gurobi, highs, heuristic, exact, got 'fast'"),
     ],
 )
 def test_checks_name_the_field(kwargs, message):
