@@ -7,6 +7,12 @@ its own layer and the layers below it, never one above, so data flows one way an
 each floor can be read alone. The library never imports Hydra: the front end (run.py)
 composes the configuration.
 
+A package's ``__main__`` module is a command, an edge like run.py: it may import any
+layer (``python -m dicpp.world show --division auto`` runs the planners' division
+search), and no library module may import a ``__main__`` module, so no library code
+depends on a command; only the entry-point floor (`dicpp.cli`, the installed ``dicpp``
+command, which hands ``dicpp show`` and ``dicpp report`` to those commands) may.
+
 A layer imports another one through its public modules, with one exception: a kernel
 module imports the segment test of `dicpp.geometry` privately, so that numba inlines
 it (`dicpp.planning._tour_kernels` imports `dicpp.geometry._segment_kernels`, and its
@@ -89,6 +95,8 @@ def test_every_unit_has_a_layer():
 def test_layers_import_only_downward():
     upward = []
     for path in _modules():
+        if path.name == "__main__.py":
+            continue  # a command, an edge: it may import every layer (module docstring)
         here = _name(path)
         mine = LAYERS[_unit(here)]
         for target in sorted(_imports(path)):
@@ -98,6 +106,24 @@ def test_layers_import_only_downward():
             if unit != _unit(here) and LAYERS[unit] >= mine:
                 upward.append(f"{here} imports {target}")
     assert not upward, "imports that do not go downward:\n" + "\n".join(upward)
+
+
+def test_no_module_imports_a_command():
+    """``__main__`` modules are commands at the edge: only the entry points may import one."""
+    found = [
+        f"{_name(path)} imports {target}"
+        for path in _modules()
+        if _unit(_name(path)) != "dicpp.cli"
+        for target in sorted(_imports(path))
+        if target.split(".")[-1] == "__main__"
+    ]
+    assert not found, "imports of a __main__ module:\n" + "\n".join(found)
+
+
+def test_the_checker_sees_an_import_of_a_command(tmp_path):
+    src = tmp_path / "m.py"
+    src.write_text("def f():\n    from dicpp.world.__main__ import main\n")
+    assert "dicpp.world.__main__" in _imports(src)
 
 
 def test_the_checker_sees_an_upward_import(tmp_path):

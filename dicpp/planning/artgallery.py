@@ -14,21 +14,33 @@ exactly, and the same seed always gives the same answer.
 
 Two layers:
 
-* `greedy_set_cover` works on a plain boolean (candidates x elements) matrix.
+* `greedy_set_cover` works on a plain boolean (candidates x elements) matrix;
+  `set_cover` runs it or one of the options beyond the thesis (`AgpMethod`):
+  ``reduced`` (the greedy cover, redundant points removed, 2-for-1 swaps) and
+  ``exact`` (the integer programme, within a node limit), both in
+  `dicpp.planning.setcover`.
 * `art_gallery` maps a zone footprint and a level's coverage sets
   (a `dicpp.geometry.sensing.Coverage`) onto it and back to grid cells.
+
+Whatever the method, the chosen sets come in greedy order: the greedy's own choices,
+or, for the other methods, the greedy run again over the chosen sets only (same
+priorities), so ``gains`` stays non-increasing and every chosen set has a gain.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
 
+from dicpp._validators import check_choice, check_int
 from dicpp.errors import CoverInputError
 from dicpp.planning import _artgallery_kernels
+from dicpp.planning.options import AgpMethod
+from dicpp.planning.setcover import improve_cover, solve_cover
 
 if TYPE_CHECKING:
     from dicpp.geometry.sensing import Coverage
@@ -38,6 +50,7 @@ __all__ = [
     "SetCoverResult",
     "art_gallery",
     "greedy_set_cover",
+    "set_cover",
 ]
 
 
@@ -58,12 +71,29 @@ class SetCoverResult:
     uncovered : ndarray of int64, shape (u,)
         Column indices of the targets that no allowed candidate covers, ascending.
         ``covered`` and ``uncovered`` partition the targets.
+    method : str
+        The `AgpMethod` that chose the sets ("greedy", "reduced" or "exact").
+    bound : int
+        Proven lower bound on the size of any cover of the coverable targets (exact:
+        the solver's bound; otherwise 0, nothing proven).
+    optimal : bool
+        True when ``bound`` equals the size (no smaller cover exists).
+    solver : str
+        Who chose: "greedy", "reduced", or the exact solver ("highs", "gurobi", and
+        "(start kept)" when it found nothing smaller than the reduced cover).
+    status : str
+        How the exact solve ended ("" for the other methods).
     """
 
     chosen: np.ndarray
     gains: np.ndarray
     covered: np.ndarray
     uncovered: np.ndarray
+    method: str = "greedy"
+    bound: int = 0
+    optimal: bool = False
+    solver: str = "greedy"
+    status: str = ""
 
     def __len__(self) -> int:
         return int(self.chosen.size)
@@ -89,6 +119,8 @@ class ArtGalleryResult:
     covered : ndarray of bool, shape (R, C)
         Target ground cells covered by the chosen viewpoints. Cells outside the
         targets are False even when a chosen viewpoint sees them.
+    method, bound, optimal, solver, status
+        As in `SetCoverResult`.
     """
 
     level: int
@@ -97,6 +129,11 @@ class ArtGalleryResult:
     gains: np.ndarray
     uncovered: np.ndarray
     covered: np.ndarray
+    method: str = "greedy"
+    bound: int = 0
+    optimal: bool = False
+    solver: str = "greedy"
+    status: str = ""
 
     def __len__(self) -> int:
         return int(self.indices.size)
@@ -179,11 +216,18 @@ def greedy_set_cover(matrix, targets=None, candidates=None, *, seed: int = 0) ->
     n, m = csr.shape
     tgt = _mask(targets, m, "targets")
     cand = _mask(candidates, n, "candidates")
-    priority = np.random.default_rng(seed).permutation(n).astype(np.int64)
+    return _greedy(csr, tgt, cand, _priority(n, seed))
+
+
+def _priority(n: int, seed: int) -> np.ndarray:
+    return np.random.default_rng(seed).permutation(n).astype(np.int64)
+
+
+def _greedy(csr, tgt, cand, priority, **fields) -> SetCoverResult:
     chosen, gains, unc = _artgallery_kernels.greedy(
         csr.indptr,
         csr.indices,
-        m,
+        csr.shape[1],
         np.ascontiguousarray(tgt),
         np.ascontiguousarray(cand),
         priority,
@@ -193,7 +237,82 @@ def greedy_set_cover(matrix, targets=None, candidates=None, *, seed: int = 0) ->
         gains=gains,
         covered=tgt & ~unc,
         uncovered=np.flatnonzero(unc).astype(np.int64),
+        **fields,
     )
+
+
+def set_cover(
+    matrix,
+    targets=None,
+    candidates=None,
+    *,
+    method: AgpMethod | str = AgpMethod.greedy,
+    node_limit: int = 10_000,
+    seed: int = 0,
+) -> SetCoverResult:
+    """A set cover by ``method``: the greedy, the greedy improved, or the exact minimum.
+
+    * ``greedy``: `greedy_set_cover`.
+    * ``reduced``: the greedy cover with its redundant sets removed and 2-for-1 swaps
+      (`dicpp.planning.setcover.improve_cover`); never larger than the greedy's.
+    * ``exact``: the fewest allowed sets covering every coverable target, an integer
+      programme started from the reduced cover and stopped after ``node_limit``
+      branch-and-bound nodes (`dicpp.planning.setcover.solve_cover`); never larger
+      than the reduced cover, with the solver's lower bound in ``bound``.
+
+    Targets no allowed set covers are left out (``uncovered``), as for the greedy.
+    The same arguments give the same cover.
+
+    Parameters
+    ----------
+    matrix, targets, candidates, seed
+        As in `greedy_set_cover` (``seed`` also seeds the exact solver).
+    method : AgpMethod or str
+        "greedy", "reduced" or "exact".
+    node_limit : int
+        Branch-and-bound nodes of ``exact`` (a count, so the result repeats), >= 1.
+
+    Returns
+    -------
+    SetCoverResult
+        The sets in greedy order over the chosen ones (module docstring).
+
+    Raises
+    ------
+    CoverInputError
+        As `greedy_set_cover`, or on an unknown method or a node limit below 1.
+
+    Examples
+    --------
+    >>> m = np.array([[1, 1, 0, 1, 1, 0], [1, 1, 1, 0, 0, 0], [0, 0, 0, 1, 1, 1]], bool)
+    >>> [len(set_cover(m, method=k)) for k in ("greedy", "reduced", "exact")]
+    [3, 2, 2]
+    >>> r = set_cover(m, method="exact"); r.chosen.tolist(), r.bound, r.optimal
+    ([1, 2], 2, True)
+    """
+    how = AgpMethod(str(check_choice(method, tuple(AgpMethod), "method", CoverInputError)))
+    limit = check_int(node_limit, 1, "node_limit", CoverInputError)
+    csr = _as_csr(matrix)
+    n, m = csr.shape
+    tgt = _mask(targets, m, "targets")
+    cand = _mask(candidates, n, "candidates")
+    priority = _priority(n, seed)
+    first = _greedy(csr, tgt, cand, priority)
+    if how is AgpMethod.greedy:
+        return first
+    chosen = improve_cover(csr, tgt, cand, first.chosen, priority)
+    extra = {"method": how.value, "solver": how.value}
+    if how is AgpMethod.exact:
+        res = solve_cover(csr, tgt, cand, chosen, priority, node_limit=limit, seed=seed)
+        chosen = res.chosen
+        extra.update(bound=res.bound, solver=res.solver, status=res.status)
+    keep = np.zeros(n, dtype=bool)
+    keep[chosen] = True
+    out = _greedy(csr, tgt, keep, priority, **extra)
+    if out.uncovered.size != first.uncovered.size:
+        # Unreachable while the improvements keep covers; guards the claim above.
+        raise RuntimeError("set_cover: an improved cover lost coverage")
+    return dataclasses.replace(out, optimal=out.bound >= len(out))
 
 
 def _cells_mask(cells: np.ndarray, mask: np.ndarray, name: str) -> np.ndarray:
@@ -205,7 +324,13 @@ def _cells_mask(cells: np.ndarray, mask: np.ndarray, name: str) -> np.ndarray:
 
 
 def art_gallery(
-    cov: Coverage, zone_mask: np.ndarray, *, targets: np.ndarray | None = None, seed: int = 0
+    cov: Coverage,
+    zone_mask: np.ndarray,
+    *,
+    targets: np.ndarray | None = None,
+    seed: int = 0,
+    method: AgpMethod | str = AgpMethod.greedy,
+    node_limit: int = 10_000,
 ) -> ArtGalleryResult:
     """Covering viewpoints at one level for the ground of one zone (thesis Algorithm 1).
 
@@ -229,6 +354,11 @@ def art_gallery(
         free ground; non-ground cells in it are ignored.
     seed : int
         Tie-break seed (see `greedy_set_cover`).
+    method : AgpMethod or str
+        The set cover (`set_cover`): the thesis's "greedy" (default), "reduced" or
+        "exact".
+    node_limit : int
+        Branch-and-bound nodes of "exact".
 
     Returns
     -------
@@ -276,7 +406,7 @@ def art_gallery(
         tgt &= t[ground[:, 0], ground[:, 1]]
     cand = _cells_mask(views, zone, "viewpoints")
 
-    res = greedy_set_cover(cov.matrix, tgt, cand, seed=seed)
+    res = set_cover(cov.matrix, tgt, cand, method=method, node_limit=node_limit, seed=seed)
 
     level = int(cov.level)
     vp = np.empty((res.chosen.size, 3), dtype=np.int64)
@@ -292,4 +422,9 @@ def art_gallery(
         gains=res.gains,
         uncovered=ground[res.uncovered],
         covered=covered,
+        method=res.method,
+        bound=res.bound,
+        optimal=res.optimal,
+        solver=res.solver,
+        status=res.status,
     )

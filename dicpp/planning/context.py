@@ -42,11 +42,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dicpp._validators import check_alpha, check_int, check_level
+from dicpp._validators import check_alpha, check_choice, check_int, check_level
 from dicpp.errors import PlanInputError
 from dicpp.geometry.sensing import Coverage, coverage
 from dicpp.planning.artgallery import ArtGalleryResult, art_gallery
-from dicpp.planning.options import Stage
+from dicpp.planning.options import AgpMethod, Stage
 from dicpp.planning.tour import PointTable
 from dicpp.world.environment import Environment, Zone
 
@@ -97,6 +97,11 @@ class CoveringSet:
         Free ground cells of the zone that no chosen point sees.
     seconds : dict
         "sensing" (amortised share, see `PlanningContext`) and "art_gallery".
+    agp : str
+        The Art Gallery set cover that chose the points (`AgpMethod`).
+    optimal : bool
+        True when every set cover behind the points is proven minimal (``exact``
+        within its node limit); False for ``greedy`` and ``reduced``.
     """
 
     zone: Zone
@@ -107,6 +112,8 @@ class CoveringSet:
     points: np.ndarray
     uncovered: np.ndarray
     seconds: dict[str, float]
+    agp: str = AgpMethod.greedy.value
+    optimal: bool = False
 
 
 class PlanningContext:
@@ -258,21 +265,35 @@ class PlanningContext:
         return self.coverage_seconds[int(level)] * inside / n
 
     # -- Art Gallery -----------------------------------------------------------
-    def _art_gallery(self, zone: Zone, level: int, targets, seed: int, key) -> tuple:
-        full = (zone_key(zone), level, key, seed)
+    def _art_gallery(self, zone: Zone, level: int, targets, seed: int, key, agp: tuple) -> tuple:
+        # ``agp`` is (method, node limit): part of the key, as it changes the points.
+        full = (zone_key(zone), level, key, seed, agp)
         hit = self._ag.get(full)
         if hit is None:
             cov = self.coverage(level)
             t0 = time.perf_counter()
-            res = art_gallery(cov, zone.mask, targets=targets, seed=seed)
+            res = art_gallery(
+                cov, zone.mask, targets=targets, seed=seed, method=agp[0], node_limit=agp[1]
+            )
             hit = (res, time.perf_counter() - t0)
             self._ag[full] = hit
         return hit
 
-    def covering_set(self, zone: Zone, level: int, K: int | None = None, *, seed: int = 0):
+    def covering_set(
+        self,
+        zone: Zone,
+        level: int,
+        K: int | None = None,
+        *,
+        seed: int = 0,
+        agp: AgpMethod | str = AgpMethod.greedy,
+        agp_node_limit: int = 10_000,
+    ) -> CoveringSet:
         """Covering points of SingleHeight (``K=None``) or TwoHeights (h=level, K) on ``zone``.
 
-        Cached; see the module docstring for the sub-seeds.
+        Cached; see the module docstring for the sub-seeds. ``agp`` and
+        ``agp_node_limit`` choose the set cover (`dicpp.planning.artgallery.set_cover`;
+        the node limit matters only for ``exact``); both are part of the cache keys.
 
         Returns
         -------
@@ -281,17 +302,24 @@ class PlanningContext:
         h = self.check_level(level)
         k = None if K is None else self.check_level(K, "K")
         seed = check_int(seed, 0, "seed", PlanInputError)
-        key = (zone_key(zone), h, k, seed)
+        how = AgpMethod(str(check_choice(agp, tuple(AgpMethod), "agp", PlanInputError)))
+        limit = check_int(agp_node_limit, 1, "agp_node_limit", PlanInputError)
+        cover = (how.value, limit if how is AgpMethod.exact else None)
+        key = (zone_key(zone), h, k, seed, cover)
         cs = self._sets.get(key)
         if cs is None:
-            cs = self._covering_set(zone, h, k, seed)
+            cs = self._covering_set(zone, h, k, seed, cover)
             self._sets[key] = cs
         return cs
 
-    def _covering_set(self, zone: Zone, h: int, k: int | None, seed: int) -> CoveringSet:
+    def _covering_set(
+        self, zone: Zone, h: int, k: int | None, seed: int, cover: tuple = ("greedy", None)
+    ) -> CoveringSet:
+        agp = (cover[0], cover[1] or 1)
         first, t_first = self._art_gallery(
-            zone, h, None, subseed(seed, "art_gallery", zone.name, h), "all"
+            zone, h, None, subseed(seed, "art_gallery", zone.name, h), "all", agp
         )
+        calls = [first]
         points = [first.viewpoints]
         ag_seconds = t_first
         sensing = self.sensing_seconds(zone, h)
@@ -305,8 +333,10 @@ class PlanningContext:
                 left = np.zeros(self.env.shape, dtype=bool)
                 left[first.uncovered[:, 0], first.uncovered[:, 1]] = True
                 second, t_second = self._art_gallery(
-                    zone, k, left, subseed(seed, "art_gallery_k", zone.name, h, k), ("left", h)
-                )
+                    zone, k, left, subseed(seed, "art_gallery_k", zone.name, h, k), ("left", h),
+                    agp,
+                )  # fmt: skip
+                calls.append(second)
                 points.append(second.viewpoints)
                 ag_seconds += t_second
                 sensing += self.sensing_seconds(zone, k)
@@ -320,6 +350,8 @@ class PlanningContext:
             points=np.concatenate(points).astype(np.int64).reshape(-1, 3),
             uncovered=np.asarray(uncovered, dtype=np.int64).reshape(-1, 2),
             seconds={"sensing": sensing, "art_gallery": ag_seconds},
+            agp=cover[0],
+            optimal=all(c.optimal for c in calls),
         )
 
     # -- Theta* ----------------------------------------------------------------

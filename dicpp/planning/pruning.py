@@ -84,7 +84,7 @@ from dicpp.planning.configuration import check_divided, merge_tours
 from dicpp.planning.context import CoveringSet, PlanningContext, planning_context
 from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, Stage, merge_method
 from dicpp.planning.tour import PointTable, Tour
-from dicpp.planning.zones import ZonePlan, single_height, two_heights, whole_map
+from dicpp.planning.zones import ZonePlan, agp_kwargs, single_height, two_heights, whole_map
 from dicpp.tsp import held_karp_bound
 from dicpp.world.environment import Environment, Zone
 
@@ -327,7 +327,7 @@ def covering_sets(
     else:
         zones = tuple(z for t in (1, 2) for z in env.division if z.type == t)
     sets = tuple(
-        ctx.covering_set(z, lv, K if whole or z.type == 2 else None, seed=options.seed)
+        ctx.covering_set(z, lv, K if whole or z.type == 2 else None, **agp_kwargs(options))
         for z in zones
         for lv in lvls
     )

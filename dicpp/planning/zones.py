@@ -54,7 +54,7 @@ from dicpp.planning.tour import Tour, tour_from_sequence
 from dicpp.tsp import solve_tsp
 from dicpp.world.environment import Environment, Zone
 
-__all__ = ["ZonePlan", "single_height", "two_heights", "whole_map"]
+__all__ = ["ZonePlan", "agp_kwargs", "single_height", "two_heights", "whole_map"]
 
 logger = logging.getLogger(__name__)
 
@@ -104,6 +104,15 @@ class ZonePlan:
         if not self.feasible:
             return self.reason
         return f"cost {self.cost:.4f}, {self.tour.n_points} points"
+
+
+def agp_kwargs(options: PlanOptions) -> dict:
+    """The keyword arguments of `PlanningContext.covering_set` that ``options`` decides.
+
+    >>> agp_kwargs(PlanOptions(seed=2, agp="exact"))
+    {'seed': 2, 'agp': <AgpMethod.exact: 'exact'>, 'agp_node_limit': 10000}
+    """
+    return {"seed": options.seed, "agp": options.agp, "agp_node_limit": options.agp_node_limit}
 
 
 def _zone(env: Environment, zone: Zone | str) -> Zone:
@@ -205,6 +214,8 @@ def _plan(ctx: PlanningContext, cs: CoveringSet, options: PlanOptions) -> ZonePl
         str(options.tsp_method),
         options.tsp_time_limit,
         options.seed,
+        str(options.agp),
+        options.agp_node_limit,
     )
     plan = ctx.plans.get(key)
     if plan is None:
@@ -275,7 +286,7 @@ def single_height(
     """
     options = PlanOptions.check(options)
     ctx = planning_context(env, alpha_deg, ctx)
-    cs = ctx.covering_set(_zone(env, zone), level, None, seed=options.seed)
+    cs = ctx.covering_set(_zone(env, zone), level, None, **agp_kwargs(options))
     return _plan(ctx, cs, options)
 
 
@@ -315,7 +326,7 @@ def two_heights(
     options = PlanOptions.check(options)
     ctx = planning_context(env, alpha_deg, ctx)
     z = _zone(env, zone)
-    cs = ctx.covering_set(z, level, ctx.check_level(options.K, "K"), seed=options.seed)
+    cs = ctx.covering_set(z, level, ctx.check_level(options.K, "K"), **agp_kwargs(options))
     return _plan(ctx, cs, options)
 
 

@@ -40,7 +40,7 @@ from dicpp.io.results import RowStatus
 from dicpp.planning.grid import fmt_cost
 from dicpp.planning.options import Method
 from dicpp.report.charts import CHART_SIZE, save_figure
-from dicpp.report.data import alpha_label, configurations, fmt_seconds, heights_label
+from dicpp.report.data import alpha_label, configurations, fmt_seconds
 from dicpp.report.findings import Finding, check_findings
 from dicpp.report.stored import Stored, job_times
 from dicpp.report.tables import summary_frame
@@ -366,39 +366,42 @@ def _fit_line(label: str, rows: pd.DataFrame) -> str:
 
 def _lawn_section(inputs: BeyondInputs) -> list[str]:
     out = ["## 5. The survey grid a pilot would fly instead (`merge=lawnmower`)", ""]
-    rows = []
+    rows, blocked = [], []
     for env, a in _cfgs(inputs):
         lm = _job_rows(inputs.beyond, job_name(env, a, Method.lawnmower))
         if lm.empty:
             continue
         whole = job_best(_job_rows(inputs.thesis, job_name(env, a, Method.whole_map)))
-        ref = ("—" if whole is None else
-               f"{fmt_cost(float(whole['cost']))} ({_flight(whole)} s)")
-        for r in lm.sort_values("two_level").itertuples(index=False):
-            ok = str(r.status) == RowStatus.ok
-            rows.append([env, alpha_label(a), f"h{int(r.two_level)}",
-                         fmt_cost(float(r.cost)) if ok else "—",
-                         _flight(r._asdict()) if ok else "—",
-                         str(int(r.n_points)) if ok else "—",
-                         _pct(100.0 * float(r.coverage)) if ok else (str(r.message) or "—"),
-                         ref])
+        ref = "—" if whole is None else f"{_cost(whole)} ({_flight(whole['flight_s'])} s)"
+        ok = lm[lm["ok"]].sort_values("two_level")
+        for r in ok.itertuples(index=False):
+            rows.append([env, alpha_label(a), f"h{int(r.two_level)}", fmt_cost(float(r.cost)),
+                         _flight(r.flight_s), str(int(r.n_points)),
+                         _pct(100.0 * float(r.coverage)), ref])
+        levels = sorted(int(v) for v in lm.loc[~lm["ok"], "two_level"])
+        if levels:
+            blocked.append(f"{env} {alpha_label(a)}: " + ", ".join(f"h{v}" for v in levels))
     if not rows:
         return [*out, "Not run: no `merge=lawnmower` job in the beyond campaign.", ""]
     out += [
-        "The boustrophedon pattern of ground-station survey tools at each level where it is "
-        "collision-free, judged by the same sensing model: its length (cells), estimated "
-        "flight time, photos and the share of the ground cells it sees (cells under roofs "
-        "and in occlusion are missed), next to dicpp's whole-map tour, which sees every "
-        "cell:",
+        "The boustrophedon pattern of ground-station survey tools, lines and photos spaced "
+        "by the square inscribed in the camera's ground footprint, at each level where it "
+        "is collision-free (a level above the tallest obstacle is added to the map for "
+        "it), judged by the same sensing model: its length (cells), estimated flight time, "
+        "photos and the share of the ground cells it sees (cells under roofs and in "
+        "occlusion are missed), next to dicpp's whole-map tour, which sees every cell:",
         "",
         *_table(["Env", "α", "Level", "Length", "Flight (s)", "Photos", "Ground seen",
                  "dicpp whole map: cost (flight s)"], rows, "lll" + "r" * 5),
     ]
+    if blocked:
+        out += ["Levels where the sweep would hit an obstacle (no row): "
+                + "; ".join(blocked) + ".", ""]
     return out
 
 
-def _flight(r) -> str:
-    v = float(r["flight_s"]) if not isinstance(r, dict) else float(r["flight_s"])
+def _flight(seconds) -> str:
+    v = float(seconds)
     return "—" if not math.isfinite(v) else f"{v:.0f}"
 
 
@@ -420,12 +423,6 @@ def beyond_markdown(inputs: BeyondInputs, findings: Callable[[Stored], list[Find
         *_lawn_section(inputs),
     ]
     return "\n".join(lines).rstrip() + "\n"
-
-
-def heights_of(r: pd.Series, method: Method) -> str:
-    """The heights label of a best row (``Single h4 x h1,5``, ``h1,3`` for the whole map)."""
-    single = None if method in (Method.whole_map, Method.lawnmower) else int(r["single_level"])
-    return heights_label(single, int(r["two_level"]))
 
 
 # -- writing ------------------------------------------------------------------------------

@@ -63,7 +63,7 @@ def _label_point(mask: np.ndarray) -> tuple[float, float]:
     return j + 0.5, i + 0.5
 
 
-def draw_levels(env: Environment, fig: Figure | None = None) -> Figure:
+def draw_levels(env: Environment, fig: Figure | None = None, *, note: str = "") -> Figure:
     """Draw every level of ``env`` in a grid of panels, three to a row.
 
     Obstacles are black and free cells white; every zone of the division is
@@ -75,6 +75,8 @@ def draw_levels(env: Environment, fig: Figure | None = None) -> Figure:
     env : Environment
     fig : Figure, optional
         Drawn into when given (it should be empty); else a new `FIGSIZE` figure.
+    note : str
+        A second title line, e.g. how the division was found.
 
     Returns
     -------
@@ -94,10 +96,11 @@ def draw_levels(env: Environment, fig: Figure | None = None) -> Figure:
     handles = _legend_handles(env, zones)
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
     r, c = env.shape
-    fig.suptitle(
+    title = (
         f"Environment {env.name}: {r} x {c} cells of {env.cell_m:g} m, "
         f"{env.n_levels} levels (black = obstacle)"
     )
+    fig.suptitle(f"{title}\n{note}" if note else title)
     fig.subplots_adjust(left=0.04, right=0.98, top=0.90, bottom=0.08, wspace=0.15, hspace=0.25)
     return fig
 
@@ -147,8 +150,12 @@ def _legend_handles(env: Environment, zones) -> list[Line2D]:
     return handles
 
 
-def save_levels_figure(env: Environment, path: str | Path, *, dpi: float = 100) -> Path:
-    """Draw ``env`` with `draw_levels` and save it; the format follows the suffix.
+def save_levels_figure(
+    env: Environment, path: str | Path, *, dpi: float = 100, note: str = ""
+) -> Path:
+    """Draw ``env`` with `draw_levels` (``note`` as its second title line) and save it.
+
+    The format follows the suffix.
 
     The size is fixed (no tight bounding box): a PNG is `figure_pixels` ``(dpi)``.
     The file is written to a temporary name in the same folder, then renamed.
@@ -160,7 +167,7 @@ def save_levels_figure(env: Environment, path: str | Path, *, dpi: float = 100) 
     """
     path = Path(path)
     fmt = path.suffix.lower().lstrip(".")
-    fig = draw_levels(env)
+    fig = draw_levels(env, note=note)
     with atomic_file(path, "wb") as fh:
         fig.savefig(fh, format=fmt, dpi=dpi)
     return path

@@ -17,6 +17,12 @@ of the image; black = obstacle), and a ``map.yaml``::
       - {name: right, type: 2, rows: [0, 60], cols: [35, 70]}
     # ... or a label image: zones: zones.png, types: {0: 1, 1: 2}, names: {0: left}
     # (zones ordered by label value; a label without a name is called zone<label>)
+    # ... or `zones: auto`: the division is to be found (dicpp.planning.division)
+
+With ``zones: auto`` the map loads undivided (``Environment.division`` is None) and
+`zones_auto` says that its division is to be searched for, by
+`dicpp.planning.division.search_division`; the word ``auto`` is therefore never read
+as the name of a label image.
 
 Images may be 8-bit grey, grey+alpha, RGB, RGBA, palette or 1-bit PNGs. A pixel is
 an obstacle when its luminance (ITU-R 601-2 luma, as Pillow's ``convert("L")``
@@ -75,7 +81,18 @@ from dicpp.world.npz import load_npz, save_npz
 
 # save_npz, downsample and environment_equal lived here before the loader was split by
 # concept; they stay importable from this module for its callers.
-__all__ = ["load", "save", "save_npz", "downsample", "environment_equal"]
+__all__ = [
+    "AUTO_ZONES",
+    "load",
+    "save",
+    "save_npz",
+    "downsample",
+    "environment_equal",
+    "zones_auto",
+]
+
+#: The value of ``zones:`` in map.yaml that asks for an automatic division.
+AUTO_ZONES = "auto"
 
 _LEVEL_RE = re.compile(r"h(\d+)\.png")
 _MAP_FILE_RE = re.compile(r"(map\.yaml|zones\.png|h\d+\.png)")
@@ -147,6 +164,8 @@ def _load_folder(folder: Path, validate: bool, **overrides: Any) -> Environment:
     if yaml_path.exists():
         check_inside(folder, yaml_path, "map.yaml")
     data = read_map_yaml(yaml_path)
+    if data.get("zones") == AUTO_ZONES:  # undivided here; the division is searched above
+        data = {k: v for k, v in data.items() if k != "zones"}
     fields = parse_fields(data, folder.name, yaml_path, **overrides)
     level_paths = _level_paths(folder, len(fields.heights_m))
     shape = _level_shape(level_paths)
@@ -173,6 +192,39 @@ def _load_folder(folder: Path, validate: bool, **overrides: Any) -> Environment:
     )
     # the origin is the map's top-left corner, which downsampling leaves in place
     return env if fields.geo is None else env.replace(geo=fields.geo)
+
+
+def zones_auto(path: str | os.PathLike) -> bool:
+    """Whether the map at ``path`` says ``zones: auto`` (its division is to be found).
+
+    ``path`` is a map folder or its ``map.yaml`` (as for `load`); a ``.npz`` file holds
+    its zones, if any, as arrays, so it never asks for one.
+
+    Raises
+    ------
+    MapFormatError
+        When map.yaml is missing or not YAML (the message names it).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> folder = pathlib.Path(tempfile.mkdtemp()) / "m"
+    >>> save(Environment(np.zeros((2, 3, 3), bool), [0, 2]), folder)
+    >>> zones_auto(folder)
+    False
+    >>> data = yaml.safe_load((folder / "map.yaml").read_text())
+    >>> _ = (folder / "map.yaml").write_text(yaml.safe_dump({**data, "zones": "auto"}))
+    >>> zones_auto(folder), load(folder).division is None
+    (True, True)
+    """
+    p = Path(path)
+    if p.suffix.lower() == ".npz":
+        return False
+    folder = p.parent if p.name == "map.yaml" else p
+    yaml_path = folder / "map.yaml"
+    if yaml_path.exists():
+        check_inside(folder, yaml_path, "map.yaml")
+    return read_map_yaml(yaml_path).get("zones") == AUTO_ZONES
 
 
 def _level_paths(folder: Path, n_levels: int) -> list[Path]:
