@@ -42,11 +42,12 @@ maps: $(STAMP)
 	$(PY) -m dicpp.world build
 
 # The whole thesis campaign (24 jobs on two joblib workers), then the options beyond the
-# thesis (results/runs/beyond: re-optimised merges, the survey grid, the reduced and exact
-# Art Gallery covers, the pruned search; they share the thesis jobs' stage cache) and the
-# cover counts (results/beyond/), then the report from the stored results. Finished jobs
+# thesis (results/runs/beyond: re-optimised merges, the survey grid, the reduced Art
+# Gallery cover, the pruned search, the division searched for; they share the thesis
+# jobs' stage cache) and the cover counts (results/beyond/), then the report from the
+# stored results. Finished jobs
 # are skipped on a re-run (resume); `make report` alone rebuilds results/report/ in
-# seconds. The exact-TSP regime is separate (make reproduce-exact): it takes far longer.
+# seconds. The exact regimes are separate (make reproduce-exact): they take far longer.
 REPORT_ARGS = results/runs/thesis --out results/report --beyond results/runs/beyond \
 	$(if $(wildcard results/runs/thesis_exact),--exact results/runs/thesis_exact)
 
@@ -55,12 +56,16 @@ reproduce: $(STAMP)
 	$(PY) run.py -m campaign=beyond_merges
 	$(PY) run.py -m campaign=beyond_agp
 	$(PY) run.py -m campaign=beyond_pruned
+	$(PY) run.py -m campaign=beyond_division
 	$(PY) experiments/agp_gap.py
 	$(PY) -m dicpp.report $(REPORT_ARGS)
 
-# The thesis's regime: every TSP of Merge 1, Merge 2 and the whole map solved exactly
-# (tsp=exact), then the report again with its section on finding 3 under both regimes.
+# The exact regimes, for measurement: the Art Gallery cover as an integer programme
+# (campaign=beyond_agp_exact) and every TSP of Merge 1, Merge 2 and the whole map solved
+# to proven optimality (campaign=thesis_exact, the thesis's own regime), then the report
+# again. Far longer than make reproduce (the README says how long).
 reproduce-exact: $(STAMP)
+	$(PY) run.py -m campaign=beyond_agp_exact
 	$(PY) run.py -m campaign=thesis_exact
 	$(PY) -m dicpp.report $(REPORT_ARGS)
 

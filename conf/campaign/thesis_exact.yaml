@@ -13,6 +13,6 @@ defaults:
 hydra:
   sweeper:
     params:
+      fov: "'85','60'"   # first, so that the quick 85 deg jobs finish before the long ones
       merge: "'1','2',whole_map"
       env: A,B,C
-      fov: "'60','85'"

@@ -5,9 +5,9 @@ defaults:
 
 job:
   # <job> = dicpp.campaign.config.job_name: {env}-fov{alpha}-{method} and a suffix for
-  # each non-default pair selection, K, P, TSP setting, Art Gallery method, pruning and seed (the same function as
+  # each non-default pair selection, K, P, TSP setting, Art Gallery method, pruning, automatic division and seed (the same function as
   # JobConfig.job_name, so the folder and the rows' `job` column agree).
-  name: ${dicpp_job:${env.name},${fov.alpha_deg},${merge.method},${heights.single},${heights.two},${seed},${heights.K},${perception},${tsp.method},${tsp.time_limit},${agp.method},${agp.node_limit},${heights.prune}}
+  name: ${dicpp_job:${env.name},${fov.alpha_deg},${merge.method},${heights.single},${heights.two},${seed},${heights.K},${perception},${tsp.method},${tsp.time_limit},${agp.method},${agp.node_limit},${heights.prune},${env.division}}
 
 run:
   dir: ${paths.runs_dir}/${campaign.name}/${hydra.job.name}

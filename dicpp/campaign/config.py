@@ -44,6 +44,7 @@ from dicpp.world.georef import GeoOrigin, override_origin
 __all__ = [
     "AgpConfig",
     "BUILTIN_ENVS",
+    "DIVISIONS",
     "CampaignConfig",
     "EnvConfig",
     "FlightConfig",
@@ -63,6 +64,9 @@ __all__ = [
 ]
 
 BUILTIN_ENVS = ("A", "B", "C")
+
+#: The values of ``env.division``: the map's own division, or one searched for.
+DIVISIONS = ("manual", "auto")
 
 
 @dataclass
@@ -85,11 +89,15 @@ class EnvConfig:
 
     ``name`` labels the results; for a custom map it defaults to the folder's name.
     ``geo`` overrides the map's geodetic origin (``env.geo.lat=... env.geo.lon=...``).
+    ``division``: ``manual`` (the map's own division) or ``auto`` (the division is
+    searched for, `dicpp.planning.division.search_division`; a map whose map.yaml says
+    ``zones: auto`` is searched either way).
     """
 
     name: str = "B"
     path: str | None = None
     geo: GeoConfig = field(default_factory=GeoConfig)
+    division: str = "manual"
 
 
 @dataclass
@@ -219,7 +227,7 @@ class JobConfig:
             self.env.name, self.fov.alpha_deg, self.merge.method, h.single, h.two,
             seed=self.seed, K=h.K, perception=self.perception, tsp_method=t.method,
             time_limit=t.time_limit, agp=self.agp.method, agp_node_limit=self.agp.node_limit,
-            prune=h.prune,
+            prune=h.prune, division=self.env.division,
         )
 
     def plan_options(self) -> PlanOptions:
@@ -281,6 +289,16 @@ class JobConfig:
             )
         if e.path is not None and not os.path.exists(e.path):
             raise ConfigError(f"env.path: {e.path!r} does not exist")
+        if e.division not in DIVISIONS:
+            raise ConfigError(f"env.division: must be one of {', '.join(DIVISIONS)}, "
+                              f"got {e.division!r}")  # fmt: skip
+        merging = {m.value for m in Method if m.merges}
+        if e.division == "auto" and str(self.merge.method) not in merging:
+            raise ConfigError(f"env.division: auto divides the map for a merge of zone tours, "
+                              f"not for merge.method {self.merge.method}")  # fmt: skip
+        if e.division == "auto" and (self.heights.single, self.heights.two) != (None, None):
+            raise ConfigError("env.division: auto plans every height combination of the "
+                              "division it finds; leave heights.single and heights.two unset")
 
     def _check_numbers(self) -> None:
         """Angle, levels, time limit, seed and P in range (written so nan and inf fail)."""
@@ -309,7 +327,7 @@ def _num(x) -> str:
 #: The values `job_name` leaves out of the name (the configuration defaults).
 NAME_DEFAULTS = {
     "seed": 0, "K": 1, "perception": 0.0, "tsp_method": "auto", "time_limit": None,
-    "agp": "greedy", "agp_node_limit": 10_000, "prune": False,
+    "agp": "greedy", "agp_node_limit": 10_000, "prune": False, "division": "manual",
 }  # fmt: skip
 
 
@@ -327,6 +345,7 @@ def job_name(
     agp="greedy",
     agp_node_limit=10_000,
     prune=False,
+    division="manual",
 ) -> str:
     """Folder name of a job: ``{env}-fov{alpha:g}-{method}`` and a suffix per non-default.
 
@@ -334,7 +353,7 @@ def job_name(
     which have no type-1 zone), ``-t{two}``,
     ``-K{K}``, ``-P{perception}``, ``-tsp_{tsp_method}``, ``-tl{time_limit}``,
     ``-agp_{agp}``, ``-nl{agp_node_limit}`` (``exact`` only), ``-pruned``,
-    ``-seed{seed}``; a value equal to its default in
+    ``-{division}`` (``-auto``), ``-seed{seed}``; a value equal to its default in
     `NAME_DEFAULTS` adds nothing. So two jobs of one map name, campaign and field of
     view that compute different things do not share a folder. The arguments after
     ``two`` may be given positionally, as the ``dicpp_job`` resolver of conf/ does.
@@ -347,6 +366,8 @@ def job_name(
     'B-fov85-merge2-K2-P0.5-tl5-seed1'
     >>> job_name("C", 60.0, "tsp_union", agp="exact", agp_node_limit=500, prune=True)
     'C-fov60-tsp_union-agp_exact-nl500-pruned'
+    >>> job_name("A", 85.0, "merge2", division="auto")
+    'A-fov85-merge2-auto'
     """
     name = f"{env}-fov{float(alpha_deg):g}-{_plain(method)}"
     if single is not None and _plain(method) not in ("whole_map", "lawnmower"):
@@ -367,6 +388,8 @@ def job_name(
             name += f"-nl{int(agp_node_limit)}"
     if str(prune).lower() == "true":  # the conf/ resolver passes its arguments as text
         name += "-pruned"
+    if str(division) != NAME_DEFAULTS["division"]:
+        name += f"-{division}"
     if int(seed) != NAME_DEFAULTS["seed"]:
         name += f"-seed{int(seed)}"
     return name
@@ -413,5 +436,7 @@ def config_hash(cfg: JobConfig) -> str:
         d.pop("agp")
     if not d["heights"]["prune"]:
         d["heights"].pop("prune")
+    if d["env"]["division"] == "manual":
+        d["env"].pop("division")
     text = json.dumps(d, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]

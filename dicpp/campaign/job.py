@@ -77,7 +77,7 @@ from dicpp.campaign.cache import StageCache, env_hash, gurobi_used
 from dicpp.campaign.config import JobConfig, config_dict, config_hash
 from dicpp.campaign.export import check_export, export_job, job_geo
 from dicpp.campaign.joblog import recording, silenced
-from dicpp.campaign.planned import JobSpec, Planned, plan_job, validate_cells
+from dicpp.campaign.planned import JobSpec, Planned, auto_division, plan_job, validate_cells
 from dicpp.campaign.provenance import code_version
 from dicpp.campaign.rows import RowMaker, cell_label, grid_table
 from dicpp.campaign.store import read_done, up_to_date
@@ -170,6 +170,8 @@ class JobOutcome:
             row = self.rows[self.rows["row_key"] == best[0]].iloc[0]
             cell = cell_label(int(row["single_level"]), int(row["two_level"]), self.K,
                               sweep=str(row["method"]) == Method.lawnmower)  # fmt: skip
+            if int(row["n_zones"]) > 2:  # a division searched for: its zones' levels
+                cell = f"levels {row['zone_levels']} of {row['division']}"
             where = f"best {best[1]:.2f} at {cell}"
         c = self.counts()
         state = "skipped (up to date)" if self.status == JobStatus.skipped else (
@@ -253,11 +255,12 @@ def _check(cfg: JobConfig, out_dir: Path) -> JobSpec:
         if v is not None:
             check_level(v, env.n_levels, f"heights.{name} (map {env.name!r})", ConfigError)
     method = cfg.merge.method
-    if method.merges and (env.division is None or len(env.division) != 2):
+    if method.merges and not auto_division(cfg) and (env.division is None
+                                                     or len(env.division) != 2):
         n = 0 if env.division is None else len(env.division)
         raise ConfigError(
             f"merge.method: {method} needs a map divided into two zones, {env.name!r} has "
-            f"{n}; use merge=whole_map"
+            f"{n}; use merge=whole_map or env.division=auto"
         )
     chash = config_hash(cfg)
     files = {"rows": ROWS_FILE, "waypoints": WAYPOINTS_FILE, "mcap": MCAP_FILE, "done": DONE_FILE}
@@ -297,6 +300,8 @@ def _write(job: JobSpec, planned: Planned, maker: RowMaker, rows, lines, table: 
     env, paths = planned.env.replace(geo=job_geo(job.cfg.env.geo, job.env)), job.paths
     paths["done"].unlink(missing_ok=True)
     write_rows(rows, paths["rows"])
+    if planned.write_files is not None:  # the division search's table and map, if any
+        planned.write_files(job.out_dir)
     write_waypoints(
         [tour_waypoints_frame(env, t, k) for k, t in maker.tours.items()], paths["waypoints"]
     )

@@ -7,28 +7,60 @@ grid (`dicpp.planning.lawnmower`) -- and returns the planned map and one
 `dicpp.campaign.rows.Cell` per (single level, two-heights pair) with the stage seconds;
 `validate_cells` checks every cell's tour against the occupancy grid.
 `dicpp.campaign.job` runs these steps between its checks and its writes.
+
+A merging job on a map whose division is to be found (``env.division=auto``, or
+``zones: auto`` in map.yaml: `auto_division`) first searches for it
+(`dicpp.planning.division.search_division`, with `AUTO_SEARCH`, over the coverage sets
+of the stage cache), then stores the best division's every height combination as its
+cells (`dicpp.campaign.rows`, "Divisions into k zones"), and beside the rows the
+search's files (`DIVISION_FILES`, each written atomically by `write_division`): the
+runner-up table ``division.md``, its data ``division.json`` and the map with the
+division found, a map folder ``division_map/`` (`dicpp.world.save`; ``zones.png`` when a
+zone is not a rectangle) that `dicpp.world.load` reads back.
 """
 
 from __future__ import annotations
 
+import itertools
+import json
 import logging
+import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from dicpp.campaign.cache import StageCache
+from dicpp._atomic import write_text_atomic
+from dicpp.campaign.cache import CachedContext, StageCache
 from dicpp.campaign.config import JobConfig
-from dicpp.campaign.rows import WHOLE_MAP, Cell, pruned_cells
-from dicpp.errors import DicppError
-from dicpp.planning.configuration import plan_configuration
+from dicpp.campaign.rows import WHOLE_MAP, Cell, axis_roles, pruned_cells
+from dicpp.errors import DicppError, MapFormatError
+from dicpp.planning.configuration import ConfigurationResult, plan_configuration
+from dicpp.planning.division import DivisionSearch, search_division
 from dicpp.planning.lawnmower import plan_sweep, survey_environment
 from dicpp.planning.options import Method, PlanOptions, Stage
-from dicpp.planning.pruning import BOUND_KEY, prune_configuration, prune_whole_map
+from dicpp.planning.pruning import BOUND_KEY, PairStatus, prune_configuration, prune_whole_map
 from dicpp.planning.tour import validate
 from dicpp.world.environment import Environment
+from dicpp.world.mapfolder import save, zones_auto
 
-__all__ = ["JobSpec", "Planned", "plan_job", "validate_cells"]
+__all__ = [
+    "AUTO_SEARCH", "DIVISION_FILES", "SCORE_KEY", "JobSpec", "Planned", "auto_division",
+    "division_record", "plan_job", "validate_cells", "write_division",
+]  # fmt: skip
+
+#: `search_division`'s settings in a campaign job: the search is the same for every
+#: merge method; two full plans (not three) keep a job on a thesis map at 60 deg to a few
+#: minutes on two cores (a pruned four-zone plan takes about a minute with Merge 2, two
+#: with the TSP over the union).
+AUTO_SEARCH = {"n_full": 2, "max_zones": 4, "beam": 3, "stride": 5}
+
+#: The files a job with a division searched for writes beside its rows.
+DIVISION_FILES = {"table": "division.md", "record": "division.json", "map": "division_map"}
+
+#: The stage-seconds key of the division search's scoring of every candidate.
+SCORE_KEY = "division_score"
 
 logger = logging.getLogger("dicpp.campaign.job")  # one logger for a job's lines
 
@@ -61,6 +93,20 @@ class Planned:
     env: Environment  # the planned map (the cached stage's copy)
     cells: list[Cell]
     stage_seconds: dict[str, float]
+    # the step's own files, written into the job folder with the rows (None: none)
+    write_files: Callable[[Path], None] | None = None
+
+
+def auto_division(cfg: JobConfig) -> bool:
+    """Whether the job's division is searched for: ``env.division=auto`` or ``zones: auto``."""
+    if cfg.env.division == "auto":
+        return True
+    if cfg.env.path is None:
+        return False
+    try:
+        return zones_auto(cfg.env.path)
+    except MapFormatError:  # no map.yaml to ask (the loader reports what is wrong with it)
+        return False
 
 
 def _whole_map(job: JobSpec, stages: StageCache) -> Planned:
@@ -130,12 +176,107 @@ def _lawnmower(job: JobSpec, stages: StageCache) -> Planned:
     return Planned(env, cells, seconds)
 
 
+def _axis_levels(res: ConfigurationResult, axis: int) -> list[int]:
+    return [p if res.zone_types[axis] == 1 else p[0] for p in res.options(axis)]
+
+
+def _search_cells(found: DivisionSearch) -> list[Cell]:
+    """Every height combination of the best division as a cell (`dicpp.campaign.rows`)."""
+    best, env = found.best, found.env
+    types = {z.name: z.type for z in env.division}
+    order = [z.name for z in env.division]
+    roles = axis_roles([types[a] for a in best.axes])
+    name, res, cells = best.scored.candidate.name, best.result, []
+
+    def cell(key, tour, plans, pruned=None) -> Cell:
+        at = dict(zip(best.axes, key, strict=True))
+        first = [plans[r] for r in roles] if plans else []
+        rest = [p for n, p in enumerate(plans) if n not in roles]
+        return Cell(int(key[roles[0]]), int(key[roles[1]]), tour, (*first, *rest), True,
+                    pruned=pruned, zone_levels=tuple(int(at[z]) for z in order),
+                    division=name, roles=roles if pruned is not None else (0, 1))  # fmt: skip
+
+    if isinstance(res, ConfigurationResult):
+        axes = [_axis_levels(res, a) for a in range(len(res.zones))]
+        for key in itertools.product(*axes):
+            plans = tuple(res.zone_plans[z][lv] for z, lv in zip(res.zones, key, strict=True))
+            cells.append(cell(key, res.tours.get(key), plans))
+    else:
+        for key, o in res.pairs.items():
+            cells.append(cell(key, o.tour, o.plans,
+                              o if o.status is PairStatus.pruned else None))  # fmt: skip
+    return cells
+
+
+def division_record(found: DivisionSearch) -> dict:
+    """The ``division.json`` of a search: the division found, its best cell and the plans."""
+    best = found.best
+
+    def num(x: float) -> float | None:
+        return float(x) if math.isfinite(x) else None
+
+    def levels(p) -> dict[str, int] | None:
+        return None if p.key is None else dict(zip(p.axes, map(int, p.key), strict=True))
+
+    def planned(p) -> dict:
+        c = p.scored.candidate
+        return {"candidate": c.name, "rule": str(c.rule), "n_zones": c.k,
+                "score": num(p.scored.score), "cost": num(p.cost), "search": str(p.search),
+                "levels": levels(p)}  # fmt: skip
+
+    return {
+        "division": best.scored.candidate.name, "rule": str(best.scored.candidate.rule),
+        "merge": str(found.merge), "alpha_deg": found.alpha_deg, "cost": num(best.cost),
+        "zones": [{"name": z.name, "type": int(z.type), "cells": int(z.mask.sum()),
+                   "level": levels(best)[z.name]}
+                  for z in found.division],
+        "search": str(best.search), "settings": dict(AUTO_SEARCH),
+        "n_scored": len(found.scores), "whole_map_score": num(found.whole_map.score),
+        "planned": [planned(p) for p in found.planned], "seconds": dict(found.seconds),
+    }  # fmt: skip
+
+
+def write_division(found: DivisionSearch, out_dir: Path) -> None:
+    """`DIVISION_FILES` of ``found`` into ``out_dir``, each atomically."""
+    title = (f"# Division of {found.env.name} at {found.alpha_deg:g} deg, {found.merge}: "
+             f"{found.best.scored.candidate.name}\n\n")  # fmt: skip
+    write_text_atomic(out_dir / DIVISION_FILES["table"], title + found.markdown() + "\n")
+    text = json.dumps(division_record(found), indent=2) + "\n"
+    write_text_atomic(out_dir / DIVISION_FILES["record"], text)
+    save(found.env, out_dir / DIVISION_FILES["map"])
+
+
+def _auto(job: JobSpec, stages: StageCache) -> Planned:
+    """The division searched for (module docstring), its every height combination a cell."""
+    logger.info("searching for a division of %s at %g deg for %s (%s)", job.env.name,
+                job.alpha, job.method, ", ".join(f"{k}={v}" for k, v in AUTO_SEARCH.items()))
+    ctx = CachedContext(job.env, job.alpha, stages)  # coverage sets from the stage cache
+    found = search_division(job.env, job.alpha, job.method, options=job.options, ctx=ctx,
+                            **AUTO_SEARCH)  # fmt: skip
+    stages.cold.update(s.value for s in Stage if s is not Stage.sensing)  # never cached alone
+    logger.info("division found: %s (%d zones), merged cost %.4f; %d candidates scored, "
+                "%d planned", found.best.scored.candidate.name, len(found.division),
+                found.cost, len(found.scores), len(found.planned))  # fmt: skip
+    seconds = {s.value: 0.0 for s in Stage}
+    seconds[Stage.sensing.value] = float(found.seconds["sensing"])
+    for p in found.planned:  # every full plan's stages, their shared sensing counted once
+        for s in Stage:
+            if s is not Stage.sensing:
+                seconds[s.value] += float(p.seconds.get(s.value, 0.0))
+        seconds[BOUND_KEY] = seconds.get(BOUND_KEY, 0.0) + float(p.seconds.get(BOUND_KEY, 0.0))
+    seconds[SCORE_KEY] = float(found.seconds["score"])
+    env = found.env.replace(name=job.env.name)
+    return Planned(env, _search_cells(found), seconds, lambda out: write_division(found, out))
+
+
 def plan_job(job: JobSpec, stages: StageCache) -> Planned:
     logger.info(
         "planning %s at %g deg, %s, cache %s", job.env.name, job.alpha, job.method, stages.path
     )
     if job.method is Method.lawnmower:
         return _lawnmower(job, stages)
+    if job.method.merges and auto_division(job.cfg):
+        return _auto(job, stages)
     return _merges(job, stages) if job.method.merges else _whole_map(job, stages)
 
 

@@ -9,6 +9,20 @@ thesis grid (`dicpp.planning.grid.ThesisGrid`), with the pair labels of the
 job's fixed level K. Every ``ok`` row carries its tour's estimated flight time
 (``flight_s``, `dicpp.planning.flight`, with the job's ``flight`` speeds and hold).
 
+Divisions into k zones
+----------------------
+A job whose division was searched for (``env.division=auto``, `dicpp.campaign.planned`)
+may plan k = 2 .. 4 zones. Every row names its division (``division``), its number of
+zones (``n_zones``) and the level h of each zone in the division's order
+(``zone_levels``). ``single_level`` and ``two_level`` keep the thesis grid's meaning
+for two zones: the level of the first axis of the plan (type-1 zones come first, as
+`dicpp.planning.configuration.ConfigurationResult.zones` orders them) and of the
+first type-2 axis after it (the last axis when no other zone is type 2);
+``n_points_zone1`` / ``n_points_zone2`` count the points of those two zones. For
+k > 2 these no longer tell rows apart, so the row key ends with the zone levels
+(`RowMaker.key`), and `grid_table` lists the best height combinations instead of
+the grid.
+
 Examples
 --------
 >>> cell_label(4, 5), cell_label(-1, 1), cell_label(3, 3, K=2)
@@ -34,12 +48,15 @@ from dicpp.planning.zones import ZonePlan
 from dicpp.world.environment import Environment
 
 __all__ = [
-    "CLOCK_NOTE", "SWEEP_LABEL", "WHOLE_MAP", "Cell", "RowMaker", "cell_label", "grid_table",
-    "pruned_cells", "row_label",
+    "CLOCK_NOTE", "SWEEP_LABEL", "TOP_COMBINATIONS", "WHOLE_MAP", "Cell", "RowMaker",
+    "axis_roles", "cell_label", "combination_table", "grid_table", "pruned_cells", "row_label",
 ]  # fmt: skip
 
 #: The ``single_level`` of the whole-map baseline's rows (it has no type-1 zone).
 WHOLE_MAP = -1
+
+#: Height combinations `combination_table` lists (the best ones).
+TOP_COMBINATIONS = 10
 
 #: The message of a row whose tour a TSP safety-net clock (``tsp.time_limit``) decided.
 CLOCK_NOTE = (
@@ -70,6 +87,14 @@ class Cell:
     pruned : PairOutcome, optional
         Set when a pruned search (``heights.prune``, `dicpp.planning.pruning`) skipped
         the cell: its bound, the best cost it could not beat, its covering points.
+    zone_levels : tuple of int, optional
+        The level h of every zone in the division's order, for a division searched for
+        (module docstring); None: the thesis layout, from ``single`` and ``two``.
+    division : str
+        The name of a division searched for ("" for the map's own, or none).
+    roles : (int, int)
+        Where ``pruned.n_points`` holds the zones of ``single`` and ``two`` (``plans``
+        is ordered so that they come first).
     """
 
     single: int
@@ -79,6 +104,9 @@ class Cell:
     merged: bool
     coverage: float | None = None
     pruned: PairOutcome | None = None
+    zone_levels: tuple[int, ...] | None = None
+    division: str = ""
+    roles: tuple[int, int] = (0, 1)
 
 
 def pruned_cells(res: PrunedResult, keys, *, merged: bool) -> list[Cell]:
@@ -93,6 +121,16 @@ def pruned_cells(res: PrunedResult, keys, *, merged: bool) -> list[Cell]:
         skipped = o if o.status is PairStatus.pruned else None
         cells.append(Cell(int(single), int(two), o.tour, o.plans, merged, pruned=skipped))
     return cells
+
+
+def axis_roles(types: Sequence[int]) -> tuple[int, int]:
+    """The axes whose levels are ``single_level`` and ``two_level`` (module docstring).
+
+    >>> axis_roles((1, 2)), axis_roles((1, 1, 2, 2)), axis_roles((1, 1)), axis_roles((2, 2))
+    ((0, 1), (0, 2), (0, 1), (0, 1))
+    """
+    later = [n for n, t in enumerate(types) if n > 0 and int(t) == 2]
+    return 0, (later[0] if later else len(types) - 1)
 
 
 #: The grid's row label of the survey sweep (`Method.lawnmower`), whose columns are levels.
@@ -168,7 +206,7 @@ class RowMaker:
         self.tours: dict[str, Tour] = {}
         self.rows: list[dict] = []
 
-    def key(self, single: int, two: int) -> str:
+    def key(self, single: int, two: int, zone_levels: Sequence[int] | None = None) -> str:
         """The row key: ``env|alpha|method|single|two|seed``, then ``|<options>`` if any.
 
         ``<options>`` is the job name's suffix (`dicpp.campaign.config.job_name`) for the
@@ -176,6 +214,7 @@ class RowMaker:
         ``agp_exact-pruned``: jobs of one map, FOV and method that compute different
         things (one campaign may hold several) never share a key, while a job that only
         selects pairs (``heights.single``/``two``) keys its rows as the full grid does.
+        ``zone_levels`` (more than two zones) ends the key: ``...|auto|5,4,2``.
         """
         cfg, h, t = self.cfg, self.cfg.heights, self.cfg.tsp
         method, alpha = cfg.merge.method.value, float(cfg.fov.alpha_deg)
@@ -183,19 +222,40 @@ class RowMaker:
         name = job_name(
             cfg.env.name, alpha, method, K=h.K, perception=cfg.perception,
             tsp_method=t.method, time_limit=t.time_limit, agp=cfg.agp.method,
-            agp_node_limit=cfg.agp.node_limit, prune=h.prune,
+            agp_node_limit=cfg.agp.node_limit, prune=h.prune, division=cfg.env.division,
         )  # fmt: skip
         options = name[len(job_name(cfg.env.name, alpha, method)):].lstrip("-")
-        return f"{key}|{options}" if options else key
+        key = f"{key}|{options}" if options else key
+        if zone_levels is not None and len(zone_levels) > 2:
+            key += "|" + ",".join(str(int(v)) for v in zone_levels)
+        return key
+
+    def _zones(self, cell: Cell) -> dict:
+        """The ``n_zones``, ``zone_levels`` and ``division`` columns of ``cell``."""
+        if cell.zone_levels is not None:
+            levels = [int(v) for v in cell.zone_levels]
+        elif not cell.merged:
+            levels = [int(cell.two)]
+        else:  # the map's own two zones: the type-1 zone has ``single``, the other ``two``
+            div = self.env.division
+            types = [] if div is None else [z.type for z in div]
+            levels = [int(cell.single), int(cell.two)]
+            if sorted(types) == [1, 2] and types[0] == 2:
+                levels.reverse()
+        name = cell.division or ("manual" if cell.merged else "none")
+        return {"n_zones": len(levels), "zone_levels": ",".join(map(str, levels)),
+                "division": name}  # fmt: skip
 
     def add(self, cell: Cell, error: str | None = None) -> None:
         """One row for ``cell``; ``error`` is why its tour failed validation (None: passed)."""
-        key = self.key(cell.single, cell.two)
+        key = self.key(cell.single, cell.two, cell.zone_levels)
         merged = cell.merged
         stages = [s.value for s in Stage if s.value in self.cold or (merged and s is Stage.merge)]
         n_zone = [p.tour.n_points if p.feasible else -1 for p in cell.plans]
         if cell.pruned is not None:
             n_zone = list(cell.pruned.n_points)  # what its tour would visit, zone by zone
+            if cell.zone_levels is not None:  # k zones: those of single and two
+                n_zone = [n_zone[r] for r in cell.roles]
         n_zone = n_zone if cell.merged else [-1, -1]
         row = {
             "row_key": key,
@@ -204,6 +264,7 @@ class RowMaker:
             "two_level": int(cell.two),
             "n_points_zone1": int(n_zone[0]),
             "n_points_zone2": int(n_zone[1]),
+            **self._zones(cell),
             "cold_stages": ",".join(stages),
         }
         if cell.pruned is not None:
@@ -291,6 +352,8 @@ def grid_table(
     >>> print(grid_table(df, K=2).splitlines()[0])
                  h1,2      h2
     """
+    if "n_zones" in rows and len(rows) and int(rows["n_zones"].max()) > 2:
+        return combination_table(rows, title)
     if sweep is None:
         methods = rows["method"] if "method" in rows else pd.Series([], dtype=object)
         sweep = len(methods) > 0 and bool((methods == Method.lawnmower).all())
@@ -317,3 +380,44 @@ def grid_table(
     text = grid.text(digits=2)
     return f"{title}\n{text}" if title else text
 
+
+
+def combination_table(rows: pd.DataFrame, title: str = "", top: int = TOP_COMBINATIONS) -> str:
+    """The ``top`` best height combinations of a job over k zones, then what the others were.
+
+    One line per ``ok`` row, cheapest first (ties: the lower levels): its rank, the level
+    h of each zone in the division's order (``zone_levels``) and its cost, ``*`` the
+    minimum; a last line counts the rows not listed by status.
+
+    Examples
+    --------
+    >>> df = pd.DataFrame({"zone_levels": ["1,1,1", "2,1,1", "1,2,1"], "division": "d",
+    ...                    "n_zones": 3, "cost": [9.0, 7.5, float("nan")],
+    ...                    "status": ["ok", "ok", "pruned"]})
+    >>> print(combination_table(df, top=1))
+    division d (3 zones), levels h per zone
+     rank  levels      cost
+        1  2,1,1       7.50*
+    not listed: 1 ok, 1 pruned
+    """
+    ok = rows[rows["status"] == RowStatus.ok].copy()
+    ok["_levels"] = [tuple(int(v) for v in str(z).split(",")) for z in ok["zone_levels"]]
+    ok = ok.sort_values(["cost", "_levels"], kind="stable")
+    names = sorted({str(d) for d in rows["division"]})
+    zones = sorted({int(n) for n in rows["n_zones"]})
+    width = max([len("levels"), *(len(str(z)) for z in ok["zone_levels"])])
+    lines = [f"division {', '.join(names)} ({'/'.join(map(str, zones))} zones), levels h per zone",
+             f" rank  {'levels':<{width}}  {'cost':>8}"]  # fmt: skip
+    for n, (levels, cost) in enumerate(zip(ok["zone_levels"], ok["cost"], strict=True)):
+        if n >= top:
+            break
+        lines.append(f" {n + 1:>4}  {levels:<{width}}  {float(cost):>8.2f}{'*' if n == 0 else ''}")
+    rest = {"ok": max(len(ok) - top, 0)}
+    for status in rows["status"]:
+        if status != RowStatus.ok:
+            rest[str(status)] = rest.get(str(status), 0) + 1
+    counts = [f"{v} {k}" for k, v in rest.items() if v]
+    if counts:
+        lines.append("not listed: " + ", ".join(counts))
+    text = "\n".join(lines)
+    return f"{title}\n{text}" if title else text

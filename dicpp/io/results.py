@@ -81,7 +81,12 @@ DONE_FILE = "done.json"
 # takeoff and landing at the depot, the job's speeds and hold per photo; NaN without
 # a tour). ``coverage`` is the share of the map's required ground cells the tour sees
 # (1 for every tour that passed validation; below 1 only for the survey-grid baseline,
-# which does not aim at full coverage; NaN without a tour).
+# which does not aim at full coverage; NaN without a tour). ``n_zones`` is the number of
+# zones the tour was planned over (1 for the whole map and the survey grid, 2 for the
+# thesis's divisions), ``zone_levels`` the level h of each zone in the division's zone
+# order, comma-separated ("5,4,2"; a whole-map row's one level), and ``division`` names
+# the division: "manual" (the map's own), "none" (undivided) or the name of the
+# candidate an automatic search chose (`dicpp.world.division_candidates`).
 ROW_SCHEMA: dict[str, str] = {
     "row_key": "str",
     "campaign": "str",
@@ -100,6 +105,9 @@ ROW_SCHEMA: dict[str, str] = {
     "n_points": "int64",
     "n_points_zone1": "int64",
     "n_points_zone2": "int64",
+    "n_zones": "int64",
+    "zone_levels": "str",
+    "division": "str",
     **{f"sec_{stage}": "float64" for stage in Stage},
     "sec_total": "float64",
     "cold_stages": "str",

@@ -70,6 +70,7 @@ from dicpp.planning.context import PlanningContext, planning_context
 from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, merge_method
 from dicpp.planning.pruning import PrunedResult, prune_configuration
 from dicpp.planning.tour import Tour
+from dicpp.planning.zones import agp_kwargs
 from dicpp.world.division_candidates import (
     Candidate,
     CandidateRule,
@@ -272,11 +273,10 @@ def _zone_score(ctx: PlanningContext, zone: Zone, levels, options: PlanOptions):
     depot = _xyz(ctx.env, [(0, *ctx.env.depot)])
     best = None
     for lv in levels:
-        cs = ctx.covering_set(zone, lv, None if zone.type == 1 else K, seed=options.seed)
+        cs = ctx.covering_set(zone, lv, None if zone.type == 1 else K, **agp_kwargs(options))
         if len(cs.uncovered):
             continue
-        xyz = _xyz(ctx.env, cs.points)
-        p = options.perception * len(xyz)
+        xyz, p = _xyz(ctx.env, cs.points), options.perception * len(cs.points)
         tree = _mst(xyz) + p
         if best is None or tree < best[0].tree:
             bound = _mst(np.concatenate([depot, xyz])) + p

@@ -35,12 +35,11 @@ Examples
 from __future__ import annotations
 
 import math
-import os
-import sys
 
 import numpy as np
 import scipy.sparse as sp
 
+from dicpp._highspy import new_highs
 from dicpp.errors import CoverInputError
 from dicpp.tsp import gurobi_available
 
@@ -58,7 +57,6 @@ __all__ = [
 DOMINANCE_BUDGET = 30_000_000
 
 _gurobi_refused_at: int | None = None  # smallest model size the licence refused
-_banner_silenced = False
 
 
 class CoverSolve:
@@ -192,36 +190,7 @@ def _check_start(start, n: int, name: str = "start") -> np.ndarray:
     return a.astype(np.int64)
 
 
-def _new_highs(node_limit: int, seed: int):
-    """A silent one-thread ``highspy.Highs`` with a node limit.
 
-    HiGHS prints a banner from C on its first construction in a process, before any
-    option can be set, so stdout's descriptor points at /dev/null for that one; its
-    task scheduler is shared per process and rebuilt here for one thread (a solve with
-    another thread count would refuse to run), as the TSP engine does.
-    """
-    global _banner_silenced
-    import highspy
-
-    if _banner_silenced:
-        h = highspy.Highs()
-    else:
-        sys.stdout.flush()
-        saved, devnull = os.dup(1), os.open(os.devnull, os.O_WRONLY)
-        try:
-            os.dup2(devnull, 1)
-            h = highspy.Highs()
-        finally:
-            os.dup2(saved, 1)
-            os.close(saved)
-            os.close(devnull)
-        _banner_silenced = True
-    h.setOptionValue("output_flag", False)
-    h.setOptionValue("threads", 1)
-    h.setOptionValue("random_seed", int(seed) % 2_147_483_647)
-    h.setOptionValue("mip_max_nodes", int(node_limit))
-    highspy.Highs.resetGlobalScheduler(True)
-    return h
 
 
 def _highs_model(B: sp.csr_matrix, integer: bool):
@@ -247,7 +216,8 @@ def _solve_highs(B, x0, node_limit: int, seed: int):
     """(x, dual bound, nodes, status words) of the 0/1 programme with HiGHS."""
     import highspy
 
-    h = _new_highs(node_limit, seed)
+    h = new_highs(seed)
+    h.setOptionValue("mip_max_nodes", int(node_limit))
     h.passModel(_highs_model(B, integer=True))
     sol = highspy.HighsSolution()
     sol.col_value = x0
@@ -448,7 +418,8 @@ def lp_relaxation(csr: sp.csr_matrix, tgt: np.ndarray, cand: np.ndarray) -> floa
     if B.shape[1] == 0:
         return 0.0
     B, _, _ = _presolve(B, rows, cols, np.arange(csr.shape[0]))
-    h = _new_highs(1, 0)
+    h = new_highs()
+    h.setOptionValue("mip_max_nodes", 1)
     h.passModel(_highs_model(B, integer=False))
     h.run()
     return float(h.getInfo().objective_function_value)

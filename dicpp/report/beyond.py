@@ -16,7 +16,9 @@ methods and the whole-map baseline:
    both regimes, and the TSP seconds against the number of points;
 5. the survey grid a ground-station tool draws (``merge=lawnmower``): its length,
    flight time and the share of the ground it sees, next to dicpp's full-coverage
-   tours.
+   tours;
+6. the division searched for (``env.division=auto``, `dicpp.report.division`) against
+   the hand-drawn one and the undivided map.
 
 A job is found by its name (`dicpp.campaign.config.job_name` of its settings), so
 one campaign folder may hold every variant. A section whose jobs are missing says so
@@ -41,6 +43,7 @@ from dicpp.planning.grid import fmt_cost
 from dicpp.planning.options import Method
 from dicpp.report.charts import CHART_SIZE, save_figure
 from dicpp.report.data import alpha_label, configurations, fmt_seconds
+from dicpp.report.division import division_section
 from dicpp.report.findings import Finding, check_findings
 from dicpp.report.stored import Stored, job_times
 from dicpp.report.tables import summary_frame
@@ -406,9 +409,11 @@ def _flight(seconds) -> str:
 
 
 def beyond_markdown(inputs: BeyondInputs, findings: Callable[[Stored], list[Finding]],
-                    chart: str | None = None) -> str:
+                    chart: str | None = None, division: Sequence[str] = ()) -> str:
     """The whole page (module docstring); ``findings`` checks the thesis's six on a campaign,
-    ``chart`` is the relative path of the TSP-seconds scatter plot, if one was drawn."""
+    ``chart`` is the relative path of the TSP-seconds scatter plot, if one was drawn, and
+    ``division`` the lines of the automatic-division section
+    (`dicpp.report.division.division_section`)."""
     lines = [
         "# Beyond the thesis",
         "",
@@ -421,6 +426,7 @@ def beyond_markdown(inputs: BeyondInputs, findings: Callable[[Stored], list[Find
         *_agp_section(inputs),
         *_exact_section(inputs, findings, chart),
         *_lawn_section(inputs),
+        *division,
     ]
     return "\n".join(lines).rstrip() + "\n"
 
@@ -478,6 +484,7 @@ def write_beyond(out_dir: str | Path, inputs: BeyondInputs, levels: dict[str, in
         summary = summary_frame(stored.rows)
         return check_findings(summary.assign(**job_times(summary, stored)), levels=levels)
 
+    division, figures = division_section(inputs.thesis, inputs.beyond, out_dir)
     page = out_dir / "beyond.md"
-    write_text_atomic(page, beyond_markdown(inputs, findings, chart))
-    return [page, *written]
+    write_text_atomic(page, beyond_markdown(inputs, findings, chart, division))
+    return [page, *written, *figures]

@@ -22,13 +22,12 @@ from __future__ import annotations
 
 import logging
 import math
-import os
-import sys
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from dicpp._highspy import new_highs
 from dicpp.tsp._common import (
     OPT_TOL,
     Outcome,
@@ -47,8 +46,6 @@ logger = logging.getLogger(__name__)
 #: far it is. The clock decides only what is logged, never what is computed.
 _QUIET_SECONDS = 10.0
 
-_banner_silenced = False
-
 
 def available() -> bool:
     """True when highspy can be imported."""
@@ -59,39 +56,7 @@ def available() -> bool:
     return True
 
 
-def _new_highs():
-    """A silent ``highspy.Highs``.
 
-    HiGHS prints a copyright banner from C on the first construction in a process,
-    before any option can be set; the library must not print, so stdout's file
-    descriptor is pointed at /dev/null for that one construction.
-    """
-    global _banner_silenced
-    import highspy
-
-    if _banner_silenced:
-        h = highspy.Highs()
-    else:
-        sys.stdout.flush()
-        saved = os.dup(1)
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        try:
-            os.dup2(devnull, 1)
-            h = highspy.Highs()
-        finally:
-            os.dup2(saved, 1)
-            os.close(saved)
-            os.close(devnull)
-        _banner_silenced = True
-    h.setOptionValue("output_flag", False)
-    # One thread: HiGHS's parallel parts may take different paths under load. HiGHS
-    # keeps one task scheduler per process, sized by the first solve; if another caller
-    # sized it differently, a solve with threads=1 would refuse to run ("Not Set"), so
-    # the scheduler is rebuilt for one thread.
-    h.setOptionValue("threads", 1)
-    h.setOptionValue("random_seed", 0)
-    highspy.Highs.resetGlobalScheduler(True)
-    return h
 
 
 def _sec_rows(cuts, colmap):
@@ -293,7 +258,7 @@ def _subtour_lp(s: _Search):
     """
     import highspy
 
-    h = _new_highs()
+    h = new_highs()
     _load_model(h, s.cost, np.zeros(s.cost.size), np.ones(s.cost.size), s.iu, s.ju, s.n,
                 integer=False)
     for _ in range(s.limits.lp_rounds):
@@ -350,7 +315,7 @@ def _mip_rounds(s: _Search, kept: np.ndarray, fixed: np.ndarray, sub_map: np.nda
     import highspy
 
     kiu, kju = s.iu[kept], s.ju[kept]
-    h = _new_highs()
+    h = new_highs()
     _load_model(h, s.cost[kept], fixed.astype(float), np.ones(kept.size), kiu, kju, s.n,
                 integer=True)
     _add_cuts(h, s.cuts, sub_map)

@@ -1,0 +1,97 @@
+"""The report's division section on stored tiny jobs: drawn, automatic and no division."""
+
+from __future__ import annotations
+
+import pytest
+
+import dicpp.campaign.planned as planned
+from dicpp.campaign.config import (
+    CampaignConfig,
+    EnvConfig,
+    FovConfig,
+    JobConfig,
+    MergeConfig,
+)
+from dicpp.campaign.job import run_job
+from dicpp.planning.options import Method
+from dicpp.report.division import division_section
+from dicpp.report.stored import read_stored
+from dicpp.world import save
+from tests.campaign.test_job import small_env
+from tests.report.report_helpers import nonblank
+
+ALPHA = 85.0
+
+
+@pytest.fixture(scope="module")
+def stored(tmp_path_factory):
+    """The thesis and beyond campaigns of the small map at 85 deg, run once."""
+    root = tmp_path_factory.mktemp("division_report")
+    save(small_env(), root / "small")
+    mp = pytest.MonkeyPatch()
+    mp.setattr(planned, "AUTO_SEARCH", {"n_full": 2, "max_zones": 3, "beam": 2, "stride": 4})
+    outs = {}
+    try:
+        for campaign, division, methods in (
+            ("thesis", "manual", ("merge2", "tsp_union", "whole_map")),
+            ("beyond", "auto", ("merge2", "tsp_union")),
+        ):
+            for m in methods:
+                cfg = JobConfig(env=EnvConfig(name="small", path=str(root / "small"),
+                                              division=division),
+                                fov=FovConfig(alpha_deg=ALPHA), merge=MergeConfig(Method(m)),
+                                campaign=CampaignConfig(name=campaign))  # fmt: skip
+                outs[division, m] = run_job(cfg, root / "runs" / campaign / cfg.job_name,
+                                            cache_dir=root / "cache")  # fmt: skip
+    finally:
+        mp.undo()
+    thesis, beyond = (read_stored(root / "runs" / c) for c in ("thesis", "beyond"))
+    return root, outs, thesis, beyond
+
+
+def _cell(out) -> str:
+    """What the table should print for a job: its best ok cost and its stage seconds' sum."""
+    ok = out.rows[out.rows.status == "ok"]
+    seconds = sum(out.stage_seconds.values())
+    text = f"{seconds:.3f}" if seconds < 10 else f"{seconds:.1f}"
+    return f"{ok.cost.min():.2f} ({text} s)"
+
+
+def test_section_puts_the_three_side_by_side(stored, tmp_path):
+    _, outs, thesis, beyond = stored
+    lines, figures = division_section(thesis, beyond, tmp_path, configs=[("small", ALPHA)])
+    text = "\n".join(lines)
+    row = next(line for line in lines if line.startswith("| small |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    want = [_cell(outs[k]) for k in (("manual", "merge2"), ("auto", "merge2"),
+                                     ("manual", "tsp_union"), ("auto", "tsp_union"),
+                                     ("manual", "whole_map"))]  # fmt: skip
+    assert cells[2:7] == want
+    auto = outs["auto", "merge2"]
+    best = auto.rows.loc[auto.rows[auto.rows.status == "ok"].cost.idxmin()]
+    assert cells[7] == f"{best.division} ({best.n_zones} zones, h {best.zone_levels})"
+    # the verdict follows from the numbers of the rows
+    whole = outs["manual", "whole_map"]
+    ca, cw = float(best.cost), float(whole.rows[whole.rows.status == "ok"].cost.min())
+    ta, tw = sum(auto.stage_seconds.values()), sum(whole.stage_seconds.values())
+    sentence = next(line for line in lines if line.startswith("- small at 85°: "))
+    pct = f"{abs(ca - cw) / cw * 100:.1f} %"
+    assert f"costs {ca:.2f}, {pct} {'below' if ca < cw else 'above'}" in sentence
+    holds = ca < cw and ta < tw
+    assert ("the goal holds" in sentence) == holds
+    assert f"The goal holds on {int(holds)} of the 1 map x FOV pairs." in text
+    # one figure of the division found, linked from the section
+    assert [p.name for p in figures] == ["division_small_fov85.png"]
+    nonblank(figures[0])
+    assert "(charts/division_small_fov85.png)" in text
+
+
+def test_missing_jobs_are_said_not_measured(stored, tmp_path):
+    _, _, thesis, _ = stored
+    lines, figures = division_section(thesis, None, tmp_path, configs=[("small", ALPHA)])
+    row = next(line for line in lines if line.startswith("| small |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[3] == cells[5] == cells[7] == "—" and cells[2] != "—"
+    assert "- small at 85°: not measured (no automatic Merge 2 job with a tour is stored)." in lines
+    assert figures == []
+
