@@ -48,8 +48,11 @@ maps: $(STAMP)
 # stored results. Finished jobs
 # are skipped on a re-run (resume); `make report` alone rebuilds results/report/ in
 # seconds. The exact regimes are separate (make reproduce-exact): they take far longer.
-REPORT_ARGS = results/runs/thesis --out results/report --beyond results/runs/beyond \
-	$(if $(wildcard results/runs/thesis_exact),--exact results/runs/thesis_exact)
+# The report of the thesis campaign, with the beyond and exact campaigns that have run
+# (tested in the shell: make expands a recipe before its first line creates a folder).
+REPORT = $(PY) -m dicpp.report results/runs/thesis --out results/report \
+	$$([ -d results/runs/beyond ] && echo --beyond results/runs/beyond) \
+	$$([ -d results/runs/thesis_exact ] && echo --exact results/runs/thesis_exact)
 
 reproduce: $(STAMP)
 	$(PY) run.py -m campaign=thesis
@@ -58,7 +61,7 @@ reproduce: $(STAMP)
 	$(PY) run.py -m campaign=beyond_pruned
 	$(PY) run.py -m campaign=beyond_division
 	$(PY) experiments/agp_gap.py
-	$(PY) -m dicpp.report $(REPORT_ARGS)
+	$(REPORT)
 
 # The exact regimes, for measurement: the Art Gallery cover as an integer programme
 # (campaign=beyond_agp_exact) and every TSP of Merge 1, Merge 2 and the whole map solved
@@ -67,10 +70,10 @@ reproduce: $(STAMP)
 reproduce-exact: $(STAMP)
 	$(PY) run.py -m campaign=beyond_agp_exact
 	$(PY) run.py -m campaign=thesis_exact
-	$(PY) -m dicpp.report $(REPORT_ARGS)
+	$(REPORT)
 
 report: $(STAMP)
-	$(PY) -m dicpp.report $(REPORT_ARGS)
+	$(REPORT)
 
 # Compiled kernels are cached in dicpp/__pycache__/numba-<digest of every kernel source>/
 # (dicpp/_jit.py): an edit to any kernel compiles all of them afresh, so no stale

@@ -80,7 +80,7 @@ from dicpp._validators import blank_as_none
 from dicpp.geometry.sensing import Coverage, coverage
 from dicpp.planning.configuration import BaselineRow, plan_zone_tours, whole_map_row
 from dicpp.planning.context import PlanningContext
-from dicpp.planning.options import DEFAULT_OPTIONS, PlanOptions, Stage
+from dicpp.planning.options import DEFAULT_OPTIONS, AgpMethod, PlanOptions, Stage
 from dicpp.planning.pruning import covering_sets
 from dicpp.tsp import TspMethod, gurobi_available
 from dicpp.world.environment import Environment
@@ -164,11 +164,12 @@ def env_hash(env: Environment) -> str:
     return h.hexdigest()[:16]
 
 
-def gurobi_used(tsp_method: TspMethod | str) -> bool:
-    """Whether a TSP solve with ``tsp_method`` may run Gurobi in this process.
+def gurobi_used(tsp_method: TspMethod | str, agp: AgpMethod | str = AgpMethod.greedy) -> bool:
+    """Whether planning with ``tsp_method`` and cover ``agp`` may run Gurobi in this process.
 
-    True for ``auto``, ``gurobi`` and ``exact`` when gurobipy is importable and not disabled by
-    ``DICPP_DISABLE_GUROBI``; those methods fall back to other engines otherwise,
+    True when gurobipy is importable and not disabled by ``DICPP_DISABLE_GUROBI`` and
+    either the TSP method is ``auto``, ``gurobi`` or ``exact`` or the Art Gallery cover
+    is ``exact`` (which tries Gurobi first); those fall back to other engines otherwise,
     so this is part of every planning cache key and of a job's resume record.
 
     Examples
@@ -176,9 +177,9 @@ def gurobi_used(tsp_method: TspMethod | str) -> bool:
     >>> gurobi_used("heuristic")
     False
     """
-    return str(tsp_method) in (TspMethod.auto, TspMethod.gurobi, TspMethod.exact) and (
-        gurobi_available()
-    )
+    solvers = str(tsp_method) in (TspMethod.auto, TspMethod.gurobi, TspMethod.exact) or (
+        str(agp) == AgpMethod.exact)
+    return solvers and gurobi_available()
 
 
 #: What the cached stages run: the layers below the campaign, as whole folders, the
@@ -372,7 +373,7 @@ class StageCache:
             **self._base(env, alpha_deg),
             "levels": None if levels is None else [int(v) for v in levels],
             "options": list(options.key()),
-            "gurobi": gurobi_used(options.tsp_method),
+            "gurobi": gurobi_used(options.tsp_method, options.agp),
         }
 
     def zone_stage(

@@ -96,6 +96,7 @@ from dicpp.io.results import (
     write_rows,
     write_waypoints,
 )
+from dicpp.planning.lawnmower import survey_environment
 from dicpp.planning.options import Method, Stage
 from dicpp.planning.tour import Tour, validate
 from dicpp.world import load, load_builtin
@@ -237,7 +238,7 @@ def _done_record(cfg: JobConfig, chash: str, ehash: str) -> dict:
     return {
         "config_hash": chash,
         "env_hash": ehash,
-        "gurobi": gurobi_used(cfg.plan_options().tsp_method),
+        "gurobi": gurobi_used(cfg.tsp.method, cfg.agp.method),
         **code_version(),
     }
 
@@ -245,15 +246,31 @@ def _done_record(cfg: JobConfig, chash: str, ehash: str) -> dict:
 # -- the job's steps ------------------------------------------------------------------------
 
 
+def _check_selection(cfg: JobConfig, env: Environment) -> None:
+    """The levels and the pruning the job asks for exist for its method and map."""
+    h, lawn, auto = cfg.heights, cfg.merge.method is Method.lawnmower, auto_division(cfg)
+    # the survey grid flies the map with a clear level added above the tallest obstacle
+    n_levels = survey_environment(env).n_levels if lawn else env.n_levels
+    for name in ("single", "two", "K"):
+        v = getattr(h, name)
+        if v is not None:
+            check_level(v, n_levels, f"heights.{name} (map {env.name!r})", ConfigError)
+    if h.prune and (lawn or auto):
+        what = "merge=lawnmower (a survey grid has no bound to prune by)" if lawn else (
+            "a division searched for (its search prunes its own grids)")
+        raise ConfigError(f"heights.prune: not with {what}")
+    if auto and (h.single, h.two) != (None, None):
+        raise ConfigError(f"heights: map {env.name!r} has its division searched for, which "
+                          "plans every height combination; leave heights.single and "
+                          "heights.two unset")
+
+
 def _check(cfg: JobConfig, out_dir: Path) -> JobSpec:
     """The job of ``cfg``, or a `ConfigError` before anything is computed or written."""
     cfg.check()
     env = load_env(cfg)
     check_export(cfg, env)  # a mission export needs a geodetic origin: refuse before planning
-    for name in ("single", "two", "K"):
-        v = getattr(cfg.heights, name)
-        if v is not None:
-            check_level(v, env.n_levels, f"heights.{name} (map {env.name!r})", ConfigError)
+    _check_selection(cfg, env)
     method = cfg.merge.method
     if method.merges and not auto_division(cfg) and (env.division is None
                                                      or len(env.division) != 2):

@@ -45,7 +45,9 @@ The search
    context, so a plan serves every cell of its row or column) and merges them with
    the same call as the exhaustive grid; a zone plan's TSP seed depends only on its
    zone and levels (`dicpp.planning.context.subseed`), so its tour is digit for digit
-   the exhaustive grid's. Zone plans that no planned cell needs are never solved.
+   the exhaustive grid's. Zone plans that no planned cell needs are never solved; a
+   cell planned because it cannot be bounded (a zone whose ground is not covered)
+   still solves the TSPs of its other zones, as the exhaustive grid's row does.
 
 "Cannot beat" is the exhaustive search's own rule: it keeps the first minimal cell in
 grid order, so a cell is pruned when its bound exceeds the best cost, or equals it and

@@ -105,10 +105,11 @@ def solve_tsp(
         limits, starting from the heuristic tour; above ``settings.lp_max_n`` nodes
         no HiGHS model is built and the Held–Karp bound stands. When gurobi cannot run,
         ``method="gurobi"`` returns the heuristic tour and says why in ``status``; it
-        does not raise. ``exact``: as ``auto``, but HiGHS runs at every size with the
-        generous ``settings.exact_mip_rounds`` and ``exact_mip_max_nodes`` (the regime of
-        the thesis, which solved every TSP to optimality); it is still bounded by counts,
-        and ``optimal`` says whether the proof finished.
+        does not raise. ``exact``: Gurobi where its licence takes the model, and HiGHS at
+        every size Gurobi did not prove, with the generous ``settings.exact_mip_rounds``
+        and ``exact_mip_max_nodes`` (the regime of the thesis, which solved every TSP to
+        optimality); it is still bounded by counts, and ``optimal`` says whether the
+        proof finished.
     time_limit : float, optional
         Wall-clock safety net in seconds for the whole call (approximate: engines check
         it between steps). None (default): no clock at all. When it fires, the answer
@@ -186,7 +187,10 @@ def _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, 
     if method in ("auto", "gurobi", "exact"):
         out = _gurobi.solve_gurobi(A, order, settings=s, deadline=deadline, lower_bound=lb,
                                    seed=seed)
-        if out.order is not None:
+        if out.order is not None and method == "exact" and not out.optimal:
+            # the exact regime wants the proof: HiGHS goes on from Gurobi's tour and bound
+            order, lb = out.order, max(lb, out.lower_bound)
+        elif out.order is not None:
             solver = "gurobi" if not _same_tour(out.order, order) else engine
             return _result(A, out.order, out.lower_bound, out.optimal, solver, out.status, t0,
                            clock or out.stopped_by_clock)

@@ -110,3 +110,21 @@ def test_heights_two_selects_one_sweep_level(tmp_path):
     out = run_job(_cfg(tmp_path, heights=HeightsConfig(two=1)), tmp_path / "job",
                   cache_dir=tmp_path / "c")  # fmt: skip
     assert out.rows["two_level"].tolist() == [1] and out.rows["status"].tolist() == ["ok"]
+
+
+def test_the_added_clear_level_can_be_selected(tmp_path):
+    # the map has levels h1, h2; the sweep's map adds h3 above the roof, and only h3 sees it
+    _map(tmp_path / "roofed")
+    out = run_job(_cfg(tmp_path, heights=HeightsConfig(two=3)), tmp_path / "job",
+                  cache_dir=tmp_path / "c")
+    assert out.rows["two_level"].tolist() == [3] and out.rows["status"].tolist() == ["ok"]
+
+
+def test_pruning_a_sweep_is_refused_and_nothing_written(tmp_path):
+    from dicpp.errors import ConfigError
+
+    _map(tmp_path / "roofed")
+    with pytest.raises(ConfigError, match=r"^heights.prune: not with merge=lawnmower"):
+        run_job(_cfg(tmp_path, heights=HeightsConfig(prune=True)), tmp_path / "job",
+                cache_dir=tmp_path / "c")
+    assert not (tmp_path / "job").exists()
