@@ -20,7 +20,7 @@ whether Gurobi is usable (`gurobi_used`):
 * ``whole map``: the `dicpp.planning.configuration.BaselineRow` of the undivided map.
 * ``table stage``: the context of one (environment, alpha, levels, options), divided or
   whole map, with the covering sets and their Theta* table but no TSP
-  (`dicpp.planning.pruning.covering_sets`): what a pruned search (``heights.prune``)
+  (`dicpp.planning.zones.covering_sets`): what a pruned search (``heights.prune``)
   starts from, solving only the zone TSPs its bounds cannot rule out. The zone stage
   and the whole-map entry are built on it, so the Theta* table is computed once for
   pruned and exhaustive jobs alike; a pruned job whose zone stage is already on disk
@@ -81,7 +81,7 @@ from dicpp.geometry.sensing import Coverage, coverage
 from dicpp.planning.configuration import BaselineRow, plan_zone_tours, whole_map_row
 from dicpp.planning.context import PlanningContext
 from dicpp.planning.options import DEFAULT_OPTIONS, AgpMethod, PlanOptions, Stage
-from dicpp.planning.pruning import covering_sets
+from dicpp.planning.zones import covering_sets
 from dicpp.tsp import TspMethod, gurobi_available
 from dicpp.world.environment import Environment
 

@@ -58,14 +58,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dicpp.errors import NotDividedError, PlanInputError
+from dicpp.errors import PlanInputError
 from dicpp.planning import merge as _merge
-from dicpp.planning.context import CoveringSet, PlanningContext, planning_context
+from dicpp.planning.context import CoveringSet, PlanningContext
 from dicpp.planning.grid import ThesisGrid, pair_label, single_label
 from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, Stage, merge_method
 from dicpp.planning.reopt import reoptimise
 from dicpp.planning.tour import PointTable, Tour
-from dicpp.planning.zones import ZonePlan, single_height, two_heights, whole_map
+from dicpp.planning.zones import (
+    ZonePlan,
+    check_divided,
+    covering_sets,
+    single_height,
+    two_heights,
+    whole_map,
+)
 from dicpp.world.environment import Environment, Zone
 
 __all__ = [
@@ -254,17 +261,6 @@ class ZoneTours:
     plans: dict[str, dict[int, ZonePlan]]
 
 
-def check_divided(env: Environment) -> None:
-    """Raise `NotDividedError` unless ``env`` is divided into at least two zones."""
-    if env.division is None or len(env.division) < 2:
-        what = "no division" if env.division is None else "a single zone"
-        raise NotDividedError(
-            f"env {env.name!r}: has {what}; plan_configuration merges zone tours, "
-            "use dicpp.planning.zones.whole_map / dicpp.planning.configuration.whole_map_row "
-            "for an undivided map"
-        )
-
-
 def _zone_plan(env, zone: Zone, lv: int, alpha_deg, options, ctx) -> ZonePlan:
     planner = single_height if zone.type == 1 else two_heights
     return planner(env, zone, lv, alpha_deg, options=options, ctx=ctx)
@@ -299,19 +295,9 @@ def plan_zone_tours(
     >>> [z.name for z in zt.zones], zt.plans["east"][2].feasible, zt.ctx.n_builds
     (['west', 'east'], True, 1)
     """
-    check_divided(env)
     options = PlanOptions.check(options)
-    ctx = planning_context(env, alpha_deg, ctx)
-    K = ctx.check_level(options.K, "K")
-    lvls = ctx.check_levels(levels)
-    zones = tuple(z for t in (1, 2) for z in env.division if z.type == t)
-    sets = tuple(
-        ctx.covering_set(z, lv, None if z.type == 1 else K, seed=options.seed,
-                         agp=options.agp, agp_node_limit=options.agp_node_limit)  # fmt: skip
-        for z in zones
-        for lv in lvls
-    )
-    ctx.table_for(sets)
+    ctx, zones, lvls, sets = covering_sets(env, alpha_deg, levels=levels, options=options,
+                                           ctx=ctx)  # fmt: skip
     plans = {z.name: {lv: _zone_plan(env, z, lv, alpha_deg, options, ctx) for lv in lvls}
              for z in zones}  # fmt: skip
     return ZoneTours(ctx, zones, lvls, sets, plans)
@@ -472,13 +458,9 @@ def whole_map_row(
     """
     t_wall = time.perf_counter()
     options = PlanOptions.check(options)
-    ctx = planning_context(env, alpha_deg, ctx)
+    ctx, _, lvls, sets = covering_sets(env, alpha_deg, levels=levels, options=options,
+                                       ctx=ctx, whole=True)  # fmt: skip
     K = ctx.check_level(options.K, "K")
-    lvls = ctx.check_levels(levels)
-    zone = env.whole_zone()
-    sets = [ctx.covering_set(zone, lv, K, seed=options.seed, agp=options.agp,
-                             agp_node_limit=options.agp_node_limit) for lv in lvls]  # fmt: skip
-    ctx.table_for(sets)
     plans = {lv: whole_map(env, lv, alpha_deg, options=options, ctx=ctx) for lv in lvls}
     costs = np.array([plans[lv].cost for lv in lvls], dtype=float)
     best = None

@@ -82,20 +82,25 @@ from enum import StrEnum
 import numpy as np
 
 from dicpp.errors import PlanInputError
-from dicpp.planning.configuration import check_divided, merge_tours
-from dicpp.planning.context import CoveringSet, PlanningContext, planning_context
+from dicpp.planning.configuration import merge_tours
+from dicpp.planning.context import CoveringSet, PlanningContext
 from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, Stage, merge_method
 from dicpp.planning.tour import PointTable, Tour
-from dicpp.planning.zones import ZonePlan, agp_kwargs, single_height, two_heights, whole_map
+from dicpp.planning.zones import (
+    ZonePlan,
+    covering_sets,
+    single_height,
+    two_heights,
+    whole_map,
+)
 from dicpp.tsp import held_karp_bound
-from dicpp.world.environment import Environment, Zone
+from dicpp.world.environment import Environment
 
 __all__ = [
     "BOUND_TOL",
     "PairOutcome",
     "PairStatus",
     "PrunedResult",
-    "covering_sets",
     "prune_configuration",
     "prune_whole_map",
     "union_bound",
@@ -279,62 +284,6 @@ def union_bound(
     hk = held_karp_bound(D, upper_bound=ub, max_iter=max_iter)
     value = hk.value - BOUND_TOL * max(1.0, abs(hk.value))
     return float(value + extra), int(hk.iterations)
-
-
-# -- the covering sets and the table, without any TSP ----------------------------------
-
-
-def covering_sets(
-    env: Environment,
-    alpha_deg: float,
-    *,
-    levels: Sequence[int] | None = None,
-    options: PlanOptions = DEFAULT_OPTIONS,
-    ctx: PlanningContext | None = None,
-    whole: bool = False,
-) -> tuple[PlanningContext, tuple[Zone, ...], tuple[int, ...], tuple[CoveringSet, ...]]:
-    """The covering sets of every cell's zone plans and their one Theta* table, no TSP.
-
-    The same sets, in the same order, and so the same table as
-    `dicpp.planning.configuration.plan_zone_tours` (``whole=False``) or
-    `dicpp.planning.configuration.whole_map_row` (``whole=True``) build before their TSPs.
-
-    Returns
-    -------
-    ctx : PlanningContext
-        Holds the sets and the table (``ctx.table``).
-    zones : tuple of Zone
-        Type-1 zones first, then type-2 zones (``(env.whole_zone(),)`` when ``whole``).
-    levels : tuple of int
-    sets : tuple of CoveringSet
-        Zone by zone, level by level.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from dicpp.world import Environment
-    >>> env = Environment(np.zeros((3, 4, 4), bool), [0, 2, 4], cell_m=2.0)
-    >>> ctx, zones, lv, sets = covering_sets(env, 70.0, whole=True)
-    >>> [z.name for z in zones], lv, len(sets), ctx.n_builds, ctx.plans
-    (['map'], (1, 2), 2, 1, {})
-    """
-    if not whole:
-        check_divided(env)
-    options = PlanOptions.check(options)
-    ctx = planning_context(env, alpha_deg, ctx)
-    K = ctx.check_level(options.K, "K")
-    lvls = ctx.check_levels(levels)
-    if whole:
-        zones: tuple[Zone, ...] = (env.whole_zone(),)
-    else:
-        zones = tuple(z for t in (1, 2) for z in env.division if z.type == t)
-    sets = tuple(
-        ctx.covering_set(z, lv, K if whole or z.type == 2 else None, **agp_kwargs(options))
-        for z in zones
-        for lv in lvls
-    )
-    ctx.table_for(sets)
-    return ctx, zones, lvls, sets
 
 
 # -- the search ----------------------------------------------------------------------------

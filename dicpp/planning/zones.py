@@ -43,18 +43,22 @@ True
 from __future__ import annotations
 
 import logging
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from dicpp.errors import PlanInputError
+from dicpp.errors import NotDividedError, PlanInputError
 from dicpp.planning.context import CoveringSet, PlanningContext, planning_context, subseed, zone_key
 from dicpp.planning.options import DEFAULT_OPTIONS, PlanOptions
 from dicpp.planning.tour import Tour, tour_from_sequence
 from dicpp.tsp import solve_tsp
 from dicpp.world.environment import Environment, Zone
 
-__all__ = ["ZonePlan", "agp_kwargs", "single_height", "two_heights", "whole_map"]
+__all__ = [
+    "ZonePlan", "agp_kwargs", "check_divided", "covering_sets", "single_height", "two_heights",
+    "whole_map",
+]  # fmt: skip
 
 logger = logging.getLogger(__name__)
 
@@ -352,3 +356,71 @@ def whole_map(
     ('map', (1, 2), 1)
     """
     return two_heights(env, env.whole_zone(), level, alpha_deg, options=options, ctx=ctx)
+
+
+def check_divided(env: Environment) -> None:
+    """Raise `NotDividedError` unless ``env`` is divided into at least two zones."""
+    if env.division is None or len(env.division) < 2:
+        what = "no division" if env.division is None else "a single zone"
+        raise NotDividedError(
+            f"env {env.name!r}: has {what}; plan_configuration merges zone tours, "
+            "use dicpp.planning.zones.whole_map / dicpp.planning.configuration.whole_map_row "
+            "for an undivided map"
+        )
+
+
+# -- the covering sets and the table, without any TSP ----------------------------------
+
+
+def covering_sets(
+    env: Environment,
+    alpha_deg: float,
+    *,
+    levels: Sequence[int] | None = None,
+    options: PlanOptions = DEFAULT_OPTIONS,
+    ctx: PlanningContext | None = None,
+    whole: bool = False,
+) -> tuple[PlanningContext, tuple[Zone, ...], tuple[int, ...], tuple[CoveringSet, ...]]:
+    """The covering sets of every cell's zone plans and their one Theta* table, no TSP.
+
+    The same sets, in the same order, and so the same table as
+    `dicpp.planning.configuration.plan_zone_tours` (``whole=False``) and
+    `dicpp.planning.configuration.whole_map_row` (``whole=True``) plan with, and
+    `dicpp.planning.pruning` bounds before any TSP.
+
+    Returns
+    -------
+    ctx : PlanningContext
+        Holds the sets and the table (``ctx.table``).
+    zones : tuple of Zone
+        Type-1 zones first, then type-2 zones (``(env.whole_zone(),)`` when ``whole``).
+    levels : tuple of int
+    sets : tuple of CoveringSet
+        Zone by zone, level by level.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> env = Environment(np.zeros((3, 4, 4), bool), [0, 2, 4], cell_m=2.0)
+    >>> ctx, zones, lv, sets = covering_sets(env, 70.0, whole=True)
+    >>> [z.name for z in zones], lv, len(sets), ctx.n_builds, ctx.plans
+    (['map'], (1, 2), 2, 1, {})
+    """
+    if not whole:
+        check_divided(env)
+    options = PlanOptions.check(options)
+    ctx = planning_context(env, alpha_deg, ctx)
+    K = ctx.check_level(options.K, "K")
+    lvls = ctx.check_levels(levels)
+    if whole:
+        zones: tuple[Zone, ...] = (env.whole_zone(),)
+    else:
+        zones = tuple(z for t in (1, 2) for z in env.division if z.type == t)
+    sets = tuple(
+        ctx.covering_set(z, lv, K if whole or z.type == 2 else None, **agp_kwargs(options))
+        for z in zones
+        for lv in lvls
+    )
+    ctx.table_for(sets)
+    return ctx, zones, lvls, sets

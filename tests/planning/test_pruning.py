@@ -11,13 +11,8 @@ from dicpp.errors import PlanInputError
 from dicpp.planning.configuration import plan_configuration, whole_map_row
 from dicpp.planning.context import PlanningContext
 from dicpp.planning.options import ALL_MERGES, Method, PlanOptions
-from dicpp.planning.pruning import (
-    PairStatus,
-    covering_sets,
-    prune_configuration,
-    prune_whole_map,
-    union_bound,
-)
+from dicpp.planning.pruning import PairStatus, prune_configuration, prune_whole_map, union_bound
+from dicpp.planning.zones import covering_sets
 from dicpp.tsp import brute_force_tsp
 from dicpp.world import Division, Environment, Zone
 from tests.maps import hand_env, shed_env, split_at_column
