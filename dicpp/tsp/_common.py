@@ -136,6 +136,12 @@ class TspSettings:
     exact_mip_rounds, exact_mip_max_nodes : int
         The generous limits of method ``exact`` (HiGHS row-generation rounds and nodes per
         round), for proving optimality where ``auto`` settles for a certified gap.
+    exact_rel_gap : float
+        Method ``exact`` stops once its bound certifies the tour within this relative gap:
+        Gurobi's default ``MIPGap`` (1e-4), the tolerance under which the thesis's solver
+        called a tour optimal. 0 asks HiGHS for a proof to ``OPT_TOL``, which on the
+        whole maps at 60 deg (450-640 points) takes many more rounds for the last
+        hundredth of a per cent.
 
     Examples
     --------
@@ -164,6 +170,7 @@ class TspSettings:
     gurobi_work_limit: float = 30.0
     exact_mip_rounds: int = 20
     exact_mip_max_nodes: int = 2_000
+    exact_rel_gap: float = 1e-4
 
     def __post_init__(self):
         for name in ("neighbours", "kick_length", "lp_rounds", "mip_rounds", "mip_max_nodes",
@@ -172,7 +179,7 @@ class TspSettings:
         for name in ("iterations", "bound_iterations", "shuffle_length", "large_mip_rounds"):
             if getattr(self, name) is not None:
                 _check_count(name, getattr(self, name), zero=True)
-        for name in ("threshold", "gurobi_work_limit", "large_target_gap"):
+        for name in ("threshold", "gurobi_work_limit", "large_target_gap", "exact_rel_gap"):
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
                 raise TspInputError(f"settings.{name}: must be a finite number >= 0, got {v!r}")

@@ -108,8 +108,9 @@ def solve_tsp(
         does not raise. ``exact``: Gurobi where its licence takes the model, and HiGHS at
         every size Gurobi did not prove, with the generous ``settings.exact_mip_rounds``
         and ``exact_mip_max_nodes`` (the regime of the thesis, which solved every TSP to
-        optimality); it is still bounded by counts, and ``optimal`` says whether the
-        proof finished.
+        optimality), until the bound is within ``settings.exact_rel_gap`` of the tour
+        (Gurobi's default ``MIPGap``); it is still bounded by counts, ``optimal`` says
+        whether the proof went to the end and ``gap`` how close it came.
     time_limit : float, optional
         Wall-clock safety net in seconds for the whole call (approximate: engines check
         it between steps). None (default): no clock at all. When it fires, the answer
@@ -209,6 +210,7 @@ def _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, 
         s = dataclasses.replace(s, mip_rounds=s.exact_mip_rounds,
                                 mip_max_nodes=s.exact_mip_max_nodes)
         mip = True
+        target = s.exact_rel_gap or None
     elif method == "auto" and n > s.exact_max_n:
         s = dataclasses.replace(s, mip_rounds=max(s.large_mip_rounds, 1))
         mip = s.large_mip_rounds > 0

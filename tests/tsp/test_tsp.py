@@ -473,3 +473,24 @@ def test_highs_target_gap_certifies_the_start_and_never_bounds_above_the_optimum
         assert "target gap" in out.status or "limit" in out.status
         if "target gap" in out.status:
             assert out.lower_bound >= tour_cost(D, start) / (1 + target) - 1e-9
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_exact_method_stops_at_its_gap_and_proves_without_one(monkeypatch, seed):
+    """``exact`` settles for a bound within ``exact_rel_gap`` (Gurobi's MIPGap); with 0 it
+    proves the optimum that an independent HiGHS solve from a poor start proves."""
+    monkeypatch.setattr(solve_module, "held_karp_bound", _weak_bound)
+    D = validate_matrix(_euclid(80, 40 + seed))  # over the Gurobi licence's 63 nodes
+    ref = _highs.solve_highs(D, _nearest_neighbour(D))
+    assert ref.optimal
+    opt = tour_cost(D, ref.order)
+    proved = solve_tsp(D, method="exact", settings=TspSettings(exact_rel_gap=0.0))
+    _check(proved, 80, D)
+    assert proved.optimal and proved.cost == pytest.approx(opt, rel=1e-9)
+    loose = solve_tsp(D, method="exact", settings=TspSettings(exact_rel_gap=0.05))
+    _check(loose, 80, D)
+    assert loose.cost >= opt * (1 - 1e-9)
+    # the subtour LP bound of these instances is 0.2-0.7 % under the optimum: within 5 %
+    assert 0 < loose.gap <= 0.05 and not loose.optimal
+    assert "subtour LP bound within the target gap 5.00%" in loose.status
+    assert TspSettings().exact_rel_gap == 1e-4
