@@ -18,8 +18,9 @@ whether Gurobi is usable (`gurobi_used`):
   of one configuration share one Theta* table (the merges index into it), which is
   why they are cached together and not one by one.
 * ``whole map``: the `dicpp.planning.configuration.BaselineRow` of the undivided map.
-* ``table stage``: the context of one (environment, alpha, levels, options), divided or
-  whole map, with the covering sets and their Theta* table but no TSP
+* ``table stage``: the context of one (environment, alpha, levels, options but the
+  TSP's and the sensing time), divided or whole map, with the covering sets and their
+  Theta* table but no TSP
   (`dicpp.planning.zones.covering_sets`): what a pruned search (``heights.prune``)
   starts from, solving only the zone TSPs its bounds cannot rule out. The zone stage
   and the whole-map entry are built on it, so the Theta* table is computed once for
@@ -292,6 +293,12 @@ def _whole_map_entry(
     return row, time.perf_counter() - t0
 
 
+def _table_options(options: PlanOptions) -> PlanOptions:
+    """``options`` with what the table stage never reads set to fixed values
+    (`StageCache._table_key`)."""
+    return options.replace(perception=0.0, tsp_method=TspMethod.heuristic, tsp_time_limit=None)
+
+
 def _well_formed(entry, kind: type) -> bool:
     """Whether a cache entry is what its stage returns: ``(kind, seconds)``."""
     return (
@@ -426,18 +433,28 @@ class StageCache:
             "whole_map", self._whole_map, BaselineRow, key, env, self.cold, self, options
         )
 
+    def _table_key(self, env: Environment, alpha_deg: float, levels,
+                   options: PlanOptions, whole: bool) -> dict:
+        """The table stage's key: the plan key without the TSP settings and the sensing
+        time, which change no covering set and no distance (no TSP runs in the stage), so
+        that jobs differing only in them (``tsp=exact`` beside the default) share one
+        entry. Gurobi counts only for an exact cover."""
+        opts = _table_options(options)
+        return {**self._plan_key(env, alpha_deg, levels, opts), "whole": bool(whole)}
+
     def _table(
         self, env: Environment, alpha_deg: float, levels, options: PlanOptions, *, whole: bool
     ) -> CachedContext:
         """The table stage's context (its own lock and entry), attached to this cache."""
-        key = {**self._plan_key(env, alpha_deg, levels, options), "whole": bool(whole)}
+        key = self._table_key(env, alpha_deg, levels, options, whole)
         if levels is not None and not whole:
             # as for the zone stage: the entry over every level holds the same sets
-            full = {**self._plan_key(env, alpha_deg, None, options), "whole": False}
+            full = self._table_key(env, alpha_deg, None, options, False)
             if self._table_stage.check_call_in_cache(full, env, None, None, None):
                 key = full
         ctx, _ = self._cached(
-            "table", self._table_stage, CachedContext, key, env, self.cold, self, options
+            "table", self._table_stage, CachedContext, key, env, self.cold, self,
+            _table_options(options),
         )
         ctx.stages = self
         return ctx

@@ -47,6 +47,7 @@ from dicpp.report.division import division_section
 from dicpp.report.findings import Finding, check_findings
 from dicpp.report.stored import Stored, job_times
 from dicpp.report.tables import summary_frame
+from dicpp.tsp import TspSettings
 
 __all__ = [
     "BeyondInputs", "beyond_markdown", "fit_power", "job_best", "tsp_chart", "tsp_points",
@@ -317,14 +318,19 @@ def _exact_section(inputs: BeyondInputs, findings: Callable[[Stored], list[Findi
         return [*out, "Not run: `make reproduce-exact` writes the thesis_exact campaign.", ""]
     f_default, f_exact = findings(inputs.thesis)[2], findings(inputs.exact)[2]
     ex = inputs.exact.rows
-    n_opt = int(ex.loc[ex["ok"], "tsp_optimal"].astype(bool).sum())
-    n_ok = int(ex["ok"].sum())
+    ok = ex[ex["ok"]]
+    n_opt = int(ok["tsp_optimal"].astype(bool).sum())
+    gap = TspSettings().exact_rel_gap
+    n_within = int((~ok["tsp_optimal"].astype(bool) & (ok["tsp_gap"] <= gap)).sum())
+    worst = float(ok["tsp_gap"].max()) if len(ok) else 0.0
     out += [
-        "The thesis solved every TSP to proven optimality, whose time grows steeply with "
-        "the number of points; dicpp's default settles for a tour certified within 1 % "
+        "The thesis solved every TSP to optimality with Gurobi, whose time grows steeply "
+        "with the number of points; dicpp's default settles for a tour certified within 1 % "
         "above 200 points. Here the campaign runs with `tsp=exact` (Gurobi where its "
-        "licence takes the model, else HiGHS under generous node and round counts): "
-        f"{n_opt} of {n_ok} stored tours are proven optimal.",
+        "licence takes the model, else HiGHS under generous node and round counts, "
+        f"stopping within {gap:.2%} of the bound as Gurobi's default `MIPGap` does): "
+        f"{n_opt} of {len(ok)} stored tours are proven optimal and {n_within} more are "
+        f"within {gap:.2%}; the largest gap is {worst:.4%}.",
         "",
         f"Finding 3 ({f_default.claim.lower()}):",
         "",

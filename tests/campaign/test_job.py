@@ -128,6 +128,21 @@ def test_resume_force_and_shared_cache(map_dir, tmp_path):
     assert run_job(cfg, tmp_path / "m1", cache_dir=cache).status == "done"
 
 
+def test_jobs_differing_only_in_the_tsp_share_the_table_stage(map_dir, tmp_path):
+    """No TSP runs in the table stage: another TSP method reuses its covering sets and
+    Theta* table, and its TSPs run again."""
+    cache = tmp_path / "cache"
+    cfg = cfg_for(map_dir, "whole_map")
+    first = run_job(cfg, tmp_path / "a", cache_dir=cache)
+    assert first.cold_stages == ("sensing", "art_gallery", "theta_star", "tsp")
+    cfg.tsp = TspConfig(method="heuristic")
+    other = run_job(cfg, tmp_path / "b", cache_dir=cache)
+    assert other.status == "done" and other.cold_stages == ("tsp",)
+    assert np.array_equal(other.rows.n_points, first.rows.n_points)
+    assert np.array_equal(other.rows.sec_theta_star, first.rows.sec_theta_star)
+    assert set(other.rows.tsp_solver) != {"gurobi"}  # its own TSPs, not the first job's
+
+
 def test_single_pair_matches_the_grid(map_dir, tmp_path):
     cache = tmp_path / "cache"
     grid = run_job(cfg_for(map_dir, "merge2"), tmp_path / "grid", cache_dir=cache).rows

@@ -143,7 +143,13 @@ def test_exact_regime_fits_the_whole_map_seconds(page):
                 for k, j in page["jobs"].items() if k[0] == "exact")
     n_ok = sum(int((j.rows.status == "ok").sum()) for k, j in page["jobs"].items()
                if k[0] == "exact")
-    assert f"{n_opt} of {n_ok} stored tours are proven optimal" in sec
+    gaps = [float(g) for k, j in page["jobs"].items() if k[0] == "exact"
+            for g, o in zip(j.rows.loc[j.rows.status == "ok", "tsp_gap"],
+                            j.rows.loc[j.rows.status == "ok", "tsp_optimal"], strict=True)
+            if not o]
+    n_within = sum(g <= 1e-4 for g in gaps)
+    assert f"{n_opt} of {n_ok} stored tours are proven optimal and {n_within} more" in sec
+    assert f"the largest gap is {max(gaps, default=0.0):.4%}" in sec
     assert "- default regime: **" in sec and "- exact regime: **" in sec
     assert (page["root"] / "out" / "charts" / "exact_tsp_seconds.png").stat().st_size > 0
 
