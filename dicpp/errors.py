@@ -150,7 +150,31 @@ class TourValidationError(PlanningError):
     """A tour that fails one of the checks of `validate`; the message names it."""
 
 
+#: What a command turns into one ``error:`` line and exit status 2 (`refusal_line`): dicpp's
+#: refusals, and the operating system's (a folder that cannot be written, a missing file).
+REFUSALS = (DicppError, OSError)
+
+
+def refusal_line(e: BaseException) -> str:
+    """The one line a command prints for a refusal of `REFUSALS`.
+
+    An `OSError` names its file and the system's reason, not its errno tuple.
+
+    Examples
+    --------
+    >>> refusal_line(ConfigError("fov.alpha_deg: must be in (0, 90), got 95"))
+    'error: fov.alpha_deg: must be in (0, 90), got 95'
+    >>> refusal_line(FileNotFoundError(2, "No such file or directory", "maps/x.yaml"))
+    'error: maps/x.yaml: No such file or directory'
+    """
+    if isinstance(e, OSError) and not isinstance(e, DicppError):
+        return f"error: {e.filename or ''}: {e.strerror or e}"
+    return f"error: {e}"
+
+
 __all__ = [
+    "REFUSALS",
+    "refusal_line",
     "DicppError",
     "InputError",
     "ConfigError",

@@ -18,7 +18,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from dicpp.errors import DicppError
+from dicpp.errors import REFUSALS, refusal_line
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -46,8 +46,8 @@ def main(argv: list[str] | None = None) -> int:
         rep = write_report(args.results_dir, args.out, dpi=args.dpi, tour_dpi=args.tour_dpi,
                            tours=not args.no_tours, beyond_dir=args.beyond,
                            exact_dir=args.exact)
-    except DicppError as e:
-        print(f"python -m dicpp.report: {e}", file=sys.stderr)
+    except REFUSALS as e:
+        print(refusal_line(e), file=sys.stderr)
         return 2
     print(f"{rep.files['readme'][0]} ({len(rep.all_files)} files)")
     for n in rep.notes:

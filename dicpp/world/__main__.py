@@ -26,7 +26,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from dicpp.errors import DicppError
+from dicpp.errors import REFUSALS, DicppError, refusal_line
 from dicpp.world.importers._cli import add_import_parser, run_import
 
 _FORMATS = (".png", ".pdf", ".svg")
@@ -149,11 +149,8 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     args = (_parser() if prog is None else _parser(prog)).parse_args(argv)
     try:
         return _COMMANDS[args.command](args)
-    except DicppError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    except OSError as e:
-        print(f"error: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
+    except REFUSALS as e:
+        print(refusal_line(e), file=sys.stderr)
         return 2
 
 

@@ -105,7 +105,13 @@ def test_cli_and_bad_input(stored, tmp_path, capsys):
     assert (tmp_path / "r" / "README.md").is_file()
     assert not (tmp_path / "r" / "tours").exists()
     assert main([str(tmp_path / "nothing")]) == 2
-    assert "does not exist" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "does not exist" in err and err.startswith("error: ") and err.count("\n") == 1
+    (tmp_path / "file").write_text("not a folder")
+    out = tmp_path / "file" / "report"  # under a file: the OS refuses to make the folder
+    assert main([str(stored["results"]), "--out", str(out), "--no-tours", "--dpi", "30"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and str(tmp_path / "file") in err and err.count("\n") == 1
     (tmp_path / "empty").mkdir()
     with pytest.raises(ReportInputError, match="no result rows"):
         write_report(tmp_path / "empty")
