@@ -63,13 +63,17 @@ reproduce: $(STAMP)
 	$(PY) experiments/agp_gap.py
 	$(REPORT)
 
-# The exact regimes, for measurement: the Art Gallery cover as an integer programme
-# (campaign=beyond_agp_exact) and every TSP of Merge 1, Merge 2 and the whole map solved
-# to proven optimality (campaign=thesis_exact, the thesis's own regime), then the report
-# again. Far longer than make reproduce (the README says how long).
+# The exact regimes, for measurement: every TSP of Merge 1, Merge 2 and the whole map
+# solved to optimality (campaign=thesis_exact, the thesis's own regime) and the Art Gallery
+# cover as an integer programme (campaign=beyond_agp_exact), then the report again. Far
+# longer than make reproduce (the README says how long). The exact covers of A's and C's
+# whole map at 85 deg are left out: HiGHS had not finished them after hours (each point
+# sees thousands of cells); `python run.py -m campaign=beyond_agp_exact` runs them too.
 reproduce-exact: $(STAMP)
-	$(PY) run.py -m campaign=beyond_agp_exact
 	$(PY) run.py -m campaign=thesis_exact
+	$(PY) run.py -m campaign=beyond_agp_exact fov=60
+	$(PY) run.py -m campaign=beyond_agp_exact fov=85 merge=2
+	$(PY) run.py -m campaign=beyond_agp_exact fov=85 merge=whole_map env=B
 	$(REPORT)
 
 report: $(STAMP)

@@ -158,7 +158,8 @@ REFUSALS = (DicppError, OSError)
 def refusal_line(e: BaseException) -> str:
     """The one line a command prints for a refusal of `REFUSALS`.
 
-    An `OSError` names its file and the system's reason, not its errno tuple.
+    An `OSError` names its file (when it has one) and the system's reason, not its
+    errno tuple.
 
     Examples
     --------
@@ -166,9 +167,12 @@ def refusal_line(e: BaseException) -> str:
     'error: fov.alpha_deg: must be in (0, 90), got 95'
     >>> refusal_line(FileNotFoundError(2, "No such file or directory", "maps/x.yaml"))
     'error: maps/x.yaml: No such file or directory'
+    >>> refusal_line(OSError(28, "No space left on device"))
+    'error: No space left on device'
     """
     if isinstance(e, OSError) and not isinstance(e, DicppError):
-        return f"error: {e.filename or ''}: {e.strerror or e}"
+        where = "".join(f"{f}: " for f in (e.filename, e.filename2) if f)
+        return f"error: {where}{e.strerror or e}"
     return f"error: {e}"
 
 

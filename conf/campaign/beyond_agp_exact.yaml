@@ -1,8 +1,9 @@
 # @package _global_
 # Beyond the thesis: the Art Gallery cover as an integer programme (agp=exact, HiGHS, or
 # Gurobi where its size-limited licence takes the model) under Merge 2 and the whole-map
-# baseline. Part of make reproduce-exact: at 85 deg a whole-map cover's programme takes
-# HiGHS minutes (each point sees thousands of cells), whatever the node limit.
+# baseline. make reproduce-exact runs all of it but A's and C's whole map at 85 deg, whose
+# covers HiGHS had not finished after hours (each point sees thousands of cells, and the
+# time goes into each node's LP, so the node limit does not bound it).
 campaign:
   name: beyond
 

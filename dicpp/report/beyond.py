@@ -42,7 +42,7 @@ from dicpp.io.results import RowStatus
 from dicpp.planning.grid import fmt_cost
 from dicpp.planning.options import Method
 from dicpp.report.charts import CHART_SIZE, save_figure
-from dicpp.report.data import alpha_label, configurations, fmt_seconds
+from dicpp.report.data import METHOD_LABELS, alpha_label, configurations, fmt_seconds
 from dicpp.report.division import division_section
 from dicpp.report.findings import Finding, check_findings
 from dicpp.report.stored import Stored, job_times
@@ -311,26 +311,56 @@ def _agp_section(inputs: BeyondInputs) -> list[str]:
 # -- 4. the exact regime -----------------------------------------------------------------
 
 
+_EXACT_METHODS = (Method.merge1, Method.merge2, Method.whole_map)
+
+
+def gap_counts(rows: pd.DataFrame, gap: float) -> tuple[int, int, int, float]:
+    """(tours, proven optimal, not proven but within ``gap``, largest gap) of ``ok`` rows.
+
+    A tour stopped at the gap is certified by a bound that is the tour's cost over
+    ``1 + gap`` up to rounding, so its stored gap may exceed ``gap`` in the last digits:
+    those count as within it.
+
+    >>> df = pd.DataFrame({"ok": [True] * 4 + [False], "tsp_optimal": [True] + [False] * 4,
+    ...                    "tsp_gap": [0.0, 5e-5, 1e-4 * (1 + 1e-12), 2e-3, 9.0]})
+    >>> gap_counts(df, 1e-4)
+    (4, 1, 2, 0.002)
+    """
+    ok = rows[rows["ok"]]
+    proven = ok["tsp_optimal"].astype(bool)
+    within = ~proven & (ok["tsp_gap"] <= gap * (1 + 1e-9))
+    worst = float(ok["tsp_gap"].max()) if len(ok) else 0.0
+    return len(ok), int(proven.sum()), int(within.sum()), worst
+
+
+def _missing_exact_jobs(inputs: BeyondInputs) -> list[str]:
+    """The (env, FOV, method) cells of the thesis campaign the exact regime has no row for."""
+    ex = inputs.exact.rows
+    have = {(str(e), float(a), str(m))
+            for e, a, m in zip(ex["env"], ex["alpha_deg"], ex["method"], strict=True)}
+    return [f"{env} {alpha_label(a)} {METHOD_LABELS[m]}" for env, a in _cfgs(inputs)
+            for m in _EXACT_METHODS if (env, a, str(m)) not in have]
+
+
 def _exact_section(inputs: BeyondInputs, findings: Callable[[Stored], list[Finding]],
                    chart: str | None) -> list[str]:
     out = ["## 4. The thesis's regime: every TSP solved exactly (`campaign=thesis_exact`)", ""]
     if inputs.exact is None:
         return [*out, "Not run: `make reproduce-exact` writes the thesis_exact campaign.", ""]
     f_default, f_exact = findings(inputs.thesis)[2], findings(inputs.exact)[2]
-    ex = inputs.exact.rows
-    ok = ex[ex["ok"]]
-    n_opt = int(ok["tsp_optimal"].astype(bool).sum())
     gap = TspSettings().exact_rel_gap
-    n_within = int((~ok["tsp_optimal"].astype(bool) & (ok["tsp_gap"] <= gap)).sum())
-    worst = float(ok["tsp_gap"].max()) if len(ok) else 0.0
+    n_ok, n_opt, n_within, worst = gap_counts(inputs.exact.rows, gap)
+    missing = _missing_exact_jobs(inputs)
     out += [
         "The thesis solved every TSP to optimality with Gurobi, whose time grows steeply "
         "with the number of points; dicpp's default settles for a tour certified within 1 % "
         "above 200 points. Here the campaign runs with `tsp=exact` (Gurobi where its "
         "licence takes the model, else HiGHS under generous node and round counts, "
         f"stopping within {gap:.2%} of the bound as Gurobi's default `MIPGap` does): "
-        f"{n_opt} of {len(ok)} stored tours are proven optimal and {n_within} more are "
-        f"within {gap:.2%}; the largest gap is {worst:.4%}.",
+        f"{n_opt} of {n_ok} stored tours are proven optimal and {n_within} more are "
+        f"within {gap:.2%}; the largest gap is {worst:.4%}."
+        + (f" Jobs without rows (not run, or stopped before they finished): {', '.join(missing)}."
+           if missing else ""),
         "",
         f"Finding 3 ({f_default.claim.lower()}):",
         "",

@@ -137,11 +137,12 @@ class TspSettings:
         The generous limits of method ``exact`` (HiGHS row-generation rounds and nodes per
         round), for proving optimality where ``auto`` settles for a certified gap.
     exact_rel_gap : float
-        Method ``exact`` stops once its bound certifies the tour within this relative gap:
-        Gurobi's default ``MIPGap`` (1e-4), the tolerance under which the thesis's solver
-        called a tour optimal. 0 asks HiGHS for a proof to ``OPT_TOL``, which on the
-        whole maps at 60 deg (450-640 points) takes many more rounds for the last
-        hundredth of a per cent.
+        Method ``exact`` stops its HiGHS search once the bound certifies the tour within
+        this relative gap: Gurobi's default ``MIPGap`` (1e-4), the tolerance under which
+        the thesis's solver called a tour optimal. 0 asks for a proof to ``OPT_TOL``, which
+        on the whole maps at 60 deg (450-640 points) takes many more rounds for the last
+        hundredth of a per cent. Gurobi, which takes only the models its licence allows
+        (up to 63 nodes), proves those to ``OPT_TOL`` in a fraction of a second.
 
     Examples
     --------

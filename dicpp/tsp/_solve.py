@@ -108,8 +108,8 @@ def solve_tsp(
         does not raise. ``exact``: Gurobi where its licence takes the model, and HiGHS at
         every size Gurobi did not prove, with the generous ``settings.exact_mip_rounds``
         and ``exact_mip_max_nodes`` (the regime of the thesis, which solved every TSP to
-        optimality), until the bound is within ``settings.exact_rel_gap`` of the tour
-        (Gurobi's default ``MIPGap``); it is still bounded by counts, ``optimal`` says
+        optimality), HiGHS until its bound is within ``settings.exact_rel_gap`` of the
+        tour (Gurobi's default ``MIPGap``); it is still bounded by counts, ``optimal`` says
         whether the proof went to the end and ``gap`` how close it came.
     time_limit : float, optional
         Wall-clock safety net in seconds for the whole call (approximate: engines check

@@ -7,6 +7,7 @@ stored rows and ``done.json`` records, not from the page's own helpers.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import re
@@ -28,7 +29,10 @@ from dicpp.campaign.config import (
 from dicpp.campaign.job import run_job
 from dicpp.planning.options import AgpMethod, Method
 from dicpp.report import write_report
-from dicpp.report.beyond import fit_power
+from dicpp.report.beyond import BeyondInputs, beyond_markdown, fit_power
+from dicpp.report.findings import check_findings
+from dicpp.report.stored import job_times, read_stored
+from dicpp.report.tables import summary_frame
 from dicpp.tsp import TspMethod
 from dicpp.world import save
 from tests.maps import tiny_env
@@ -147,11 +151,27 @@ def test_exact_regime_fits_the_whole_map_seconds(page):
             for g, o in zip(j.rows.loc[j.rows.status == "ok", "tsp_gap"],
                             j.rows.loc[j.rows.status == "ok", "tsp_optimal"], strict=True)
             if not o]
-    n_within = sum(g <= 1e-4 for g in gaps)
+    n_within = sum(g <= 1e-4 * (1 + 1e-9) for g in gaps)  # a tour stopped at the gap
     assert f"{n_opt} of {n_ok} stored tours are proven optimal and {n_within} more" in sec
     assert f"the largest gap is {max(gaps, default=0.0):.4%}" in sec
     assert "- default regime: **" in sec and "- exact regime: **" in sec
     assert (page["root"] / "out" / "charts" / "exact_tsp_seconds.png").stat().st_size > 0
+
+
+def test_exact_regime_names_the_jobs_it_has_no_rows_for(page):
+    root = page["root"]
+    thesis, exact = (read_stored(root / "runs" / c) for c in ("thesis", "thesis_exact"))
+    assert "Jobs without rows" not in _section(page["text"], 4)  # all three ran
+    rows = exact.rows[exact.rows["method"].astype(str) != "merge1"]
+    partial = BeyondInputs(thesis=thesis, exact=dataclasses.replace(exact, rows=rows))
+    def findings(stored):
+        summary = summary_frame(stored.rows)
+        return check_findings(summary.assign(**job_times(summary, stored)))
+
+    sec = _section(beyond_markdown(partial, findings), 4)
+    assert "Jobs without rows (not run, or stopped before they finished): tiny 85° Merge 1." in sec
+    n_ok = int(rows["ok"].sum())
+    assert f"of {n_ok} stored tours are proven optimal" in sec
 
 
 def test_survey_grid_rows_show_the_recounted_coverage(page):

@@ -480,7 +480,8 @@ def test_exact_method_stops_at_its_gap_and_proves_without_one(monkeypatch, seed)
     """``exact`` settles for a bound within ``exact_rel_gap`` (Gurobi's MIPGap); with 0 it
     proves the optimum that an independent HiGHS solve from a poor start proves."""
     monkeypatch.setattr(solve_module, "held_karp_bound", _weak_bound)
-    D = validate_matrix(_euclid(80, 40 + seed))  # over the Gurobi licence's 63 nodes
+    monkeypatch.setenv("DICPP_DISABLE_GUROBI", "1")  # a full licence would prove n = 80
+    D = validate_matrix(_euclid(80, 40 + seed))
     ref = _highs.solve_highs(D, _nearest_neighbour(D))
     assert ref.optimal
     opt = tour_cost(D, ref.order)
