@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
+from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
 
 from dicpp._atomic import write_text_atomic
 from dicpp.campaign.config import job_name
@@ -493,6 +494,10 @@ def tsp_chart(series: dict[str, pd.DataFrame]) -> Figure:
                     label=f"{label}: seconds ∝ n^{k:.2f}")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    # plain point counts: the log axis's default minor labels (3x10^1, 4x10^1) overlap
+    ax.xaxis.set_major_locator(FixedLocator([10, 20, 50, 100, 200, 500, 1000, 2000]))
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("Covering points of the tour (whole map)")
     ax.set_ylabel("TSP seconds")
     ax.grid(color="0.85", linewidth=0.6, which="both")
