@@ -13,7 +13,7 @@ from fractions import Fraction
 
 import numpy as np
 
-__all__ = ["segment_free"]
+__all__ = ["segment_free", "segment_free_from_end"]
 
 
 def _touches_box(p0, p1, lo, hi) -> bool:
@@ -67,3 +67,18 @@ def segment_free(colmask, zlo, zhi, i0, j0, z0, i1, j1, z1) -> bool:
         if _touches_box(p0, p1, lo, hi):
             return False
     return True
+
+
+def segment_free_from_end(colmask, zlo, zhi, i0, j0, z0, i1, j1, z1) -> bool:
+    """Exact reference of `dicpp.geometry._segment_kernels.segment_free_from_end`.
+
+    Exact arithmetic has no direction: the answer is `segment_free`'s.
+
+    Examples
+    --------
+    >>> colmask = np.zeros((3, 3), np.uint64); colmask[1, 1] = 3   # a pillar, levels 0-1
+    >>> lo, hi = np.array([0.0, 0.5]), np.array([0.5, 1.5])
+    >>> segment_free_from_end(colmask, lo, hi, 0, 0, 1.0, 2, 2, 1.0)  # through the pillar
+    False
+    """
+    return segment_free(colmask, zlo, zhi, i0, j0, z0, i1, j1, z1)

@@ -1,7 +1,10 @@
 """Compiled coverage sets: one ray per (viewpoint, ground cell) pair within the radius.
 
 The public API is `dicpp.geometry.sensing`; this module works on plain arrays so that
-numba can compile it, and casts its rays with `dicpp.geometry._segment_kernels.segment_free`.
+numba can compile it, and casts its rays with
+`dicpp.geometry._segment_kernels.segment_free_from_end`: `segment_free`'s answer, walked
+from the ground cell up, since what blocks a view from above mostly stands near the
+ground it hides.
 Its plain-Python twin, `dicpp.geometry._sensing_reference`, has the same `coverage_csr`
 (same name, same arguments, same result) computed by the definition; the tests run
 both on the same cases.
@@ -17,7 +20,7 @@ import numpy as np
 from numba import prange
 
 from dicpp._jit import kernel
-from dicpp.geometry._segment_kernels import segment_free
+from dicpp.geometry._segment_kernels import segment_free_from_end
 
 __all__ = ["coverage_csr", "disc_offsets"]
 
@@ -53,7 +56,7 @@ def _coverage_flags(colmask, zlo, zhi, vp, zv, offsets, gidx, start, flags):
             tj = j + offsets[o, 1]
             if ti < 0 or ti >= rows or tj < 0 or tj >= cols or gidx[ti, tj] < 0:
                 continue
-            if segment_free(colmask, zlo, zhi, i, j, zv, ti, tj, 0.0):
+            if segment_free_from_end(colmask, zlo, zhi, i, j, zv, ti, tj, 0.0):
                 flags[pos] = 1
             pos += 1
 

@@ -3,6 +3,9 @@
 Expected answers are worked out by hand from the closed-box rule (design note
 section 1); on random grids the two twins, which share no logic (a grid walk in
 integers against exact rational box intersection), must agree on every segment.
+Both walks of the kernel, from the start (`segment_free`) and from the far end
+(`segment_free_from_end`), answer every case, and on random segments they agree with
+each other bit for bit, also where a crossing lies on a slab's tolerance.
 """
 
 from __future__ import annotations
@@ -20,9 +23,19 @@ from tests.maps import open_field
 TWINS = [_segment_kernels, _segment_reference]
 
 
-@pytest.fixture(params=TWINS, ids=["kernel", "reference"])
+class _Walk:
+    """One twin's test under one of its two names (a walk from either end)."""
+
+    def __init__(self, module, name):
+        self.segment_free = getattr(module, name)
+
+
+@pytest.fixture(
+    params=[(m, name) for m in TWINS for name in ("segment_free", "segment_free_from_end")],
+    ids=["kernel", "kernel-from-end", "reference", "reference-from-end"],
+)
 def twin(request):
-    return request.param
+    return _Walk(*request.param)
 
 
 def free(twin, env, i0, j0, k0, i1, j1, k1) -> bool:
@@ -101,3 +114,32 @@ def test_twins_agree_on_random_grids(seed):
         assert got == _segment_reference.segment_free(*args)
         blocked += not got
     assert 0 < blocked < 150  # both answers occur
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_walks_from_both_ends_agree(seed):
+    # Arbitrary heights, and heights that put a crossing exactly on a slab bound or on
+    # its tolerance: where a last bit could decide, both walks must still agree.
+    rng = np.random.default_rng(100 + seed)
+    k = int(rng.integers(2, 6))
+    occ = rng.random((k, int(rng.integers(4, 30)), int(rng.integers(4, 30)))) < 0.2
+    occ[0, 0, 0] = False  # the depot
+    env = Environment(occ, np.concatenate([[0], np.cumsum(rng.integers(1, 4, k - 1))]))
+    cm = column_masks(env.occ)
+    r, c = env.shape
+    bounds = np.concatenate([env.zlo, env.zhi])
+    kernel = _segment_kernels
+    answers = set()
+    for _ in range(3000):
+        i0, i1 = rng.integers(0, r, 2)
+        j0, j1 = rng.integers(0, c, 2)
+        z0 = float(rng.uniform(0, env.zhi[-1]))
+        # z1 such that the line is at a slab bound (+-Z_EPS) at its first crossing
+        ax = max(abs(int(j1) - int(j0)), abs(int(i1) - int(i0)), 1)
+        target = float(rng.choice(bounds)) + float(rng.choice([0.0, kernel.Z_EPS, -kernel.Z_EPS]))
+        z1 = z0 + (target - z0) * 2 * ax if rng.random() < 0.5 else float(rng.uniform(0, 9))
+        args = (cm, env.zlo, env.zhi, i0, j0, z0, i1, j1, z1)
+        got = kernel.segment_free(*args)
+        assert kernel.segment_free_from_end(*args) == got
+        answers.add(bool(got))
+    assert answers == {True, False}
