@@ -21,29 +21,33 @@ def one_tree(D, pi):
     n = D.shape[0]
     degree = np.zeros(n, dtype=np.int64)
     total = 0.0
-    # Prim's algorithm on nodes 1..n-1, dense because D is dense.
+    # Prim's algorithm on nodes 1..n-1, dense because D is dense. The scan that lowers
+    # the keys also finds the next node (the first of smallest key, as a separate scan
+    # after it would), so each step reads the remaining nodes once.
     in_tree = np.zeros(n, dtype=np.bool_)
     best = np.full(n, np.inf)
     parent = np.full(n, -1, dtype=np.int64)
     best[1] = 0.0
+    v = 1
     for _ in range(n - 1):
-        v = -1
-        bv = np.inf
-        for u in range(1, n):
-            if not in_tree[u] and best[u] < bv:
-                bv = best[u]
-                v = u
         in_tree[v] = True
         if parent[v] >= 0:
-            total += bv
+            total += best[v]
             degree[v] += 1
             degree[parent[v]] += 1
+        pv = pi[v]
+        nxt = -1
+        bv = np.inf
         for u in range(1, n):
             if not in_tree[u]:
-                w = D[v, u] + pi[v] + pi[u]
+                w = D[v, u] + pv + pi[u]
                 if w < best[u]:
                     best[u] = w
                     parent[u] = v
+                if best[u] < bv:
+                    bv = best[u]
+                    nxt = u
+        v = nxt
     # The two cheapest edges from the special node close the 1-tree.
     a = -1
     b = -1

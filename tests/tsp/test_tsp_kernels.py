@@ -35,6 +35,18 @@ def test_one_tree_matches_reference_and_bounds_optimum(seed):
     assert v <= opt + 1e-9  # any penalties give a lower bound
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_one_tree_breaks_ties_as_its_reference(seed):
+    # Integer distances make many keys equal: the kernel's one scan per step must pick
+    # the same node as the reference's separate scan, so trees and sums agree exactly.
+    D = np.rint(_euclid(60, seed, scale=12.0))
+    pi = np.rint(np.random.default_rng(200 + seed).normal(0, 2, size=60))
+    v, deg = _kernels.one_tree(D, pi)
+    rv, rdeg = _reference.one_tree(D, pi)
+    assert v == rv
+    assert np.array_equal(deg, rdeg)
+
+
 def _brute_min_cut(W):
     n = W.shape[0]
     best = np.inf
