@@ -19,6 +19,7 @@ import bench_instances  # noqa: E402
 import bench_literal  # noqa: E402
 import bench_report  # noqa: E402
 import bench_solvers  # noqa: E402
+import revisions  # noqa: E402
 
 from dicpp.planning import PlanOptions, plan_configuration  # noqa: E402
 from dicpp.tsp import brute_force_tsp, tour_cost  # noqa: E402
@@ -243,3 +244,25 @@ def test_driver_writes_the_report_and_the_json(tmp_path):
     assert data["machine"]["cores"] >= 1 and data["machine"]["libraries"]["numpy"]
     text = (tmp_path / "README.md").read_text()
     assert "## 3." in text and "## 4." in text and "## 1." not in text
+
+
+# -- two revisions side by side ----------------------------------------------------------
+
+
+def test_revisions_compare_what_the_kernels_computed_bit_for_bit(tmp_path):
+    a = {"theta_d A": np.array([1.0, 2.0]), "one_tree": np.array([3.0, 2, 2])}
+    np.savez(tmp_path / "a.npz", **a)
+    np.savez(tmp_path / "b.npz", **a)
+    assert revisions._same(tmp_path / "a.npz", tmp_path / "b.npz")
+    np.savez(tmp_path / "c.npz", **{**a, "theta_d A": np.array([1.0, np.nextafter(2.0, 3)])})
+    assert not revisions._same(tmp_path / "a.npz", tmp_path / "c.npz")
+    np.savez(tmp_path / "d.npz", **{"theta_d A": a["theta_d A"]})
+    assert not revisions._same(tmp_path / "a.npz", tmp_path / "d.npz")
+
+
+def test_revisions_report_gives_the_ratio_and_the_verdict():
+    medians = [{"theta_star A": 3.0}, {"theta_star A": 1.5}]
+    text = revisions._report(["abc1234", "work tree"], medians, True, 3, 120, "cpu, 2 cores")
+    assert "| theta_star A | 3.000 | 1.500 | 2.00x |" in text
+    assert "the same, bit for bit" in text
+    assert "NOT the same" in revisions._report(["a", "b"], medians, False, 3, 120, "cpu")

@@ -1,0 +1,170 @@
+"""Two revisions of dicpp side by side: the kernels' time, and whether their answers match.
+
+    python experiments/revisions.py 946f35a              # that commit against the work tree
+    python experiments/revisions.py 946f35a c956a2f --repeats 5
+
+Each revision other than the work tree is checked out with ``git worktree add --detach``
+into a temporary folder (removed afterwards) and imported from there by a child process
+of this virtual environment, so both run the same libraries on the same machine, one
+after the other, ``--repeats`` times interleaved. Each child measures, for its revision:
+
+- the Theta* table kernel (`theta_star_rows`) from ``--sources`` random free voxels to
+  every free voxel, on A, B, C and the 100 x 100 map of `experiments/scale.py`;
+- the coverage sets of every level at 85 deg on A and B (`dicpp.geometry.coverage`);
+- the Held–Karp 1-tree (`one_tree`) on a random 500-point matrix.
+
+It also stores what they computed (distances, parents, coverage columns, 1-tree values);
+the report says whether the two revisions computed the same, bit for bit. Medians of the
+repeats; the first call of each kernel (its compilation or cache load) is not timed.
+Writes ``results/bench/revisions.md`` and ``revisions.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "results" / "bench"
+
+
+def _measure(root: str, out: str, sources: int) -> None:
+    """The child: import dicpp from ``root``, time its kernels, save what they computed."""
+    sys.path.insert(0, root)
+    sys.path.insert(1, str(ROOT / "experiments"))
+    from scale import scaled_map
+
+    from dicpp.geometry import _theta_kernels as tk
+    from dicpp.geometry import coverage
+    from dicpp.geometry.grid import voxel_grid
+    from dicpp.tsp._kernels import one_tree
+    from dicpp.world import load_builtin
+
+    seconds: dict[str, float] = {}
+    saved: dict[str, np.ndarray] = {}
+    maps = [(name, load_builtin(name)) for name in "ABC"] + [("A100", scaled_map(100))]
+    for name, env in maps:
+        grid = voxel_grid(env)
+        free = np.flatnonzero(grid.moves.reshape(-1) != 0)
+        src = np.random.default_rng(1).choice(free, sources, replace=False)
+        need = np.ones((sources, len(free)), bool)
+        args = (grid.colmask, grid.sat, grid.zlo, grid.zhi, grid.moves, grid.z, tk.OFFSETS)
+        tk.theta_star_rows(*args, src[:2], free, need[:2])
+        t0 = time.perf_counter()
+        dist, parents = tk.theta_star_rows(*args, src, free, need)
+        seconds[f"theta_star {name}"] = time.perf_counter() - t0
+        saved[f"theta_d {name}"], saved[f"theta_p {name}"] = dist, parents
+    for name, env in maps[:2]:
+        coverage(env, env.n_levels - 1, 85.0)
+        t0 = time.perf_counter()
+        covs = [coverage(env, k, 85.0) for k in range(1, env.n_levels)]
+        seconds[f"coverage 85 {name}"] = time.perf_counter() - t0
+        for c in covs:
+            saved[f"coverage {name} {c.level}"] = c.matrix.indices
+    rng = np.random.default_rng(2)
+    pts = rng.random((500, 2)) * 100
+    D = np.linalg.norm(pts[:, None] - pts[None], axis=-1)
+    pi = rng.normal(0, 1, 500)
+    one_tree(D, pi)
+    t0 = time.perf_counter()
+    for _ in range(200):
+        value, degree = one_tree(D, pi)
+    seconds["one_tree n=500 (200 calls)"] = time.perf_counter() - t0
+    saved["one_tree"] = np.concatenate([[value], degree])
+    np.savez(out, **saved)
+    Path(out).with_suffix(".json").write_text(json.dumps(seconds))
+
+
+def _run(root: Path, out: Path, sources: int) -> dict[str, float]:
+    cmd = [sys.executable, __file__, "--child", str(root), str(out), "--sources", str(sources)]
+    subprocess.run(cmd, check=True)
+    return json.loads(out.with_suffix(".json").read_text())
+
+
+def _same(a: Path, b: Path) -> bool:
+    x, y = np.load(a), np.load(b)
+    return sorted(x) == sorted(y) and all(np.array_equal(x[k], y[k]) for k in x)
+
+
+def _short(rev: str | None) -> str:
+    ref = rev or "HEAD"
+    name = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short=7", ref],
+                          check=True, capture_output=True, text=True).stdout.strip()
+    return name if rev else f"work tree ({name}+)"
+
+
+def _report(names, medians, same, runs, sources, machine) -> str:
+    old, new = names
+    lines = [f"# Revisions side by side: {old} against {new}", "",
+             f"Machine: {machine}. Medians of {runs} interleaved runs each; Theta* from "
+             f"{sources} sources to every free voxel (2 threads).", "",
+             f"| kernel | {old} s | {new} s | ratio |", "|---|---:|---:|---:|"]
+    for key in medians[0]:
+        a, b = medians[0][key], medians[1][key]
+        lines.append(f"| {key} | {a:.3f} | {b:.3f} | {a / b:.2f}x |")
+    verdict = "the same, bit for bit" if same else "NOT the same"
+    lines += ["", f"What the kernels computed (distances, parents, coverage sets, 1-trees): "
+              f"{verdict}."]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("old", help="a git revision")
+    p.add_argument("new", nargs="?", help="a git revision (default: the work tree)")
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--sources", type=int, default=120)
+    p.add_argument("--child", nargs=2, metavar=("ROOT", "OUT"), help=argparse.SUPPRESS)
+    args = p.parse_args(argv)
+    if args.child:
+        _measure(*args.child, args.sources)
+        return 0
+    from dicpp.campaign.provenance import machine
+
+    with tempfile.TemporaryDirectory(prefix="dicpp-revisions-") as tmp:
+        tmp = Path(tmp)
+        roots = []
+        for k, rev in enumerate((args.old, args.new)):
+            if rev is None:
+                roots.append(ROOT)
+                continue
+            tree = tmp / f"tree{k}"
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--quiet",
+                            str(tree), rev], check=True)
+            roots.append(tree)
+        try:
+            times: list[list[dict]] = [[], []]
+            for r in range(args.repeats):
+                for k, root in enumerate(roots):
+                    times[k].append(_run(root, tmp / f"out{k}.npz", args.sources))
+                    print(f"run {r + 1}/{args.repeats}, revision {k + 1}: {times[k][-1]}",
+                          flush=True)
+            same = _same(tmp / "out0.npz", tmp / "out1.npz")
+        finally:
+            for root in roots:
+                if root != ROOT:
+                    subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
+                                    str(root)], check=False)
+    medians = [{key: statistics.median(t[key] for t in ts) for key in ts[0]} for ts in times]
+    names = [_short(args.old), _short(args.new)]
+    cores, cpu = machine()
+    text = _report(names, medians, same, args.repeats, args.sources, f"{cpu}, {cores} cores")
+    OUT.mkdir(parents=True, exist_ok=True)
+    (OUT / "revisions.md").write_text(text)
+    (OUT / "revisions.json").write_text(json.dumps(
+        {"revisions": names, "machine": [cores, cpu], "medians": medians, "same": same,
+         "runs": times}, indent=2))
+    print(text)
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
