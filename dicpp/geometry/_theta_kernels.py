@@ -232,7 +232,7 @@ def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent, 
     step = _flat_steps(offsets, nr, nc)
     hv, hk, pos, size = _start(n, source, g, parent)
     # The last parent found not to see each voxel: t's neighbours that share a parent
-    # would otherwise repeat the same failing test (about 60 % of all tests).
+    # would otherwise repeat the same failing test (two in five of all tests).
     blocked_from = np.full(n, -1, dtype=np.int32)
     bound = np.inf
     pops = 0
