@@ -118,7 +118,7 @@ def _report(names, medians, same, runs, sources, machine) -> str:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("old", help="a git revision")
+    p.add_argument("old", nargs="?", help="a git revision")
     p.add_argument("new", nargs="?", help="a git revision (default: the work tree)")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--sources", type=int, default=120)
@@ -127,6 +127,8 @@ def main(argv=None) -> int:
     if args.child:
         _measure(*args.child, args.sources)
         return 0
+    if args.old is None:
+        p.error("the revision to compare (old) is required")
     from dicpp.campaign.provenance import machine
 
     with tempfile.TemporaryDirectory(prefix="dicpp-revisions-") as tmp:
