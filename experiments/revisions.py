@@ -13,7 +13,7 @@ after the other, ``--repeats`` times interleaved. Each child measures, for its r
 - the coverage sets of every level at 85 deg on A and B (`dicpp.geometry.coverage`);
 - the Held–Karp 1-tree (`one_tree`) on a random 500-point matrix.
 
-It also stores what they computed (distances, parents, coverage columns, 1-tree values);
+It also stores what they computed (distances, parents, coverage sets, 1-tree values);
 the report says whether the two revisions computed the same, bit for bit. Medians of the
 repeats; the first call of each kernel (its compilation or cache load) is not timed.
 Writes ``results/bench/revisions.md`` and ``revisions.json``.
@@ -40,6 +40,7 @@ def _measure(root: str, out: str, sources: int) -> None:
     """The child: import dicpp from ``root``, time its kernels, save what they computed."""
     sys.path.insert(0, root)
     sys.path.insert(1, str(ROOT / "experiments"))
+    import numba
     from scale import scaled_map
 
     from dicpp.geometry import _theta_kernels as tk
@@ -48,7 +49,8 @@ def _measure(root: str, out: str, sources: int) -> None:
     from dicpp.tsp._kernels import one_tree
     from dicpp.world import load_builtin
 
-    seconds: dict[str, float] = {}
+    _check_imported_from(root)
+    seconds: dict[str, float] = {"threads": float(numba.get_num_threads())}
     saved: dict[str, np.ndarray] = {}
     maps = [(name, load_builtin(name)) for name in "ABC"] + [("A100", scaled_map(100))]
     for name, env in maps:
@@ -69,6 +71,7 @@ def _measure(root: str, out: str, sources: int) -> None:
         seconds[f"coverage 85 {name}"] = time.perf_counter() - t0
         for c in covs:
             saved[f"coverage {name} {c.level}"] = c.matrix.indices
+            saved[f"coverage rows {name} {c.level}"] = c.matrix.indptr
     rng = np.random.default_rng(2)
     pts = rng.random((500, 2)) * 100
     D = np.linalg.norm(pts[:, None] - pts[None], axis=-1)
@@ -79,8 +82,20 @@ def _measure(root: str, out: str, sources: int) -> None:
         value, degree = one_tree(D, pi)
     seconds["one_tree n=500 (200 calls)"] = time.perf_counter() - t0
     saved["one_tree"] = np.concatenate([[value], degree])
+    _check_imported_from(root)
     np.savez(out, **saved)
     Path(out).with_suffix(".json").write_text(json.dumps(seconds))
+
+
+def _check_imported_from(root: str) -> None:
+    """Refuse to measure a mix: the editable install would serve a module the revision
+    lacks from the work tree instead of failing."""
+    base = Path(root).resolve()
+    for name, module in list(sys.modules.items()):
+        if name == "dicpp" or name.startswith("dicpp."):
+            path = getattr(module, "__file__", None)
+            if path and base not in Path(path).resolve().parents:
+                raise SystemExit(f"revisions: {name} was imported from {path}, not from {root}")
 
 
 def _run(root: Path, out: Path, sources: int) -> dict[str, float]:
@@ -103,11 +118,14 @@ def _short(rev: str | None) -> str:
 
 def _report(names, medians, same, runs, sources, machine) -> str:
     old, new = names
+    threads = int(medians[0].get("threads", 0))
     lines = [f"# Revisions side by side: {old} against {new}", "",
              f"Machine: {machine}. Medians of {runs} interleaved runs each; Theta* from "
-             f"{sources} sources to every free voxel (2 threads).", "",
+             f"{sources} sources to every free voxel (numba on {threads} threads).", "",
              f"| kernel | {old} s | {new} s | ratio |", "|---|---:|---:|---:|"]
     for key in medians[0]:
+        if key == "threads":
+            continue
         a, b = medians[0][key], medians[1][key]
         lines.append(f"| {key} | {a:.3f} | {b:.3f} | {a / b:.2f}x |")
     verdict = "the same, bit for bit" if same else "NOT the same"
@@ -116,13 +134,18 @@ def _report(names, medians, same, runs, sources, machine) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv=None) -> int:
+def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("old", nargs="?", help="a git revision")
     p.add_argument("new", nargs="?", help="a git revision (default: the work tree)")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--sources", type=int, default=120)
     p.add_argument("--child", nargs=2, metavar=("ROOT", "OUT"), help=argparse.SUPPRESS)
+    return p
+
+
+def main(argv=None) -> int:
+    p = parser()
     args = p.parse_args(argv)
     if args.child:
         _measure(*args.child, args.sources)
@@ -134,15 +157,15 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="dicpp-revisions-") as tmp:
         tmp = Path(tmp)
         roots = []
-        for k, rev in enumerate((args.old, args.new)):
-            if rev is None:
-                roots.append(ROOT)
-                continue
-            tree = tmp / f"tree{k}"
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--quiet",
-                            str(tree), rev], check=True)
-            roots.append(tree)
         try:
+            for k, rev in enumerate((args.old, args.new)):
+                if rev is None:
+                    roots.append(ROOT)
+                    continue
+                tree = tmp / f"tree{k}"
+                subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach",
+                                "--quiet", str(tree), rev], check=True)
+                roots.append(tree)
             times: list[list[dict]] = [[], []]
             for r in range(args.repeats):
                 for k, root in enumerate(roots):

@@ -261,8 +261,24 @@ def test_revisions_compare_what_the_kernels_computed_bit_for_bit(tmp_path):
 
 
 def test_revisions_report_gives_the_ratio_and_the_verdict():
-    medians = [{"theta_star A": 3.0}, {"theta_star A": 1.5}]
+    medians = [{"threads": 2.0, "theta_star A": 3.0}, {"threads": 2.0, "theta_star A": 1.5}]
     text = revisions._report(["abc1234", "work tree"], medians, True, 3, 120, "cpu, 2 cores")
     assert "| theta_star A | 3.000 | 1.500 | 2.00x |" in text
+    assert "numba on 2 threads" in text and "| threads |" not in text
     assert "the same, bit for bit" in text
     assert "NOT the same" in revisions._report(["a", "b"], medians, False, 3, 120, "cpu")
+
+
+def test_revisions_arguments_of_the_command_and_of_its_children():
+    args = revisions.parser().parse_args(["--child", "/some/tree", "/tmp/out.npz"])
+    assert args.child == ["/some/tree", "/tmp/out.npz"] and args.old is None
+    args = revisions.parser().parse_args(["946f35a", "--repeats", "5"])
+    assert (args.old, args.new, args.repeats) == ("946f35a", None, 5)
+    with pytest.raises(SystemExit):
+        revisions.main([])  # the revision to compare is required
+
+
+def test_revisions_refuse_modules_from_outside_the_revision(tmp_path):
+    revisions._check_imported_from(str(revisions.ROOT))  # this tree: every module is its own
+    with pytest.raises(SystemExit, match="not from"):
+        revisions._check_imported_from(str(tmp_path))

@@ -24,9 +24,10 @@ cross-multiplication); in z, slab boundaries are compared with a 1e-9 tolerance,
 which only ever makes the test more conservative.
 
 `segment_free_from_end` walks the same cells from the far end back and gives the same
-answer. A search that knows the first part of a segment is free (Theta*'s parent sees
-the vertex being expanded) finds a blocked cell, which then lies near the far end, in a
-few steps instead of after the whole free stretch. Both directions compute the height
+answer. Where a blocked cell is expected near the far end it is found in a few steps
+instead of after the whole free stretch: Theta* tests a parent against a neighbour of
+a vertex the parent already sees, and a view from above is mostly hidden by what stands
+near the ground cell. Both directions compute the height
 of every crossing from the start point, ``z0 + t * dz`` with ``t = (2m - 1) / (2 ax)``
 evaluated the same way, so each cell is tested on the same floats: the two agree bit
 for bit, not just up to rounding.

@@ -38,7 +38,7 @@ def test_one_tree_matches_reference_and_bounds_optimum(seed):
 @pytest.mark.parametrize("seed", range(3))
 def test_one_tree_breaks_ties_as_its_reference(seed):
     # Integer distances make many keys equal: the kernel's one scan per step must pick
-    # the same node as the reference's separate scan, so trees and sums agree exactly.
+    # the same node as the reference's separate scan, so the trees (their degrees) agree.
     D = np.rint(_euclid(60, seed, scale=12.0))
     pi = np.rint(np.random.default_rng(200 + seed).normal(0, 2, size=60))
     v, deg = _kernels.one_tree(D, pi)
