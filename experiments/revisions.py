@@ -109,11 +109,18 @@ def _same(a: Path, b: Path) -> bool:
     return sorted(x) == sorted(y) and all(np.array_equal(x[k], y[k]) for k in x)
 
 
+def _git(*args: str) -> str:
+    return subprocess.run(["git", "-C", str(ROOT), *args], check=True, capture_output=True,
+                          text=True).stdout.strip()
+
+
 def _short(rev: str | None) -> str:
-    ref = rev or "HEAD"
-    name = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short=7", ref],
-                          check=True, capture_output=True, text=True).stdout.strip()
-    return name if rev else f"work tree ({name}+)"
+    """The revision's short hash; the work tree as its commit, with + when it has edits."""
+    name = _git("rev-parse", "--short=7", rev or "HEAD")
+    if rev:
+        return name
+    edited = _git("status", "--porcelain", "--untracked-files=no")
+    return f"work tree ({name}{'+' if edited else ''})"
 
 
 def _report(names, medians, same, runs, sources, machine) -> str:
