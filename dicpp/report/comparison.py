@@ -13,6 +13,8 @@ True
 
 from __future__ import annotations
 
+import math
+
 import pandas as pd
 
 from dicpp.planning.grid import fmt_cost
@@ -22,10 +24,15 @@ from dicpp.report.findings import Finding
 from dicpp.report.tables import ConfigTable, markdown_table
 from dicpp.report.thesis import ThesisData, load_thesis
 
-__all__ = ["INTRO", "comparison_markdown", "findings_markdown"]
+__all__ = ["INTRO", "SPEEDUP_GOAL", "comparison_markdown", "findings_markdown", "speedup",
+           "speedup_line"]
 
 #: What a cell shows when one side has no entry.
 _NOT_AVAILABLE = "—"
+
+#: The project's speed goal for a minimum-cost tour: its computational time at least this
+#: many times below the thesis's (Tables 5.8-5.10).
+SPEEDUP_GOAL = 100.0
 
 INTRO = (
     "The thesis's maps are published only as pictures; dicpp's environments A, B and C "
@@ -71,13 +78,52 @@ def _our_cells(o: pd.DataFrame) -> list[str]:
     return [fmt_cost(r["cost"]), str(r["heights"]), fmt_seconds(r["seconds"])]
 
 
+def speedup(t: pd.DataFrame, o: pd.DataFrame) -> float:
+    """The thesis's seconds over ours for one summary entry (NaN when either is missing).
+
+    Examples
+    --------
+    >>> speedup(pd.DataFrame({"seconds": [69.6]}), pd.DataFrame({"seconds": [3.0]}))
+    23.2
+    >>> speedup(pd.DataFrame({"seconds": []}), pd.DataFrame({"seconds": [3.0]}))
+    nan
+    """
+    if not (len(t) and len(o)):
+        return math.nan
+    theirs, mine = float(t.iloc[0]["seconds"]), float(o.iloc[0]["seconds"])
+    if not (math.isfinite(theirs) and math.isfinite(mine) and mine > 0):
+        return math.nan
+    return theirs / mine
+
+
+def _fmt_speedup(ratio: float) -> str:
+    return f"{ratio:.1f}x" if math.isfinite(ratio) else _NOT_AVAILABLE
+
+
+def speedup_line(ratios: list[float], goal: float = SPEEDUP_GOAL) -> str:
+    """How many minimum-cost tours are at least ``goal`` times faster than the thesis's.
+
+    Examples
+    --------
+    >>> speedup_line([150.0, 23.2, float("nan")])
+    'Thesis time over ours: at least 100x on 1 of 2 tours (23.2x to 150.0x).'
+    """
+    known = [r for r in ratios if math.isfinite(r)]
+    if not known:
+        return "Thesis time over ours: no tour has both times."
+    hits = sum(r >= goal for r in known)
+    return (f"Thesis time over ours: at least {goal:g}x on {hits} of {len(known)} tours "
+            f"({_fmt_speedup(min(known))} to {_fmt_speedup(max(known))}).")
+
+
 def _summary_vs(th: ThesisData, ours: pd.DataFrame) -> list[str]:
     out = []
+    ratios = []
     for method in MERGES:
         out += [f"### {METHOD_LABELS[method]} (thesis Table {th.summary_ref(method)})", "",
                 "| Environment | α | Thesis cost | Thesis heights | Thesis time (s) "
-                "| Our cost | Our heights | Our time (s) |",
-                "|---|---|---:|---|---:|---:|---|---:|"]
+                "| Our cost | Our heights | Our time (s) | Thesis time / ours |",
+                "|---|---|---:|---|---:|---:|---|---:|---:|"]
         ts = th.summaries[th.summaries["method"] == method]
         mine = ours[ours["method"] == method] if len(ours) else ours
         keys = {(r.env, r.alpha_deg) for r in ts.itertuples(index=False)}
@@ -86,10 +132,11 @@ def _summary_vs(th: ThesisData, ours: pd.DataFrame) -> list[str]:
             t = ts[(ts["env"] == env) & (ts["alpha_deg"] == a)]
             o = mine[(mine["env"].astype(str) == env) & (mine["alpha_deg"] == a)] if len(
                 mine) else mine
-            cells = _thesis_cells(t) + _our_cells(o)
+            ratios.append(speedup(t, o))
+            cells = [*_thesis_cells(t), *_our_cells(o), _fmt_speedup(ratios[-1])]
             out.append(f"| {env} | {alpha_label(a)} | " + " | ".join(cells) + " |")
         out.append("")
-    return out
+    return [*out, speedup_line(ratios), ""]
 
 
 def comparison_markdown(
