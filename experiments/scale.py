@@ -13,7 +13,12 @@ in a child process of its own, which reports its wall time, the Theta* table siz
 its peak resident memory (``ru_maxrss``); a child still running at ``--timeout``
 seconds is stopped, and the report says so. The growth exponent b of
 ``time = a * cells ** b`` (and of memory) is fitted by least squares on the logs of
-the sizes that finished. Writes ``results/bench/scale.md`` and ``scale.json``.
+the sizes that finished. Each size of ``--predict`` that did not finish (by default
+200 and 400, the range the project's scale goal spans) gets a prediction from those
+fits, beside what rules it out: the extrapolated time and peak memory against the goal
+(2 minutes, 8 GiB), and the table's points, whose dense distance matrix alone takes 8
+bytes a pair. ``--keep`` with no size left to run rewrites the report from the stored
+runs. Writes ``results/bench/scale.md`` and ``scale.json``.
 """
 
 from __future__ import annotations
@@ -30,6 +35,10 @@ from pathlib import Path
 import numpy as np
 
 OUT = Path(__file__).resolve().parents[1] / "results" / "bench"
+
+#: The project's scale goal for one configuration: wall seconds and peak memory.
+GOAL_SECONDS = 120.0
+GOAL_GIB = 8.0
 
 
 def scaled_map(n: int):
@@ -106,7 +115,7 @@ def fit_growth(cells: list[float], values: list[float]) -> tuple[float, float] |
     return float(math.exp(log_a)), float(b)
 
 
-def _report(results: list[dict], fovs: list[float]) -> str:
+def _report(results: list[dict], fovs: list[float], predict=(200, 400)) -> str:
     lines = ["# Scale: N x N x 6 maps from A, Merge 2 over all pairs", ""]
     lines += ["| N | FOV | wall s | peak GiB | Theta* table points | best cost |",
               "|---:|---:|---:|---:|---:|---:|"]
@@ -125,15 +134,70 @@ def _report(results: list[dict], fovs: list[float]) -> str:
         if time_fit is None:
             lines.append(f"- {fov:g} deg: fewer than two sizes finished")
             continue
-        (at, bt), (_, bm) = time_fit, memory_fit
-        lines.append(f"- {fov:g} deg: time ~ cells^{bt:.2f}, memory ~ cells^{bm:.2f}; "
-                     f"extrapolated 200 x 200: {at * 40000 ** bt:.0f} s")
+        (_, bt), (_, bm) = time_fit, memory_fit
+        lines.append(f"- {fov:g} deg: time ~ cells^{bt:.2f}, memory ~ cells^{bm:.2f}")
+    predicted = [line for fov in fovs for line in _predictions(results, fov, predict)]
+    if predicted:
+        lines += ["", "Predicted from those fits for the sizes that did not finish "
+                  f"(goal: under {GOAL_SECONDS:g} s and {GOAL_GIB:g} GiB):", "", *predicted]
     return "\n".join(lines) + "\n"
+
+
+def predict_size(done: list[dict], n: int) -> dict | None:
+    """Time, peak memory and table points of an n x n map, fitted on the runs ``done``.
+
+    ``matrix_gib`` is the table's dense float64 distance matrix alone (8 bytes a pair of
+    points): memory no run of that size can do without.
+
+    Examples
+    --------
+    >>> runs = [{"n": 50, "seconds": 1.0, "peak_gib": 1.0, "table_points": 100},
+    ...         {"n": 100, "seconds": 16.0, "peak_gib": 4.0, "table_points": 400}]
+    >>> p = predict_size(runs, 200)
+    >>> round(p["seconds"]), round(p["peak_gib"]), round(p["table_points"])
+    (256, 16, 1600)
+    >>> round(p["matrix_gib"] * 2**30 / 8)   # 1600 x 1600 pairs
+    2560000
+    """
+    cells = [r["n"] ** 2 for r in done]
+    fits = [fit_growth(cells, [r[k] for r in done])
+            for k in ("seconds", "peak_gib", "table_points")]
+    if any(f is None for f in fits):
+        return None
+    seconds, peak, points = (a * (n * n) ** b for a, b in fits)
+    return {"n": n, "seconds": seconds, "peak_gib": peak, "table_points": points,
+            "matrix_gib": points * points * 8 / 2**30}
+
+
+def _predictions(results: list[dict], fov: float, sizes) -> list[str]:
+    done = [r for r in results if r["fov"] == fov and "stopped" not in r]
+    finished = {r["n"] for r in done}
+    out = []
+    for n in sizes:
+        p = None if n in finished else predict_size(done, n)
+        if p is None:
+            continue
+        ran = next((r for r in results if r["fov"] == fov and r["n"] == n), None)
+        how = "not run" if ran is None else f"stopped: {ran['stopped']}"
+        over = [f"{p['seconds'] / GOAL_SECONDS:.0f}x the time goal"
+                if p["seconds"] > GOAL_SECONDS else "",
+                "over the memory goal" if max(p["peak_gib"], p["matrix_gib"]) > GOAL_GIB else ""]
+        verdict = ", ".join(v for v in over if v) or "within the goal"
+        out.append(f"- N = {n}, {fov:g} deg ({how}): about {p['seconds']:.0f} s and "
+                   f"{p['peak_gib']:.1f} GiB at peak; a table of about "
+                   f"{p['table_points']:.0f} points, whose distance matrix alone takes "
+                   f"{p['matrix_gib']:.2f} GiB; {verdict}")
+    return out
 
 
 def _earlier_runs() -> list[dict]:
     path = OUT / "scale.json"
     return json.loads(path.read_text())["runs"] if path.exists() else []
+
+
+def _stored_machine() -> list | None:
+    path = OUT / "scale.json"
+    return json.loads(path.read_text()).get("machine") if path.exists() else None
 
 
 def main(argv=None) -> int:
@@ -143,15 +207,20 @@ def main(argv=None) -> int:
     p.add_argument("--sizes", type=int, nargs="+", default=[50, 75, 100, 150, 200])
     p.add_argument("--fovs", type=float, nargs="+", default=[60.0, 85.0])
     p.add_argument("--timeout", type=float, default=600.0)
+    p.add_argument("--predict", type=int, nargs="*", default=[200, 400],
+                   help="sizes to predict from the fits when they did not finish")
     p.add_argument("--keep", action="store_true",
                    help="keep the runs already in results/bench/scale.json; run the others")
     args = p.parse_args(argv)
     results = _earlier_runs() if args.keep else []
+    stored_machine = _stored_machine() if args.keep else None
+    ran = False
     for fov in args.fovs:
         for n in args.sizes:
             if any(r["n"] == n and r["fov"] == fov for r in results):
                 continue
             r = run_one(n, fov, args.timeout)
+            ran = True
             print(json.dumps(r), flush=True)
             results.append(r)
             if "stopped" in r:
@@ -159,8 +228,9 @@ def main(argv=None) -> int:
     results.sort(key=lambda r: (r["fov"], r["n"]))
     fovs = sorted({r["fov"] for r in results})
     OUT.mkdir(parents=True, exist_ok=True)
-    cores, cpu = machine()
-    text = _report(results, fovs) + f"\nMachine: {cpu}, {cores} cores.\n"
+    # the stored runs were measured on their own machine: keep its name unless this one ran
+    cores, cpu = stored_machine if stored_machine and not ran else machine()
+    text = _report(results, fovs, args.predict) + f"\nMachine: {cpu}, {cores} cores.\n"
     (OUT / "scale.md").write_text(text)
     (OUT / "scale.json").write_text(json.dumps({"machine": [cores, cpu], "runs": results},
                                                indent=2))

@@ -20,6 +20,7 @@ import bench_literal  # noqa: E402
 import bench_report  # noqa: E402
 import bench_solvers  # noqa: E402
 import revisions  # noqa: E402
+import scale  # noqa: E402
 
 from dicpp.planning import PlanOptions, plan_configuration  # noqa: E402
 from dicpp.tsp import brute_force_tsp, tour_cost  # noqa: E402
@@ -27,7 +28,7 @@ from dicpp.world import Division, Environment, Zone  # noqa: E402
 
 
 @pytest.mark.parametrize("module", [bench_grid, bench_instances, bench_literal, bench_report,
-                                    bench_solvers])  # fmt: skip
+                                    bench_solvers, scale])  # fmt: skip
 def test_doctests(module):
     res = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert res.failed == 0 and res.attempted > 0
@@ -282,3 +283,52 @@ def test_revisions_refuse_modules_from_outside_the_revision(tmp_path):
     revisions._check_imported_from(str(revisions.ROOT))  # this tree: every module is its own
     with pytest.raises(SystemExit, match="not from"):
         revisions._check_imported_from(str(tmp_path))
+
+
+# -- scale -------------------------------------------------------------------------------
+
+
+def _power_law_runs(fov: float) -> list[dict]:
+    # seconds = 1e-3 cells^1.5, peak = 0.01 cells^0.5, points = 0.05 cells: N = 40 and 80
+    return [{"n": n, "fov": fov, "seconds": 1e-3 * (n * n) ** 1.5,
+             "peak_gib": 0.01 * n, "best_cost": 1.0, "table_points": 0.05 * n * n}
+            for n in (40, 80)]
+
+
+def test_scale_predicts_the_sizes_that_did_not_finish_from_the_power_laws():
+    runs = _power_law_runs(60.0) + [
+        {"n": 200, "fov": 60.0, "stopped": "still running after 600 s (timeout)"}]
+    p = scale.predict_size(runs[:2], 400)
+    assert p["seconds"] == pytest.approx(1e-3 * 400.0**3)  # 64,000 s
+    assert p["peak_gib"] == pytest.approx(4.0)
+    assert p["table_points"] == pytest.approx(8000.0)
+    assert p["matrix_gib"] == pytest.approx(8000.0**2 * 8 / 2**30)  # 0.48 GiB
+    text = scale._report(runs, [60.0], predict=(80, 200, 400))
+    assert "time ~ cells^1.50, memory ~ cells^0.50" in text
+    assert "N = 80" not in text.split("Predicted")[1]  # it finished: nothing to predict
+    # N = 200: 8,000 s is 67x the 120 s goal; 2 GiB and 2,000 points (0.03 GiB) fit 8 GiB
+    assert ("- N = 200, 60 deg (stopped: still running after 600 s (timeout)): about 8000 s "
+            "and 2.0 GiB at peak; a table of about 2000 points, whose distance matrix alone "
+            "takes 0.03 GiB; 67x the time goal") in text
+    assert "- N = 400, 60 deg (not run): about 64000 s" in text
+
+
+def test_scale_memory_verdict_counts_the_distance_matrix_alone():
+    runs = [{**r, "table_points": r["table_points"] * 20} for r in _power_law_runs(85.0)]
+    line = scale._predictions(runs, 85.0, [400])[0]
+    # 160,000 points: 191 GiB of distances, though the fitted peak is 4 GiB
+    assert "160000 points" in line and "190.73 GiB" in line
+    assert line.endswith("over the memory goal")
+
+
+def test_scale_keep_rewrites_the_report_from_the_stored_runs(tmp_path, monkeypatch):
+    import json
+
+    stored = {"machine": [2, "Stored CPU"], "runs": _power_law_runs(60.0)}
+    (tmp_path / "scale.json").write_text(json.dumps(stored))
+    monkeypatch.setattr(scale, "OUT", tmp_path)
+    monkeypatch.setattr(scale, "run_one", lambda *a: pytest.fail("nothing is left to run"))
+    assert scale.main(["--keep", "--sizes", "40", "80", "--fovs", "60"]) == 0
+    text = (tmp_path / "scale.md").read_text()
+    assert "Machine: Stored CPU, 2 cores." in text and "N = 400, 60 deg (not run)" in text
+    assert json.loads((tmp_path / "scale.json").read_text()) == stored
