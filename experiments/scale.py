@@ -201,6 +201,7 @@ def _stored_machine() -> list | None:
 
 
 def main(argv=None) -> int:
+    from dicpp._atomic import write_text_atomic
     from dicpp.campaign.provenance import machine
 
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -231,9 +232,9 @@ def main(argv=None) -> int:
     # the stored runs were measured on their own machine: keep its name unless this one ran
     cores, cpu = stored_machine if stored_machine and not ran else machine()
     text = _report(results, fovs, args.predict) + f"\nMachine: {cpu}, {cores} cores.\n"
-    (OUT / "scale.md").write_text(text)
-    (OUT / "scale.json").write_text(json.dumps({"machine": [cores, cpu], "runs": results},
-                                               indent=2))
+    write_text_atomic(OUT / "scale.md", text)
+    write_text_atomic(OUT / "scale.json", json.dumps({"machine": [cores, cpu], "runs": results},
+                                                     indent=2))
     print(text)
     return 0
 
