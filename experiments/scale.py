@@ -16,9 +16,10 @@ seconds is stopped, and the report says so. The growth exponent b of
 the sizes that finished. Each size of ``--predict`` that did not finish (by default
 200 and 400, the range the project's scale goal spans) gets a prediction from those
 fits, beside what rules it out: the extrapolated time and peak memory against the goal
-(2 minutes, 8 GiB), and the table's points, whose dense distance matrix alone takes 8
-bytes a pair. ``--keep`` with no size left to run rewrites the report from the stored
-runs. Writes ``results/bench/scale.md`` and ``scale.json``.
+(2 minutes, 8 GiB), and the table's points, whose per-pair arrays alone take a fixed
+number of bytes a pair (`table_bytes_per_pair`, read off a real table). ``--keep`` with
+no size left to run rewrites the report from the stored runs; every run names the
+machine it ran on. Writes ``results/bench/scale.json`` and ``scale.md``.
 """
 
 from __future__ import annotations
@@ -115,7 +116,8 @@ def fit_growth(cells: list[float], values: list[float]) -> tuple[float, float] |
     return float(math.exp(log_a)), float(b)
 
 
-def _report(results: list[dict], fovs: list[float], predict=(200, 400)) -> str:
+def _report(results: list[dict], fovs: list[float], predict=(200, 400),
+            per_pair: int = 8) -> str:
     lines = ["# Scale: N x N x 6 maps from A, Merge 2 over all pairs", ""]
     lines += ["| N | FOV | wall s | peak GiB | Theta* table points | best cost |",
               "|---:|---:|---:|---:|---:|---:|"]
@@ -136,18 +138,46 @@ def _report(results: list[dict], fovs: list[float], predict=(200, 400)) -> str:
             continue
         (_, bt), (_, bm) = time_fit, memory_fit
         lines.append(f"- {fov:g} deg: time ~ cells^{bt:.2f}, memory ~ cells^{bm:.2f}")
-    predicted = [line for fov in fovs for line in _predictions(results, fov, predict)]
+    predicted = [line for fov in fovs
+                 for line in _predictions(results, fov, predict, per_pair)]
     if predicted:
         lines += ["", "Predicted from those fits for the sizes that did not finish "
                   f"(goal: under {GOAL_SECONDS:g} s and {GOAL_GIB:g} GiB):", "", *predicted]
+    machines = sorted({r["machine"] for r in results if "machine" in r})
+    lines += ["", f"Machine: {'; '.join(machines) or 'unknown'}."]
     return "\n".join(lines) + "\n"
 
 
-def predict_size(done: list[dict], n: int) -> dict | None:
+def table_bytes_per_pair() -> int:
+    """Bytes the Theta* table keeps for each ordered pair of its points, read off a real one.
+
+    Its per-pair arrays (`dicpp.geometry.DistanceMatrix`: distances, path pointers and
+    flags) grow with the square of its points; the paths themselves grow with their
+    lengths and are not counted, so this is a floor.
+
+    Examples
+    --------
+    >>> table_bytes_per_pair() >= 8      # at least the float64 distance of every pair
+    True
+    """
+    import dataclasses
+
+    from dicpp.geometry import distance_matrix
+    from dicpp.world import Environment
+
+    env = Environment(np.zeros((2, 4, 4), bool), [0, 2], cell_m=2.0)
+    dm = distance_matrix(env, [[0, 0, 0], [0, 3, 3], [1, 0, 3], [1, 3, 0]])
+    n2 = len(dm.points) ** 2
+    arrays = [getattr(dm, f.name) for f in dataclasses.fields(dm)]
+    return sum(x.nbytes // n2 for x in arrays if isinstance(x, np.ndarray) and x.size >= n2)
+
+
+def predict_size(done: list[dict], n: int, per_pair: int = 8) -> dict | None:
     """Time, peak memory and table points of an n x n map, fitted on the runs ``done``.
 
-    ``matrix_gib`` is the table's dense float64 distance matrix alone (8 bytes a pair of
-    points): memory no run of that size can do without.
+    ``pairs_gib`` is what the table keeps for its pairs alone (``per_pair`` bytes each,
+    `table_bytes_per_pair`): memory no run of that size can do without, so ``peak_gib``
+    is never below it. None when fewer than two runs finished or a fit is not finite.
 
     Examples
     --------
@@ -156,48 +186,58 @@ def predict_size(done: list[dict], n: int) -> dict | None:
     >>> p = predict_size(runs, 200)
     >>> round(p["seconds"]), round(p["peak_gib"]), round(p["table_points"])
     (256, 16, 1600)
-    >>> round(p["matrix_gib"] * 2**30 / 8)   # 1600 x 1600 pairs
+    >>> round(p["pairs_gib"] * 2**30 / 8)   # 1600 x 1600 pairs of 8 bytes
     2560000
     """
     cells = [r["n"] ** 2 for r in done]
-    fits = [fit_growth(cells, [r[k] for r in done])
-            for k in ("seconds", "peak_gib", "table_points")]
+    values = [[r[k] for r in done] for k in ("seconds", "peak_gib", "table_points")]
+    if any(not all(v > 0 and math.isfinite(v) for v in vs) for vs in values):
+        return None  # a log fit needs positive values
+    fits = [fit_growth(cells, vs) for vs in values]
     if any(f is None for f in fits):
         return None
     seconds, peak, points = (a * (n * n) ** b for a, b in fits)
-    return {"n": n, "seconds": seconds, "peak_gib": peak, "table_points": points,
-            "matrix_gib": points * points * 8 / 2**30}
+    pairs = points * points * per_pair / 2**30
+    return {"n": n, "seconds": seconds, "fitted_peak_gib": peak, "peak_gib": max(peak, pairs),
+            "table_points": points, "pairs_gib": pairs}
 
 
-def _predictions(results: list[dict], fov: float, sizes) -> list[str]:
+def _predictions(results: list[dict], fov: float, sizes, per_pair: int = 8) -> list[str]:
     done = [r for r in results if r["fov"] == fov and "stopped" not in r]
     finished = {r["n"] for r in done}
     out = []
     for n in sizes:
-        p = None if n in finished else predict_size(done, n)
+        p = None if n in finished else predict_size(done, n, per_pair)
         if p is None:
             continue
         ran = next((r for r in results if r["fov"] == fov and r["n"] == n), None)
         how = "not run" if ran is None else f"stopped: {ran['stopped']}"
+        seconds = f"about {p['seconds']:.0f} s"
+        if ran is not None and ran.get("seconds", 0.0) > p["seconds"]:
+            # a stopped run already took longer than the fit says the whole run would
+            p["seconds"] = ran["seconds"]
+            seconds = f"over {ran['seconds']:.0f} s (it ran that long; the fit says less)"
         over = [f"{p['seconds'] / GOAL_SECONDS:.0f}x the time goal"
                 if p["seconds"] > GOAL_SECONDS else "",
-                "over the memory goal" if max(p["peak_gib"], p["matrix_gib"]) > GOAL_GIB else ""]
+                "over the memory goal" if p["peak_gib"] > GOAL_GIB else ""]
         verdict = ", ".join(v for v in over if v) or "within the goal"
-        out.append(f"- N = {n}, {fov:g} deg ({how}): about {p['seconds']:.0f} s and "
-                   f"{p['peak_gib']:.1f} GiB at peak; a table of about "
-                   f"{p['table_points']:.0f} points, whose distance matrix alone takes "
-                   f"{p['matrix_gib']:.2f} GiB; {verdict}")
+        peak = (f"{p['peak_gib']:.1f} GiB at peak" if p["fitted_peak_gib"] >= p["pairs_gib"]
+                else f"at least {p['peak_gib']:.1f} GiB at peak (the fit says "
+                     f"{p['fitted_peak_gib']:.1f})")
+        out.append(f"- N = {n}, {fov:g} deg ({how}): {seconds} and {peak}; a table of about "
+                   f"{p['table_points']:.0f} points, whose per-pair arrays alone "
+                   f"({per_pair} bytes a pair) take {p['pairs_gib']:.2f} GiB; {verdict}")
     return out
 
 
 def _earlier_runs() -> list[dict]:
     path = OUT / "scale.json"
-    return json.loads(path.read_text())["runs"] if path.exists() else []
-
-
-def _stored_machine() -> list | None:
-    path = OUT / "scale.json"
-    return json.loads(path.read_text()).get("machine") if path.exists() else None
+    if not path.exists():
+        return []
+    stored = json.loads(path.read_text())
+    cores, cpu = stored.get("machine", [None, "unknown"])
+    # runs from before each run named its machine: the file's one machine
+    return [{"machine": f"{cpu}, {cores} cores", **r} for r in stored["runs"]]
 
 
 def main(argv=None) -> int:
@@ -214,27 +254,24 @@ def main(argv=None) -> int:
                    help="keep the runs already in results/bench/scale.json; run the others")
     args = p.parse_args(argv)
     results = _earlier_runs() if args.keep else []
-    stored_machine = _stored_machine() if args.keep else None
-    ran = False
+    cores, cpu = machine()
     for fov in args.fovs:
-        for n in args.sizes:
-            if any(r["n"] == n and r["fov"] == fov for r in results):
+        for n in sorted(args.sizes):
+            same_fov = [r for r in results if r["fov"] == fov]
+            if any(r["n"] == n for r in same_fov):
                 continue
-            r = run_one(n, fov, args.timeout)
-            ran = True
+            if any("stopped" in r and r["n"] < n for r in same_fov):
+                break  # larger sizes only take longer
+            r = {**run_one(n, fov, args.timeout), "machine": f"{cpu}, {cores} cores"}
             print(json.dumps(r), flush=True)
             results.append(r)
-            if "stopped" in r:
-                break  # larger sizes only take longer
     results.sort(key=lambda r: (r["fov"], r["n"]))
     fovs = sorted({r["fov"] for r in results})
     OUT.mkdir(parents=True, exist_ok=True)
-    # the stored runs were measured on their own machine: keep its name unless this one ran
-    cores, cpu = stored_machine if stored_machine and not ran else machine()
-    text = _report(results, fovs, args.predict) + f"\nMachine: {cpu}, {cores} cores.\n"
+    text = _report(results, fovs, args.predict, table_bytes_per_pair())
+    # the runs first: a report is never newer than the runs it was made from
+    write_text_atomic(OUT / "scale.json", json.dumps({"runs": results}, indent=2))
     write_text_atomic(OUT / "scale.md", text)
-    write_text_atomic(OUT / "scale.json", json.dumps({"machine": [cores, cpu], "runs": results},
-                                                     indent=2))
     print(text)
     return 0
 

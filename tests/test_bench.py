@@ -290,45 +290,98 @@ def test_revisions_refuse_modules_from_outside_the_revision(tmp_path):
 
 def _power_law_runs(fov: float) -> list[dict]:
     # seconds = 1e-3 cells^1.5, peak = 0.01 cells^0.5, points = 0.05 cells: N = 40 and 80
-    return [{"n": n, "fov": fov, "seconds": 1e-3 * (n * n) ** 1.5,
+    return [{"n": n, "fov": fov, "seconds": 1e-3 * (n * n) ** 1.5, "machine": "cpu, 2 cores",
              "peak_gib": 0.01 * n, "best_cost": 1.0, "table_points": 0.05 * n * n}
             for n in (40, 80)]
 
 
 def test_scale_predicts_the_sizes_that_did_not_finish_from_the_power_laws():
-    runs = _power_law_runs(60.0) + [
-        {"n": 200, "fov": 60.0, "stopped": "still running after 600 s (timeout)"}]
+    runs = _power_law_runs(60.0) + [{"n": 200, "fov": 60.0, "seconds": 600.0,
+                                     "stopped": "still running after 600 s (timeout)"}]
     p = scale.predict_size(runs[:2], 400)
     assert p["seconds"] == pytest.approx(1e-3 * 400.0**3)  # 64,000 s
     assert p["peak_gib"] == pytest.approx(4.0)
     assert p["table_points"] == pytest.approx(8000.0)
-    assert p["matrix_gib"] == pytest.approx(8000.0**2 * 8 / 2**30)  # 0.48 GiB
+    assert p["pairs_gib"] == pytest.approx(8000.0**2 * 8 / 2**30)  # 0.48 GiB
     text = scale._report(runs, [60.0], predict=(80, 200, 400))
     assert "time ~ cells^1.50, memory ~ cells^0.50" in text
     assert "N = 80" not in text.split("Predicted")[1]  # it finished: nothing to predict
     # N = 200: 8,000 s is 67x the 120 s goal; 2 GiB and 2,000 points (0.03 GiB) fit 8 GiB
     assert ("- N = 200, 60 deg (stopped: still running after 600 s (timeout)): about 8000 s "
-            "and 2.0 GiB at peak; a table of about 2000 points, whose distance matrix alone "
-            "takes 0.03 GiB; 67x the time goal") in text
+            "and 2.0 GiB at peak; a table of about 2000 points, whose per-pair arrays alone "
+            "(8 bytes a pair) take 0.03 GiB; 67x the time goal") in text
     assert "- N = 400, 60 deg (not run): about 64000 s" in text
+    assert text.rstrip().endswith("Machine: cpu, 2 cores.")
 
 
-def test_scale_memory_verdict_counts_the_distance_matrix_alone():
+def test_scale_memory_verdict_counts_the_per_pair_arrays():
     runs = [{**r, "table_points": r["table_points"] * 20} for r in _power_law_runs(85.0)]
-    line = scale._predictions(runs, 85.0, [400])[0]
-    # 160,000 points: 191 GiB of distances, though the fitted peak is 4 GiB
-    assert "160000 points" in line and "190.73 GiB" in line
+    line = scale._predictions(runs, 85.0, [400], per_pair=18)[0]
+    # 160,000 points x 18 bytes: 429 GiB, though the fitted peak is 4 GiB
+    assert "at least 429.2 GiB at peak (the fit says 4.0)" in line
+    assert "160000 points" in line and "(18 bytes a pair) take 429.15 GiB" in line
     assert line.endswith("over the memory goal")
+
+
+def test_scale_stopped_run_is_a_floor_on_its_predicted_time():
+    runs = _power_law_runs(60.0) + [{"n": 100, "fov": 60.0, "seconds": 900.0,
+                                     "stopped": "still running after 900 s (timeout)"}]
+    line = scale._predictions(runs, 60.0, [100])[0]
+    # the fit says 1e-3 * 10,000^1.5 = 1,000 s: a stop at 900 s is under it, one at 1,500 s
+    # is a floor above it
+    assert "about 1000 s" in line
+    runs[-1]["seconds"] = 1500.0
+    line = scale._predictions(runs, 60.0, [100])[0]
+    assert "over 1500 s (it ran that long; the fit says less)" in line and "12x the time" in line
+
+
+def test_scale_refuses_to_fit_values_that_are_not_positive():
+    runs = _power_law_runs(60.0)
+    runs[0]["table_points"] = 0
+    assert scale.predict_size(runs, 400) is None
+    assert scale._predictions(runs, 60.0, [400]) == []
+
+
+def test_scale_table_bytes_per_pair_reads_the_distance_matrix():
+    # float64 distances, int64 path pointers, two bool masks (kept, sight)
+    assert scale.table_bytes_per_pair() == 8 + 8 + 1 + 1
 
 
 def test_scale_keep_rewrites_the_report_from_the_stored_runs(tmp_path, monkeypatch):
     import json
 
-    stored = {"machine": [2, "Stored CPU"], "runs": _power_law_runs(60.0)}
-    (tmp_path / "scale.json").write_text(json.dumps(stored))
+    old = [{k: v for k, v in r.items() if k != "machine"} for r in _power_law_runs(60.0)]
+    (tmp_path / "scale.json").write_text(json.dumps({"machine": [2, "Stored CPU"], "runs": old}))
     monkeypatch.setattr(scale, "OUT", tmp_path)
     monkeypatch.setattr(scale, "run_one", lambda *a: pytest.fail("nothing is left to run"))
     assert scale.main(["--keep", "--sizes", "40", "80", "--fovs", "60"]) == 0
     text = (tmp_path / "scale.md").read_text()
     assert "Machine: Stored CPU, 2 cores." in text and "N = 400, 60 deg (not run)" in text
-    assert json.loads((tmp_path / "scale.json").read_text()) == stored
+    runs = json.loads((tmp_path / "scale.json").read_text())["runs"]
+    assert [r["machine"] for r in runs] == ["Stored CPU, 2 cores"] * 2
+
+
+def test_scale_new_runs_name_this_machine_and_skip_sizes_past_a_stopped_one(tmp_path,
+                                                                            monkeypatch):
+    import json
+
+    stored = [{"n": 40, "fov": 60.0, "seconds": 9.0, "stopped": "timeout",
+               "machine": "Stored CPU, 2 cores"}]
+    (tmp_path / "scale.json").write_text(json.dumps({"runs": stored}))
+    monkeypatch.setattr(scale, "OUT", tmp_path)
+    ran = []
+
+    def fake_run(n, fov, timeout):
+        ran.append((n, fov))
+        return {"n": n, "fov": fov, "seconds": 1.0, "peak_gib": 0.1, "best_cost": 1.0,
+                "table_points": 10}
+
+    monkeypatch.setattr(scale, "run_one", fake_run)
+    monkeypatch.setattr("dicpp.campaign.provenance.machine", lambda: (2, "This CPU"))
+    assert scale.main(["--keep", "--sizes", "40", "80", "--fovs", "60", "85"]) == 0
+    assert ran == [(40, 85.0), (80, 85.0)]  # 80 at 60 deg: 40 already stopped
+    runs = json.loads((tmp_path / "scale.json").read_text())["runs"]
+    assert {(r["n"], r["fov"]): r["machine"] for r in runs} == {
+        (40, 60.0): "Stored CPU, 2 cores", (40, 85.0): "This CPU, 2 cores",
+        (80, 85.0): "This CPU, 2 cores"}
+    assert "Machine: Stored CPU, 2 cores; This CPU, 2 cores." in (tmp_path / "scale.md").read_text()

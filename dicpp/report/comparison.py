@@ -97,28 +97,36 @@ def speedup(t: pd.DataFrame, o: pd.DataFrame) -> float:
 
 
 def _fmt_speedup(ratio: float) -> str:
-    return f"{ratio:.1f}x" if math.isfinite(ratio) else _NOT_AVAILABLE
+    # rounded down, so that a ratio shown as 100.0x is one the count takes as at the goal
+    return f"{math.floor(ratio * 10) / 10:.1f}x" if math.isfinite(ratio) else _NOT_AVAILABLE
 
 
-def speedup_line(ratios: list[float], goal: float = SPEEDUP_GOAL) -> str:
+def speedup_line(ratios: list[float], goal: float = SPEEDUP_GOAL, left_out: int = 0) -> str:
     """How many minimum-cost tours are at least ``goal`` times faster than the thesis's.
+
+    ``left_out`` entries (thesis times that look misprinted) are not in ``ratios``.
 
     Examples
     --------
     >>> speedup_line([150.0, 23.2, float("nan")])
     'Thesis time over ours: at least 100x on 1 of 2 tours (23.2x to 150.0x).'
+    >>> speedup_line([23.2], left_out=1)
+    'Thesis time over ours: at least 100x on 0 of 1 tours (23.2x to 23.2x); 1 left out (†).'
     """
     known = [r for r in ratios if math.isfinite(r)]
     if not known:
         return "Thesis time over ours: no tour has both times."
     hits = sum(r >= goal for r in known)
-    return (f"Thesis time over ours: at least {goal:g}x on {hits} of {len(known)} tours "
-            f"({_fmt_speedup(min(known))} to {_fmt_speedup(max(known))}).")
+    out = (f"Thesis time over ours: at least {goal:g}x on {hits} of {len(known)} tours "
+           f"({_fmt_speedup(min(known))} to {_fmt_speedup(max(known))})")
+    return out + (f"; {left_out} left out (†)." if left_out else ".")
 
 
 def _summary_vs(th: ThesisData, ours: pd.DataFrame) -> list[str]:
     out = []
-    ratios = []
+    ratios: list[float] = []
+    misprinted = th.misprinted_times()
+    left_out = 0
     for method in MERGES:
         out += [f"### {METHOD_LABELS[method]} (thesis Table {th.summary_ref(method)})", "",
                 "| Environment | α | Thesis cost | Thesis heights | Thesis time (s) "
@@ -132,11 +140,21 @@ def _summary_vs(th: ThesisData, ours: pd.DataFrame) -> list[str]:
             t = ts[(ts["env"] == env) & (ts["alpha_deg"] == a)]
             o = mine[(mine["env"].astype(str) == env) & (mine["alpha_deg"] == a)] if len(
                 mine) else mine
-            ratios.append(speedup(t, o))
-            cells = [*_thesis_cells(t), *_our_cells(o), _fmt_speedup(ratios[-1])]
+            ratio = speedup(t, o)
+            shown = _fmt_speedup(ratio)
+            if (str(method), env, float(a)) in misprinted and math.isfinite(ratio):
+                shown, left_out = f"{shown} †", left_out + 1
+            else:
+                ratios.append(ratio)
+            cells = [*_thesis_cells(t), *_our_cells(o), shown]
             out.append(f"| {env} | {alpha_label(a)} | " + " | ".join(cells) + " |")
         out.append("")
-    return [*out, speedup_line(ratios), ""]
+    out += ["### Speed against the thesis", "", speedup_line(ratios, left_out=left_out)]
+    if left_out:
+        out += ["", "† The thesis's time for this entry equals a cost of one of its grids "
+                "(see *Inconsistencies in the thesis's own tables* below), so it is left "
+                "out of the count."]
+    return [*out, ""]
 
 
 def comparison_markdown(

@@ -118,6 +118,25 @@ class ThesisData:
             out.append(line)
         return out
 
+    def misprinted_times(self) -> set[tuple[str, str, float]]:
+        """``(method, env, alpha_deg)`` of the summary entries whose time looks misprinted:
+        the entry disagrees with its grid and its time equals a cost of some grid
+        (`inconsistencies` says which). A speed comparison leaves those times out.
+
+        Examples
+        --------
+        >>> sorted(load_thesis().misprinted_times())
+        [('merge2', 'C', 85.0)]
+        """
+        out = set()
+        for r in self.summaries.itertuples(index=False):
+            t = self.grids.get((r.env, r.alpha_deg))
+            if t is None or r.method not in t.blocks or self._disagreement(r, t) is None:
+                continue
+            if self._tables_holding(r.seconds):
+                out.add((str(r.method), str(r.env), float(r.alpha_deg)))
+        return out
+
     def _tables_holding(self, value: float) -> list[str]:
         """"Table 5.x" of every grid with a cell equal to ``value`` (to 4 decimals)."""
         return [f"Table {self.table_ref[k]}" for k, g in sorted(self.grids.items())
