@@ -149,7 +149,8 @@ def _summary_vs(th: ThesisData, ours: pd.DataFrame) -> list[str]:
             cells = [*_thesis_cells(t), *_our_cells(o), shown]
             out.append(f"| {env} | {alpha_label(a)} | " + " | ".join(cells) + " |")
         out.append("")
-    out += ["### Speed against the thesis", "", speedup_line(ratios, left_out=left_out)]
+    out += ["### Speed against the thesis", "",
+            speedup_line(ratios, left_out=left_out) + " Ratios are rounded down to a tenth."]
     if left_out:
         out += ["", "† The thesis's time for this entry equals a cost of one of its grids "
                 "(see *Inconsistencies in the thesis's own tables* below), so it is left "
