@@ -3,6 +3,7 @@
     python experiments/scale.py                      # sizes 50 75 100 150 200, 60 and 85 deg
     python experiments/scale.py --sizes 50 100 --fovs 85 --timeout 300
     python experiments/scale.py --keep --sizes 200      # add sizes to the stored runs
+    python experiments/scale.py --keep                  # rewrite the report from them
 
 Each map is built from environment A: its west zone (type 1) tiled over the west half
 of an N x N grid and its east zone (type 2, the sheds) over the east half, so the
@@ -116,8 +117,7 @@ def fit_growth(cells: list[float], values: list[float]) -> tuple[float, float] |
     return float(math.exp(log_a)), float(b)
 
 
-def _report(results: list[dict], fovs: list[float], predict=(200, 400),
-            per_pair: int = 8) -> str:
+def _report(results: list[dict], fovs: list[float], predict, *, per_pair: int) -> str:
     lines = ["# Scale: N x N x 6 maps from A, Merge 2 over all pairs", ""]
     lines += ["| N | FOV | wall s | peak GiB | Theta* table points | best cost |",
               "|---:|---:|---:|---:|---:|---:|"]
@@ -139,7 +139,7 @@ def _report(results: list[dict], fovs: list[float], predict=(200, 400),
         (_, bt), (_, bm) = time_fit, memory_fit
         lines.append(f"- {fov:g} deg: time ~ cells^{bt:.2f}, memory ~ cells^{bm:.2f}")
     predicted = [line for fov in fovs
-                 for line in _predictions(results, fov, predict, per_pair)]
+                 for line in _predictions(results, fov, predict, per_pair=per_pair)]
     if predicted:
         lines += ["", "Predicted from those fits for the sizes that did not finish "
                   f"(goal: under {GOAL_SECONDS:g} s and {GOAL_GIB:g} GiB):", "", *predicted]
@@ -172,7 +172,7 @@ def table_bytes_per_pair() -> int:
     return sum(x.nbytes // n2 for x in arrays if isinstance(x, np.ndarray) and x.size >= n2)
 
 
-def predict_size(done: list[dict], n: int, per_pair: int = 8) -> dict | None:
+def predict_size(done: list[dict], n: int, *, per_pair: int) -> dict | None:
     """Time, peak memory and table points of an n x n map, fitted on the runs ``done``.
 
     ``pairs_gib`` is what the table keeps for its pairs alone (``per_pair`` bytes each,
@@ -183,7 +183,7 @@ def predict_size(done: list[dict], n: int, per_pair: int = 8) -> dict | None:
     --------
     >>> runs = [{"n": 50, "seconds": 1.0, "peak_gib": 1.0, "table_points": 100},
     ...         {"n": 100, "seconds": 16.0, "peak_gib": 4.0, "table_points": 400}]
-    >>> p = predict_size(runs, 200)
+    >>> p = predict_size(runs, 200, per_pair=8)
     >>> round(p["seconds"]), round(p["peak_gib"]), round(p["table_points"])
     (256, 16, 1600)
     >>> round(p["pairs_gib"] * 2**30 / 8)   # 1600 x 1600 pairs of 8 bytes
@@ -202,12 +202,12 @@ def predict_size(done: list[dict], n: int, per_pair: int = 8) -> dict | None:
             "table_points": points, "pairs_gib": pairs}
 
 
-def _predictions(results: list[dict], fov: float, sizes, per_pair: int = 8) -> list[str]:
+def _predictions(results: list[dict], fov: float, sizes, *, per_pair: int) -> list[str]:
     done = [r for r in results if r["fov"] == fov and "stopped" not in r]
     finished = {r["n"] for r in done}
     out = []
     for n in sizes:
-        p = None if n in finished else predict_size(done, n, per_pair)
+        p = None if n in finished else predict_size(done, n, per_pair=per_pair)
         if p is None:
             continue
         ran = next((r for r in results if r["fov"] == fov and r["n"] == n), None)
@@ -217,7 +217,8 @@ def _predictions(results: list[dict], fov: float, sizes, per_pair: int = 8) -> l
             # a stopped run already took longer than the fit says the whole run would
             p["seconds"] = ran["seconds"]
             seconds = f"over {ran['seconds']:.0f} s (it ran that long; the fit says less)"
-        over = [f"{p['seconds'] / GOAL_SECONDS:.0f}x the time goal"
+        floor = "at least " if seconds.startswith("over") else ""
+        over = [f"{floor}{p['seconds'] / GOAL_SECONDS:.0f}x the time goal"
                 if p["seconds"] > GOAL_SECONDS else "",
                 "over the memory goal" if p["peak_gib"] > GOAL_GIB else ""]
         verdict = ", ".join(v for v in over if v) or "within the goal"
@@ -235,9 +236,10 @@ def _earlier_runs() -> list[dict]:
     if not path.exists():
         return []
     stored = json.loads(path.read_text())
-    cores, cpu = stored.get("machine", [None, "unknown"])
+    cores, cpu = stored.get("machine", [None, None])
+    named = "unknown machine" if cpu is None else f"{cpu}, {cores} cores"
     # runs from before each run named its machine: the file's one machine
-    return [{"machine": f"{cpu}, {cores} cores", **r} for r in stored["runs"]]
+    return [{"machine": named, **r} for r in stored["runs"]]
 
 
 def main(argv=None) -> int:
@@ -251,7 +253,9 @@ def main(argv=None) -> int:
     p.add_argument("--predict", type=int, nargs="*", default=[200, 400],
                    help="sizes to predict from the fits when they did not finish")
     p.add_argument("--keep", action="store_true",
-                   help="keep the runs already in results/bench/scale.json; run the others")
+                   help="keep the runs already in results/bench/scale.json and run the "
+                        "others, except sizes above one that stopped (run without --keep "
+                        "to try those again)")
     args = p.parse_args(argv)
     results = _earlier_runs() if args.keep else []
     cores, cpu = machine()
@@ -261,6 +265,7 @@ def main(argv=None) -> int:
             if any(r["n"] == n for r in same_fov):
                 continue
             if any("stopped" in r and r["n"] < n for r in same_fov):
+                print(f"skipping N >= {n} at {fov:g} deg: a smaller size stopped", flush=True)
                 break  # larger sizes only take longer
             r = {**run_one(n, fov, args.timeout), "machine": f"{cpu}, {cores} cores"}
             print(json.dumps(r), flush=True)
@@ -268,9 +273,10 @@ def main(argv=None) -> int:
     results.sort(key=lambda r: (r["fov"], r["n"]))
     fovs = sorted({r["fov"] for r in results})
     OUT.mkdir(parents=True, exist_ok=True)
-    text = _report(results, fovs, args.predict, table_bytes_per_pair())
-    # the runs first: a report is never newer than the runs it was made from
+    # the runs first: a failure in the report loses no run, and a report is never newer
+    # than the runs it was made from
     write_text_atomic(OUT / "scale.json", json.dumps({"runs": results}, indent=2))
+    text = _report(results, fovs, args.predict, per_pair=table_bytes_per_pair())
     write_text_atomic(OUT / "scale.md", text)
     print(text)
     return 0

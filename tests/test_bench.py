@@ -298,12 +298,12 @@ def _power_law_runs(fov: float) -> list[dict]:
 def test_scale_predicts_the_sizes_that_did_not_finish_from_the_power_laws():
     runs = _power_law_runs(60.0) + [{"n": 200, "fov": 60.0, "seconds": 600.0,
                                      "stopped": "still running after 600 s (timeout)"}]
-    p = scale.predict_size(runs[:2], 400)
+    p = scale.predict_size(runs[:2], 400, per_pair=8)
     assert p["seconds"] == pytest.approx(1e-3 * 400.0**3)  # 64,000 s
     assert p["peak_gib"] == pytest.approx(4.0)
     assert p["table_points"] == pytest.approx(8000.0)
     assert p["pairs_gib"] == pytest.approx(8000.0**2 * 8 / 2**30)  # 0.48 GiB
-    text = scale._report(runs, [60.0], predict=(80, 200, 400))
+    text = scale._report(runs, [60.0], (80, 200, 400), per_pair=8)
     assert "time ~ cells^1.50, memory ~ cells^0.50" in text
     assert "N = 80" not in text.split("Predicted")[1]  # it finished: nothing to predict
     # N = 200: 8,000 s is 67x the 120 s goal; 2 GiB and 2,000 points (0.03 GiB) fit 8 GiB
@@ -326,20 +326,21 @@ def test_scale_memory_verdict_counts_the_per_pair_arrays():
 def test_scale_stopped_run_is_a_floor_on_its_predicted_time():
     runs = _power_law_runs(60.0) + [{"n": 100, "fov": 60.0, "seconds": 900.0,
                                      "stopped": "still running after 900 s (timeout)"}]
-    line = scale._predictions(runs, 60.0, [100])[0]
+    line = scale._predictions(runs, 60.0, [100], per_pair=8)[0]
     # the fit says 1e-3 * 10,000^1.5 = 1,000 s: a stop at 900 s is under it, one at 1,500 s
     # is a floor above it
     assert "about 1000 s" in line
     runs[-1]["seconds"] = 1500.0
-    line = scale._predictions(runs, 60.0, [100])[0]
-    assert "over 1500 s (it ran that long; the fit says less)" in line and "12x the time" in line
+    line = scale._predictions(runs, 60.0, [100], per_pair=8)[0]
+    assert "over 1500 s (it ran that long; the fit says less)" in line
+    assert "at least 12x the time goal" in line
 
 
 def test_scale_refuses_to_fit_values_that_are_not_positive():
     runs = _power_law_runs(60.0)
     runs[0]["table_points"] = 0
-    assert scale.predict_size(runs, 400) is None
-    assert scale._predictions(runs, 60.0, [400]) == []
+    assert scale.predict_size(runs, 400, per_pair=8) is None
+    assert scale._predictions(runs, 60.0, [400], per_pair=8) == []
 
 
 def test_scale_table_bytes_per_pair_reads_the_distance_matrix():
@@ -362,7 +363,7 @@ def test_scale_keep_rewrites_the_report_from_the_stored_runs(tmp_path, monkeypat
 
 
 def test_scale_new_runs_name_this_machine_and_skip_sizes_past_a_stopped_one(tmp_path,
-                                                                            monkeypatch):
+                                                                            monkeypatch, capsys):
     import json
 
     stored = [{"n": 40, "fov": 60.0, "seconds": 9.0, "stopped": "timeout",
@@ -380,6 +381,7 @@ def test_scale_new_runs_name_this_machine_and_skip_sizes_past_a_stopped_one(tmp_
     monkeypatch.setattr("dicpp.campaign.provenance.machine", lambda: (2, "This CPU"))
     assert scale.main(["--keep", "--sizes", "40", "80", "--fovs", "60", "85"]) == 0
     assert ran == [(40, 85.0), (80, 85.0)]  # 80 at 60 deg: 40 already stopped
+    assert "skipping N >= 80 at 60 deg: a smaller size stopped" in capsys.readouterr().out
     runs = json.loads((tmp_path / "scale.json").read_text())["runs"]
     assert {(r["n"], r["fov"]): r["machine"] for r in runs} == {
         (40, 60.0): "Stored CPU, 2 cores", (40, 85.0): "This CPU, 2 cores",
