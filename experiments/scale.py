@@ -177,7 +177,7 @@ def predict_size(done: list[dict], n: int, *, per_pair: int) -> dict | None:
 
     ``pairs_gib`` is what the table keeps for its pairs alone (``per_pair`` bytes each,
     `table_bytes_per_pair`): memory no run of that size can do without, so ``peak_gib``
-    is never below it. None when fewer than two runs finished or a fit is not finite.
+    is never below it. None when fewer than two runs finished or a value is not positive.
 
     Examples
     --------
