@@ -105,14 +105,7 @@ class ThesisData:
         equals a cost of some grid says so too.
         """
         out = []
-        for r in self.summaries.itertuples(index=False):
-            t = self.grids.get((r.env, r.alpha_deg))
-            if t is None or r.method not in t.blocks:
-                continue
-            line = self._disagreement(r, t)
-            if line is None:
-                continue
-            hits = self._tables_holding(r.seconds)
+        for r, line, hits in self._disagreeing():
             if hits:
                 line += f"; its time {r.seconds:.10g} s equals a cost in {', '.join(hits)}"
             out.append(line)
@@ -128,14 +121,19 @@ class ThesisData:
         >>> sorted(load_thesis().misprinted_times())
         [('merge2', 'C', 85.0)]
         """
-        out = set()
+        return {(str(r.method), str(r.env), float(r.alpha_deg))
+                for r, _, hits in self._disagreeing() if hits}
+
+    def _disagreeing(self):
+        """``(entry, how it disagrees, grids holding its time)`` of every summary entry
+        that disagrees with its grid (`_disagreement`, `_tables_holding`)."""
         for r in self.summaries.itertuples(index=False):
             t = self.grids.get((r.env, r.alpha_deg))
-            if t is None or r.method not in t.blocks or self._disagreement(r, t) is None:
+            if t is None or r.method not in t.blocks:
                 continue
-            if self._tables_holding(r.seconds):
-                out.add((str(r.method), str(r.env), float(r.alpha_deg)))
-        return out
+            line = self._disagreement(r, t)
+            if line is not None:
+                yield r, line, self._tables_holding(r.seconds)
 
     def _tables_holding(self, value: float) -> list[str]:
         """"Table 5.x" of every grid with a cell equal to ``value`` (to 4 decimals)."""
