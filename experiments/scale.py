@@ -129,7 +129,7 @@ def _report(results: list[dict], fovs: list[float], predict, *, per_pair: int) -
                          f"{r['peak_gib']:.2f} | {r['table_points']} | {r['best_cost']:.1f} |")
     lines += ["", "Growth fitted on the sizes that finished (cells = N^2):", ""]
     for fov in fovs:
-        done = [r for r in results if r["fov"] == fov and "stopped" not in r]
+        done = _finished(results, fov)
         cells = [r["n"] ** 2 for r in done]
         time_fit = fit_growth(cells, [r["seconds"] for r in done])
         memory_fit = fit_growth(cells, [r["peak_gib"] for r in done])
@@ -202,8 +202,12 @@ def predict_size(done: list[dict], n: int, *, per_pair: int) -> dict | None:
             "table_points": points, "pairs_gib": pairs}
 
 
+def _finished(results: list[dict], fov: float) -> list[dict]:
+    return [r for r in results if r["fov"] == fov and "stopped" not in r]
+
+
 def _predictions(results: list[dict], fov: float, sizes, *, per_pair: int) -> list[str]:
-    done = [r for r in results if r["fov"] == fov and "stopped" not in r]
+    done = _finished(results, fov)
     finished = {r["n"] for r in done}
     out = []
     for n in sizes:
@@ -212,13 +216,14 @@ def _predictions(results: list[dict], fov: float, sizes, *, per_pair: int) -> li
             continue
         ran = next((r for r in results if r["fov"] == fov and r["n"] == n), None)
         how = "not run" if ran is None else f"stopped: {ran['stopped']}"
-        seconds = f"about {p['seconds']:.0f} s"
-        if ran is not None and ran.get("seconds", 0.0) > p["seconds"]:
-            # a stopped run already took longer than the fit says the whole run would
+        # a stopped run that already took longer than the fit says the whole run would
+        floored = ran is not None and ran.get("seconds", 0.0) > p["seconds"]
+        if floored:
             p["seconds"] = ran["seconds"]
-            seconds = f"over {ran['seconds']:.0f} s (it ran that long; the fit says less)"
-        floor = "at least " if seconds.startswith("over") else ""
-        over = [f"{floor}{p['seconds'] / GOAL_SECONDS:.0f}x the time goal"
+            seconds = f"over {p['seconds']:.0f} s (it ran that long; the fit says less)"
+        else:
+            seconds = f"about {p['seconds']:.0f} s"
+        over = [f"{'at least ' if floored else ''}{p['seconds'] / GOAL_SECONDS:.0f}x the time goal"
                 if p["seconds"] > GOAL_SECONDS else "",
                 "over the memory goal" if p["peak_gib"] > GOAL_GIB else ""]
         verdict = ", ".join(v for v in over if v) or "within the goal"

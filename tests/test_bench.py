@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import doctest
 import itertools
+import json
 import math
 import sys
 from pathlib import Path
@@ -235,8 +236,6 @@ def test_report_renders_every_section():
 
 
 def test_driver_writes_the_report_and_the_json(tmp_path):
-    import json
-
     import bench
 
     bench.main(["--quick", "--sections", "3", "4", "--repeats", "1", "--out", str(tmp_path)])
@@ -349,8 +348,6 @@ def test_scale_table_bytes_per_pair_reads_the_distance_matrix():
 
 
 def test_scale_keep_rewrites_the_report_from_the_stored_runs(tmp_path, monkeypatch):
-    import json
-
     old = [{k: v for k, v in r.items() if k != "machine"} for r in _power_law_runs(60.0)]
     (tmp_path / "scale.json").write_text(json.dumps({"machine": [2, "Stored CPU"], "runs": old}))
     monkeypatch.setattr(scale, "OUT", tmp_path)
@@ -364,8 +361,6 @@ def test_scale_keep_rewrites_the_report_from_the_stored_runs(tmp_path, monkeypat
 
 def test_scale_new_runs_name_this_machine_and_skip_sizes_past_a_stopped_one(tmp_path,
                                                                             monkeypatch, capsys):
-    import json
-
     stored = [{"n": 40, "fov": 60.0, "seconds": 9.0, "stopped": "timeout",
                "machine": "Stored CPU, 2 cores"}]
     (tmp_path / "scale.json").write_text(json.dumps({"runs": stored}))
