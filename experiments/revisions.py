@@ -109,9 +109,10 @@ def _same(a: Path, b: Path) -> bool:
     return sorted(x) == sorted(y) and all(np.array_equal(x[k], y[k]) for k in x)
 
 
-def _git(*args: str) -> str:
-    return subprocess.run(["git", "-C", str(ROOT), *args], check=True, capture_output=True,
-                          text=True).stdout.strip()
+def _git(*args: str, check: bool = True) -> str:
+    """git's output in this repository; its errors go to the terminal as they are."""
+    return subprocess.run(["git", "-C", str(ROOT), *args], check=check,
+                          stdout=subprocess.PIPE, text=True).stdout.strip()
 
 
 def _short(rev: str | None) -> str:
@@ -159,6 +160,7 @@ def main(argv=None) -> int:
         return 0
     if args.old is None:
         p.error("the revision to compare (old) is required")
+    from dicpp._atomic import write_text_atomic
     from dicpp.campaign.provenance import machine
 
     with tempfile.TemporaryDirectory(prefix="dicpp-revisions-") as tmp:
@@ -170,8 +172,7 @@ def main(argv=None) -> int:
                     roots.append(ROOT)
                     continue
                 tree = tmp / f"tree{k}"
-                subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach",
-                                "--quiet", str(tree), rev], check=True)
+                _git("worktree", "add", "--detach", "--quiet", str(tree), rev)
                 roots.append(tree)
             times: list[list[dict]] = [[], []]
             for r in range(args.repeats):
@@ -183,17 +184,17 @@ def main(argv=None) -> int:
         finally:
             for root in roots:
                 if root != ROOT:
-                    subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
-                                    str(root)], check=False)
+                    _git("worktree", "remove", "--force", str(root), check=False)
     medians = [{key: statistics.median(t[key] for t in ts) for key in ts[0]} for ts in times]
     names = [_short(args.old), _short(args.new)]
     cores, cpu = machine()
     text = _report(names, medians, same, args.repeats, args.sources, f"{cpu}, {cores} cores")
     OUT.mkdir(parents=True, exist_ok=True)
-    (OUT / "revisions.md").write_text(text)
-    (OUT / "revisions.json").write_text(json.dumps(
+    # the runs first, so that the report is never newer than the numbers it was made from
+    write_text_atomic(OUT / "revisions.json", json.dumps(
         {"revisions": names, "machine": [cores, cpu], "medians": medians, "same": same,
          "runs": times}, indent=2))
+    write_text_atomic(OUT / "revisions.md", text)
     print(text)
     return 0 if same else 1
 
