@@ -6,7 +6,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.dicpp-installed
 
-.PHONY: all setup test test-no-gurobi lint bench bench-tsp maps reproduce reproduce-exact report \
+.PHONY: all setup test test-no-gurobi lint docs bench bench-tsp maps reproduce reproduce-exact report \
 	clean clean-cache
 
 all: test
@@ -23,8 +23,14 @@ setup: $(STAMP)
 lint: $(STAMP)
 	$(PY) -m ruff check dicpp tests experiments run.py
 
-test: $(STAMP) lint
+test: $(STAMP) lint docs
 	$(PY) -m pytest -n 2 -q
+
+# The manual (docs/, mkdocs.yml) as a site in site/ (git-ignored); --strict turns every
+# warning into an error, so a broken link, a stale API name or a generated page under
+# results/ that is missing fails the build, and with it make test.
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict --quiet
 
 # The suite again as if gurobipy were not installed (the licence-free path).
 test-no-gurobi: $(STAMP)

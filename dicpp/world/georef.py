@@ -228,6 +228,8 @@ def local_to_enu(origin: GeoOrigin, x_m, y_m, z_m) -> tuple[np.ndarray, ...]:
 def enu_to_local(origin: GeoOrigin, e, n, u) -> tuple[np.ndarray, ...]:
     """The inverse of `local_to_enu`.
 
+    Examples
+    --------
     >>> x, y, z = enu_to_local(GeoOrigin(0.0, 0.0, yaw_deg=30.0),
     ...                        *local_to_enu(GeoOrigin(0.0, 0.0, yaw_deg=30.0), 3.0, 4.0, 5.0))
     >>> [round(float(v), 12) for v in (x, y, z)]
