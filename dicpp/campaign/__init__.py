@@ -1,8 +1,9 @@
 """Campaign: the job configuration, the stage cache, the job runner and the result store.
 
 The top library layer: it turns one validated configuration into planned, validated
-and stored tours. Hydra stays outside (``run.py`` composes the configuration,
-configures the logging and calls `run_job`); everything here is importable without it.
+and stored tours. Hydra stays outside (the app ``dicpp.cli.hydra_app``, which ``run.py``
+runs, composes the configuration, configures the logging and calls `run_job`);
+everything here is importable without it.
 """
 
 from dicpp.campaign.cache import StageCache

@@ -1,8 +1,9 @@
 """The schema of one campaign job, as plain dataclasses (no configuration framework).
 
-`run.py` registers these classes as Hydra structured configs, so every field's name
-and type is checked when the configuration is composed; `JobConfig.check` adds the
-checks a type cannot express (a custom map needs a path, a level pair must exist).
+The Hydra app (`dicpp.cli.hydra_app`) registers these classes as Hydra structured
+configs, so every field's name and type is checked when the configuration is
+composed; `JobConfig.check` adds the checks a type cannot express (a custom map
+needs a path, a level pair must exist).
 The library itself only ever sees a `JobConfig`. The vocabularies are the shared
 ones: ``merge.method`` is a `dicpp.planning.options.Method`, ``tsp.method`` a
 `dicpp.tsp.TspMethod` (`StrEnum`s, which Hydra accepts as enum fields and which
