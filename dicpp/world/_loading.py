@@ -18,7 +18,7 @@ Examples
 >>> import numpy as np
 >>> zones = ZoneLabels(np.array([[0, 1], [0, 1]]), [1, 1], ["west", "east"])
 >>> env = assemble("m.npz", np.zeros((2, 2, 2), bool), [0, 2], cell_m=2.0, depot=(0, 0),
-...                name="m", zones=zones, downsampled=False, validate=True)
+...                name="m", zones=zones, factor=None, validate=True)
 >>> [(z.name, z.type) for z in env.zones()]
 [('west', 1), ('east', 1)]
 """
@@ -225,11 +225,17 @@ def assemble(
     depot: tuple[int, int],
     name: str,
     zones: ZoneLabels | None,
-    downsampled: bool,
+    factor: int | None,
     validate: bool,
     unreachable: str = "error",
 ) -> Environment:
     """Build the `Environment` (and validate it); errors name ``where`` first.
+
+    ``factor`` is the downsampling factor the arrays went through (None: not
+    downsampled). ``cell_m`` is the source's cell; the built map's cell is ``cell_m``
+    times ``factor``, since a block of ``factor`` x ``factor`` source cells became one
+    cell: every length in metres (heights in cell units, footprint radii, costs,
+    exported coordinates) follows from it.
 
     Raises
     ------
@@ -237,8 +243,9 @@ def assemble(
         The subclass the model or `dicpp.world.validate` raised, prefixed with ``where``.
     """
     try:
-        division = None if zones is None else zones.division(downsampled)
-        env = Environment(occ, heights_m, cell_m=cell_m, depot=depot, name=name, division=division)
+        division = None if zones is None else zones.division(factor is not None)
+        cell = cell_m if factor is None else cell_m * factor
+        env = Environment(occ, heights_m, cell_m=cell, depot=depot, name=name, division=division)
         if validate:
             env = _validate(env, unreachable=unreachable)
     except DicppError as e:

@@ -132,7 +132,9 @@ def load(
     Returns
     -------
     Environment
-        The depot is scaled with the grid (row // factor, col // factor).
+        The depot is scaled with the grid (row // factor, col // factor), and so is
+        the cell: a map downsampled by ``factor`` has ``cell_m`` times ``factor``
+        (each of its cells is a block of ``factor`` x ``factor`` image cells).
 
     Raises
     ------
@@ -186,7 +188,7 @@ def _load_folder(folder: Path, validate: bool, **overrides: Any) -> Environment:
         depot=depot,
         name=fields.name,
         zones=zones,
-        downsampled=scaled,
+        factor=ds.factor if scaled else None,
         validate=validate,
         unreachable=fields.unreachable,
     )

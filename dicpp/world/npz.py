@@ -102,9 +102,9 @@ def load_npz(
     arrays = _read_arrays(path)
     try:
         occ, depot, zones = _checked_arrays(arrays)
-        scaled = downsample is True
-        if scaled:
-            occ, zones, depot = _downsampled(occ, zones, depot, rule, factor)
+        f = (factor if factor is not None else DEFAULT_FACTOR) if downsample is True else None
+        if f is not None:
+            occ, zones, depot = _downsampled(occ, zones, depot, rule, f)
         return assemble(
             path,
             occ,
@@ -113,7 +113,7 @@ def load_npz(
             depot=depot,
             name=str(arrays["name"]),
             zones=zones,
-            downsampled=scaled,
+            factor=f,
             validate=validate,
             unreachable=unreachable or "error",
         )
@@ -172,10 +172,9 @@ def _zone_labels(arrays: dict) -> ZoneLabels:
     return ZoneLabels(labels, types, names)
 
 
-def _downsampled(occ, zones: ZoneLabels | None, depot, rule, factor):
-    """(occ, zones, depot) downsampled; the depot is checked at the file's resolution."""
+def _downsampled(occ, zones: ZoneLabels | None, depot, rule, f: int):
+    """(occ, zones, depot) downsampled by ``f``; the depot is checked at the file's resolution."""
     r = rule if rule is not None else "majority"
-    f = factor if factor is not None else DEFAULT_FACTOR
     shape = occ.shape[1:]
     occ = downsample_grid(occ, f, r)
     if zones is not None:
