@@ -1,9 +1,7 @@
-"""The ``dicpp`` command (dicpp/cli/): help, dispatch, errors, and a real ``pip install``."""
+"""The ``dicpp`` command (dicpp/cli/): help, dispatch, errors (the real install: test_install.py)."""
 
 from __future__ import annotations
 
-import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -82,42 +80,3 @@ def test_show_draws_a_builtin_map(tmp_path, capsys):
 def test_export_writes_the_best_tour_of_a_stored_job_later(tmp_path, capsys):
     assert main(["export", str(tmp_path / "no-such-job")]) == 2
     assert capsys.readouterr().err.startswith("error: ")
-
-
-def _copy_project(dst: Path) -> Path:
-    """The files a build reads, copied (dicpp/conf stays a link to conf/)."""
-    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc")
-    for name in ("pyproject.toml", "README.md"):
-        shutil.copy2(ROOT / name, dst / name)
-    shutil.copytree(ROOT / "conf", dst / "conf", ignore=ignore)
-    shutil.copytree(ROOT / "dicpp", dst / "dicpp", symlinks=True, ignore=ignore)
-    return dst
-
-
-@pytest.mark.slow
-def test_pip_install_gives_a_dicpp_command(tmp_path):
-    (tmp_path / "src").mkdir()
-    src = _copy_project(tmp_path / "src")
-    target = tmp_path / "site"
-    out = subprocess.run(
-        [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-         "--no-index", "--disable-pip-version-check", "--target", str(target), str(src)],
-        capture_output=True, text=True, timeout=600)
-    assert out.returncode == 0, out.stderr[-3000:]
-    # the configuration is real files inside the installed package
-    conf = target / "dicpp" / "conf"
-    assert not conf.is_symlink() and (conf / "config.yaml").is_file()
-    assert (conf / "env" / "A.yaml").is_file() and (conf / "hydra" / "default.yaml").is_file()
-    exe = target / "bin" / "dicpp"
-    env = {**os.environ, "PYTHONPATH": str(target)}
-    work = tmp_path / "elsewhere"
-    work.mkdir()
-    where = _run(["-c", "import dicpp; print(dicpp.__file__)"], work, env, (sys.executable,))
-    assert Path(where.stdout.strip()).is_relative_to(target), where.stdout   # not the checkout
-    helped = _run(["--help"], work, env, (str(exe),))
-    assert helped.returncode == 0 and all(s in helped.stdout for s in SUBCOMMANDS)
-    shown = _run(["show", "A"], work, env, (str(exe),))
-    assert shown.returncode == 0, shown.stderr
-    assert (work / "A.png").stat().st_size > 0
-    planned = _run(["plan", "--help"], work, env, (str(exe),))
-    assert planned.returncode == 0 and "env: A, B, C, custom" in planned.stdout, planned.stderr
