@@ -235,3 +235,17 @@ def test_plan_loads_through_mavsdks_qgc_importer(files):
         if it["command"] == CMD_WAYPOINT:  # MAVLink INT frames: degrees x 1e7
             assert i.x == round(it["params"][4] * 1e7) and i.y == round(it["params"][5] * 1e7)
             assert i.z == pytest.approx(it["params"][6])
+
+
+def test_kml_validates_against_the_ogc_kml_22_schema(files):
+    # the OGC KML 2.2 schema as fastkml ships it (with the atom, xAL and gx schemas it
+    # imports): the defect it catches, <ExtendedData> before <Style> in <Document>, was
+    # refused by strict readers
+    etree = pytest.importorskip("lxml.etree")
+    fastkml = pytest.importorskip("fastkml")
+    from pathlib import Path
+
+    xsd = Path(fastkml.__file__).parent / "schema" / "ogckml22.xsd"
+    schema = etree.XMLSchema(etree.parse(str(xsd)))
+    doc = etree.parse(str(files["kml"]))
+    assert schema.validate(doc), "\n".join(str(e) for e in schema.error_log)

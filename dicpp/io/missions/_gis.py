@@ -120,11 +120,13 @@ def kml_bytes(m: Mission) -> bytes:
     doc = _el(root, "Document")
     _el(doc, "name", m.name)
     _el(doc, "description", "; ".join(m.warnings) or "dicpp coverage mission")
+    # OGC KML 2.2 orders a feature's children: styles before ExtendedData, both before
+    # the document's own features (strict readers refuse another order)
+    _kml_style(doc, "tour", "ff0000ff", "3")
+    _kml_style(doc, "footprint", "ff00aaff", "1", poly="3300aaff")
     data = _el(doc, "ExtendedData")
     for key, value in m.summary().items():
         _el(_el(data, "Data", name=key), "value", _summary_text(value))
-    _kml_style(doc, "tour", "ff0000ff", "3")
-    _kml_style(doc, "footprint", "ff00aaff", "1", poly="3300aaff")
     _kml_tour(doc, m)
     home = _el(doc, "Placemark")
     _el(home, "name", "home (depot)")
