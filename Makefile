@@ -21,7 +21,7 @@ $(STAMP): pyproject.toml requirements.lock
 setup: $(STAMP)
 
 lint: $(STAMP)
-	$(PY) -m ruff check dicpp tests experiments run.py
+	$(PY) -m ruff check dicpp tests benchmarks studies run.py
 
 test: $(STAMP) lint docs
 	$(PY) -m pytest -n 2 -q
@@ -39,10 +39,10 @@ test-no-gurobi: $(STAMP)
 # Side by side, one run (literal thesis procedure, OR-Tools, LKH, scipy, the sensing
 # reference): results/bench/README.md and bench.json, about 4 minutes on 2 idle cores.
 bench: $(STAMP)
-	$(PY) experiments/bench.py
+	$(PY) -m benchmarks
 
 bench-tsp: $(STAMP)
-	$(PY) experiments/bench_tsp.py --seeds 3 --highs-limit 60
+	$(PY) -m benchmarks.tsp --seeds 3 --highs-limit 60
 
 maps: $(STAMP)
 	$(PY) -m dicpp.world build
@@ -66,7 +66,7 @@ reproduce: $(STAMP)
 	$(PY) run.py -m campaign=beyond_agp
 	$(PY) run.py -m campaign=beyond_pruned
 	$(PY) run.py -m campaign=beyond_division
-	$(PY) experiments/agp_gap.py
+	$(PY) studies/agp_gap.py
 	$(REPORT)
 
 # The exact regimes, for measurement: every TSP of Merge 1, Merge 2 and the whole map

@@ -1,4 +1,7 @@
-"""The `make bench` sections' core functions on tiny inputs (non-timing outputs only)."""
+"""The `make bench` suite (benchmarks/) and the studies' core functions on tiny inputs.
+
+Non-timing outputs only: what the benchmark compares must be right, however long it took.
+"""
 
 from __future__ import annotations
 
@@ -6,30 +9,25 @@ import doctest
 import itertools
 import json
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
-sys.path.insert(0, str(EXPERIMENTS))
-
-import bench_grid  # noqa: E402
-import bench_instances  # noqa: E402
-import bench_literal  # noqa: E402
-import bench_report  # noqa: E402
-import bench_solvers  # noqa: E402
-import revisions  # noqa: E402
-import scale  # noqa: E402
-
-from dicpp.planning import PlanOptions, plan_configuration  # noqa: E402
-from dicpp.tsp import brute_force_tsp, tour_cost  # noqa: E402
-from dicpp.world import Division, Environment, Zone  # noqa: E402
+from benchmarks import __main__ as bench
+from benchmarks import grid as bench_grid
+from benchmarks import instances as bench_instances
+from benchmarks import literal as bench_literal
+from benchmarks import report as bench_report
+from benchmarks import solvers as bench_solvers
+from dicpp.geometry.sensing import coverage
+from dicpp.planning import PlanOptions, plan_configuration
+from dicpp.tsp import brute_force_tsp, tour_cost
+from dicpp.world import Division, Environment, Zone
+from studies import revisions, scale
 
 
-@pytest.mark.parametrize("module", [bench_grid, bench_instances, bench_literal, bench_report,
-                                    bench_solvers, scale])  # fmt: skip
+@pytest.mark.parametrize("module", [bench, bench_grid, bench_instances, bench_literal,
+                                    bench_report, bench_solvers, scale])  # fmt: skip
 def test_doctests(module):
     res = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert res.failed == 0 and res.attempted > 0
@@ -235,15 +233,84 @@ def test_report_renders_every_section():
     assert "## 2." in text and "2 cores" in text and "## 1." not in text
 
 
-def test_driver_writes_the_report_and_the_json(tmp_path):
-    import bench
+def test_report_says_how_many_runs_it_timed():
+    data = {"machine": {"cpu": "c", "cores": 1, "ram_gib": None, "python": "3", "platform": "p",
+                        "numba_threads": 1, "libraries": {}, "dicpp_version": "0",
+                        "git_rev": "", "source_hash": "h", "load_before": [0, 0, 0],
+                        "date": "d"},
+            "seconds": 1.0, "args": {"repeats": "1"}, "tsp": {"campaign": [], "tsplib": []}}
+    assert "median wall times of 1 run, 1 run when" in bench_report.render(data)
+    data["args"]["repeats"] = "5"
+    assert "median wall times of 5 runs, 1 run when" in bench_report.render(data)
 
-    bench.main(["--quick", "--sections", "3", "4", "--repeats", "1", "--out", str(tmp_path)])
-    data = json.loads((tmp_path / "bench.json").read_text())
-    assert data["thetastar"][0]["theta_never_longer"] and data["sensing"][0]["equal"]
-    assert data["machine"]["cores"] >= 1 and data["machine"]["libraries"]["numpy"]
+
+def test_json_keeps_flat_lists_on_one_line():
+    data = {"a": [[1.0, None], [2.5, 3]], "b": {"order": np.array([0, 2, 1])}, "c": [], "d": {}}
+    text = bench.to_json(data)
+    assert json.loads(text) == {"a": [[1.0, None], [2.5, 3]], "b": {"order": [0, 2, 1]},
+                                "c": [], "d": {}}  # fmt: skip
+    assert '  "order": [0, 2, 1]' in text.splitlines() and "  [1.0, null]," in text
+
+
+def test_quick_needs_a_folder_of_its_own(capsys):
+    with pytest.raises(SystemExit) as e:
+        bench.main(["--quick"])
+    assert e.value.code == 2 and "--quick needs --out" in capsys.readouterr().err
+
+
+def _check_tours(row: dict, D: np.ndarray) -> int:
+    """Every tour of a solver row: a permutation from node 0 whose cost on ``D`` is the row's."""
+    cells = [row["heuristic"], row["auto"]]
+    cells += [row[b][e] for b in ("at_heuristic", "at_auto") for e in ("ortools", "lkh")]
+    checked = 0
+    for cell in cells:
+        if "skipped" in cell:
+            continue
+        order = np.array(cell["order"])
+        assert order[0] == 0 and sorted(order.tolist()) == list(range(len(D))), row["name"]
+        assert D[order, np.roll(order, -1)].sum() == pytest.approx(cell["cost"], rel=1e-12)
+        assert cell["cost"] >= row["reference"] * (1 - 1e-9)  # an optimum or a lower bound
+        checked += 1
+    return checked
+
+
+def test_quick_run_checks_what_the_benchmark_compares(tmp_path):
+    assert bench.main(["--quick", "--out", str(tmp_path)]) == 0
     text = (tmp_path / "README.md").read_text()
-    assert "## 3." in text and "## 4." in text and "## 1." not in text
+    assert all(f"## {k}." in text for k in (1, 2, 3, 4)) and "### TSPLIB" in text
+    data = json.loads((tmp_path / "bench.json").read_text())
+    assert data["machine"]["cores"] >= 1 and data["machine"]["libraries"]["numpy"]
+    env, fov = bench_instances.tiny_environment(), bench.QUICK["fov"]
+
+    # 1: the literal procedure's costs are plan_configuration's, planned again here
+    (lit,) = data["literal"]
+    res = plan_configuration(env, fov, "merge2", options=PlanOptions(seed=0))
+    costs = np.array([[np.nan if v is None else v for v in r] for r in lit["dicpp_costs"]])
+    assert np.array_equal(costs, res.costs, equal_nan=True)
+    lit_costs = np.array([[np.nan if v is None else v for v in r] for r in lit["literal_costs"]])
+    assert np.allclose(lit_costs, res.costs, rtol=1e-9, equal_nan=True)
+    assert lit["same_feasible"] and lit["warm_cache_same_costs"] and lit["pairs"] >= 4
+
+    # 2: every tour compared, on the matrices read back from the dump and the TSPLIB file
+    with np.load(tmp_path / "instances" / "campaign.npz") as z:
+        dumped = {str(n): np.array(z[f"D_{i}"]) for i, n in enumerate(z["names"])}
+    rows = data["tsp"]["campaign"]
+    assert [r["name"] for r in rows] == list(dumped) and len(rows) == bench.QUICK["per"]
+    checked = sum(_check_tours(r, dumped[r["name"]]) for r in rows)
+    small = min(rows, key=lambda r: r["n"])
+    assert small["n"] <= 10 and small["reference_kind"] == "proven optimum"
+    assert small["reference"] == pytest.approx(brute_force_tsp(dumped[small["name"]])[1])
+    (berlin,) = data["tsp"]["tsplib"]
+    _, D = bench_instances.read_tsplib(bench_instances.TSPLIB_DIR / "berlin52.tsp")
+    checked += _check_tours(berlin, D.astype(float))
+    assert berlin["reference"] == 7542 and checked >= 2 * (len(rows) + 1)
+
+    # 3 and 4: Theta* never longer than Dijkstra; the kernel's coverage is the reference's
+    (theta,) = data["thetastar"]
+    assert theta["theta_never_longer"] and theta["free_voxels"] == int((~env.occ).sum())
+    (sensing,) = data["sensing"]
+    ref = sum(coverage(env, k, 60.0, kernel="python").matrix.nnz for k in sensing["levels"])
+    assert sensing["equal"] and sensing["rays_seen"] == ref > 0
 
 
 # -- two revisions side by side ----------------------------------------------------------

@@ -200,7 +200,7 @@ def _check_count(name: str, v, zero: bool = False) -> None:
 
 
 def default_iterations(n: int) -> int:
-    """Default number of ILS kicks for ``n`` nodes (measured: experiments/bench_tsp.py).
+    """Default number of ILS kicks for ``n`` nodes (measured: ``python -m benchmarks.tsp``).
 
     Examples
     --------

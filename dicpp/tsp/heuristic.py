@@ -13,7 +13,7 @@ kicks. Its tour is a pure function of ``(D, settings, seed, start)``: no clock d
 anything unless a ``time_limit`` is given as a safety net.
 
 ``fast_tsp`` (MIT, C++) stops on a wall clock, so its tour depends on machine load; it
-is kept for comparisons (``experiments/bench_tsp.py``). LKH (elkai) is not used: its
+is kept for comparisons (``python -m benchmarks.tsp``). LKH (elkai) is not used: its
 licence is academic/non-commercial only.
 """
 

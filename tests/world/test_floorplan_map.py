@@ -1,4 +1,4 @@
-"""The campus map (experiments/maps/campus): a drawn floor plan, divided automatically."""
+"""The campus map (studies/maps/campus): a drawn floor plan, divided automatically."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ from dicpp.world.division_candidates import check_candidate, column_types
 from dicpp.world.mapfolder import zones_auto
 
 ROOT = Path(__file__).resolve().parents[2]
-CAMPUS = ROOT / "experiments" / "maps" / "campus"
+CAMPUS = ROOT / "studies" / "maps" / "campus"
 
 
 def _plan_module():

@@ -1,4 +1,4 @@
-"""Draw the ``campus`` map folder from its floor plan: python experiments/maps/make_campus.py
+"""Draw the ``campus`` map folder from its floor plan: python studies/maps/make_campus.py
 
 A floor plan none of the thesis's map descriptions came from: a small school campus
 drawn cell by cell (2 m cells, levels at 0, 3, 6 and 9 m), turned into the map-folder
@@ -14,12 +14,15 @@ level 2 over two free levels: type-2 columns, seen from under the roof at level 
 
 from __future__ import annotations
 
+import io
 import sys
 from pathlib import Path
 
 import numpy as np
 import yaml
 from PIL import Image
+
+from dicpp._atomic import write_bytes_atomic, write_text_atomic
 
 PLAN = """
 D...............................
@@ -64,13 +67,16 @@ def occupancy() -> tuple[np.ndarray, tuple[int, int]]:
 
 
 def write(folder: Path) -> None:
+    """The map folder of `PLAN` in ``folder``: one PNG per level and map.yaml, each atomically."""
     occ, depot = occupancy()
     folder.mkdir(parents=True, exist_ok=True)
     for k in range(occ.shape[0]):
-        Image.fromarray(np.where(occ[k], 0, 255).astype(np.uint8)).save(folder / f"h{k}.png")
+        buf = io.BytesIO()
+        Image.fromarray(np.where(occ[k], 0, 255).astype(np.uint8)).save(buf, format="PNG")
+        write_bytes_atomic(folder / f"h{k}.png", buf.getvalue())
     meta = {"name": "campus", "heights_m": HEIGHTS_M, "cell_m": 2, "depot": list(depot),
             "zones": "auto"}
-    (folder / "map.yaml").write_text(yaml.safe_dump(meta, sort_keys=False))
+    write_text_atomic(folder / "map.yaml", yaml.safe_dump(meta, sort_keys=False))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """Two revisions of dicpp side by side: the kernels' time, and whether their answers match.
 
-    python experiments/revisions.py 946f35a              # that commit against the work tree
-    python experiments/revisions.py 946f35a c956a2f --repeats 5
+    python studies/revisions.py 946f35a              # that commit against the work tree
+    python studies/revisions.py 946f35a c956a2f --repeats 5
 
 Each revision other than the work tree is checked out with ``git worktree add --detach``
 into a temporary folder (removed afterwards) and imported from there by a child process
@@ -9,7 +9,7 @@ of this virtual environment, so both run the same libraries on the same machine,
 after the other, ``--repeats`` times interleaved. Each child measures, for its revision:
 
 - the Theta* table kernel (`theta_star_rows`) from ``--sources`` random free voxels to
-  every free voxel, on A, B, C and the 100 x 100 map of `experiments/scale.py`;
+  every free voxel, on A, B, C and the 100 x 100 map of `studies/scale.py`;
 - the coverage sets of every level at 85 deg on A and B (`dicpp.geometry.coverage`);
 - the Held–Karp 1-tree (`one_tree`) on a random 500-point matrix.
 
@@ -38,8 +38,10 @@ OUT = ROOT / "results" / "bench"
 
 def _measure(root: str, out: str, sources: int) -> None:
     """The child: import dicpp from ``root``, time its kernels, save what they computed."""
+    # dicpp from the revision's tree; the scaled map from this checkout's studies/ (the
+    # child runs this file as a script), so both revisions plan the same map
     sys.path.insert(0, root)
-    sys.path.insert(1, str(ROOT / "experiments"))
+    sys.path.insert(1, str(Path(__file__).resolve().parent))
     import numba
     from scale import scaled_map
 

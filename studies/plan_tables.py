@@ -7,13 +7,13 @@ then the stage seconds. Every tour (zone tours, merged tours, whole-map tours) i
 checked with `dicpp.planning.tour.validate` against the ground it must cover; the last line
 says how many were.
 
-Run:  .venv/bin/python experiments/plan_tables.py [--envs A B C] [--alphas 60 85]
+Run:  .venv/bin/python studies/plan_tables.py [--envs A B C] [--alphas 60 85]
           [--merges merge1 merge2] [--tsp-time-limit 3] [--seed 0] [--out FILE]
 
 The zone tours of a configuration are planned once and shared by the merge methods
 (one `PlanningContext`); the whole-map row uses a sibling context (same coverage
-sets, its own Theta* table). ``--out`` also writes the printed text to FILE
-(atomically).
+sets, its own Theta* table). The printed text is also written to ``--out`` (atomically;
+default ``results/studies/plan_tables.md``).
 """
 
 from __future__ import annotations
@@ -41,6 +41,8 @@ from dicpp.planning.options import MERGES, Method, PlanOptions
 from dicpp.planning.tour import validate
 from dicpp.world import load_builtin
 from dicpp.world.environment import Environment
+
+OUT = Path(__file__).resolve().parents[1] / "results" / "studies" / "plan_tables.md"
 
 
 class Printer:
@@ -163,7 +165,8 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--tsp-time-limit", type=float, default=3.0)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--no-baseline", action="store_true", help="skip the whole-map row")
-    ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--out", type=Path, default=OUT,
+                    help=f"the printed text goes there too (default {OUT})")
     return ap
 
 
@@ -184,8 +187,8 @@ def main(argv=None) -> int:
     emit()
     emit(f"total wall time {time.perf_counter() - t_all:.1f} s")
     emit(f"all {n_valid} tours validated")
-    if args.out is not None:
-        write_text_atomic(args.out, emit.text())
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(args.out, emit.text())
     return 0
 
 

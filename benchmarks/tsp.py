@@ -10,8 +10,9 @@ fast_tsp (``fast_tsp``, 2 s clock, as ``auto`` used to run it), ``highs`` and
 and ``auto``. The ``repeat`` column says whether a second run of ``auto`` gave the same
 tour and bound (it must, without a clock).
 
-Run:  .venv/bin/python experiments/bench_tsp.py [--seeds 3] [--highs-limit 60]
-Writes experiments/results/bench_tsp.md (atomically) and prints the same table.
+Run:  ``make bench-tsp`` or ``python -m benchmarks.tsp [--seeds 3] [--highs-limit 60]``
+(long: the exact columns run up to their limits on the larger sizes). Writes
+``results/bench/tsp.md`` (atomically) and prints the same table.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from dicpp.campaign.provenance import machine
 from dicpp.tsp import TspSettings, solve_tsp
 
 SIZES = (30, 63, 100, 150, 250, 400)
-OUT = Path(__file__).resolve().parent / "results" / "bench_tsp.md"
+OUT = Path(__file__).resolve().parents[1] / "results" / "bench" / "tsp.md"
 
 
 def euclid_instance(n: int, seed: int) -> np.ndarray:
@@ -130,14 +131,15 @@ def run(seeds: int, highs_limit: float | None, sizes) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.tsp",
+                                 description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--highs-limit", type=float, default=None,
                     help="clock safety net of the highs column, seconds (default none)")
     ap.add_argument("--sizes", type=int, nargs="*", default=list(SIZES))
     ap.add_argument("--out", type=Path, default=OUT)
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     t0 = time.perf_counter()
     table = run(a.seeds, a.highs_limit, a.sizes)
     table += f"\nTotal benchmark time: {time.perf_counter() - t0:.0f} s.\n"

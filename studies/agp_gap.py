@@ -1,7 +1,7 @@
 """How far the thesis's greedy Art Gallery is from the fewest covering points.
 
-    python experiments/agp_gap.py                       # A, B, C at 60 and 85 deg
-    python experiments/agp_gap.py --envs B --fovs 85 --node-limit 1000
+    python studies/agp_gap.py                       # A, B, C at 60 and 85 deg
+    python studies/agp_gap.py --envs B --fovs 85 --node-limit 1000
 
 For every built-in map, field of view, flight level and zone (and the whole map), the
 first Art Gallery call of a plan (every free ground cell of the zone that the level
@@ -90,7 +90,7 @@ def markdown(rows: list[dict], node_limit: int, max_model: int, seconds: float) 
     out = [
         "# Art Gallery: greedy against reduced and exact set covers",
         "",
-        f"`python experiments/agp_gap.py` (exact: node limit {node_limit}, models above "
+        f"`python studies/agp_gap.py` (exact: node limit {node_limit}, models above "
         f"{max_model} variables or constraints skipped); {seconds:.0f} s.",
         "Counts are covering points of the zone's first Art Gallery call at the level; "
         "bound is the exact solver's proven lower bound; * = exact proven optimal.",

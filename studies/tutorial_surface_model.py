@@ -1,6 +1,6 @@
 """A small synthetic surface model for the tutorial: a field with buildings and one shed.
 
-    python experiments/tutorial_surface_model.py --out tutorial
+    python studies/tutorial_surface_model.py --out tutorial
 
 writes ``tutorial/dsm.tif`` (surface heights, metres above mean sea level) and
 ``tutorial/roof.tif`` (the shed roof's underside, nodata elsewhere): 30 x 40 cells of

@@ -9,11 +9,11 @@ representative subset (``--per`` per environment x FOV, spanning the sizes n up 
 ``--max-n``) is kept
 in ``results/bench/instances/campaign.npz``, so later runs read it instead of planning.
 
-TSPLIB instances (``experiments/data/tsplib/``, see SOURCES.md there) are read by
+TSPLIB instances (``benchmarks/data/tsplib/``, see SOURCES.md there) are read by
 `read_tsplib`, a small reader of the EUC_2D / ATT / GEO-free subset the vendored files
 use (EUC_2D: nint of the Euclidean distance, TSPLIB95 documentation section 2.1).
 
-Run alone: ``python experiments/bench_instances.py [--redump]`` prints the instances.
+Run alone: ``python -m benchmarks.instances [--redump]`` prints the instances.
 """
 
 from __future__ import annotations
@@ -21,14 +21,19 @@ from __future__ import annotations
 import argparse
 import io
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dicpp._atomic import write_bytes_atomic
 
+if TYPE_CHECKING:
+    from dicpp.world import Environment
+
 ROOT = Path(__file__).resolve().parents[1]
-TSPLIB_DIR = ROOT / "experiments" / "data" / "tsplib"
+TSPLIB_DIR = Path(__file__).resolve().parent / "data" / "tsplib"
 DUMP = ROOT / "results" / "bench" / "instances" / "campaign.npz"
 ENVS = ("A", "B", "C")
 FOVS = (60.0, 85.0)
@@ -112,13 +117,40 @@ def tsplib_instances(names=tuple(TSPLIB_OPTIMA)) -> list[dict]:
 # -- the campaign's union instances --------------------------------------------------------
 
 
-def union_instances(env_name: str, fov: float, cache: Path) -> list[dict]:
-    """Every (type-1 level, type-2 level) union sub-matrix of one configuration."""
+def tiny_environment() -> Environment:
+    """A small divided map for the quick run: a house in the west, a roofed shed in the east.
+
+    4 levels of 2 m over 10 x 14 cells of 2 m; the west zone (type 1) holds a solid
+    building two levels high, the east zone (type 2) a roof at level 2 over free columns,
+    so every stage of a divided plan (both zone algorithms, both merges) has work to do.
+
+    Examples
+    --------
+    >>> env = tiny_environment()
+    >>> env.occ.shape, [z.type for z in env.division]
+    ((4, 10, 14), [1, 2])
+    """
+    from dicpp.world import Division, Environment, Zone
+
+    occ = np.zeros((4, 10, 14), bool)
+    occ[:2, 3:7, 2:5] = True  # the house, levels 0-1
+    occ[2, 2:8, 9:13] = True  # the shed's roof at level 2, free beneath
+    west = np.zeros((10, 14), bool)
+    west[:, :7] = True
+    div = Division((Zone("west", 1, west), Zone("east", 2, ~west)))
+    return Environment(occ, [0, 2, 4, 6], cell_m=2.0, depot=(0, 0), name="tiny", division=div)
+
+
+def union_instances(env: str | Environment, fov: float, cache: Path) -> list[dict]:
+    """Every (type-1 level, type-2 level) union sub-matrix of one configuration.
+
+    ``env`` is a built-in map's name or a divided `Environment`.
+    """
     from dicpp.campaign.cache import StageCache
     from dicpp.planning.configuration import plan_zone_tours
     from dicpp.world.builtin import load_builtin
 
-    env = load_builtin(env_name)
+    env = load_builtin(env) if isinstance(env, str) else env
     ctx, _ = StageCache(cache).zone_stage(env, fov)
     zt = plan_zone_tours(ctx.env, fov, ctx=ctx)
     (z1, z2), table = zt.zones, ctx.table
@@ -130,7 +162,7 @@ def union_instances(env_name: str, fov: float, cache: Path) -> list[dict]:
                 continue
             nodes = np.concatenate([[0], table.rows(p1.tour.points), table.rows(p2.tour.points)])
             out.append({
-                "name": f"{env_name}{fov:g}-h{h1}x{h2}",
+                "name": f"{env.name}{fov:g}-h{h1}x{h2}",
                 "D": np.array(table.D[np.ix_(nodes, nodes)], dtype=np.float64),
             })  # fmt: skip
     return out
@@ -146,14 +178,17 @@ def spanning(instances: list[dict], per: int, max_n: int | None = None) -> list[
     return [ranked[i] for i in picks]
 
 
-def dump_campaign(path: Path = DUMP, per: int = 3, max_n: int | None = MAX_N) -> list[dict]:
-    """Plan A/B/C at 60 and 85 deg through a temporary stage cache; keep ``per`` each."""
+def dump_campaign(path: Path = DUMP, per: int = 3, max_n: int | None = MAX_N,
+                  envs: Sequence[str | Environment] = ENVS, fovs=FOVS) -> list[dict]:
+    """Plan ``envs`` (A/B/C) at ``fovs`` (60 and 85 deg) through a temporary stage cache;
+    keep ``per`` each."""
     kept = []
     with tempfile.TemporaryDirectory(prefix="dicpp-bench-cache-") as tmp:
-        for env_name in ENVS:
-            for fov in FOVS:
-                print(f"  dumping {env_name} {fov:g} deg union instances ...", flush=True)
-                kept += spanning(union_instances(env_name, fov, Path(tmp)), per, max_n)
+        for env in envs:
+            for fov in fovs:
+                name = env if isinstance(env, str) else env.name
+                print(f"  dumping {name} {fov:g} deg union instances ...", flush=True)
+                kept += spanning(union_instances(env, fov, Path(tmp)), per, max_n)
     arrays = {f"D_{i}": r["D"] for i, r in enumerate(kept)}
     arrays["names"] = np.array([r["name"] for r in kept])
     buf = io.BytesIO()
@@ -179,7 +214,8 @@ def campaign_instances(
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.instances",
+                                 description=__doc__.splitlines()[0])
     ap.add_argument("--redump", action="store_true", help="plan again and rewrite the dump")
     ap.add_argument("--per", type=int, default=3, help="instances kept per environment x FOV")
     ap.add_argument("--max-n", type=int, default=MAX_N, help="largest union kept (nodes)")

@@ -1,7 +1,7 @@
 """The Markdown report of `make bench` (results/bench/README.md) from its figures.
 
-`render` takes the dict that experiments/bench.py also writes to bench.json, so the
-report can be re-rendered from the JSON: ``python experiments/bench_report.py
+`render` takes the dict that ``python -m benchmarks`` also writes to bench.json, so the
+report can be re-rendered from the JSON: ``python -m benchmarks.report
 results/bench/bench.json``.
 """
 
@@ -11,6 +11,8 @@ import json
 import statistics
 import sys
 from pathlib import Path
+
+from .solvers import REPEAT_UNDER
 
 __all__ = ["gap_pct", "render"]
 
@@ -142,13 +144,13 @@ def _tsp_summary(rows: list[dict], label: str) -> str:
     )
 
 
-def _tsp(data: dict) -> list[str]:
+def _tsp(data: dict, repeats: int) -> list[str]:
     out = [
         "## 2. dicpp's TSP against OR-Tools and LKH",
         "",
-        "dicpp `solve_tsp(method=\"heuristic\")` and `\"auto\"` (median wall times of 3 runs, "
-        "1 run when the first takes over 2 s; a dicpp `*` marks a tour that differed between "
-        "runs); OR-Tools "
+        f"dicpp `solve_tsp(method=\"heuristic\")` and `\"auto\"` (median wall times of "
+        f"{_runs(repeats)}, 1 run when the first takes over {REPEAT_UNDER:g} s; a dicpp `*` "
+        "marks a tour that differed between runs); OR-Tools "
         "routing with guided local search, time limit = dicpp's measured time (`@heur`: the "
         "heuristic's, `@auto`: auto's); LKH (elkai) with as many runs as fit in the same "
         "time, measured from one run (at least one: its own time is shown). External solvers "
@@ -216,7 +218,8 @@ def render(data: dict) -> str:
     if "literal" in data:
         out += [*_literal(data["literal"]), ""]
     if "tsp" in data:
-        out += _tsp(data["tsp"])
+        # the runs asked for (bench.json keeps the arguments as text); 3 is the default
+        out += _tsp(data["tsp"], int(data.get("args", {}).get("repeats", 3)))
     if "thetastar" in data:
         out += [*_grid(data["thetastar"], data["sensing"]), ""]
     return "\n".join(out)

@@ -9,7 +9,7 @@ Prints median wall-clock times (numba compilation excluded by a warm-up):
 * how much longer 26-connected paths are than Theta* paths, and how asymmetric
   the raw Theta* distances are.
 
-Run: ``python experiments/bench_thetastar.py [--map B] [--points 300] [--repeats 3]``.
+Run: ``python -m benchmarks.thetastar [--map B] [--points 300] [--repeats 3]``.
 """
 
 from __future__ import annotations
@@ -164,7 +164,8 @@ def report(r: dict) -> str:
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.thetastar",
+                                 description=__doc__.splitlines()[0])
     ap.add_argument("--map", default="B", help="built-in map name, or 'synthetic'")
     ap.add_argument("--points", type=int, default=300)
     ap.add_argument("--repeats", type=int, default=3)

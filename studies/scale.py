@@ -1,9 +1,9 @@
 """How planning time and memory grow with the map: N x N x 6 maps, Merge 2 over all pairs.
 
-    python experiments/scale.py                      # sizes 50 75 100 150 200, 60 and 85 deg
-    python experiments/scale.py --sizes 50 100 --fovs 85 --timeout 300
-    python experiments/scale.py --keep --sizes 200      # add sizes to the stored runs
-    python experiments/scale.py --keep                  # rewrite the report from them
+    python studies/scale.py                      # sizes 50 75 100 150 200, 60 and 85 deg
+    python studies/scale.py --sizes 50 100 --fovs 85 --timeout 300
+    python studies/scale.py --keep --sizes 200      # add sizes to the stored runs
+    python studies/scale.py --keep                  # rewrite the report from them
 
 Each map is built from environment A: its west zone (type 1) tiled over the west half
 of an N x N grid and its east zone (type 2, the sheds) over the east half, so the

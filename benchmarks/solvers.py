@@ -11,9 +11,10 @@ Every instance is solved by
   budget (measured from one run; at least one run, so on small budgets LKH may take
   longer than the budget, and the row says how long it took).
 
-Every tour is re-evaluated on the float matrix, and compared with the exact optimum
-where one is known: the published TSPLIB optimum, or on a campaign instance the cost of
-a tour dicpp's ``auto`` proved optimal (else its certified lower bound, marked).
+Every tour is re-evaluated on the float matrix (the row keeps each tour, ``order``), and
+compared with the exact optimum where one is known: the published TSPLIB optimum, or on
+a campaign instance the cost of a tour dicpp's ``auto`` proved optimal (else its
+certified lower bound, marked).
 """
 
 from __future__ import annotations
@@ -75,6 +76,11 @@ def elkai_tour(M: np.ndarray, runs: int) -> np.ndarray:
     return np.roll(order, -int(np.flatnonzero(order == 0)[0]))
 
 
+def _listed(order) -> list[int]:
+    """A tour as plain ints, kept in the row so that its cost can be checked afterwards."""
+    return [int(v) for v in np.asarray(order).tolist()]
+
+
 def _timed(fn, *args, **kw):
     t0 = time.perf_counter()
     out = fn(*args, **kw)
@@ -95,7 +101,7 @@ def _dicpp(D: np.ndarray, method: str, repeats: int) -> dict:
     return {
         "cost": float(r.cost), "seconds": float(np.median([t for _, t in runs])),
         "lower_bound": float(r.lower_bound), "optimal": bool(r.optimal), "solver": r.solver,
-        "repeatable": bool(same), "runs": len(runs),
+        "repeatable": bool(same), "runs": len(runs), "order": _listed(r.order),
     }  # fmt: skip
 
 
@@ -104,7 +110,8 @@ def _external(D: np.ndarray, M: np.ndarray, budget: float) -> dict:
     out: dict[str, dict] = {}
     try:
         order, t = _timed(ortools_tour, M, budget)
-        out["ortools"] = {"cost": tour_cost(D, order), "seconds": t, "budget": budget}
+        out["ortools"] = {"cost": tour_cost(D, order), "seconds": t, "budget": budget,
+                          "order": _listed(order)}
     except ImportError as e:
         out["ortools"] = {"skipped": f"ortools: {e}"}
     try:
@@ -112,7 +119,8 @@ def _external(D: np.ndarray, M: np.ndarray, budget: float) -> dict:
         runs = max(1, int(budget // max(t1, 1e-6)))
         if runs > 1:
             order, t1 = _timed(elkai_tour, M, runs)
-        out["lkh"] = {"cost": tour_cost(D, order), "seconds": t1, "runs": runs, "budget": budget}
+        out["lkh"] = {"cost": tour_cost(D, order), "seconds": t1, "runs": runs, "budget": budget,
+                      "order": _listed(order)}
     except ImportError as e:
         out["lkh"] = {"skipped": f"elkai: {e}"}
     return out

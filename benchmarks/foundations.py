@@ -1,6 +1,6 @@
 """Benchmark of the step-1 kernels on environment B: coverage sets and Theta*.
 
-Run with ``make bench`` or ``python experiments/bench_foundations.py``. Prints a
+Run with ``python -m benchmarks.foundations`` (not part of ``make bench``). Prints a
 Markdown table of median wall times (numba compilation excluded by a warm-up)
 and the machine it ran on. The bars (the project's targets): coverage sets of all levels in
 under 0.5 s at alpha = 60 deg and 5 s at 85 deg; one single-source Theta* in
@@ -43,7 +43,8 @@ def random_points(env, n: int, seed: int) -> np.ndarray:
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.foundations",
+                                 description=__doc__.splitlines()[0])
     ap.add_argument("--env", default="B")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--points", type=int, default=300)
