@@ -81,14 +81,16 @@ def machine_info() -> dict:
     }  # fmt: skip
 
 
+def _map(name: str):
+    """A built-in map, or ``tiny`` (`benchmarks.instances.tiny_environment`)."""
+    return instances.tiny_environment() if name == "tiny" else load_builtin(name)
+
+
 def section_literal(a) -> list[dict]:
-    if a.quick:
-        env, fov = instances.tiny_environment(), QUICK["fov"]
-    else:
-        env, fov = load_builtin(a.literal_env), a.literal_fov
-    print(f"[1] literal vs dicpp on {env.name} {fov:g} deg ...", flush=True)
-    return [literal.literal_row(env, fov, seed=a.seed, repeats=a.repeats,
-                                literal_repeats=a.literal_repeats)]
+    env = _map(a.literal_env)
+    print(f"[1] literal vs dicpp on {env.name} {a.literal_fov:g} deg ...", flush=True)
+    return [literal.literal_row(env, a.literal_fov, seed=a.seed, repeats=a.repeats,
+                                literal_repeats=a.literal_repeats)]  # fmt: skip
 
 
 def _tsp_instances(a) -> tuple[list[dict], list[dict]]:
@@ -117,7 +119,7 @@ def section_tsp(a) -> dict:
 
 
 def section_grid(a) -> tuple[list[dict], list[dict]]:
-    env = instances.tiny_environment() if a.quick else load_builtin(a.grid_env)
+    env = _map(a.grid_env)
     print(f"[3] Theta* vs scipy Dijkstra on {env.name} ...", flush=True)
     theta = [grid.thetastar_row(env, 3 if a.quick else a.sources, a.repeats, a.seed)]
     small = env if a.quick else grid.crop(env, a.sensing_size, a.sensing_size)
@@ -131,9 +133,9 @@ def parse(argv=None) -> argparse.Namespace:
     ap.add_argument("--sections", type=int, nargs="*", default=[1, 2, 3, 4])
     ap.add_argument("--repeats", type=int, default=3, help="timed repeats (median)")
     ap.add_argument("--literal-repeats", type=int, default=1)
-    ap.add_argument("--literal-env", default="B")
+    ap.add_argument("--literal-env", default="B", help="a built-in map, or tiny")
     ap.add_argument("--literal-fov", type=float, default=85.0)
-    ap.add_argument("--grid-env", default="B")
+    ap.add_argument("--grid-env", default="B", help="a built-in map, or tiny")
     ap.add_argument("--sources", type=int, default=8, help="section 3 search sources")
     ap.add_argument("--sensing-size", type=int, default=16, help="section 4 map side, cells")
     ap.add_argument("--scale", type=float, default=1000.0, help="integer scale of campaign D")
@@ -148,8 +150,10 @@ def parse(argv=None) -> argparse.Namespace:
                  "results/bench holds the full run's")
     if a.out is None:
         a.out = OUT
-    if a.quick:
+    if a.quick:  # recorded as such in bench.json's arguments
         a.repeats = a.literal_repeats = 1
+        a.literal_env = a.grid_env = "tiny"
+        a.literal_fov = QUICK["fov"]
     return a
 
 

@@ -19,6 +19,7 @@ from benchmarks import instances as bench_instances
 from benchmarks import literal as bench_literal
 from benchmarks import report as bench_report
 from benchmarks import solvers as bench_solvers
+from benchmarks import tsp as bench_tsp
 from dicpp.geometry.sensing import coverage
 from dicpp.planning import PlanOptions, plan_configuration
 from dicpp.tsp import brute_force_tsp, tour_cost
@@ -311,6 +312,30 @@ def test_quick_run_checks_what_the_benchmark_compares(tmp_path):
     (sensing,) = data["sensing"]
     ref = sum(coverage(env, k, 60.0, kernel="python").matrix.nnz for k in sensing["levels"])
     assert sensing["equal"] and sensing["rays_seen"] == ref > 0
+
+
+# -- make bench-tsp ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("make", [bench_tsp.euclid_instance, bench_tsp.grid_instance])
+def test_bench_tsp_instances_are_metrics(make):
+    D = make(12, 3)
+    assert np.array_equal(D, make(12, 3)) and np.array_equal(D, D.T)  # seeded, symmetric
+    assert (np.diag(D) == 0).all() and (D[~np.eye(12, dtype=bool)] > 0).all()
+    # shortest paths (grid) and straight lines (euclid) obey the triangle inequality
+    assert (D[:, None, :] <= D[:, :, None] + D[None, :, :] + 1e-9).all()
+
+
+def test_bench_tsp_table_on_a_tiny_size():
+    table = bench_tsp.run(1, 5.0, [8])
+    rows = [line.split(" | ") for line in table.splitlines() if line.startswith("| euclid")
+            or line.startswith("| grid")]  # fmt: skip
+    assert [r[:2] for r in rows] == [["| euclid", "8"], ["| grid", "8"]]
+    header = next(line for line in table.splitlines() if line.startswith("| instance")).split(" | ")
+    for r in rows:
+        assert len(r) == len(header)
+        assert r[header.index("auto opt")] == "1/1"  # auto proves n = 8 optimal
+        assert r[-1] == "1/1 |"  # without a clock, auto's second run is its first
 
 
 # -- two revisions side by side ----------------------------------------------------------
