@@ -18,9 +18,9 @@ into ``results/bench/instances/campaign.npz`` (``--redump`` plans them again).
 
 ``--quick`` runs every section on tiny inputs in seconds (`QUICK`: the small divided map
 `benchmarks.instances.tiny_environment`, its own union instances dumped into
-``OUT/instances/campaign.npz``, berlin52, one repeat): the same code and the same checks,
-not the benchmark's figures, so it needs ``--out`` and never writes to results/bench.
-The test suite runs it.
+``instances/campaign.npz`` of the ``--out`` folder, berlin52, one repeat): the same code
+and the same checks, not the benchmark's figures, so it needs ``--out`` (a folder of its
+own, not results/bench). The test suite runs it.
 
 Run: ``make bench`` or ``python -m benchmarks [--sections 1 2 3 4] [--quick --out DIR]``.
 """
