@@ -226,4 +226,5 @@ def render(data: dict) -> str:
 
 
 if __name__ == "__main__":
-    print(render(json.loads(Path(sys.argv[1]).read_text())))
+    # the page as written, byte for byte (render ends its last line): `> README.md` redoes it
+    sys.stdout.write(render(json.loads(Path(sys.argv[1]).read_text())))

@@ -9,6 +9,7 @@ import doctest
 import itertools
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,7 +25,7 @@ from dicpp.geometry.sensing import coverage
 from dicpp.planning import PlanOptions, plan_configuration
 from dicpp.tsp import brute_force_tsp, tour_cost
 from dicpp.world import Division, Environment, Zone
-from studies import revisions, scale
+from studies import agp_gap, revisions, scale
 
 
 @pytest.mark.parametrize("module", [bench, bench_grid, bench_instances, bench_literal,
@@ -312,6 +313,37 @@ def test_quick_run_checks_what_the_benchmark_compares(tmp_path):
     (sensing,) = data["sensing"]
     ref = sum(coverage(env, k, 60.0, kernel="python").matrix.nnz for k in sensing["levels"])
     assert sensing["equal"] and sensing["rays_seen"] == ref > 0
+
+
+# -- the committed pages ----------------------------------------------------------------
+
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+
+
+def _bench_page(data: dict) -> str:
+    return bench_report.render(data)
+
+
+def _scale_page(data: dict) -> str:
+    fovs = sorted({r["fov"] for r in data["runs"]})
+    return scale._report(data["runs"], fovs, [200, 400], per_pair=scale.table_bytes_per_pair())
+
+
+def _agp_gap_page(data: dict) -> str:
+    return agp_gap.markdown(data["rows"], data["node_limit"], data["max_model"], data["seconds"])
+
+
+@pytest.mark.parametrize("page, figures, render", [
+    ("bench/README.md", "bench/bench.json", _bench_page),
+    ("bench/scale.md", "bench/scale.json", _scale_page),
+    ("beyond/agp_gap.md", "beyond/agp_gap.json", _agp_gap_page),
+])  # fmt: skip
+def test_committed_pages_are_what_the_code_writes_from_their_figures(page, figures, render):
+    # a page whose code changed since it was written no longer describes the code: render
+    # it again from its figures (python -m benchmarks.report, studies/scale.py --keep) or
+    # run the study again
+    data = json.loads((RESULTS / figures).read_text())
+    assert render(data) == (RESULTS / page).read_text()
 
 
 # -- make bench-tsp ----------------------------------------------------------------------
