@@ -64,6 +64,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import logging
 import os
@@ -88,7 +89,6 @@ from dicpp.world.environment import Environment
 
 __all__ = [
     "PLANNING_SOURCES",
-    "CachedContext",
     "StageCache",
     "cache_dir",
     "code_files",
@@ -184,7 +184,7 @@ def gurobi_used(tsp_method: TspMethod | str, agp: AgpMethod | str = AgpMethod.gr
 
 
 #: What the cached stages run: the layers below the campaign, as whole folders, the
-#: top-level modules they share, and this module (`CachedContext` and the entries' keys
+#: top-level modules they share, and this module (the contexts it makes and the entries' keys
 #: are part of what an entry holds). Not dicpp/io or dicpp/report: they never change a plan.
 PLANNING_SOURCES = (
     "*.py",
@@ -225,28 +225,6 @@ def code_hash(patterns: tuple[str, ...] = PLANNING_SOURCES) -> str:
     return h.hexdigest()[:16]
 
 
-class CachedContext(PlanningContext):
-    """A `PlanningContext` whose coverage sets come from a `StageCache`.
-
-    Coverage seconds are the cached entry's (the cold computation's) seconds.
-    """
-
-    def __init__(self, env: Environment, alpha_deg: float, stages: StageCache | None) -> None:
-        super().__init__(env, alpha_deg)
-        self.stages = stages
-
-    def coverage(self, level: int) -> Coverage:
-        k = self.check_level(level)
-        if not self.has_coverage(k) and self.stages is not None:
-            self.add_coverage(k, *self.stages.coverage(self.env, self.alpha_deg, k))
-        return super().coverage(k)
-
-    def __getstate__(self) -> dict:
-        state = dict(self.__dict__)
-        state["stages"] = None  # the cache handle is per process, never stored
-        return state
-
-
 # -- the cached computations (module level: joblib keys them on their own code too) ----
 # ``key`` holds every input that changes the result; the other arguments are ignored by
 # joblib's hash (the environment is in the key by its content hash, the options by
@@ -262,10 +240,10 @@ def _coverage_entry(key: dict, env: Environment, cold: set) -> tuple[Coverage, f
 
 def _table_stage_entry(
     key: dict, env: Environment, cold: set, stages: StageCache, options: PlanOptions
-) -> tuple[CachedContext, float]:
+) -> tuple[PlanningContext, float]:
     cold.update((Stage.art_gallery.value, Stage.theta_star.value))
     t0 = time.perf_counter()
-    ctx = CachedContext(env, key["alpha_deg"], stages)
+    ctx = stages.context(env, key["alpha_deg"])
     covering_sets(env, key["alpha_deg"], levels=key["levels"], options=options, ctx=ctx,
                   whole=key["whole"])  # fmt: skip
     return ctx, time.perf_counter() - t0
@@ -273,7 +251,7 @@ def _table_stage_entry(
 
 def _zone_stage_entry(
     key: dict, env: Environment, cold: set, stages: StageCache, options: PlanOptions
-) -> tuple[CachedContext, float]:
+) -> tuple[PlanningContext, float]:
     t0 = time.perf_counter()
     ctx = stages._table(env, key["alpha_deg"], key["levels"], options, whole=False)
     cold.add(Stage.tsp.value)
@@ -369,6 +347,18 @@ class StageCache:
         key = {**self._base(env, alpha_deg), "level": int(level)}
         return self._cached("coverage", self._coverage, Coverage, key, env, self.cold)
 
+    def context(self, env: Environment, alpha_deg: float) -> PlanningContext:
+        """A `PlanningContext` whose coverage sets come from this cache.
+
+        Coverage seconds are the cached entry's (the cold computation's) seconds.
+        """
+        return self.attach(PlanningContext(env, alpha_deg))
+
+    def attach(self, ctx: PlanningContext) -> PlanningContext:
+        """``ctx`` (e.g. read from an entry, which stores no handle) given this cache's sets."""
+        ctx.coverage_source = functools.partial(self.coverage, ctx.env, ctx.alpha_deg)
+        return ctx
+
     def _plan_key(
         self,
         env: Environment,
@@ -390,7 +380,7 @@ class StageCache:
         *,
         levels: Sequence[int] | None = None,
         options: PlanOptions = DEFAULT_OPTIONS,
-    ) -> tuple[CachedContext, float]:
+    ) -> tuple[PlanningContext, float]:
         """The planning context of a divided configuration with every zone plan made.
 
         Pass its ``env`` (``ctx.env``) and the context itself to
@@ -402,7 +392,7 @@ class StageCache:
 
         Returns
         -------
-        ctx : CachedContext
+        ctx : PlanningContext
         seconds : float
             Wall seconds of the cold computation.
         """
@@ -413,9 +403,9 @@ class StageCache:
             if self._zone_stage.check_call_in_cache(full, env, None, None, None):
                 key = full
         ctx, sec = self._cached(
-            "zone", self._zone_stage, CachedContext, key, env, self.cold, self, options
+            "zone", self._zone_stage, PlanningContext, key, env, self.cold, self, options
         )
-        ctx.stages = self
+        self.attach(ctx)
         return ctx, sec
 
     def whole_map(
@@ -444,7 +434,7 @@ class StageCache:
 
     def _table(
         self, env: Environment, alpha_deg: float, levels, options: PlanOptions, *, whole: bool
-    ) -> CachedContext:
+    ) -> PlanningContext:
         """The table stage's context (its own lock and entry), attached to this cache."""
         key = self._table_key(env, alpha_deg, levels, options, whole)
         if levels is not None and not whole:
@@ -453,10 +443,10 @@ class StageCache:
             if self._table_stage.check_call_in_cache(full, env, None, None, None):
                 key = full
         ctx, _ = self._cached(
-            "table", self._table_stage, CachedContext, key, env, self.cold, self,
+            "table", self._table_stage, PlanningContext, key, env, self.cold, self,
             _table_options(options),
         )
-        ctx.stages = self
+        self.attach(ctx)
         return ctx
 
     def table_stage(
@@ -467,7 +457,7 @@ class StageCache:
         levels: Sequence[int] | None = None,
         options: PlanOptions = DEFAULT_OPTIONS,
         whole: bool = False,
-    ) -> CachedContext:
+    ) -> PlanningContext:
         """The context of a configuration with its covering sets and Theta* table, no TSP.
 
         What `dicpp.planning.pruning.prune_configuration` (``whole=False``) and

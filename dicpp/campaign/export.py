@@ -1,18 +1,19 @@
 """Mission files of a job's tours: the best one after a run, any stored one later.
 
-`export_job` reads a job folder's ``rows.parquet`` and ``waypoints.parquet``, picks a
-row (the cheapest ``ok`` row by default), rebuilds its tour from the waypoint table
-and writes it with `dicpp.io.missions` in each requested format, into the job folder
-(or ``out_dir``): ``mission.plan``, ``mission.waypoints``, ``mission.kml``,
-``mission.kmz``, ``mission.geojson`` for the best tour, ``mission-<row>.<suffix>`` for a chosen row.
+A row is picked (the cheapest ``ok`` row by default) and its tour written with
+`dicpp.io.missions` in each requested format, into the job folder (or ``out_dir``):
+``mission.plan``, ``mission.waypoints``, ``mission.kml``, ``mission.kmz``,
+``mission.geojson`` for the best tour, ``mission-<row>.<suffix>`` for a chosen row.
 
-The map and its origin: `dicpp.campaign.job.run_job` hands over the map it planned
-and its configuration. Later, the configuration is the one the job's ``log.mcap``
-recorded; the map is loaded again from it and must be the one the job planned
-(its content hash is compared with ``done.json``'s). The geodetic origin is the
-map's ``geo`` with the job's ``env.geo`` overrides (`job_geo`); a map without one
-is refused, with one line saying how to add one. The flight-time estimate uses the
-job's ``flight`` speeds.
+Two entries, one way of writing: `export_tours` takes a job that has just run from
+memory (`dicpp.campaign.job.run_job` hands over its rows, its tours and the map it
+flew, nothing is read back), `export_job` a stored job folder later, read through
+`dicpp.campaign.folder` (`stored_job`): the configuration the job's ``log.mcap``
+recorded, the map loaded again from it and refused unless it is the one the job
+planned (its content hash against ``done.json``'s), the tour rebuilt from the waypoint
+table. The geodetic origin is the map's ``geo`` with the job's ``env.geo`` overrides
+(`dicpp.campaign.folder.job_geo`); a map without one is refused, with one line saying
+how to add one. The flight-time estimate uses the job's ``flight`` speeds.
 
 Command line::
 
@@ -28,39 +29,29 @@ files say so too). Bad input is one ``error:`` line on stderr and exit status 2.
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import os
 import re
 import sys
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
-import yaml
 
-from dicpp.campaign.cache import env_hash
-from dicpp.campaign.config import EnvConfig, FlightConfig, GeoConfig, JobConfig
+from dicpp.campaign.config import JobConfig
+from dicpp.campaign.folder import stored_config, stored_job
 from dicpp.campaign.rows import cell_label
-from dicpp.errors import REFUSALS, ConfigError, InputError, refusal_line
-from dicpp.io.mcap_log import read_config
+from dicpp.errors import REFUSALS, ConfigError, refusal_line
 from dicpp.io.missions import FORMATS, NO_GEO_HINT, build_mission, check_formats, write_mission
-from dicpp.io.results import (
-    DONE_FILE,
-    MCAP_FILE,
-    ROWS_FILE,
-    WAYPOINTS_FILE,
-    RowStatus,
-    read_rows,
-    read_waypoints,
-    tour_from_waypoints,
-)
-from dicpp.planning.lawnmower import survey_environment
+from dicpp.io.results import RowStatus
+from dicpp.planning.flight import FlightOptions
 from dicpp.planning.options import Method
+from dicpp.planning.tour import Tour
 from dicpp.world.environment import Environment
-from dicpp.world.georef import GeoOrigin, override_origin
 
-__all__ = ["ExportResult", "check_export", "export_job", "job_geo", "main"]
+__all__ = ["ExportResult", "export_job", "export_tours", "main"]
 
 logger = logging.getLogger(__name__)
 
@@ -74,35 +65,6 @@ class ExportResult:
     takeoff_free: bool = True
     warnings: tuple[str, ...] = ()
     flight_s: float = float("nan")
-
-
-def job_geo(geo: GeoConfig, env: Environment) -> GeoOrigin | None:
-    """The map's origin with the job's ``env.geo`` overrides (None: the map has none).
-
-    Raises
-    ------
-    ConfigError
-        An override out of range, or only one of lat and lon for a map without origin.
-    """
-    try:
-        return override_origin(env.geo, **vars(geo))
-    except InputError as e:
-        raise ConfigError(str(e)) from None
-
-
-def check_export(cfg: JobConfig, env: Environment) -> None:
-    """Refuse, before anything is planned, a job whose export cannot be written.
-
-    Raises
-    ------
-    ConfigError
-        ``export`` is set but the map has no geodetic origin (nor ``env.geo`` one).
-    """
-    formats = check_formats(cfg.export, "export", ConfigError)
-    if formats and job_geo(cfg.env.geo, env) is None:
-        raise ConfigError(
-            f"export: map {env.name!r} has no geodetic origin: {NO_GEO_HINT}"
-        )
 
 
 def _label(r) -> str:
@@ -128,38 +90,92 @@ def _select(rows: pd.DataFrame, row: str | None, job_dir: Path) -> pd.Series:
     )
 
 
-def _stored_config(job_dir: Path) -> JobConfig:
-    """The env, fov and flight of the configuration the job's MCAP log recorded."""
-    data = yaml.safe_load(read_config(job_dir / MCAP_FILE)) or {}
-    env = dict(data.get("env") or {})
-    geo = GeoConfig(**(env.pop("geo", None) or {}))
-    cfg = JobConfig(env=EnvConfig(name=env.get("name", "B"), path=env.get("path"), geo=geo))
-    cfg.flight = FlightConfig(**(data.get("flight") or {}))
-    return cfg
-
-
-def _stored_env(cfg: JobConfig, job_dir: Path) -> Environment:
-    """The job's map loaded again, refused when it is not the map the job planned."""
-    from dicpp.campaign.job import load_env  # job.py calls export_job: import on use
-
-    env = load_env(cfg)
-    try:
-        done = json.loads((job_dir / DONE_FILE).read_text())
-    except (OSError, ValueError):
-        done = {}
-    planned = done.get("env_hash") if isinstance(done, dict) else None
-    if planned is not None and planned != env_hash(env):
-        raise ConfigError(
-            f"{job_dir}: the map {env.name!r} has changed since the job ran; run the job "
-            "again before exporting it"
-        )
-    return env
-
-
 def _file_stem(row: str | None, key: str) -> str:
     if row is None:
         return "mission"
     return "mission-" + (re.sub(r"[^A-Za-z0-9.-]+", "_", key).strip("_") or "row")
+
+
+def _export(
+    rows: pd.DataFrame,
+    tour_of: Callable[[str], tuple[np.ndarray, np.ndarray]],
+    env_of: Callable[[str], Environment],
+    formats: tuple[str, ...],
+    flight: FlightOptions,
+    row: str | None,
+    out: Path,
+    where: Path,
+) -> ExportResult:
+    """The one way a tour becomes mission files, from memory or from a folder."""
+    chosen = _select(rows, row, where)
+    env = env_of(str(chosen["method"]))  # the map the row flew, with the job's origin
+    if env.geo is None:
+        raise ConfigError(f"{where}: map {env.name!r} has no geodetic origin: {NO_GEO_HINT}")
+    key = str(chosen["row_key"])
+    polyline, kinds = tour_of(key)
+    label = _label(chosen)
+    meta = {"row_key": key, "job": str(chosen["job"]), "method": str(chosen["method"]),
+            "cell": label, "cost_cells": float(chosen["cost"]),
+            "tour_length_m": float(chosen["length"]) * env.cell_m}  # fmt: skip
+    mission = build_mission(
+        env, polyline, kinds, alpha_deg=float(chosen["alpha_deg"]), geo=env.geo,
+        options=flight, name=f"{chosen['job']} {label}", metadata=meta,
+    )  # fmt: skip
+    stem = _file_stem(row, key)
+    paths = {}
+    for f in formats:
+        paths[f] = out / f"{stem}{FORMATS[f][0]}"
+        write_mission(mission, f, paths[f])
+    logger.info("exported %s (%s, %.0f s of flight) as %s", key, label,
+                mission.flight.seconds, ", ".join(str(p) for p in paths.values()))  # fmt: skip
+    return ExportResult(key, paths, mission.takeoff_free, mission.warnings, mission.flight.seconds)
+
+
+def export_tours(
+    out_dir: str | os.PathLike,
+    formats: tuple[str, ...] | list[str],
+    rows: pd.DataFrame,
+    tours: Mapping[str, Tour],
+    env: Environment,
+    flight: FlightOptions,
+    row: str | None = None,
+) -> ExportResult:
+    """Write the best (or ``row``'s) tour of a job that has just run, from memory.
+
+    What `dicpp.campaign.job.run_job` calls after writing the rows: nothing is read back.
+
+    Parameters
+    ----------
+    out_dir : path-like
+        The job folder (the files go there).
+    formats : sequence of str
+        Names of `dicpp.io.missions.FORMATS`, checked (`dicpp.campaign.config.JobConfig.check`
+        checked the job's ``export``); empty: nothing is written.
+    rows : DataFrame
+        The job's result rows.
+    tours : mapping of str to Tour
+        The stored tours by row key.
+    env : Environment
+        The map the tours flew (`dicpp.campaign.folder.planned_map`) with the job's origin.
+    flight : FlightOptions
+        The flight-time estimate's speeds (`JobConfig.flight_options`).
+    row : str, optional
+        Row key or grid label; default the cheapest ok row.
+
+    Returns
+    -------
+    ExportResult
+
+    Raises
+    ------
+    ConfigError
+        An unknown row, a map without geodetic origin.
+    """
+    if not formats:
+        return ExportResult()
+    out = Path(out_dir)
+    return _export(rows, lambda k: (tours[k].polyline, tours[k].kinds), lambda _m: env,
+                   tuple(formats), flight, row, out, out)  # fmt: skip
 
 
 def export_job(
@@ -168,24 +184,25 @@ def export_job(
     row: str | None = None,
     out_dir: str | os.PathLike | None = None,
     *,
-    env: Environment | None = None,
     cfg: JobConfig | None = None,
 ) -> ExportResult:
-    """Write one tour of a job folder as mission files (module docstring).
+    """Write one tour of a stored job folder as mission files (module docstring).
 
     Parameters
     ----------
     job_dir : path-like
-        A job folder (``rows.parquet``, ``waypoints.parquet``; ``log.mcap`` and
-        ``done.json`` unless ``env`` and ``cfg`` are given).
+        A job folder (``rows.parquet``, ``waypoints.parquet``, ``log.mcap``; its
+        ``done.json`` names the map the job planned).
     formats : str or sequence of str
         Names of `dicpp.io.missions.FORMATS` (``"plan,kml"`` or a list); empty: nothing.
     row : str, optional
         Row key or grid label of the tour; default the cheapest ok row.
     out_dir : path-like, optional
         Where the files go (default ``job_dir``).
-    env, cfg : optional
-        The planned map and the job's configuration (`run_job` passes both).
+    cfg : JobConfig, optional
+        The job's configuration, default the stored one
+        (`dicpp.campaign.folder.stored_config`; the command line passes it with its
+        origin overrides).
 
     Returns
     -------
@@ -202,33 +219,11 @@ def export_job(
     if not fmts:
         return ExportResult()
     job_dir = Path(job_dir)
-    cfg = cfg if cfg is not None else _stored_config(job_dir)
-    env = env if env is not None else _stored_env(cfg, job_dir)
-    geo = job_geo(cfg.env.geo, env)
-    if geo is None:
-        raise ConfigError(f"{job_dir}: map {env.name!r} has no geodetic origin: {NO_GEO_HINT}")
-    chosen = _select(read_rows(job_dir / ROWS_FILE), row, job_dir)
-    if str(chosen["method"]) == Method.lawnmower:
-        env = survey_environment(env)  # the sweep flies the clear level it adds (no-op if there)
-    key = str(chosen["row_key"])
-    polyline, kinds = tour_from_waypoints(read_waypoints(job_dir / WAYPOINTS_FILE), key)
-    label = _label(chosen)
-    meta = {"row_key": key, "job": str(chosen["job"]), "method": str(chosen["method"]),
-            "cell": label, "cost_cells": float(chosen["cost"]),
-            "tour_length_m": float(chosen["length"]) * env.cell_m}  # fmt: skip
-    mission = build_mission(
-        env, polyline, kinds, alpha_deg=float(chosen["alpha_deg"]), geo=geo,
-        options=cfg.flight_options(), name=f"{chosen['job']} {label}", metadata=meta,
-    )  # fmt: skip
+    job = stored_job(job_dir, cfg)
+    waypoints = job.folder.waypoints()
     out = Path(out_dir) if out_dir is not None else job_dir
-    stem = _file_stem(row, key)
-    paths = {}
-    for f in fmts:
-        paths[f] = out / f"{stem}{FORMATS[f][0]}"
-        write_mission(mission, f, paths[f])
-    logger.info("exported %s (%s, %.0f s of flight) as %s", key, label,
-                mission.flight.seconds, ", ".join(str(p) for p in paths.values()))  # fmt: skip
-    return ExportResult(key, paths, mission.takeoff_free, mission.warnings, mission.flight.seconds)
+    return _export(job.folder.rows(), lambda k: job.folder.tour(k, waypoints), job.planned,
+                   tuple(fmts), job.config.flight_options(), row, out, job_dir)  # fmt: skip
 
 
 # --------------------------------------------------------------------------- command line
@@ -252,9 +247,7 @@ def main(argv: list[str] | None = None, prog: str = "python -m dicpp.campaign.ex
     args = _parser(prog).parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="%(message)s")
     try:
-        cfg = _stored_config(args.job_dir) if (args.job_dir / MCAP_FILE).exists() else None
-        if cfg is None:
-            raise ConfigError(f"{args.job_dir}: not a job folder (no {MCAP_FILE})")
+        cfg = stored_config(args.job_dir)
         given = {"lat": args.lat, "lon": args.lon, "alt_amsl": args.alt_amsl,
                  "yaw_deg": args.yaw_deg}  # fmt: skip
         for k, v in given.items():

@@ -58,7 +58,6 @@ Examples
 from __future__ import annotations
 
 import datetime as _dt
-import json
 import logging
 import os
 import time
@@ -71,38 +70,32 @@ import pandas as pd
 import yaml
 from filelock import FileLock
 
-from dicpp._atomic import remove_temps, write_text_atomic
+from dicpp._atomic import remove_temps
 from dicpp._validators import check_level
 from dicpp.campaign.cache import StageCache, env_hash, gurobi_used
 from dicpp.campaign.config import JobConfig, config_dict, config_hash
-from dicpp.campaign.export import check_export, export_job, job_geo
+from dicpp.campaign.export import export_tours
+from dicpp.campaign.folder import JobFolder, job_geo, load_map, planned_map
 from dicpp.campaign.joblog import recording, silenced
 from dicpp.campaign.planned import JobSpec, Planned, auto_division, plan_job, validate_cells
 from dicpp.campaign.provenance import code_version
 from dicpp.campaign.rows import RowMaker, cell_label, grid_table
-from dicpp.campaign.store import read_done, up_to_date
 from dicpp.errors import ConfigError
 from dicpp.io.mcap_log import McapLog
+from dicpp.io.missions import NO_GEO_HINT
 from dicpp.io.results import (
-    DONE_FILE,
-    MCAP_FILE,
-    ROWS_FILE,
-    WAYPOINTS_FILE,
     JobStatus,
     RowStatus,
-    read_rows,
     rows_frame,
     tour_waypoints_frame,
     write_rows,
     write_waypoints,
 )
-from dicpp.planning.lawnmower import survey_environment
 from dicpp.planning.options import Method, Stage
 from dicpp.planning.tour import Tour, validate
-from dicpp.world import load, load_builtin
 from dicpp.world.environment import Environment
 
-__all__ = ["JobOutcome", "load_env", "run_job"]
+__all__ = ["JobOutcome", "check_job", "load_env", "run_job"]
 
 logger = logging.getLogger(__name__)
 
@@ -211,20 +204,17 @@ def warm_up_kernels() -> float:
 
 
 def load_env(cfg: JobConfig) -> Environment:
-    """The environment of ``cfg.env``: a built-in map, or the map folder ``cfg.env.path``.
+    """The environment of ``cfg.env``, ``cfg`` checked first (`dicpp.campaign.folder.load_map`).
 
-    The environment is named ``cfg.env.name`` (the results' ``env`` column).
+    The environment is named ``cfg.env.name`` (the results' ``env`` column). A job
+    does not call this: `check_job` checks its configuration once and loads the map.
 
     Raises
     ------
     ConfigError
         From ``cfg.check()``: an unknown built-in name or a missing map folder.
     """
-    cfg.check()
-    env = load_builtin(cfg.env.name) if cfg.env.path is None else load(cfg.env.path)
-    if env.name != cfg.env.name:
-        env = env.replace(name=cfg.env.name)
-    return env
+    return load_map(cfg.check())
 
 
 # -- resume -----------------------------------------------------------------------------
@@ -246,11 +236,11 @@ def _done_record(cfg: JobConfig, chash: str, ehash: str) -> dict:
 # -- the job's steps ------------------------------------------------------------------------
 
 
-def _check_selection(cfg: JobConfig, env: Environment) -> None:
+def _check_selection(cfg: JobConfig, env: Environment, plan_env: Environment) -> None:
     """The levels and the pruning the job asks for exist for its method and map."""
     h, lawn, auto = cfg.heights, cfg.merge.method is Method.lawnmower, auto_division(cfg)
-    # the survey grid flies the map with a clear level added above the tallest obstacle
-    n_levels = survey_environment(env).n_levels if lawn else env.n_levels
+    # the levels of the map the method flies (a survey grid's has a clear level added)
+    n_levels = plan_env.n_levels
     for name in ("single", "two", "K"):
         v = getattr(h, name)
         if v is not None:
@@ -265,13 +255,29 @@ def _check_selection(cfg: JobConfig, env: Environment) -> None:
                           "heights.two unset")
 
 
-def _check(cfg: JobConfig, out_dir: Path) -> JobSpec:
-    """The job of ``cfg``, or a `ConfigError` before anything is computed or written."""
+def check_job(cfg: JobConfig, out_dir: str | os.PathLike) -> JobSpec:
+    """The checked job of ``cfg`` (a `JobSpec`), or a `ConfigError` before anything is computed.
+
+    The one place a job is checked: ``cfg.check()`` runs once, the map is loaded once,
+    the map the method flies and the job's geodetic origin are made once; `run_job` and
+    every step after it read the value this returns.
+
+    Raises
+    ------
+    ConfigError
+        The configuration, its levels or pruning for the map, a merge on a map without
+        two zones, an export for a map without geodetic origin.
+    DicppError
+        A map that cannot be loaded.
+    """
     cfg.check()
-    env = load_env(cfg)
-    check_export(cfg, env)  # a mission export needs a geodetic origin: refuse before planning
-    _check_selection(cfg, env)
+    env = load_map(cfg)
+    geo = job_geo(cfg.env.geo, env)
+    if cfg.export and geo is None:  # a mission export needs an origin: refuse before planning
+        raise ConfigError(f"export: map {env.name!r} has no geodetic origin: {NO_GEO_HINT}")
     method = cfg.merge.method
+    plan_env = planned_map(env, method)
+    _check_selection(cfg, env, plan_env)
     if method.merges and not auto_division(cfg) and (env.division is None
                                                      or len(env.division) != 2):
         n = 0 if env.division is None else len(env.division)
@@ -280,10 +286,9 @@ def _check(cfg: JobConfig, out_dir: Path) -> JobSpec:
             f"{n}; use merge=whole_map or env.division=auto"
         )
     chash = config_hash(cfg)
-    files = {"rows": ROWS_FILE, "waypoints": WAYPOINTS_FILE, "mcap": MCAP_FILE, "done": DONE_FILE}
     return JobSpec(
-        cfg=cfg, env=env, method=method, options=cfg.plan_options(), out_dir=out_dir,
-        paths={k: out_dir / f for k, f in files.items()}, chash=chash,
+        cfg=cfg, env=env, plan_env=plan_env, geo=geo, method=method,
+        options=cfg.plan_options(), folder=JobFolder(out_dir), chash=chash,
         record=_done_record(cfg, chash, env_hash(env)),
         title=f"{env.name}, alpha {float(cfg.fov.alpha_deg):g} deg, {method} "
         f"(cost in cells of {env.cell_m:g} m; * = minimum)",
@@ -291,7 +296,7 @@ def _check(cfg: JobConfig, out_dir: Path) -> JobSpec:
 
 
 def _skipped(job: JobSpec, done: dict, t_wall: float) -> JobOutcome:
-    rows = read_rows(job.paths["rows"])
+    rows = job.folder.rows()
     K = job.options.K
     return JobOutcome(
         job=job.name, status=JobStatus.skipped, out_dir=job.out_dir, rows=rows, tours={},
@@ -301,7 +306,7 @@ def _skipped(job: JobSpec, done: dict, t_wall: float) -> JobOutcome:
 
 
 def _note_replaced(job: JobSpec) -> None:
-    old = read_done(job.out_dir)
+    old = job.folder.read_done()
     if old is not None and old.get("config_hash") not in (None, job.chash):
         # job names are unique per configuration, so this is another map of the same
         # name or a hand-edited folder: every file below is replaced, none is merged
@@ -314,15 +319,16 @@ def _write(job: JobSpec, planned: Planned, maker: RowMaker, rows, lines, table: 
     """Rows and waypoints, then the MCAP log; the old ``done.json`` goes first."""
     # Planning is over, so a failure from here on is in the writing; dropping the old
     # done.json first makes a half-replaced folder count as not done (resume reruns it).
-    env, paths = planned.env.replace(geo=job_geo(job.cfg.env.geo, job.env)), job.paths
-    paths["done"].unlink(missing_ok=True)
+    env, paths = planned.env.replace(geo=job.geo), job.paths
+    job.folder.drop_done()
     write_rows(rows, paths["rows"])
     if planned.write_files is not None:  # the division search's table and map, if any
         planned.write_files(job.out_dir)
     write_waypoints(
         [tour_waypoints_frame(env, t, k) for k, t in maker.tours.items()], paths["waypoints"]
     )
-    export_job(job.out_dir, job.cfg.export, env=env, cfg=job.cfg)  # cfg.export: mission files
+    # cfg.export: the best tour as mission files, from memory (checked in check_job)
+    export_tours(job.out_dir, job.cfg.export, rows, maker.tours, env, job.cfg.flight_options())
     with McapLog(paths["mcap"]) as log:
         log.add_environment(env)
         for k, t in maker.tours.items():
@@ -353,15 +359,15 @@ def _mark_done(job: JobSpec, outcome: JobOutcome) -> None:
         "wall_seconds": outcome.seconds,
         "finished": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
     }
-    write_text_atomic(job.paths["done"], json.dumps(done, indent=2) + "\n")
+    job.folder.write_done(done)
 
 
 # -- the job ------------------------------------------------------------------------------
 
 
 def run_job(
-    cfg: JobConfig,
-    out_dir: str | os.PathLike,
+    cfg: JobConfig | JobSpec,
+    out_dir: str | os.PathLike | None = None,
     *,
     cache_dir: str | os.PathLike | None = None,
     force: bool | None = None,
@@ -370,7 +376,9 @@ def run_job(
 
     Parameters
     ----------
-    cfg : JobConfig
+    cfg : JobConfig or JobSpec
+        The job's configuration, checked here (`check_job`), or a job `check_job`
+        already made (then ``out_dir`` is its folder and may be left out).
     out_dir : path-like
         The job's folder (Hydra's job output directory under `run.py`).
     cache_dir : path-like, optional
@@ -389,16 +397,24 @@ def run_job(
         input error; nothing is written then.
     """
     t_wall = time.perf_counter()
-    job = _check(cfg, Path(out_dir))
+    if isinstance(cfg, JobSpec):
+        if out_dir is not None and Path(out_dir).absolute() != cfg.out_dir.absolute():
+            raise ConfigError(f"out_dir: the job was checked for {cfg.out_dir}, not {out_dir}")
+        job = cfg
+    else:
+        if out_dir is None:
+            raise ConfigError("out_dir: a job configuration needs the folder to write into")
+        job = check_job(cfg, out_dir)
     job.out_dir.mkdir(parents=True, exist_ok=True)
-    with FileLock(job.out_dir / ".job.lock"):  # hidden: the result loaders skip it
-        return _run_locked(job, cfg, t_wall, cache_dir, force)
+    with FileLock(job.folder.lock):  # hidden: the result loaders skip it
+        return _run_locked(job, t_wall, cache_dir, force)
 
 
-def _run_locked(job: JobSpec, cfg: JobConfig, t_wall: float, cache_dir, force) -> JobOutcome:
+def _run_locked(job: JobSpec, t_wall: float, cache_dir, force) -> JobOutcome:
     """`run_job` once the job folder's lock is held."""
+    cfg = job.cfg
     force = cfg.force if force is None else bool(force)
-    done = None if force else up_to_date(job.out_dir, job.record, _NOT_COMPARED)
+    done = None if force else job.folder.up_to_date(job.record, _NOT_COMPARED)
     if done is not None:
         return _skipped(job, done, t_wall)
     remove_temps(job.out_dir)  # no live writer: the lock is held

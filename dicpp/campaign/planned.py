@@ -32,17 +32,19 @@ from pathlib import Path
 import numpy as np
 
 from dicpp._atomic import write_text_atomic
-from dicpp.campaign.cache import CachedContext, StageCache
+from dicpp.campaign.cache import StageCache
 from dicpp.campaign.config import JobConfig
+from dicpp.campaign.folder import JobFolder
 from dicpp.campaign.rows import WHOLE_MAP, Cell, axis_roles, pruned_cells
 from dicpp.errors import DicppError, MapFormatError
 from dicpp.planning.configuration import ConfigurationResult, plan_configuration
 from dicpp.planning.division import DivisionSearch, search_division
-from dicpp.planning.lawnmower import plan_sweep, survey_environment
+from dicpp.planning.lawnmower import plan_sweep
 from dicpp.planning.options import Method, PlanOptions, Stage
 from dicpp.planning.pruning import BOUND_KEY, PairStatus, prune_configuration, prune_whole_map
 from dicpp.planning.tour import validate
 from dicpp.world.environment import Environment
+from dicpp.world.georef import GeoOrigin
 from dicpp.world.mapfolder import save, zones_auto
 
 __all__ = [
@@ -67,17 +69,33 @@ logger = logging.getLogger("dicpp.campaign.job")  # one logger for a job's lines
 
 @dataclass(frozen=True, eq=False)
 class JobSpec:
-    """What every step of one job reads: the checked configuration and where it goes."""
+    """What every step of one job reads: the checked configuration and where it goes.
+
+    Made once per job, by `dicpp.campaign.job.check_job`, before anything is computed:
+    ``cfg`` is checked, ``env`` is its map as loaded (what the hashes and the stage
+    cache see), ``plan_env`` the map the method flies (`dicpp.campaign.folder.planned_map`:
+    a survey grid's with its clear level added) and ``geo`` the origin the job's files
+    and missions use (`dicpp.campaign.folder.job_geo`).
+    """
 
     cfg: JobConfig
     env: Environment
+    plan_env: Environment
+    geo: GeoOrigin | None
     method: Method
     options: PlanOptions
-    out_dir: Path
-    paths: dict[str, Path]
+    folder: JobFolder
     chash: str
     record: dict
     title: str
+
+    @property
+    def out_dir(self) -> Path:
+        return self.folder.path
+
+    @property
+    def paths(self) -> dict[str, Path]:
+        return self.folder.paths()
 
     @property
     def name(self) -> str:
@@ -166,7 +184,7 @@ def _pruned(job: JobSpec, stages: StageCache, levels, keys) -> Planned:
 
 def _lawnmower(job: JobSpec, stages: StageCache) -> Planned:
     """The survey sweeps (`dicpp.planning.lawnmower`), on the map with its clear level added."""
-    env, two = survey_environment(job.env), job.cfg.heights.two
+    env, two = job.plan_env, job.cfg.heights.two
     levels = range(1, env.n_levels) if two is None else [int(two)]
     plans = [plan_sweep(env, k, job.alpha, perception=job.options.perception) for k in levels]
     stages.cold.update(s for p in plans for s in p.seconds)  # computed now, never cached
@@ -250,7 +268,7 @@ def _auto(job: JobSpec, stages: StageCache) -> Planned:
     """The division searched for (module docstring), its every height combination a cell."""
     logger.info("searching for a division of %s at %g deg for %s (%s)", job.env.name,
                 job.alpha, job.method, ", ".join(f"{k}={v}" for k, v in AUTO_SEARCH.items()))
-    ctx = CachedContext(job.env, job.alpha, stages)  # coverage sets from the stage cache
+    ctx = stages.context(job.env, job.alpha)  # coverage sets from the stage cache
     found = search_division(job.env, job.alpha, job.method, options=job.options, ctx=ctx,
                             **AUTO_SEARCH)  # fmt: skip
     stages.cold.update(s.value for s in Stage if s is not Stage.sensing)  # never cached alone

@@ -18,20 +18,15 @@ Examples
 
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 
 import pandas as pd
 
 from dicpp._atomic import is_temp
+from dicpp.campaign.folder import DONE_FILE, MCAP_FILE, ROWS_FILE, WAYPOINTS_FILE, JobFolder
 from dicpp.errors import ResultsFileError
 from dicpp.io.results import (
-    DONE_FILE,
-    MCAP_FILE,
-    ROWS_FILE,
-    WAYPOINTS_FILE,
-    JobStatus,
     empty_rows,
     empty_waypoints,
     read_rows,
@@ -73,37 +68,18 @@ def find_files(results_dir: str | os.PathLike, name: str) -> list[Path]:
 
 
 def read_done(job_dir: str | os.PathLike) -> dict | None:
-    """The mapping in ``job_dir/done.json``, or None when it is missing or unreadable."""
-    try:
-        data = json.loads((Path(job_dir) / DONE_FILE).read_text())
-    except (OSError, ValueError):
-        return None
-    return data if isinstance(data, dict) else None
+    """The mapping in ``job_dir/done.json``, or None (`JobFolder.read_done`)."""
+    return JobFolder(job_dir).read_done()
 
 
 def up_to_date(job_dir: str | os.PathLike, record: dict, ignore=()) -> dict | None:
-    """The parsed ``done.json`` when the job is done and it matches ``record``, else None.
-
-    Every key of ``record`` but those in ``ignore`` must be equal (the resume check of
-    `dicpp.campaign.job.run_job`), and ``rows.parquet`` must be there.
-    """
-    data = read_done(job_dir)
-    if data is None or data.get("status") != JobStatus.done:
-        return None
-    if not (Path(job_dir) / ROWS_FILE).is_file():
-        return None
-    same = all(data.get(k) == v for k, v in record.items() if k not in ignore)
-    return data if same else None
+    """The parsed ``done.json`` when it matches ``record`` (`JobFolder.up_to_date`), else None."""
+    return JobFolder(job_dir).up_to_date(record, ignore)
 
 
 def is_done(job_dir: str | os.PathLike) -> bool:
-    """True when ``job_dir/done.json`` is readable JSON with ``"status": "done"``.
-
-    `dicpp.campaign.run_job` removes it before rewriting a job's files and writes it
-    after them, so a job without it is running, interrupted or failed.
-    """
-    data = read_done(job_dir)
-    return data is not None and data.get("status") == JobStatus.done
+    """True when ``job_dir/done.json`` says the job is done (`JobFolder.is_done`)."""
+    return JobFolder(job_dir).is_done()
 
 
 def _job_files(results_dir, name: str, done_only: bool) -> list[Path]:

@@ -90,8 +90,8 @@ except ImportError:
     pass
 
 
-def _job_of(config: DictConfig) -> JobConfig:
-    """The checked `JobConfig` of a composed config (with or without its ``hydra`` node)."""
+def _job_of(config: DictConfig, check: bool = True) -> JobConfig:
+    """The (checked) `JobConfig` of a composed config (with or without its ``hydra`` node)."""
     from omegaconf import OmegaConf, open_dict, read_write
     from omegaconf.errors import OmegaConfBaseException
 
@@ -101,7 +101,7 @@ def _job_of(config: DictConfig) -> JobConfig:
             del cfg["hydra"]
     try:
         job: JobConfig = OmegaConf.to_object(cfg)
-        return job.check()
+        return job.check() if check else job
     except OmegaConfBaseException as e:  # e.g. env=custom without env.path
         raise Refused(config_error_line(e)) from e
     except DicppError as e:
@@ -294,7 +294,7 @@ def task(cfg) -> None:
     multirun = hc.mode == RunMode.MULTIRUN
     out_dir = hc.runtime.output_dir
     try:
-        out = run_job(_job_of(cfg), out_dir)
+        out = run_job(_job_of(cfg, check=False), out_dir)  # run_job checks it, once
     except Exception as e:
         line, refused = _failure(e, hc.job.name, out_dir)
         if not refused:

@@ -5,7 +5,9 @@ planners of `dicpp.planning.zones` and the grid of `dicpp.planning.configuration
 ask it for a level's coverage sets, for the covering points of a zone plan
 (`CoveringSet`) and for the Theta* distances between them; it computes each once.
 A cache outside the planning layer hands it precomputed coverage sets through
-`PlanningContext.add_coverage`.
+`PlanningContext.add_coverage`, or gives it a ``coverage_source`` to ask for a
+level's sets before computing them (the campaign's stage cache does): planning calls
+whatever it is given and knows nothing of where the sets come from.
 
 Seeds
 -----
@@ -36,7 +38,7 @@ from __future__ import annotations
 import logging
 import time
 import zlib
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -150,6 +152,10 @@ class PlanningContext:
     env : Environment
     alpha_deg : float
         Half apex angle of the camera cone, degrees.
+    coverage_source : callable, optional
+        ``coverage_source(level) -> (Coverage, seconds)``: where a level's coverage sets
+        come from before they are computed here (e.g. a disk cache); the sets it gives
+        go through `add_coverage`. Not pickled: it is a handle of this process.
 
     Examples
     --------
@@ -165,12 +171,18 @@ class PlanningContext:
     1
     """
 
-    def __init__(self, env: Environment, alpha_deg: float) -> None:
+    def __init__(
+        self,
+        env: Environment,
+        alpha_deg: float,
+        coverage_source: Callable[[int], tuple[Coverage, float]] | None = None,
+    ) -> None:
         if not isinstance(env, Environment):
             raise PlanInputError(f"env: expected an Environment, got {type(env).__name__}")
         a = check_alpha(alpha_deg, error=PlanInputError)
         self.env = env
         self.alpha_deg = a
+        self.coverage_source = coverage_source
         self._coverage: dict[int, Coverage] = {}
         self.coverage_seconds: dict[int, float] = {}
         self._ag: dict[tuple, tuple[ArtGalleryResult, float]] = {}
@@ -244,10 +256,17 @@ class PlanningContext:
             self.coverage_seconds[k] = float(seconds)
         return self._coverage[k]
 
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state["coverage_source"] = None  # a handle of this process, never stored
+        return state
+
     def coverage(self, level: int) -> Coverage:
-        """Coverage sets of ``level`` (computed on first use, then cached)."""
+        """Coverage sets of ``level`` (from ``coverage_source`` or computed on first use)."""
         k = self.check_level(level)
         cov = self._coverage.get(k)
+        if cov is None and self.coverage_source is not None:
+            return self.add_coverage(k, *self.coverage_source(k))
         if cov is None:
             t0 = time.perf_counter()
             cov = coverage(self.env, k, self.alpha_deg)

@@ -40,7 +40,7 @@ from dicpp.io.results import RowStatus
 from dicpp.planning.grid import fmt_cost
 from dicpp.planning.options import Method
 from dicpp.report.charts import save_figure
-from dicpp.report.data import METHOD_LABELS, alpha_label, configurations, fmt_seconds
+from dicpp.report.data import METHOD_LABELS, alpha_label, configurations, fmt_seconds, job_best
 from dicpp.report.division import division_section
 from dicpp.report.exact import fit_line, fit_power, gap_counts, tsp_chart, tsp_points
 from dicpp.report.findings import Finding, check_findings
@@ -88,19 +88,6 @@ def _job_rows(stored: Stored | None, name: str) -> pd.DataFrame:
     if stored is None:
         return pd.DataFrame()
     return stored.rows[stored.rows["job"].astype(str) == name]
-
-
-def job_best(rows: pd.DataFrame) -> pd.Series | None:
-    """The cheapest ``ok`` row of one job's rows (ties: the first), or None.
-
-    >>> df = pd.DataFrame({"cost": [3.0, 2.0, float("nan")], "ok": [True, True, False]})
-    >>> float(job_best(df)["cost"])
-    2.0
-    """
-    ok = rows[rows["ok"]] if len(rows) else rows
-    if ok.empty:
-        return None
-    return ok.loc[ok["cost"].astype(float).idxmin()]
 
 
 def _stage_seconds(stored: Stored | None, name: str) -> dict[str, float]:

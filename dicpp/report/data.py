@@ -49,6 +49,7 @@ __all__ = [
     "configurations",
     "fmt_seconds",
     "heights_label",
+    "job_best",
     "method_label",
     "prepare",
     "safe_name",
@@ -170,6 +171,19 @@ def best_rows(df: pd.DataFrame) -> pd.DataFrame:
     best = best.assign(_m=best["method"].map(lambda m: order.get(m, len(order))))
     best = best.sort_values(["env", "alpha_deg", "_m"], kind="stable").drop(columns="_m")
     return best.reset_index(drop=True)
+
+
+def job_best(rows: pd.DataFrame) -> pd.Series | None:
+    """The cheapest ``ok`` row of one job's rows (ties: the first), or None.
+
+    >>> df = pd.DataFrame({"cost": [3.0, 2.0, float("nan")], "ok": [True, True, False]})
+    >>> float(job_best(df)["cost"])
+    2.0
+    """
+    ok = rows[rows["ok"]] if len(rows) else rows
+    if ok.empty:
+        return None
+    return ok.loc[ok["cost"].astype(float).idxmin()]
 
 
 def fmt_seconds(value: float) -> str:

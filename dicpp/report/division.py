@@ -10,7 +10,7 @@ ways to treat the map's division, each with Merge 2 and the TSP over the union:
   of it (the job folder's ``division_map/``, `dicpp.campaign.planned.DIVISION_FILES`);
 * **none**: the whole-map baseline (the thesis campaign's ``whole_map`` job).
 
-A cost is the job's best ``ok`` row (`dicpp.report.beyond.job_best`); a time is the
+A cost is the job's best ``ok`` row (`dicpp.report.data.job_best`); a time is the
 job's whole computation, every stage once (the sum of its ``done.json`` stage
 seconds): for an automatic job the whole search (scoring every candidate, planning
 the best in full), for the baseline its every level. The goal, per map x FOV: the
@@ -44,7 +44,7 @@ from dicpp.campaign.planned import DIVISION_FILES
 from dicpp.errors import DicppError
 from dicpp.planning.options import Method
 from dicpp.report.charts import save_figure
-from dicpp.report.data import alpha_label, config_tag, fmt_seconds
+from dicpp.report.data import alpha_label, config_tag, fmt_seconds, job_best
 from dicpp.report.stored import Stored
 from dicpp.world import load
 from dicpp.world.environment import Environment
@@ -74,8 +74,6 @@ class DivisionCell:
     """
 
     def __init__(self, stored: Stored | None, name: str) -> None:
-        from dicpp.report.beyond import job_best  # the page that calls this section
-
         self.cost = self.seconds = math.nan
         self.division, self.n_zones, self.levels, self.job_dir = "", 0, "", None
         if stored is None:

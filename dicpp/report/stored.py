@@ -26,20 +26,17 @@ no result rows (rows.parquet) of a finished job below it
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
-import yaml
 
 from dicpp.campaign import store
-from dicpp.errors import DicppError, ReportInputError
-from dicpp.io.mcap_log import read_config
+from dicpp.campaign.folder import JobFolder, read_map
+from dicpp.errors import ReportInputError
 from dicpp.planning.options import Stage
 from dicpp.report.data import prepare
-from dicpp.world import BUILTIN_NAMES, load, load_builtin
 from dicpp.world.environment import Environment
 
 __all__ = ["Stored", "flight_levels", "job_times", "read_stored"]
@@ -86,18 +83,10 @@ class Stored:
     def environment(self, name: str, job_dir: Path | None) -> tuple[Environment | None, str]:
         """The map of a job: its configured ``env.path``, else the built-in map of that name.
 
-        Returns the map and "", or None and why it could not be had.
+        Returns the map and "", or None and why it could not be had
+        (`dicpp.campaign.folder.read_map`).
         """
-        cfg = _job_config(job_dir) or {}
-        path = (cfg.get("env") or {}).get("path") if isinstance(cfg, dict) else None
-        if path:
-            try:
-                return load(path), ""
-            except (DicppError, OSError) as e:
-                return None, f"map of {name!r} at {path} could not be read ({e})"
-        if name in BUILTIN_NAMES:
-            return load_builtin(name), ""
-        return None, f"map of {name!r} not found (not built in, no env.path in the job's config)"
+        return read_map(job_dir, name)
 
 
 def read_stored(results_dir: str | os.PathLike) -> Stored:
@@ -160,33 +149,10 @@ def _done_records(df: pd.DataFrame, dirs: dict[JobKey, Path]) -> dict[JobKey, di
     for campaign, job in df[["campaign", "job"]].drop_duplicates().itertuples(index=False):
         key = (str(campaign), str(job))
         d = _find_dir(dirs, *key)
-        f = d / store.DONE_FILE if d is not None else None
-        if f is None or not f.is_file():
-            continue
-        try:
-            out[key] = json.loads(f.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            continue
+        done = JobFolder(d).read_done() if d is not None else None
+        if done is not None:
+            out[key] = done
     return out
-
-
-def _job_config(d: Path | None) -> dict | None:
-    """A job's configuration: Hydra's copy in ``.hydra``, else the one in its MCAP log."""
-    if d is None:
-        return None
-    hydra = d / ".hydra" / "config.yaml"
-    if hydra.is_file():
-        try:
-            return yaml.safe_load(hydra.read_text(encoding="utf-8"))
-        except (OSError, yaml.YAMLError):
-            pass
-    mcap = d / store.MCAP_FILE
-    if mcap.is_file():
-        try:
-            return yaml.safe_load(read_config(mcap))
-        except (DicppError, OSError, yaml.YAMLError):
-            return None
-    return None
 
 
 def job_times(summary: pd.DataFrame, stored: Stored) -> dict[str, list[float]]:

@@ -60,7 +60,7 @@ def _closure(start: Path) -> set[str]:
 
 def test_stage_cache_hash_covers_every_module_a_cached_stage_runs():
     covered = set(code_files(PLANNING_SOURCES))
-    assert "campaign/cache.py" in covered  # CachedContext and the entries' keys
+    assert "campaign/cache.py" in covered  # the contexts it makes and the entries' keys
     needed = _closure(PACKAGE / "campaign" / "cache.py")
     assert {"planning/zones.py", "geometry/_theta_kernels.py", "tsp/__init__.py"} <= needed
     assert needed <= covered, f"not in the stage cache's hash: {sorted(needed - covered)}"

@@ -116,5 +116,5 @@ def test_a_pickled_context_drops_the_cache_handle(tmp_path):
     cache = StageCache(tmp_path / "c")
     ctx, _ = cache.zone_stage(env, 85.0, levels=[1], options=cache_mod.DEFAULT_OPTIONS)
     again = pickle.loads(pickle.dumps(ctx))
-    assert again.stages is None and ctx.stages is cache
+    assert again.coverage_source is None and ctx.coverage_source.func == cache.coverage
     assert np.array_equal(again.env.occ, env.occ)
