@@ -69,6 +69,7 @@ from dicpp.world.environment import Environment
 from dicpp.world.georef import GeoOrigin, override_origin
 
 __all__ = [
+    "DIVISION_FILES",
     "DONE_FILE",
     "FILES",
     "LOCK_FILE",
@@ -90,6 +91,10 @@ FILES = {"rows": ROWS_FILE, "waypoints": WAYPOINTS_FILE, "mcap": MCAP_FILE, "don
 
 #: The folder's lock, held from the resume check to ``done.json`` (hidden: loaders skip it).
 LOCK_FILE = ".job.lock"
+
+#: The files a job with a division searched for writes beside its rows
+#: (`dicpp.campaign.planned.write_division`): the runner-up table, its data, the map.
+DIVISION_FILES = {"table": "division.md", "record": "division.json", "map": "division_map"}
 
 
 @dataclass(frozen=True)
@@ -157,6 +162,18 @@ class JobFolder:
     def write_done(self, record: dict) -> None:
         """Write ``record`` as ``done.json`` (atomically, indented, one trailing newline)."""
         write_text_atomic(self.file("done"), json.dumps(record, indent=2) + "\n")
+
+    def division(self) -> tuple[Environment, dict] | None:
+        """The division a job searched for: its map folder and ``division.json`` (None: none).
+
+        None too when either is missing or unreadable (a job stored without them).
+        """
+        try:
+            env = load(self.path / DIVISION_FILES["map"])
+            record = json.loads((self.path / DIVISION_FILES["record"]).read_text())
+        except (DicppError, OSError, ValueError):
+            return None
+        return (env, record) if isinstance(record, dict) else None
 
     # -- the tables ----------------------------------------------------------------------
     def rows(self) -> pd.DataFrame:

@@ -34,7 +34,7 @@ import numpy as np
 from dicpp._atomic import write_text_atomic
 from dicpp.campaign.cache import StageCache
 from dicpp.campaign.config import JobConfig
-from dicpp.campaign.folder import JobFolder
+from dicpp.campaign.folder import DIVISION_FILES, JobFolder
 from dicpp.campaign.rows import WHOLE_MAP, Cell, axis_roles, pruned_cells
 from dicpp.errors import DicppError, MapFormatError
 from dicpp.planning.configuration import ConfigurationResult, plan_configuration
@@ -58,8 +58,6 @@ __all__ = [
 #: with the TSP over the union).
 AUTO_SEARCH = {"n_full": 2, "max_zones": 4, "beam": 3, "stride": 5}
 
-#: The files a job with a division searched for writes beside its rows.
-DIVISION_FILES = {"table": "division.md", "record": "division.json", "map": "division_map"}
 
 #: The stage-seconds key of the division search's scoring of every candidate.
 SCORE_KEY = "division_score"

@@ -7,7 +7,7 @@ ways to treat the map's division, each with Merge 2 and the TSP over the union:
   ``tsp_union`` jobs);
 * **automatic**: the division `dicpp.planning.division.search_division` found (the
   ``beyond`` campaign's ``-auto`` jobs, ``campaign=beyond_division``), with a figure
-  of it (the job folder's ``division_map/``, `dicpp.campaign.planned.DIVISION_FILES`);
+  of it (the job folder's ``division_map/``, `dicpp.campaign.folder.DIVISION_FILES`);
 * **none**: the whole-map baseline (the thesis campaign's ``whole_map`` job).
 
 A cost is the job's best ``ok`` row (`dicpp.report.data.job_best`); a time is the
@@ -29,7 +29,6 @@ in 40.0 s against 60.0 s.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -40,13 +39,11 @@ from matplotlib.figure import Figure
 from scipy import ndimage
 
 from dicpp.campaign.config import job_name
-from dicpp.campaign.planned import DIVISION_FILES
-from dicpp.errors import DicppError
+from dicpp.campaign.folder import JobFolder
 from dicpp.planning.options import Method
 from dicpp.report.charts import save_figure
 from dicpp.report.data import alpha_label, config_tag, fmt_seconds, job_best
 from dicpp.report.stored import Stored
-from dicpp.world import load
 from dicpp.world.environment import Environment
 from dicpp.world.figure import ZONE_COLOURS
 
@@ -155,11 +152,10 @@ def _figure(cell: DivisionCell, env: str, alpha: float, out_dir: Path) -> Path |
     """The automatic Merge 2 job's division as ``charts/division_<map>_fov<a>.png``."""
     if cell.job_dir is None:
         return None
-    try:
-        found = load(cell.job_dir / DIVISION_FILES["map"])
-        record = json.loads((cell.job_dir / DIVISION_FILES["record"]).read_text())
-    except (DicppError, OSError, ValueError):  # a job stored without its division files
+    stored = JobFolder(cell.job_dir).division()
+    if stored is None:  # a job stored without its division files
         return None
+    found, record = stored
     title = (f"{env} at {alpha_label(alpha)}: {record['division']}\n"
              f"levels h {cell.levels} (zone order), Merge 2 cost {cell.cost:.2f}")  # fmt: skip
     path = out_dir / "charts" / f"division_{config_tag(env, alpha)}.png"

@@ -118,3 +118,27 @@ def test_a_pickled_context_drops_the_cache_handle(tmp_path):
     again = pickle.loads(pickle.dumps(ctx))
     assert again.coverage_source is None and ctx.coverage_source.func == cache.coverage
     assert np.array_equal(again.env.occ, env.occ)
+
+
+def test_a_cache_context_asks_the_cache_once_per_level_and_keeps_its_seconds(tmp_path):
+    """The coverage the stage cache injects is the cached entry's, with the cold seconds;
+    planning asks for it through the context's ``coverage_source`` only once per level."""
+    from dicpp.geometry.sensing import coverage
+
+    env = hand_env()
+    cache = StageCache(tmp_path / "c")
+    calls = []
+    inner = cache.coverage
+
+    def counted(e, a, k):
+        calls.append(k)
+        return inner(e, a, k)
+
+    cache.coverage = counted
+    ctx = cache.context(env, 85.0)
+    first = ctx.coverage(2)
+    assert ctx.coverage(2) is first and calls == [2]
+    assert (first.matrix != coverage(env, 2, 85.0).matrix).nnz == 0
+    _, seconds = inner(env, 85.0, 2)  # the entry on disk: its seconds are the cold ones
+    assert ctx.coverage_seconds[2] == seconds
+    assert cache.cold == {"sensing"}
