@@ -15,6 +15,13 @@ One ray is cast per (viewpoint, ground cell) pair within the radius, by the comp
 name in `dicpp.geometry._sensing_reference`, over the environment's shared
 `dicpp.geometry.grid.VoxelGrid`.
 
+Progress: `coverage` casts the rays in chunks of viewpoints (about `_RAYS_PER_CHUNK`
+candidate rays each, every chunk still parallel inside the kernel) and, between two
+chunks, logs how far it is (the share of viewpoints done and the time left, through
+`dicpp._progress.Progress`) on this module's logger, ``dicpp.geometry.sensing``, at
+INFO; a level done within a few seconds logs nothing. Each viewpoint's row is computed
+alone, so the chunks change neither the matrix nor its dtypes.
+
 The visibility check of a map at one field of view lives here too
 (`unseen_ground_cells`, `validate_visibility`): `dicpp.world.validate` can only check
 what holds at every field of view, since it stands below the sensing rule.
@@ -31,12 +38,14 @@ Examples
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 import scipy.sparse as sp
 
+from dicpp._progress import Progress
 from dicpp._validators import check_alpha, check_choice, check_level
 from dicpp.errors import UncoverableCellError
 from dicpp.geometry import _sensing_kernels, _sensing_reference
@@ -56,6 +65,16 @@ __all__ = [
 ]
 
 _TWINS = {"numba": _sensing_kernels, "python": _sensing_reference}
+
+logger = logging.getLogger(__name__)
+
+# Candidate rays (viewpoints x disc cells) per kernel call: small enough for a level of a
+# large floor plan to report its progress every few seconds, large enough for the calls
+# to cost nothing next to their rays and to keep both cores busy (a level of a built-in
+# map is one to a few chunks). Also bounds a call's flag array to this many bytes.
+_RAYS_PER_CHUNK = 1 << 24
+# Seconds before the first progress line and between two (`Progress`'s ``every``).
+_PROGRESS_EVERY = 5.0
 
 
 def ground_radius(env: Environment, level: int, alpha_deg: float) -> float:
@@ -147,15 +166,23 @@ def coverage(
     viewpoints = np.argwhere(~env.occ[level]).astype(np.int64)
     ground = np.argwhere(env.free_ground).astype(np.int64)
     grid = voxel_grid(env)
-    indptr, indices = _TWINS[kernel].coverage_csr(
-        grid.colmask,
-        grid.zlo,
-        grid.zhi,
-        viewpoints,
-        float(env.z[level]),
-        radius,
-        _index_grid(ground, env.shape),
-    )
+    gidx = _index_grid(ground, env.shape)
+    # viewpoints per chunk, from the number of disc cells a viewpoint tests at most
+    disc = (2 * int(np.floor(radius + 1e-9)) + 1) ** 2
+    step = max(1, _RAYS_PER_CHUNK // disc)
+    progress = Progress(logger, f"coverage sets of level {level} at {float(alpha_deg):g} deg",
+                        len(viewpoints), unit="viewpoints", every=_PROGRESS_EVERY)
+    ptrs, parts, seen = [np.zeros(1, dtype=np.int64)], [], 0
+    for start in range(0, max(len(viewpoints), 1), step):  # one call when there are none
+        chunk = viewpoints[start : start + step]
+        ptr, idx = _TWINS[kernel].coverage_csr(
+            grid.colmask, grid.zlo, grid.zhi, chunk, float(env.z[level]), radius, gidx
+        )
+        ptrs.append(ptr[1:] + seen)  # the chunk's rows after the rows before it
+        parts.append(idx)
+        seen += len(idx)
+        progress.step(start + len(chunk))
+    indptr, indices = np.concatenate(ptrs), np.concatenate(parts)
     data = np.ones(len(indices), dtype=bool)
     matrix = sp.csr_matrix((data, indices, indptr), shape=(len(viewpoints), len(ground)))
     return Coverage(level, float(alpha_deg), radius, viewpoints, ground, matrix)

@@ -6,12 +6,13 @@ run the hand-checked cases below; on random grids they must agree exactly.
 """
 
 import inspect
+import logging
 
 import numpy as np
 import pytest
 
 from dicpp.errors import UncoverableCellError, UnreachableCellError
-from dicpp.geometry import _sensing_kernels, _sensing_reference
+from dicpp.geometry import _sensing_kernels, _sensing_reference, sensing
 from dicpp.geometry.grid import column_masks
 from dicpp.geometry.sensing import (
     coverage,
@@ -171,6 +172,50 @@ def test_kernel_matches_its_twin_on_random_grids(seed):
             slow = coverage(env, level, alpha, kernel="python").matrix
             np.testing.assert_array_equal(fast.indptr, slow.indptr)
             np.testing.assert_array_equal(fast.indices, slow.indices)
+
+
+def _walled_map():
+    """A 14 x 16 map over three levels with a wall, a low block and a roof."""
+    occ = np.zeros((3, 14, 16), bool)
+    occ[:, 3:11, 7] = True  # full-height wall
+    occ[1, 9:12, 2:5] = True  # low block
+    occ[2, 1:3, 11:14] = True  # a roof over free ground
+    return Environment(occ, [0, 2, 5], cell_m=1.0)
+
+
+def test_a_level_cast_in_chunks_logs_progress_and_keeps_the_matrix(monkeypatch, caplog):
+    env = _walled_map()
+    level, alpha = 2, 60.0
+    # the definition, in one call of the plain-Python twin
+    ref = coverage(env, level, alpha, kernel="python").matrix
+    n = int((~env.occ[level]).sum())
+    disc = (2 * int(np.floor(ground_radius(env, level, alpha) + 1e-9)) + 1) ** 2
+    monkeypatch.setattr(sensing, "_RAYS_PER_CHUNK", 37 * disc)  # 37 viewpoints a chunk
+    monkeypatch.setattr(sensing, "_PROGRESS_EVERY", 0.0)  # a line after every chunk
+    with caplog.at_level(logging.INFO, logger="dicpp.geometry.sensing"):
+        got = coverage(env, level, alpha).matrix
+    np.testing.assert_array_equal(got.indptr, ref.indptr)
+    np.testing.assert_array_equal(got.indices, ref.indices)
+    assert (got.indptr.dtype, got.indices.dtype) == (ref.indptr.dtype, ref.indices.dtype)
+    chunks = -(-n // 37)
+    assert chunks >= 4
+    lines = [r.getMessage() for r in caplog.records if r.name == "dicpp.geometry.sensing"]
+    assert len(lines) == chunks
+    assert lines[0].startswith(f"coverage sets of level 2 at 60 deg: 37/{n} viewpoints (")
+    assert lines[-1].startswith(f"coverage sets of level 2 at 60 deg: {n}/{n} viewpoints (100 %)")
+
+
+def test_a_short_level_logs_nothing(caplog):
+    with caplog.at_level(logging.INFO, logger="dicpp.geometry.sensing"):
+        coverage(_walled_map(), 1, 60.0)
+    assert not [r for r in caplog.records if r.name == "dicpp.geometry.sensing"]
+
+
+def test_a_level_without_viewpoints_has_an_empty_matrix():
+    occ = np.zeros((2, 3, 3), bool)
+    occ[1] = True  # level 1 is solid, the ground stays free
+    cov = coverage(Environment(occ, [0, 2]), 1, 60.0)
+    assert cov.matrix.shape == (0, 9) and cov.matrix.nnz == 0
 
 
 def test_bad_alpha_and_level_are_rejected():
