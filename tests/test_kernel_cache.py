@@ -11,17 +11,20 @@ from __future__ import annotations
 
 import ast
 import importlib
+import logging
+import re
 import shutil
 import subprocess
 import sys
 import textwrap
 from pathlib import Path
 
+import numba
 import pytest
 from numba.core.registry import CPUDispatcher
 
 from dicpp import _jit
-from dicpp._jit import kernel_cache_dir, kernel_sources, sources_digest
+from dicpp._jit import kernel, kernel_cache_dir, kernel_sources, sources_digest
 
 
 @pytest.fixture()
@@ -148,3 +151,60 @@ def test_an_edit_to_a_callee_file_reaches_its_cached_caller(tmp_path, ours):
     callee.write_text(CALLEE.format(ours=ours, value=2))
     # numba stamps g's cache with its own file, unchanged: alone, it loads the old f.
     assert _run(tmp_path) == (12 if ours else 11)
+
+
+# -- what a compile says -------------------------------------------------------------------
+
+
+def _twice(x):
+    return 2 * x
+
+
+def _jit_lines(caplog) -> list[str]:
+    return [r.getMessage() for r in caplog.records if r.name == "dicpp._jit"]
+
+
+def test_a_compile_into_a_new_cache_is_announced_and_a_load_is_silent(
+    tmp_path, caplog, monkeypatch
+):
+    where = tmp_path / "numba-new"
+    monkeypatch.setattr(_jit, "_PROGRESS_EVERY", 0.0)  # a progress line after each compile
+    with caplog.at_level(logging.INFO, logger="dicpp._jit"), _jit.reporting_compiles(where):
+        assert kernel(cache_dir=where)(_twice)(3) == 6
+    lines = _jit_lines(caplog)
+    assert lines[0] == (f"compiling the numba kernels once into {where} "
+                        "(later runs load them from there)")
+    assert re.fullmatch(r"numba kernels compiled so far: 1 in \d+ s", lines[1])
+    assert re.fullmatch(rf"compiled 1 numba kernels in \d+ s into {re.escape(str(where))}",
+                        lines[2])
+    assert len(lines) == 3
+    assert _jit.compiles(where).count == 1 and _jit.compiles(where).seconds > 0
+
+    caplog.clear()  # a second dispatcher of the same function loads the cached code
+    with caplog.at_level(logging.INFO, logger="dicpp._jit"), _jit.reporting_compiles(where):
+        again = kernel(cache_dir=where)(_twice)
+        assert again(4) == 8
+    assert _jit_lines(caplog) == []
+    assert sum(again.stats.cache_hits.values()) == 1
+    assert _jit.compiles(where).count == 1
+
+
+def test_a_cache_in_use_names_the_kernel_compiled_for_new_types(tmp_path, caplog):
+    first = tmp_path / "numba-a"
+    kernel(cache_dir=first)(_twice)(1)
+    copy = tmp_path / "numba-b"
+    shutil.copytree(first, copy)  # a cache holding the int64 version
+    with caplog.at_level(logging.INFO, logger="dicpp._jit"):
+        f = kernel(cache_dir=copy)
+        g = f(_twice)
+        assert g(2) == 4  # loaded
+        assert _jit_lines(caplog) == []
+        assert g(2.5) == 5.0  # float64: not in the cache
+    assert _jit_lines(caplog) == [f"compiling numba kernel _twice for new argument types "
+                                  f"into {copy}"]
+
+
+def test_other_numba_functions_are_not_reported(tmp_path, caplog):
+    with caplog.at_level(logging.INFO, logger="dicpp._jit"):
+        assert numba.njit(_twice)(5) == 10
+    assert _jit_lines(caplog) == []
