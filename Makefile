@@ -14,6 +14,9 @@ all: test
 $(STAMP): pyproject.toml requirements.lock
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.lock
+	@# the distribution was called dicpp before it became dicpp-uav: an editable install
+	@# of the old name would stay beside the new one, mapping the same package
+	$(PY) -m pip uninstall --quiet --disable-pip-version-check -y dicpp 2>/dev/null || true
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	$(PY) -m dicpp.campaign.compile
 	@touch $(STAMP)
