@@ -39,7 +39,7 @@ import scipy.sparse as sp
 from dicpp._validators import check_choice, check_int
 from dicpp.errors import CoverInputError
 from dicpp.planning import _artgallery_kernels
-from dicpp.planning.options import AgpMethod
+from dicpp.planning.options import AGP_NODE_LIMIT, AgpMethod
 from dicpp.planning.setcover import improve_cover, solve_cover
 
 if TYPE_CHECKING:
@@ -247,7 +247,7 @@ def set_cover(
     candidates=None,
     *,
     method: AgpMethod | str = AgpMethod.greedy,
-    node_limit: int = 10_000,
+    node_limit: int = AGP_NODE_LIMIT,
     seed: int = 0,
 ) -> SetCoverResult:
     """A set cover by ``method``: the greedy, the greedy improved, or the exact minimum.
@@ -330,7 +330,7 @@ def art_gallery(
     targets: np.ndarray | None = None,
     seed: int = 0,
     method: AgpMethod | str = AgpMethod.greedy,
-    node_limit: int = 10_000,
+    node_limit: int = AGP_NODE_LIMIT,
 ) -> ArtGalleryResult:
     """Covering viewpoints at one level for the ground of one zone (thesis Algorithm 1).
 

@@ -46,7 +46,7 @@ from dicpp._validators import check_alpha, check_choice, check_int, check_level
 from dicpp.errors import PlanInputError
 from dicpp.geometry.sensing import Coverage, coverage
 from dicpp.planning.artgallery import ArtGalleryResult, art_gallery
-from dicpp.planning.options import AgpMethod, Stage
+from dicpp.planning.options import AGP_NODE_LIMIT, AgpMethod, Stage
 from dicpp.planning.tour import PointTable
 from dicpp.world.environment import Environment, Zone
 
@@ -287,7 +287,7 @@ class PlanningContext:
         *,
         seed: int = 0,
         agp: AgpMethod | str = AgpMethod.greedy,
-        agp_node_limit: int = 10_000,
+        agp_node_limit: int = AGP_NODE_LIMIT,
     ) -> CoveringSet:
         """Covering points of SingleHeight (``K=None``) or TwoHeights (h=level, K) on ``zone``.
 

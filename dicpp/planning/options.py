@@ -89,6 +89,11 @@ class Stage(StrEnum):
     merge = "merge"
 
 
+#: The exact set cover's branch-and-bound node limit when none is given: the one
+#: place it is written (`PlanOptions`, the job schema, the Art Gallery functions and
+#: the planning context all take it from here).
+AGP_NODE_LIMIT = 10_000
+
 #: The stages a zone tour goes through after sensing (what the zone-stage cache holds).
 ZONE_STAGES = (Stage.art_gallery, Stage.theta_star, Stage.tsp)
 
@@ -122,7 +127,7 @@ class PlanOptions:
     tsp_time_limit: float | None = None
     seed: int = 0
     agp: AgpMethod = AgpMethod.greedy
-    agp_node_limit: int = 10_000
+    agp_node_limit: int = AGP_NODE_LIMIT
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__  # frozen: normalise the fields once, here
@@ -144,16 +149,23 @@ class PlanOptions:
         """A copy with ``changes`` applied (and checked)."""
         return dataclasses.replace(self, **changes)
 
-    def key(self) -> tuple:
+    def key(self, without: tuple[str, ...] = ()) -> tuple:
         """A hashable, plain-typed spelling of the options (cache keys, dict keys).
 
         One entry per field, in declaration order (an enum by its plain string), so a
         field added later is part of every key without anyone having to remember it.
+        ``without`` leaves the named fields out (an option the keyed value does not
+        depend on).
 
         >>> PlanOptions(seed=3, tsp_method="highs").key()
         (1, 0.0, 'highs', None, 3, 'greedy', 10000)
+        >>> PlanOptions(K=2).key(without=("K",))
+        (0.0, 'auto', None, 0, 'greedy', 10000)
         """
-        values = (getattr(self, f.name) for f in dataclasses.fields(self))
+        names = {f.name for f in dataclasses.fields(self)}
+        if not set(without) <= names:
+            raise PlanInputError(f"key: no option(s) {', '.join(sorted(set(without) - names))}")
+        values = (getattr(self, f.name) for f in dataclasses.fields(self) if f.name not in without)
         return tuple(v.value if isinstance(v, Enum) else v for v in values)
 
     def tsp_kwargs(self, seed: int | None = None) -> dict:
@@ -183,6 +195,7 @@ class PlanOptions:
 DEFAULT_OPTIONS = PlanOptions()
 
 __all__ = [
+    "AGP_NODE_LIMIT",
     "ALL_MERGES",
     "AgpMethod",
     "DEFAULT_OPTIONS",

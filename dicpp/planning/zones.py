@@ -208,19 +208,9 @@ def _ordered_plan(ctx: PlanningContext, cs: CoveringSet, options: PlanOptions) -
 def _plan(ctx: PlanningContext, cs: CoveringSet, options: PlanOptions) -> ZonePlan:
     """The plan of ``cs`` under ``options``: from the context, else computed and logged."""
     # cs.K is in the key (the fixed level the covering set was built with, 0 for
-    # SingleHeight); options.K is not, as it only chose cs. Every other option is.
-    key = (
-        cs.algorithm,
-        zone_key(cs.zone),
-        cs.level,
-        cs.K,
-        options.perception,
-        str(options.tsp_method),
-        options.tsp_time_limit,
-        options.seed,
-        str(options.agp),
-        options.agp_node_limit,
-    )
+    # SingleHeight); options.K is not, as it only chose cs. Every other option is (an
+    # in-memory key of the context: nothing stored spells it).
+    key = (cs.algorithm, zone_key(cs.zone), cs.level, cs.K, *options.key(without=("K",)))
     plan = ctx.plans.get(key)
     if plan is None:
         plan = _uncovered_plan(cs) if len(cs.uncovered) else _ordered_plan(ctx, cs, options)

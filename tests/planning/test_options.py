@@ -25,6 +25,15 @@ def test_key_is_every_field_in_order():
     assert PlanOptions().key() == (1, 0.0, "auto", None, 0, "greedy", 10_000)
 
 
+def test_key_without_leaves_out_only_the_named_fields():
+    # the zone plans' key (dicpp.planning.zones) drops K, which only chose the covering set
+    opts = PlanOptions(**CHANGED)
+    assert opts.key(without=("K",)) == opts.key()[1:]
+    assert PlanOptions(K=3).key(without=("K",)) == PlanOptions().key(without=("K",))
+    with pytest.raises(PlanInputError, match="nope"):
+        opts.key(without=("nope",))
+
+
 @pytest.mark.parametrize("name", list(CHANGED))
 def test_key_changes_with_every_field(name):
     # a field that does not change the key would share cache entries across its values
