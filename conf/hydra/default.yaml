@@ -5,9 +5,10 @@ defaults:
 
 job:
   # <job> = dicpp.campaign.config.job_name: {env}-fov{alpha}-{method} and a suffix for
-  # each non-default pair selection, K, P, TSP setting, Art Gallery method, pruning, automatic division and seed (the same function as
-  # JobConfig.job_name, so the folder and the rows' `job` column agree).
-  name: ${dicpp_job:${env.name},${fov.alpha_deg},${merge.method},${heights.single},${heights.two},${seed},${heights.K},${perception},${tsp.method},${tsp.time_limit},${agp.method},${agp.node_limit},${heights.prune},${env.division}}
+  # each non-default option that names jobs (the schema's field metadata says which);
+  # the resolver reads them from this configuration, so the folder and the rows' `job`
+  # column agree, and a new option needs no edit here.
+  name: ${dicpp_job:}
 
 run:
   dir: ${paths.runs_dir}/${campaign.name}/${hydra.job.name}

@@ -1,8 +1,16 @@
 """The schema of one campaign job, as plain dataclasses (no configuration framework).
 
-`run.py` registers these classes as Hydra structured configs, so every field's name
-and type is checked when the configuration is composed; `JobConfig.check` adds the
-checks a type cannot express (a custom map needs a path, a level pair must exist).
+`dicpp.cli.hydra_app` registers these classes as Hydra structured configs, so every
+field's name and type is checked when the configuration is composed; `JobConfig.check`
+adds the checks a type cannot express (a custom map needs a path, a level pair must
+exist).
+
+Every option is defined once, here: its field's default (the planners' options take
+theirs from `dicpp.planning.options.PlanOptions`) and its metadata (`option`) say
+whether and how it names the job (`NamePart`), whether it enters the hash, whether it
+is left out of the hash at its default (the back-compatibility of stored results), and
+which `PlanOptions` field it feeds. `job_name`, `config_hash`, `JobConfig.plan_options`
+and the ``dicpp_job`` resolver of conf/ all read that metadata.
 The library itself only ever sees a `JobConfig`. The vocabularies are the shared
 ones: ``merge.method`` is a `dicpp.planning.options.Method`, ``tsp.method`` a
 `dicpp.tsp.TspMethod` (`StrEnum`s, which Hydra accepts as enum fields and which
@@ -29,6 +37,7 @@ import dataclasses
 import hashlib
 import json
 import os
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
@@ -54,6 +63,8 @@ __all__ = [
     "JobConfig",
     "MergeConfig",
     "NAME_DEFAULTS",
+    "NAME_PARTS",
+    "NamePart",
     "PathsConfig",
     "TspConfig",
     "TspMethod",
@@ -61,7 +72,84 @@ __all__ = [
     "config_dict",
     "config_hash",
     "job_name",
+    "job_name_from",
+    "option",
 ]
+
+
+def _plain(v: Any) -> str:
+    return v.value if isinstance(v, Enum) else str(v)
+
+
+def _num(x) -> str:
+    # shortest text that reads back as the same float, so two values never share a name
+    text = repr(float(x))
+    return text[:-2] if text.endswith(".0") else text
+
+
+@dataclass(frozen=True)
+class NamePart:
+    """How an option names the job (`job_name`): its text, its place, its keyword.
+
+    ``text`` spells the value (``-K2``); ``order`` places the part among the others;
+    ``arg`` is the keyword `job_name` takes it by. A part is written when the value
+    differs from the field's default, or ``always``, and only if ``when`` (given the
+    values of every named option by dotted path) holds.
+    """
+
+    order: int
+    arg: str
+    text: Callable[[Any], str]
+    always: bool = False
+    when: Callable[[Mapping[str, Any]], bool] | None = None
+
+
+def option(default: Any = dataclasses.MISSING, *, factory: Callable[[], Any] | None = None,
+           plan: str | None = None, name: NamePart | None = None, hash: bool = True,
+           hash_omit_default: bool = False) -> Any:  # fmt: skip
+    """A schema field and its metadata (the one definition of an option).
+
+    Parameters
+    ----------
+    default, factory
+        The default value, or a function making it (a section, a list). Without
+        either, a ``plan`` field takes `PlanOptions`' default.
+    plan
+        The `PlanOptions` field the option feeds (`JobConfig.plan_options`).
+    name
+        How it names the job (`NamePart`); None: it does not.
+    hash
+        False: it changes how or where a job runs, not what it computes, and stays
+        out of `config_hash` (`UNHASHED`).
+    hash_omit_default
+        True: left out of the hashed data while it equals its default. The options
+        added after results were first stored carry it, so that those results' hashes
+        did not move when the option appeared.
+
+    Examples
+    --------
+    >>> @dataclass
+    ... class Demo:
+    ...     K: int = option(plan="K", name=NamePart(5, "K", lambda v: f"-K{v}"))
+    >>> Demo().K, dataclasses.fields(Demo)[0].metadata["plan"]
+    (1, 'K')
+    """
+    meta = {"plan": plan, "name": name, "hash": hash, "hash_omit_default": hash_omit_default}
+    if factory is not None:
+        return field(default_factory=factory, metadata=meta)
+    if default is dataclasses.MISSING and plan is not None:
+        default = _PLAN_DEFAULTS[plan]
+    return field(default=default, metadata=meta)
+
+
+#: `PlanOptions`' defaults (written there, once), which the schema's ``plan`` fields take.
+_PLAN_DEFAULTS = {f.name: f.default for f in dataclasses.fields(PlanOptions)}
+
+
+def _has_type1_zone(values: Mapping[str, Any]) -> bool:
+    # whole_map and lawnmower plan no SingleHeight zone: heights.single names nothing
+    return Method(_plain(values["merge.method"])).merges
+
 
 BUILTIN_ENVS = ("A", "B", "C")
 
@@ -94,10 +182,11 @@ class EnvConfig:
     ``zones: auto`` is searched either way).
     """
 
-    name: str = "B"
+    name: str = option("B", name=NamePart(0, "env", str, always=True))
     path: str | None = None
-    geo: GeoConfig = field(default_factory=GeoConfig)
-    division: str = "manual"
+    geo: GeoConfig = option(factory=GeoConfig, hash_omit_default=True)
+    division: str = option("manual", hash_omit_default=True,
+                           name=NamePart(12, "division", lambda v: f"-{v}"))  # fmt: skip
 
 
 @dataclass
@@ -114,14 +203,16 @@ class FlightConfig:
 class FovConfig:
     """Half apex angle of the camera cone, degrees (thesis: 60 or 85)."""
 
-    alpha_deg: float = 60.0
+    alpha_deg: float = option(60.0, name=NamePart(1, "alpha_deg", lambda v: f"-fov{float(v):g}",
+                                                  always=True))  # fmt: skip
 
 
 @dataclass
 class MergeConfig:
     """How the job plans the map (`dicpp.planning.options.Method`)."""
 
-    method: Method = Method.merge2
+    method: Method = option(Method.merge2, name=NamePart(2, "method", lambda v: f"-{_plain(v)}",
+                                                         always=True))  # fmt: skip
 
 
 @dataclass
@@ -136,10 +227,12 @@ class HeightsConfig:
     exhaustive search's; a skipped pair's row has status ``pruned``).
     """
 
-    single: int | None = None
-    two: int | None = None
-    K: int = 1
-    prune: bool = False
+    single: int | None = option(None, name=NamePart(3, "single", lambda v: f"-s{int(v)}",
+                                                    when=_has_type1_zone))  # fmt: skip
+    two: int | None = option(None, name=NamePart(4, "two", lambda v: f"-t{int(v)}"))
+    K: int = option(plan="K", name=NamePart(5, "K", lambda v: f"-K{int(v)}"))
+    prune: bool = option(False, hash_omit_default=True,
+                         name=NamePart(11, "prune", lambda v: "-pruned"))  # fmt: skip
 
 
 @dataclass
@@ -150,8 +243,10 @@ class AgpConfig:
     result repeats); the other methods ignore it.
     """
 
-    method: AgpMethod = AgpMethod.greedy
-    node_limit: int = 10_000
+    method: AgpMethod = option(plan="agp", name=NamePart(9, "agp", lambda v: f"-agp_{_plain(v)}"))
+    node_limit: int = option(plan="agp_node_limit", name=NamePart(
+        10, "agp_node_limit", lambda v: f"-nl{int(v)}",
+        when=lambda values: _plain(values["agp.method"]) == AgpMethod.exact))
 
 
 @dataclass
@@ -164,8 +259,10 @@ class TspConfig:
     TSP status.
     """
 
-    method: TspMethod = TspMethod.auto
-    time_limit: float | None = None
+    method: TspMethod = option(plan="tsp_method",
+                               name=NamePart(7, "tsp_method", lambda v: f"-tsp_{_plain(v)}"))
+    time_limit: float | None = option(plan="tsp_time_limit",
+                                      name=NamePart(8, "time_limit", lambda v: f"-tl{_num(v)}"))
 
 
 @dataclass
@@ -209,38 +306,32 @@ class JobConfig:
     merge: MergeConfig = field(default_factory=MergeConfig)
     heights: HeightsConfig = field(default_factory=HeightsConfig)
     tsp: TspConfig = field(default_factory=TspConfig)
-    agp: AgpConfig = field(default_factory=AgpConfig)
+    # beyond the thesis (hashed only away from their defaults, like every option
+    # added after results were stored)
+    agp: AgpConfig = option(factory=AgpConfig, hash_omit_default=True)
     campaign: CampaignConfig = field(default_factory=CampaignConfig)
-    seed: int = 0
-    force: bool = False
-    perception: float = 0.0
-    cache_dir: str | None = None
-    paths: PathsConfig = field(default_factory=PathsConfig)
-    flight: FlightConfig = field(default_factory=FlightConfig)
-    export: list[str] = field(default_factory=list)
+    seed: int = option(plan="seed", name=NamePart(13, "seed", lambda v: f"-seed{int(v)}"))
+    force: bool = option(False, hash=False)
+    perception: float = option(plan="perception",
+                               name=NamePart(6, "perception", lambda v: f"-P{_num(v)}"))
+    cache_dir: str | None = option(None, hash=False)
+    paths: PathsConfig = option(factory=PathsConfig, hash=False)
+    flight: FlightConfig = option(factory=FlightConfig, hash_omit_default=True)
+    export: list[str] = option(factory=list, hash_omit_default=True)
 
     @property
     def job_name(self) -> str:
         """The job's folder name (`job_name`), with a suffix for each non-default setting."""
-        h, t = self.heights, self.tsp
-        return job_name(
-            self.env.name, self.fov.alpha_deg, self.merge.method, h.single, h.two,
-            seed=self.seed, K=h.K, perception=self.perception, tsp_method=t.method,
-            time_limit=t.time_limit, agp=self.agp.method, agp_node_limit=self.agp.node_limit,
-            prune=h.prune, division=self.env.division,
-        )
+        return job_name_from({path: _get(self, path) for path, _, _ in NAME_PARTS})
 
     def plan_options(self) -> PlanOptions:
-        """The planners' options of this job (K, P, TSP method and limit, seed)."""
-        return PlanOptions(
-            K=self.heights.K,
-            perception=self.perception,
-            tsp_method=self.tsp.method,
-            tsp_time_limit=self.tsp.time_limit,
-            seed=self.seed,
-            agp=self.agp.method,
-            agp_node_limit=self.agp.node_limit,
-        )
+        """The planners' options of this job: every field whose metadata names a `PlanOptions` one.
+
+        >>> JobConfig(seed=3).plan_options() == PlanOptions(seed=3)
+        True
+        """
+        return PlanOptions(**{f.metadata["plan"]: _get(self, path)
+                              for path, f in _leaves(JobConfig) if f.metadata.get("plan")})
 
     def flight_options(self) -> FlightOptions:
         """The flight-time estimate's options (`dicpp.planning.flight.FlightOptions`)."""
@@ -314,39 +405,55 @@ class JobConfig:
         check_int(self.agp.node_limit, 1, "agp.node_limit", ConfigError)
 
 
-def _plain(v: Any) -> str:
-    return v.value if isinstance(v, Enum) else str(v)
+def _default(f: dataclasses.Field) -> Any:
+    return f.default_factory() if f.default is dataclasses.MISSING else f.default
 
 
-def _num(x) -> str:
-    # shortest text that reads back as the same float, so two values never share a name
-    text = repr(float(x))
-    return text[:-2] if text.endswith(".0") else text
+def _leaves(cls: type, prefix: str = "") -> Iterator[tuple[str, dataclasses.Field]]:
+    """(dotted path, field) of every option of schema class ``cls`` (sections walked)."""
+    for f in dataclasses.fields(cls):
+        default = _default(f)
+        if dataclasses.is_dataclass(default):
+            yield from _leaves(type(default), f"{prefix}{f.name}.")
+        else:
+            yield f"{prefix}{f.name}", f
 
 
-#: The values `job_name` leaves out of the name (the configuration defaults).
-NAME_DEFAULTS = {
-    "seed": 0, "K": 1, "perception": 0.0, "tsp_method": "auto", "time_limit": None,
-    "agp": "greedy", "agp_node_limit": 10_000, "prune": False, "division": "manual",
-}  # fmt: skip
+def _get(obj: Any, path: str) -> Any:
+    for part in path.split("."):
+        obj = getattr(obj, part)
+    return obj
 
 
-def job_name(
-    env: str,
-    alpha_deg: float,
-    method,
-    single=None,
-    two=None,
-    seed=0,
-    K=1,
-    perception=0.0,
-    tsp_method="auto",
-    time_limit=None,
-    agp="greedy",
-    agp_node_limit=10_000,
-    prune=False,
-    division="manual",
-) -> str:
+#: (dotted path, `NamePart`, default) of every option that names a job, in name order.
+NAME_PARTS: tuple[tuple[str, NamePart, Any], ...] = tuple(sorted(
+    ((path, f.metadata["name"], _default(f)) for path, f in _leaves(JobConfig)
+     if f.metadata.get("name") is not None), key=lambda t: t[1].order))  # fmt: skip
+
+#: The values `job_name` leaves out of the name (the schema's defaults), by keyword.
+NAME_DEFAULTS = {part.arg: (None if d is None else _plain(d) if isinstance(d, Enum) else d)
+                 for _, part, d in NAME_PARTS if not part.always}  # fmt: skip
+
+
+def job_name_from(values: Mapping[str, Any]) -> str:
+    """The job name of the named options' ``values``, by dotted path (`NAME_PARTS`).
+
+    The one spelling of a name: `job_name`, `JobConfig.job_name` and the ``dicpp_job``
+    resolver of conf/ (`dicpp.cli.hydra_app`, which reads the values of a composed
+    configuration) all come here.
+
+    >>> job_name_from({path: d for path, _, d in NAME_PARTS} | {"env.name": "A"})
+    'A-fov60-merge2'
+    """
+    text = []
+    for path, part, default in NAME_PARTS:
+        v = values[path]
+        if part.always or (v != default and (part.when is None or part.when(values))):
+            text.append(part.text(v))
+    return "".join(text)
+
+
+def job_name(env: str, alpha_deg: float, method, single=None, two=None, **options) -> str:
     """Folder name of a job: ``{env}-fov{alpha:g}-{method}`` and a suffix per non-default.
 
     Suffixes, in this order: ``-s{single}`` (not for ``whole_map`` or ``lawnmower``,
@@ -355,8 +462,9 @@ def job_name(
     ``-agp_{agp}``, ``-nl{agp_node_limit}`` (``exact`` only), ``-pruned``,
     ``-{division}`` (``-auto``), ``-seed{seed}``; a value equal to its default in
     `NAME_DEFAULTS` adds nothing. So two jobs of one map name, campaign and field of
-    view that compute different things do not share a folder. The arguments after
-    ``two`` may be given positionally, as the ``dicpp_job`` resolver of conf/ does.
+    view that compute different things do not share a folder. The keywords are the
+    `NamePart` ``arg`` of each option (`NAME_PARTS`); `JobConfig.job_name` is the same
+    name of a whole configuration.
 
     Examples
     --------
@@ -369,30 +477,12 @@ def job_name(
     >>> job_name("A", 85.0, "merge2", division="auto")
     'A-fov85-merge2-auto'
     """
-    name = f"{env}-fov{float(alpha_deg):g}-{_plain(method)}"
-    if single is not None and _plain(method) not in ("whole_map", "lawnmower"):
-        name += f"-s{int(single)}"
-    if two is not None:
-        name += f"-t{int(two)}"
-    if int(K) != NAME_DEFAULTS["K"]:
-        name += f"-K{int(K)}"
-    if float(perception) != NAME_DEFAULTS["perception"]:
-        name += f"-P{_num(perception)}"
-    if _plain(tsp_method) != NAME_DEFAULTS["tsp_method"]:
-        name += f"-tsp_{_plain(tsp_method)}"
-    if time_limit is not None:
-        name += f"-tl{_num(time_limit)}"
-    if _plain(agp) != NAME_DEFAULTS["agp"]:
-        name += f"-agp_{_plain(agp)}"
-        if _plain(agp) == "exact" and int(agp_node_limit) != NAME_DEFAULTS["agp_node_limit"]:
-            name += f"-nl{int(agp_node_limit)}"
-    if str(prune).lower() == "true":  # the conf/ resolver passes its arguments as text
-        name += "-pruned"
-    if str(division) != NAME_DEFAULTS["division"]:
-        name += f"-{division}"
-    if int(seed) != NAME_DEFAULTS["seed"]:
-        name += f"-seed{int(seed)}"
-    return name
+    given = {"env": env, "alpha_deg": alpha_deg, "method": method, "single": single,
+             "two": two, **options}  # fmt: skip
+    unknown = set(given) - {part.arg for _, part, _ in NAME_PARTS}
+    if unknown:
+        raise TypeError(f"job_name: unknown option(s) {', '.join(sorted(unknown))}")
+    return job_name_from({path: given.get(part.arg, d) for path, part, d in NAME_PARTS})
 
 
 def _jsonable(v: Any) -> Any:
@@ -411,32 +501,33 @@ def config_dict(cfg: JobConfig) -> dict:
 
 
 #: The fields that change how or where a job runs, not what it computes (not hashed).
-UNHASHED = ("force", "cache_dir", "paths")
+UNHASHED = tuple(f.name for f in dataclasses.fields(JobConfig) if not f.metadata.get("hash", True))
+
+
+def _hashed(obj: Any) -> dict:
+    """The hashed data of schema value ``obj``: `config_dict` less what `option` leaves out."""
+    out = {}
+    for f in dataclasses.fields(obj):
+        meta, v = f.metadata, getattr(obj, f.name)
+        if not meta.get("hash", True):
+            continue
+        if meta.get("hash_omit_default") and _plain_data(v) == _plain_data(_default(f)):
+            continue
+        out[f.name] = _hashed(v) if dataclasses.is_dataclass(v) else _jsonable(v)
+    return out
+
+
+def _plain_data(v: Any) -> Any:
+    return _jsonable(dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v)
 
 
 def config_hash(cfg: JobConfig) -> str:
     """16 hex digits of SHA-256 over the configuration, without the `UNHASHED` fields.
 
     ``force``, ``cache_dir`` and ``paths`` change how or where a job runs, not what it
-    computes.
+    computes. The options marked ``hash_omit_default`` (`option`) are left out while
+    they equal their defaults: the hashes of results stored before those options
+    existed stay as they were (tests/campaign/test_config_compat.py holds them).
     """
-    d = config_dict(cfg)
-    for name in UNHASHED:
-        d.pop(name)
-    # fields added for the mission exports leave the hash of a job that does not use
-    # them as it was, so results stored before they existed stay up to date
-    if not d["export"]:
-        d.pop("export")
-    if d["flight"] == config_dict(JobConfig())["flight"]:
-        d.pop("flight")
-    if all(v is None for v in d["env"]["geo"].values()):
-        d["env"].pop("geo")
-    # likewise the options beyond the thesis, at their defaults
-    if d["agp"] == config_dict(JobConfig())["agp"]:
-        d.pop("agp")
-    if not d["heights"]["prune"]:
-        d["heights"].pop("prune")
-    if d["env"]["division"] == "manual":
-        d["env"].pop("division")
-    text = json.dumps(d, sort_keys=True, separators=(",", ":"))
+    text = json.dumps(_hashed(cfg), sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]

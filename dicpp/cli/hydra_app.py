@@ -23,6 +23,7 @@ rest of the package.
 from __future__ import annotations
 
 import copy
+import itertools
 import json
 import logging
 import os
@@ -32,7 +33,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from dicpp._atomic import write_text_atomic
-from dicpp.campaign.config import EnvConfig, JobConfig, job_name
+from dicpp.campaign.config import NAME_PARTS, EnvConfig, JobConfig, job_name_from
 from dicpp.campaign.job import JobOutcome, run_job
 from dicpp.cli._folders import FolderState
 from dicpp.cli._lines import (
@@ -63,6 +64,20 @@ def _basename(path) -> str:
     return os.path.basename(os.path.normpath(str(path)))
 
 
+def _job_name(*, _root_: DictConfig) -> str:
+    """``${dicpp_job:}``: the job name of the configuration it is resolved in.
+
+    OmegaConf hands a resolver that asks for ``_root_`` the whole configuration; only
+    the options that name a job are read (`dicpp.campaign.config.NAME_PARTS`), so a
+    value missing elsewhere (a custom map's ``env.path``) is left to the job's check,
+    and an option added to the schema names jobs without any edit to conf/.
+    """
+    from omegaconf import OmegaConf
+
+    return job_name_from({path: OmegaConf.select(_root_, path, throw_on_missing=True)
+                          for path, _, _ in NAME_PARTS})  # fmt: skip
+
+
 def register_configs() -> None:
     """Register the schema (`dicpp.campaign.config.JobConfig`) and the resolvers conf/ uses.
 
@@ -76,7 +91,7 @@ def register_configs() -> None:
     schema = JobConfig(env=EnvConfig(name=MISSING, path=MISSING))
     ConfigStore.instance().store(name="dicpp_schema", node=schema)
     if not OmegaConf.has_resolver("dicpp_job"):
-        OmegaConf.register_new_resolver("dicpp_job", job_name)
+        OmegaConf.register_new_resolver("dicpp_job", _job_name)
     if not OmegaConf.has_resolver("dicpp_basename"):
         OmegaConf.register_new_resolver("dicpp_basename", _basename)
 
@@ -112,18 +127,36 @@ def _job_of(config: DictConfig) -> JobConfig:
 
 
 def sweep_jobs(config: DictConfig) -> list[list[str]]:
-    """The overrides of every job of a multirun, expanded as Hydra's basic sweeper does."""
-    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    """The overrides of every job of a multirun, in the order Hydra's basic sweeper runs them.
+
+    The basic sweeper's rule (Hydra 1.3, ``hydra.sweeper.params``): the campaign's
+    ``params`` first, then the command line's overrides; a key given again keeps its
+    place and takes the later values (``campaign=beyond_agp_exact fov=60`` narrows the
+    sweep); the jobs are the cartesian product in that order. Spelled with Hydra's
+    public override parser, as the sweeper itself parses them, so that `Preflight`
+    checks exactly the jobs the launcher will run (tests/campaign/test_conf_compose.py
+    compares it with the sweeper's own expansion).
+    """
     from hydra.core.global_hydra import GlobalHydra
     from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
     from omegaconf import OmegaConf
 
     params = config.hydra.sweeper.get("params") or {}
     args = [f"{k}={v}" for k, v in params.items()]
     args += list(OmegaConf.to_container(config.hydra.overrides.task))
     loader = GlobalHydra.instance().config_loader()
-    overrides = OverridesParser.create(config_loader=loader).parse_overrides(args)
-    return [list(job) for batch in BasicSweeper.split_arguments(overrides, None) for job in batch]
+    axes: dict[str, list[str]] = {}  # a key given again keeps its first place
+    for ov in OverridesParser.create(config_loader=loader).parse_overrides(args):
+        key = ov.get_key_element()
+        if not ov.is_sweep_override():
+            axes[key] = [f"{key}={ov.get_value_element_as_str()}"]
+        elif ov.is_discrete_sweep():
+            axes[key] = [f"{key}={v}" for v in ov.sweep_string_iterator()]
+        else:  # what the basic sweeper says of range(...) over floats, interval(...)
+            raise HydraException(f"BasicSweeper does not support sweep type : "
+                                 f"{ov.value_type.name}")  # fmt: skip
+    return [list(job) for job in itertools.product(*axes.values())]
 
 
 class Preflight:
@@ -332,6 +365,13 @@ def run(overrides: list[str], conf_dir: str | os.PathLike, prog: str = "run.py")
     os.environ["HYDRA_FULL_ERROR"] = "1"
     app = hydra.main(version_base="1.3", config_path=os.fspath(Path(conf_dir).absolute()),
                      config_name="config")(task)
+    # A `hydra.main` app reads its arguments from sys.argv (its supported way in).
+    # They are rewritten on the way, and that cannot go: Hydra 1.3 refuses a number as
+    # a config group's choice ("Config group override must be a string or a list. Got
+    # int"), so the thesis's `fov=85 merge=2` would fail unquoted, and renaming the
+    # options (fov=fov85) would change the users' command line; and `export=plan,kml`
+    # is refused as ambiguous in one run and read as a sweep in a multirun, while it
+    # means one list (`quote_group_numbers`, `bracket_lists`).
     saved = sys.argv
     sys.argv = [prog, *bracket_lists(quote_group_numbers(list(overrides)))]
     try:

@@ -14,7 +14,7 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.core.utils import configure_log
 from hydra.errors import ConfigCompositionException, MissingConfigException
-from omegaconf import OmegaConf, open_dict
+from omegaconf import OmegaConf, open_dict, read_write
 from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 
 from dicpp.campaign.config import (
@@ -390,3 +390,93 @@ def test_yaml_errors_are_omegaconf_errors(hydra_conf):
     # run.py turns these into one line on stderr; make sure they are this family.
     with pytest.raises(OmegaConfBaseException):
         job(["env=custom"])
+
+
+#: Multiruns whose jobs Preflight must list as Hydra's sweeper runs them (README, Makefile).
+MULTIRUNS = [
+    *[[f"campaign={p.stem}"] for p in sorted((CONF / "campaign").glob("*.yaml"))],
+    ["campaign=beyond_agp_exact", "fov=60"],
+    ["campaign=beyond_agp_exact", "fov=85", "merge=2"],
+    ["campaign=beyond_agp_exact", "fov=85", "merge=whole_map", "env=B"],
+    ["env=A,B", "fov=60,85", "merge=1,2"],
+    ["seed=range(0,3)", "env=C"],
+]
+
+
+def multirun_config(overrides: list[str]):
+    """The config a ``-m`` run starts from: the sweeps are only recorded (hydra.overrides.task)."""
+    typed = RUN.quote_group_numbers(list(overrides))
+    cfg = with_hydra([o for o in overrides if o.startswith("campaign=")])
+    with read_write(cfg), open_dict(cfg):
+        cfg.hydra.overrides.task = typed
+    return cfg
+
+
+@pytest.mark.parametrize("overrides", MULTIRUNS, ids=" ".join)
+def test_preflight_lists_the_jobs_hydras_sweeper_runs(hydra_conf, overrides):
+    # the reference: the basic sweeper's own expansion (a private module, read here only)
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+
+    from dicpp.cli.hydra_app import sweep_jobs as preflight_jobs
+
+    cfg = multirun_config(overrides)
+    params = cfg.hydra.sweeper.get("params") or {}
+    args = [f"{k}={v}" for k, v in params.items()] + RUN.quote_group_numbers(list(overrides))
+    (want,) = BasicSweeper.split_arguments(OverridesParser.create().parse_overrides(args), None)
+    got = preflight_jobs(cfg)
+    assert got == [list(j) for j in want] and len(got) >= 1
+    counts = {"campaign=thesis": 24, "campaign=smoke": 2, "fov=60": 6, "merge=2": 3, "env=B": 1,
+              "merge=1,2": 8, "env=C": 3}  # fmt: skip
+    assert len(got) == counts.get(overrides[-1], len(got))
+
+
+def test_an_interval_sweep_is_refused_as_the_sweeper_refuses_it(hydra_conf):
+    from hydra.errors import HydraException
+
+    from dicpp.cli.hydra_app import sweep_jobs as preflight_jobs
+
+    with pytest.raises(HydraException, match="does not support sweep type"):
+        preflight_jobs(multirun_config(["perception=interval(0,1)"]))
+
+
+def test_the_job_name_resolver_reads_the_config_itself(hydra_conf):
+    # ${dicpp_job:} takes no arguments: a custom map's name needs no path to be resolved
+    assert with_hydra(["env=custom"]).hydra.job.name == "custom-fov85-merge2"
+    assert (CONF / "hydra" / "default.yaml").read_text().count("${dicpp_job:}") == 1
+    hc = with_hydra(["agp=exact", "agp.node_limit=7", "heights.prune=true", "seed=2"]).hydra
+    assert hc.job.name == "B-fov85-merge2-agp_exact-nl7-pruned-seed2"
+
+
+#: The key that makes each group's option that option (kept even when it is the default).
+DEFINING = {"env": {"name", "path"}, "fov": {"alpha_deg"}, "merge": {"method"},
+            "tsp": {"method"}, "agp": {"method"}, "campaign": {"name"}}  # fmt: skip
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        out.update(_flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
+    return out
+
+
+def test_conf_writes_no_schema_default_twice():
+    # conf/ holds what differs from the schema (dicpp.campaign.config.JobConfig) only
+    defaults = _flat(OmegaConf.to_container(OmegaConf.structured(JobConfig)))
+    repeated = []
+    for group in (*GROUPS, "agp"):
+        for path in sorted((CONF / group).glob("*.yaml")):
+            data = OmegaConf.to_container(OmegaConf.load(path)) or {}
+            if data.get("hydra") is not None or "defaults" in data:
+                data = {k: v for k, v in data.items() if k not in ("hydra", "defaults")}
+                flat, prefix = _flat(data), ""  # a campaign: @package _global_
+            else:
+                flat, prefix = _flat(data), f"{group}."
+            for key, value in flat.items():
+                if key in DEFINING.get(group, set()) and not prefix == "":
+                    continue
+                full = prefix + key
+                if full in defaults and defaults[full] == value and "${" not in str(value):
+                    repeated.append(f"{path.relative_to(CONF)}: {key}")
+    top = OmegaConf.to_container(OmegaConf.load(CONF / "config.yaml"))
+    repeated += [f"config.yaml: {k}" for k, v in top.items() if k in defaults and defaults[k] == v]
+    assert not repeated

@@ -5,6 +5,8 @@ The same schema composed from conf/ with Hydra is tested in test_conf_compose.py
 
 from __future__ import annotations
 
+import hashlib
+import json
 from pathlib import Path
 
 import pytest
@@ -40,7 +42,8 @@ def test_job_name_and_hash():
 def test_job_name_suffixes_for_non_defaults():
     base = JobConfig(env=EnvConfig(name="B"), fov=FovConfig(85.0))
     assert base.job_name == "B-fov85-merge2"
-    assert job_name("B", 85.0, "merge2", None, None, 0, 1, 0.0, "auto", None) == "B-fov85-merge2"
+    assert job_name("B", 85.0, "merge2", None, None, seed=0, K=1, perception=0.0,
+                    tsp_method="auto", time_limit=None) == "B-fov85-merge2"  # fmt: skip
     variants = {
         "seed": (JobConfig(env=base.env, fov=base.fov, seed=1), "-seed1"),
         "K": (JobConfig(env=base.env, fov=base.fov, heights=HeightsConfig(K=2)), "-K2"),
@@ -53,10 +56,13 @@ def test_job_name_suffixes_for_non_defaults():
     }
     for cfg, suffix in variants.values():
         assert cfg.job_name == "B-fov85-merge2" + suffix
-    # the positional form (the conf/ resolver's) agrees with the keywords
-    assert job_name("A", 60.0, "whole_map", None, 3, 4, 2, 0.25, "heuristic", 1.0) == (
+    # the keyword form (the report's) agrees with the configuration's name
+    assert job_name("A", 60.0, "whole_map", None, 3, seed=4, K=2, perception=0.25,
+                    tsp_method="heuristic", time_limit=1.0) == (
         "A-fov60-whole_map-t3-K2-P0.25-tsp_heuristic-tl1-seed4"
-    )
+    )  # fmt: skip
+    with pytest.raises(TypeError, match="nodes"):
+        job_name("A", 60.0, "merge2", nodes=3)  # a misspelt option is no silent default
     # different configurations of one map get different folders, even close floats
     cfgs = [base] + [c for c, _ in variants.values()] + [
         JobConfig(env=base.env, fov=base.fov, perception=0.1 + 0.2),
@@ -132,3 +138,44 @@ def test_plan_options_carry_the_job_settings():
                                seed=3)  # fmt: skip
     assert opts.tsp_method is dicpp.tsp.TspMethod.highs
     assert JobConfig().plan_options() == PlanOptions(tsp_time_limit=None)
+
+
+def test_every_plan_option_is_fed_by_one_schema_field():
+    # the schema's metadata names each PlanOptions field once, and its default is PlanOptions'
+    from dataclasses import fields
+
+    from dicpp.campaign.config import _leaves
+
+    fed = {f.metadata["plan"]: (path, f.default) for path, f in _leaves(JobConfig)
+           if f.metadata.get("plan")}  # fmt: skip
+    assert set(fed) == {f.name for f in fields(PlanOptions)}
+    assert {k: d for k, (_, d) in fed.items()} == {f.name: f.default for f in fields(PlanOptions)}
+    # each one reaches the options: a non-default value of each, one at a time
+    changed = {"K": 3, "perception": 0.5, "tsp_method": TspMethod.highs, "tsp_time_limit": 9.0,
+               "seed": 4, "agp": "exact", "agp_node_limit": 77}  # fmt: skip
+    for name, value in changed.items():
+        path = fed[name][0]
+        head, _, leaf = path.rpartition(".")
+        cfg = JobConfig()
+        setattr(cfg if not head else getattr(cfg, head), leaf, value)
+        assert cfg.plan_options() == PlanOptions(**{name: value}), path
+
+
+def test_hash_omits_the_marked_options_only_at_their_defaults():
+    from dicpp.campaign.config import UNHASHED, AgpConfig, FlightConfig, GeoConfig
+
+    assert UNHASHED == ("force", "cache_dir", "paths")
+    base = config_hash(JobConfig())
+    # each option added after results were stored moves the hash once it is set ...
+    moved = [JobConfig(agp=AgpConfig(node_limit=5)), JobConfig(flight=FlightConfig(hold_s=2)),
+             JobConfig(export=["kml"]), JobConfig(env=EnvConfig(geo=GeoConfig(lat=1.0))),
+             JobConfig(heights=HeightsConfig(prune=True)),
+             JobConfig(env=EnvConfig(division="auto"))]
+    assert len({base, *(config_hash(c) for c in moved)}) == len(moved) + 1
+    # ... and at its default it is absent from the hashed text, by hand:
+    d = config_dict(JobConfig())
+    for key in UNHASHED + ("agp", "flight", "export"):
+        d.pop(key)
+    d["env"].pop("geo"), d["env"].pop("division"), d["heights"].pop("prune")
+    text = json.dumps(d, sort_keys=True, separators=(",", ":"))
+    assert base == hashlib.sha256(text.encode()).hexdigest()[:16]
