@@ -13,5 +13,4 @@ hydra:
       merge: "'2',tsp_union"
       env: A,B,C
       fov: "'60','85'"
-      # a sweep override: applied after every env group's own `division: manual`
       env.division: auto

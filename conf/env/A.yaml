@@ -1,4 +1,4 @@
 # built-in environment A (README, Maps)
 name: A
 path: null
-division: manual   # or auto: env.division=auto searches for the division
+# env.division=auto searches for the division (the schema's default: manual)

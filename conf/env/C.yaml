@@ -1,4 +1,4 @@
 # built-in environment C (README, Maps)
 name: C
 path: null
-division: manual   # or auto: env.division=auto searches for the division
+# env.division=auto searches for the division (the schema's default: manual)

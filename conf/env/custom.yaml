@@ -2,4 +2,4 @@
 # The results are labelled with the folder's name unless env.name=... is given.
 path: ???     # mandatory: env.path=DIR
 name: ${dicpp_basename:${oc.select:env.path,custom}}
-division: manual   # or auto: env.division=auto (map.yaml zones: auto searches either way)
+# env.division=auto searches for the division (map.yaml zones: auto searches either way)

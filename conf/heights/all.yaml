@@ -1,5 +1,4 @@
 # Every pair: SingleHeight at each flight level (rows) x TwoHeights (h, K) at each h
 # (columns). Select one pair with e.g. heights.single=5 heights.two=4.
-single: null
-two: null
-K: 1
+# (the schema's defaults: heights.single and heights.two unset, K 1)
+{}
