@@ -144,6 +144,8 @@ def option(default: Any = dataclasses.MISSING, *, factory: Callable[[], Any] | N
 
 #: `PlanOptions`' defaults (written there, once), which the schema's ``plan`` fields take.
 _PLAN_DEFAULTS = {f.name: f.default for f in dataclasses.fields(PlanOptions)}
+#: Likewise `FlightOptions`' defaults, which `FlightConfig` takes.
+_FLIGHT_DEFAULTS = {f.name: f.default for f in dataclasses.fields(FlightOptions)}
 
 
 def _has_type1_zone(values: Mapping[str, Any]) -> bool:
@@ -191,12 +193,15 @@ class EnvConfig:
 
 @dataclass
 class FlightConfig:
-    """The flight-time estimate's speeds (m/s) and hold per photo (s): `FlightOptions`."""
+    """The flight-time estimate's speeds (m/s) and hold per photo (s): `FlightOptions`.
 
-    speed_m_s: float = 5.0
-    climb_m_s: float = 3.0
-    descent_m_s: float = 1.5
-    hold_s: float = 1.0
+    The defaults are `FlightOptions`' (written there, once).
+    """
+
+    speed_m_s: float = _FLIGHT_DEFAULTS["speed_m_s"]
+    climb_m_s: float = _FLIGHT_DEFAULTS["climb_m_s"]
+    descent_m_s: float = _FLIGHT_DEFAULTS["descent_m_s"]
+    hold_s: float = _FLIGHT_DEFAULTS["hold_s"]
 
 
 @dataclass

@@ -179,3 +179,14 @@ def test_hash_omits_the_marked_options_only_at_their_defaults():
     d["env"].pop("geo"), d["env"].pop("division"), d["heights"].pop("prune")
     text = json.dumps(d, sort_keys=True, separators=(",", ":"))
     assert base == hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def test_flight_defaults_are_the_flight_options():
+    from dataclasses import asdict, fields
+
+    from dicpp.campaign.config import FlightConfig
+    from dicpp.planning.flight import FlightOptions
+
+    assert [f.name for f in fields(FlightConfig)] == [f.name for f in fields(FlightOptions)]
+    assert asdict(FlightConfig()) == asdict(FlightOptions())
+    assert JobConfig().flight_options() == FlightOptions()
