@@ -39,7 +39,7 @@ LAYERS = {
     "dicpp._atomic": 1,
     "dicpp._jit": 1,
     "dicpp._progress": 1,
-    "dicpp._highspy": 1,
+    "dicpp._solvers": 1,
     "dicpp": 1,
     "dicpp.world": 2,
     "dicpp.tsp": 2,

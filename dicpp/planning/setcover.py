@@ -39,9 +39,9 @@ import math
 import numpy as np
 import scipy.sparse as sp
 
-from dicpp._highspy import new_highs
+from dicpp._solvers.gurobi import GurobiModel, LicenceMemo, Refusal, Why
+from dicpp._solvers.highs import new_highs
 from dicpp.errors import CoverInputError
-from dicpp.tsp import gurobi_available
 
 __all__ = [
     "DOMINANCE_BUDGET",
@@ -56,7 +56,8 @@ __all__ = [
 #: product would cost more than the solve it saves).
 DOMINANCE_BUDGET = 30_000_000
 
-_gurobi_refused_at: int | None = None  # smallest model size the licence refused
+#: Smallest model size (the larger of candidates and targets) the licence refused.
+LICENCE = LicenceMemo()
 
 
 class CoverSolve:
@@ -190,9 +191,6 @@ def _check_start(start, n: int, name: str = "start") -> np.ndarray:
     return a.astype(np.int64)
 
 
-
-
-
 def _highs_model(B: sp.csr_matrix, integer: bool):
     import highspy
 
@@ -235,46 +233,33 @@ def _solve_highs(B, x0, node_limit: int, seed: int):
 
 def _solve_gurobi(B, x0, node_limit: int, seed: int):
     """As `_solve_highs` with Gurobi, or None and the reason it could not run."""
-    global _gurobi_refused_at
-    if not gurobi_available():
-        return None, "gurobi unavailable"
-    import gurobipy as gp
+    with GurobiModel("set_cover", size=max(B.shape), memo=LICENCE, seed=seed) as run:
+        if run.model is not None:
+            gp, model = run.gp, run.model
+            x = model.addMVar(B.shape[0], vtype=gp.GRB.BINARY, obj=1.0)
+            model.addMConstr(B.T.tocsr().astype(np.float64), x, ">", np.ones(B.shape[1]))
+            model.Params.NodeLimit = float(node_limit)  # a count, not a clock: it repeats
+            x.Start = x0
+            model.optimize()
+            if model.SolCount == 0:
+                return None, f"gurobi: no solution (status {model.Status})"
+            words = "optimal" if model.Status == gp.GRB.OPTIMAL else (
+                f"node limit ({node_limit})" if model.Status == gp.GRB.NODE_LIMIT
+                else f"status {model.Status}")  # fmt: skip
+            bound = model.ObjBound if math.isfinite(model.ObjBound) else 0.0
+            return (np.asarray(x.X), bound, int(model.NodeCount), f"gurobi: {words}"), ""
+    return None, _refusal_words(run.refusal, B.shape)
 
-    size = max(B.shape)
-    if _gurobi_refused_at is not None and size >= _gurobi_refused_at:
-        return None, "gurobi: model too large for its licence (known from an earlier try)"
-    env = model = None
-    try:
-        env = gp.Env(empty=True)
-        env.setParam("OutputFlag", 0)
-        env.start()
-        model = gp.Model("set_cover", env=env)
-        x = model.addMVar(B.shape[0], vtype=gp.GRB.BINARY, obj=1.0)
-        model.addMConstr(B.T.tocsr().astype(np.float64), x, ">", np.ones(B.shape[1]))
-        # One thread and a node (not time) limit: Gurobi is then deterministic.
-        model.Params.Threads = 1
-        model.Params.NodeLimit = float(node_limit)
-        model.Params.Seed = int(seed) % 2_000_000_000
-        x.Start = x0
-        model.optimize()
-        if model.SolCount == 0:
-            return None, f"gurobi: no solution (status {model.Status})"
-        words = "optimal" if model.Status == gp.GRB.OPTIMAL else (
-            f"node limit ({node_limit})" if model.Status == gp.GRB.NODE_LIMIT
-            else f"status {model.Status}")  # fmt: skip
-        bound = model.ObjBound if math.isfinite(model.ObjBound) else 0.0
-        return (np.asarray(x.X), bound, int(model.NodeCount), f"gurobi: {words}"), ""
-    except gp.GurobiError as exc:
-        if getattr(exc, "errno", None) == 10010:
-            known = _gurobi_refused_at
-            _gurobi_refused_at = size if known is None else min(known, size)
-            return None, f"gurobi: model of {B.shape[0]} x {B.shape[1]} too large for its licence"
-        return None, f"gurobi unavailable: GurobiError {getattr(exc, 'errno', None)}"
-    finally:
-        if model is not None:
-            model.dispose()
-        if env is not None:
-            env.dispose()
+
+def _refusal_words(refusal: Refusal, shape: tuple[int, int]) -> str:
+    """Why Gurobi did not solve the cover, as `CoverSolve.status` says it."""
+    if refusal.unavailable:
+        return "gurobi unavailable"
+    if refusal.why is Why.known_too_large:
+        return "gurobi: model too large for its licence (known from an earlier try)"
+    if refusal.why is Why.too_large:
+        return f"gurobi: model of {shape[0]} x {shape[1]} too large for its licence"
+    return f"gurobi unavailable: GurobiError {refusal.errno}"
 
 
 def _owned(csr: sp.csr_matrix, tgt: np.ndarray, v: int) -> np.ndarray:

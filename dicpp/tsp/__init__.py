@@ -28,6 +28,8 @@ Examples
 (True, 0.0, 0)
 """
 
+from dicpp._solvers.gurobi import available as gurobi_available
+from dicpp._solvers.gurobi import disabled as gurobi_disabled
 from dicpp.tsp._common import (
     HeuristicEngine,
     TspInputError,
@@ -35,10 +37,8 @@ from dicpp.tsp._common import (
     TspResult,
     TspSettings,
     default_iterations,
-    gurobi_disabled,
     tour_cost,
 )
-from dicpp.tsp._gurobi import available as gurobi_available
 from dicpp.tsp._solve import METHODS, solve_tsp
 from dicpp.tsp.bound import OneTreeBound, held_karp_bound
 from dicpp.tsp.brute import brute_force_tsp

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -218,11 +217,6 @@ class TspMethod(StrEnum):
     highs = "highs"
     heuristic = "heuristic"
     exact = "exact"
-
-
-def gurobi_disabled() -> bool:
-    """True when ``DICPP_DISABLE_GUROBI`` is set to a non-empty value other than ``0``."""
-    return os.environ.get("DICPP_DISABLE_GUROBI", "").strip() not in ("", "0")
 
 
 def validate_matrix(D) -> np.ndarray:

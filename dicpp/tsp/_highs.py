@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dicpp._highspy import new_highs
+from dicpp._solvers.highs import new_highs
 from dicpp.tsp._common import (
     OPT_TOL,
     Outcome,
@@ -45,18 +45,6 @@ logger = logging.getLogger(__name__)
 #: campaign stay silent, a long proof (``method="exact"`` on hundreds of points) says how
 #: far it is. The clock decides only what is logged, never what is computed.
 _QUIET_SECONDS = 10.0
-
-
-def available() -> bool:
-    """True when highspy can be imported."""
-    try:
-        import highspy  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-
 
 
 def _sec_rows(cuts, colmap):

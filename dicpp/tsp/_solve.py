@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from dicpp._solvers.highs import available as highs_available
 from dicpp._validators import check_int
 from dicpp.tsp import _gurobi, _highs
 from dicpp.tsp._common import (
@@ -199,7 +200,7 @@ def _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, 
         if method == "gurobi":
             return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0,
                            clock)
-    if not _highs.available():
+    if not highs_available():
         notes.append("highs unavailable: highspy not importable")
         return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0, clock)
     if method == "auto" and n > s.lp_max_n:

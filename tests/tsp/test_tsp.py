@@ -16,6 +16,7 @@ from dicpp.tsp import (
     _gurobi,
     _highs,
     brute_force_tsp,
+    gurobi_available,
     gurobi_disabled,
     solve_tsp,
     tour_cost,
@@ -30,7 +31,7 @@ from dicpp.tsp._common import (
 from dicpp.tsp.bound import OneTreeBound
 from dicpp.tsp.heuristic import _nearest_neighbour, heuristic_tour
 
-GUROBI = _gurobi.available()
+GUROBI = gurobi_available()
 needs_gurobi = pytest.mark.skipif(
     not GUROBI, reason="gurobipy not importable or disabled by DICPP_DISABLE_GUROBI"
 )
@@ -241,7 +242,7 @@ def test_bad_method_and_time_limit_are_rejected():
 
 def test_disable_gurobi_env_var(monkeypatch):
     monkeypatch.setenv("DICPP_DISABLE_GUROBI", "1")
-    assert gurobi_disabled() and not _gurobi.available()
+    assert gurobi_disabled() and not gurobi_available()
     reached = 0
     for seed in range(5):
         D = _grid(30, seed)
@@ -261,7 +262,7 @@ def test_disable_gurobi_env_var(monkeypatch):
 def test_gurobipy_missing(monkeypatch):
     monkeypatch.delenv("DICPP_DISABLE_GUROBI", raising=False)
     monkeypatch.setitem(sys.modules, "gurobipy", None)  # makes `import gurobipy` fail
-    assert not _gurobi.available()
+    assert not gurobi_available()
     D = _grid(40, 2)
     r = solve_tsp(D, method="gurobi")
     _check(r, 40, D)
@@ -429,7 +430,7 @@ def test_degree_matrix_is_the_dense_incidence_matrix():
 def test_gurobi_model_over_the_licence_is_refused_without_a_dense_matrix(monkeypatch):
     """At n = 400 a dense n x n(n-1)/2 incidence matrix is 255 MB; the sparse one is a
     few MB, so Python's peak allocation while Gurobi refuses the model stays small."""
-    monkeypatch.setattr(_gurobi, "_refused_at", None)  # really build the model
+    monkeypatch.setattr(_gurobi.LICENCE, "smallest", None)  # really build the model
     n = 400
     A = validate_matrix(_euclid(n, 1))
     tracemalloc.start()

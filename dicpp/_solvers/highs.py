@@ -25,9 +25,18 @@ from __future__ import annotations
 import os
 import sys
 
-__all__ = ["new_highs"]
+__all__ = ["available", "new_highs"]
 
 _banner_silenced = False
+
+
+def available() -> bool:
+    """True when highspy can be imported."""
+    try:
+        import highspy  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 def new_highs(seed: int = 0):
