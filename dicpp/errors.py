@@ -30,7 +30,17 @@ Examples
 --------
 >>> issubclass(HeightsError, ValueError), issubclass(MapFormatError, FileFormatError)
 (True, True)
+
+Every command (`dicpp.cli`, and ``python -m dicpp.campaign.export``) refuses bad input
+the same way: its ``main`` is wrapped by `refusing`, or prints with `refuse`, so a
+refusal is one ``error:`` line on stderr and exit status `EXIT_REFUSED`.
 """
+
+from __future__ import annotations
+
+import functools
+import sys
+from collections.abc import Callable
 
 
 class DicppError(Exception):
@@ -176,9 +186,61 @@ def refusal_line(e: BaseException) -> str:
     return f"error: {e}"
 
 
+#: Exit status of a command that refused its input (the one ``error:`` line was printed).
+EXIT_REFUSED = 2
+
+
+def refuse(refusal: BaseException | str, status: int = EXIT_REFUSED) -> int:
+    """Print a refusal's one line on stderr and return the exit status (`EXIT_REFUSED`).
+
+    ``refusal`` is an exception (its `refusal_line`) or a line already written.
+
+    Examples
+    --------
+    >>> import contextlib, io
+    >>> err = io.StringIO()
+    >>> with contextlib.redirect_stderr(err):
+    ...     status = refuse(ConfigError("merge: unknown"))
+    >>> status, err.getvalue().splitlines()
+    (2, ['error: merge: unknown'])
+    """
+    line = refusal if isinstance(refusal, str) else refusal_line(refusal)
+    print(line, file=sys.stderr, flush=True)
+    return status
+
+
+def refusing(main: Callable[..., int]) -> Callable[..., int]:
+    """Wrap a command's ``main``: a refusal of `REFUSALS` becomes `refuse`'s line and status.
+
+    Anything else (a bug) keeps its traceback.
+
+    Examples
+    --------
+    >>> @refusing
+    ... def main(argv=None):
+    ...     raise MapFormatError("maps/x.yaml: not a map")
+    >>> import contextlib, io
+    >>> with contextlib.redirect_stderr(io.StringIO()):
+    ...     main()
+    2
+    """
+
+    @functools.wraps(main)
+    def command(*args, **kwargs) -> int:
+        try:
+            return main(*args, **kwargs)
+        except REFUSALS as e:
+            return refuse(e)
+
+    return command
+
+
 __all__ = [
+    "EXIT_REFUSED",
     "REFUSALS",
     "refusal_line",
+    "refuse",
+    "refusing",
     "DicppError",
     "InputError",
     "ConfigError",

@@ -1,17 +1,18 @@
 """The shape of the package: layers import only downward, modules and functions stay short.
 
 The layers, bottom to top (README, "Module map"): the error tree, the shared checks,
-atomic writes, the kernel decorator and progress lines; the environment model and
+atomic writes, the kernel decorator, progress lines and the solvers' lifecycles
+(`dicpp._solvers`); the environment model and
 the TSP engine; geometry; planning; io; the campaign; the report. A module may import
 its own layer and the layers below it, never one above, so data flows one way and
 each floor can be read alone. The library never imports Hydra: the front end (run.py)
 composes the configuration.
 
-A package's ``__main__`` module is a command, an edge like run.py: it may import any
-layer (``python -m dicpp.world show --division auto`` runs the planners' division
-search), and no library module may import a ``__main__`` module, so no library code
-depends on a command; only the entry-point floor (`dicpp.cli`, the installed ``dicpp``
-command, which hands ``dicpp show`` and ``dicpp report`` to those commands) may.
+Every command lives in the top floor, `dicpp.cli` (``dicpp show`` and ``python -m
+dicpp.world show --division auto`` run the planners' division search from
+`dicpp.cli.world`). A package's ``__main__`` module is an alias of one of them, an edge
+like run.py: it may import any layer, and no library module may import a ``__main__``
+module, so no library code depends on a command.
 
 A layer imports another one through its public modules, with one exception: a kernel
 module imports the segment test of `dicpp.geometry` privately, so that numba inlines

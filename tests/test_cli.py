@@ -84,6 +84,56 @@ def test_export_writes_the_best_tour_of_a_stored_job_later(tmp_path, capsys):
     assert capsys.readouterr().err.startswith("error: ")
 
 
+@pytest.mark.parametrize("sub", ["show", "import", "report", "export"])
+def test_each_subcommand_names_itself_as_invoked(capsys, sub):
+    """``dicpp report --help`` says ``usage: dicpp report``, not ``python -m dicpp.report``."""
+    with pytest.raises(SystemExit):
+        main([sub, "--help"])
+    usage = capsys.readouterr().out.splitlines()[0]
+    assert usage.startswith(f"usage: dicpp {sub} "), usage
+
+
+@pytest.mark.parametrize("module, sub", [("dicpp.world", "show"), ("dicpp.report", None),
+                                         ("dicpp.campaign.export", None)])
+def test_the_module_commands_name_themselves_as_invoked(tmp_path, module, sub):
+    """The ``python -m`` aliases keep working and keep their own name in the help."""
+    out = _run([*(sub and [sub] or []), "--help"], tmp_path, exe=(sys.executable, "-m", module))
+    assert out.returncode == 0, out.stderr
+    want = f"usage: python -m {module}" + (f" {sub}" if sub else "") + " "
+    assert out.stdout.startswith(want), out.stdout[:200]
+
+
+def test_a_module_command_refuses_in_one_line(tmp_path):
+    out = _run(["show", "nowhere"], tmp_path, exe=(sys.executable, "-m", "dicpp.world"))
+    assert out.returncode == 2 and out.stdout == ""
+    assert out.stderr.splitlines() == [
+        "error: nowhere: not a built-in map (A, B, C) nor an existing map folder or .npz file"]
+
+
+def test_the_module_aliases_are_only_aliases():
+    """Every command is implemented under dicpp/cli/: a ``__main__`` elsewhere imports one
+    ``main`` from there and runs it (nothing else)."""
+    import ast
+
+    for path in sorted((ROOT / "dicpp").rglob("__main__.py")):
+        if path.parent.name == "cli":
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        imports = [n for n in ast.walk(tree) if isinstance(n, ast.Import | ast.ImportFrom)]
+        assert [(n.module, [a.name for a in n.names]) for n in imports] == [
+            (imports[0].module, ["main"])], path
+        assert imports[0].module.startswith("dicpp.cli."), path
+        assert len(tree.body) == 3, path     # docstring, the import, the __name__ guard
+
+
+def test_a_refusal_of_the_dispatcher_is_one_line(monkeypatch, capsys):
+    """Hydra missing: ``dicpp plan`` says so in one line and exits 2 (via `refusing`)."""
+    monkeypatch.setitem(sys.modules, "hydra", None)
+    assert main(["plan", "env=B"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: dicpp plan: cannot import Hydra") and err.count("\n") == 1
+
+
 def _copy_project(dst: Path) -> Path:
     """The files a build reads, copied (dicpp/conf stays a link to conf/)."""
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc")

@@ -42,7 +42,7 @@ import yaml
 from dicpp.campaign.cache import env_hash
 from dicpp.campaign.config import EnvConfig, FlightConfig, GeoConfig, JobConfig
 from dicpp.campaign.rows import cell_label
-from dicpp.errors import REFUSALS, ConfigError, InputError, refusal_line
+from dicpp.errors import REFUSALS, ConfigError, InputError, refuse
 from dicpp.io.mcap_log import read_config
 from dicpp.io.missions import FORMATS, NO_GEO_HINT, build_mission, check_formats, write_mission
 from dicpp.io.results import (
@@ -262,8 +262,7 @@ def main(argv: list[str] | None = None, prog: str = "python -m dicpp.campaign.ex
                 setattr(cfg.env.geo, k, v)
         res = export_job(args.job_dir, args.formats, args.row, args.out, cfg=cfg)
     except REFUSALS as e:
-        print(refusal_line(e), file=sys.stderr)
-        return 2
+        return refuse(e)
     for f, path in res.paths.items():
         print(f"{f}: {path}")
     print(f"row {res.row_key}: estimated flight {res.flight_s:.0f} s")

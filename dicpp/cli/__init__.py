@@ -15,13 +15,17 @@ Usage::
 ``plan`` and ``campaign`` take Hydra overrides of the configuration shipped inside the
 package (``dicpp/conf``, the repository's ``conf/``), so they work from any folder and
 write below ``./results`` unless ``paths.results_dir=...`` says otherwise; ``dicpp plan
---help`` lists every config group and key. The other subcommands are those of
-``python -m dicpp.world``, ``python -m dicpp.report`` and ``python -m
-dicpp.campaign.export`` (which calls `dicpp.campaign.export.export_job`).
+--help`` lists every config group and key. Every command lives in this package:
+``show`` and ``import`` in `dicpp.cli.world` (also ``python -m dicpp.world``), ``report``
+in `dicpp.cli.report` (also ``python -m dicpp.report``); ``export`` is the command line
+of `dicpp.campaign.export` (also ``python -m dicpp.campaign.export``). Each names
+itself in its help as it was invoked (``dicpp report`` here), and each refuses bad
+input with one ``error:`` line and exit status 2 (`dicpp.errors.refusing`).
 
 The Hydra app (`dicpp.cli.hydra_app`) is the one ``run.py`` runs on the repository's
-conf/: the same job, the same one-line errors. This package imports Hydra only inside
-the functions that use it, so it imports without the front end, like the library.
+conf/: the same job, the same one-line errors. This package imports Hydra (and the
+campaign) only inside the functions that use them, so it imports without the front
+end, like the library, and ``dicpp show`` does not load the campaign.
 
 Examples
 --------
@@ -37,7 +41,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from dicpp.cli.hydra_app import run
+from dicpp.errors import FileFormatError, MissingDependencyError, refusing
 
 __all__ = ["CONF_DIR", "main"]
 
@@ -52,12 +56,12 @@ def _run_hydra(command: str, overrides: list[str]) -> int:
     try:
         import hydra  # noqa: F401
     except ImportError as e:
-        print(f"error: dicpp {command}: cannot import Hydra ({e}); install dicpp[campaign]",
-              file=sys.stderr)
-        return 2
+        raise MissingDependencyError(
+            f"dicpp {command}: cannot import Hydra ({e}); install dicpp[campaign]") from None
     if not (CONF_DIR / "config.yaml").is_file():
-        print(f"error: {CONF_DIR}: the packaged configuration is missing", file=sys.stderr)
-        return 2
+        raise FileFormatError(f"{CONF_DIR}: the packaged configuration is missing")
+    from dicpp.cli.hydra_app import run
+
     if any(a in ("-h", "--help") for a in overrides):
         print(f"usage: dicpp {command} [GROUP=OPTION | KEY=VALUE ...]\n\n{_HYDRA[command]}.\n"
               "Every config group and key follows, with its default (Hydra's help).\n")
@@ -91,6 +95,7 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+@refusing
 def main(argv: list[str] | None = None) -> int:
     """Run ``dicpp``; return the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -102,13 +107,13 @@ def main(argv: list[str] | None = None) -> int:
     if command in _HYDRA:
         return _run_hydra(command, rest)
     if command in ("show", "import"):
-        from dicpp.world.__main__ import main as world_main
+        from dicpp.cli.world import main as world_main
 
         return world_main([command, *rest], prog="dicpp")
     if command == "report":
-        from dicpp.report.__main__ import main as report_main
+        from dicpp.cli.report import main as report_main
 
-        return report_main(rest)
+        return report_main(rest, prog="dicpp report")
     return _export(rest)
 
 

@@ -19,6 +19,8 @@ from __future__ import annotations
 import os
 import re
 
+from dicpp.errors import EXIT_REFUSED
+
 __all__ = [
     "DEBUG_VARS",
     "EXIT_FAILED",
@@ -36,8 +38,8 @@ __all__ = [
 
 #: Environment variables that ask for full tracebacks instead of one-line errors.
 DEBUG_VARS = ("DICPP_DEBUG", "HYDRA_FULL_ERROR")
-#: Exit status of a refused configuration (nothing ran) and of a failed job or sweep.
-EXIT_REFUSED, EXIT_FAILED = 2, 1
+#: Exit status of a failed job or sweep (a refused one exits `dicpp.errors.EXIT_REFUSED`).
+EXIT_FAILED = 1
 
 #: Config groups whose option names are numbers (fov/60.yaml, merge/1.yaml).
 NUMERIC_GROUPS = ("fov", "merge")

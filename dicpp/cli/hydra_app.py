@@ -46,7 +46,7 @@ from dicpp.cli._lines import (
     one_line,
     quote_group_numbers,
 )
-from dicpp.errors import DicppError, FileFormatError, InputError
+from dicpp.errors import DicppError, FileFormatError, InputError, refuse
 
 if TYPE_CHECKING:  # for the annotations only: the module imports without OmegaConf
     from omegaconf import DictConfig
@@ -339,13 +339,11 @@ def run(overrides: list[str], conf_dir: str | os.PathLike, prog: str = "run.py")
     except Refused as e:
         if debug:
             raise
-        print(e.line, file=sys.stderr, flush=True)
-        return e.status
+        return refuse(e.line, e.status)
     except (HydraException, OmegaConfBaseException) as e:
         if debug:
             raise
-        print(hydra_error_line(e), file=sys.stderr, flush=True)
-        return EXIT_REFUSED
+        return refuse(hydra_error_line(e))
     finally:
         sys.argv = saved
     return 0

@@ -16,10 +16,10 @@ import pytest
 from PIL import Image
 
 from dicpp.campaign import store as results
+from dicpp.cli.report import main
 from dicpp.errors import ReportInputError
 from dicpp.io.results import write_rows
 from dicpp.report import write_report
-from dicpp.report.__main__ import main
 from dicpp.report.tours import tour_pixels
 from tests.report.report_helpers import ALPHAS, DPI, METHODS, TOUR_DPI
 

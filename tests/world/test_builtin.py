@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from dicpp.cli.world import main
 from dicpp.errors import MapFormatError, UnreachableCellError, ZoneTypeError
 from dicpp.world import mapfolder, validate
-from dicpp.world.__main__ import main
 from dicpp.world.buildings import (
     Box,
     Shed,

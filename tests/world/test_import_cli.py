@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from dicpp.cli.world import main
 from dicpp.world import load
-from dicpp.world.__main__ import main
 
 
 def test_import_ros_writes_a_map_folder(tmp_path, capsys):

@@ -1,4 +1,4 @@
-"""The ``import`` subcommand of ``python -m dicpp.world`` (and of ``dicpp import``).
+"""The ``import`` subcommand of ``dicpp`` (and of ``python -m dicpp.world``): real maps in.
 
 Usage::
 
