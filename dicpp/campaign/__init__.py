@@ -9,7 +9,8 @@ from dicpp.campaign.cache import StageCache
 from dicpp.campaign.config import JobConfig
 from dicpp.campaign.job import JobOutcome, run_job
 from dicpp.campaign.rows import grid_table
-from dicpp.campaign.store import is_done, load, load_waypoints
+from dicpp.campaign.store import is_done, load_waypoints
+from dicpp.campaign.store import load as load_results  # dicpp.world.load loads a map
 
 __all__ = [
     "JobConfig",
@@ -17,7 +18,7 @@ __all__ = [
     "StageCache",
     "grid_table",
     "is_done",
-    "load",
+    "load_results",
     "load_waypoints",
     "run_job",
 ]

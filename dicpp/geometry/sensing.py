@@ -42,9 +42,7 @@ from dicpp.errors import UncoverableCellError
 from dicpp.geometry import _sensing_kernels, _sensing_reference
 from dicpp.geometry.grid import voxel_grid
 from dicpp.world.environment import Environment
-from dicpp.world.validate import Unreachable
-from dicpp.world.validate import unseen_ground_cells as _unseen_at_any_fov
-from dicpp.world.validate import validate as _validate_world
+from dicpp.world.validate import Unreachable, roofed_ground_cells, validate_map
 
 __all__ = [
     "Coverage",
@@ -170,7 +168,7 @@ def unseen_ground_cells(env: Environment, alpha_deg: float) -> np.ndarray:
     """(N, 2) rows and columns of free ground cells no viewpoint of their zone sees at alpha.
 
     Only the cells that fail the check for every field of view
-    (`dicpp.world.validate.unseen_ground_cells`: the voxel straight above at level 1 is
+    (`dicpp.world.validate.roofed_ground_cells`: the voxel straight above at level 1 is
     occupied) can be unseen; each is checked with the full sensing rule at
     ``alpha_deg``, from every free viewpoint of every level in the cell's zone.
 
@@ -184,7 +182,7 @@ def unseen_ground_cells(env: Environment, alpha_deg: float) -> np.ndarray:
     ([[2, 2]], [])
     """
     check_alpha(alpha_deg)
-    suspects = _unseen_at_any_fov(env)
+    suspects = roofed_ground_cells(env)
     if not suspects.size:
         return suspects
     seen = np.zeros(env.shape, dtype=bool)
@@ -206,7 +204,7 @@ def validate_visibility(
     unreachable: Unreachable = "error",
     source: str = "",
 ) -> Environment:
-    """`dicpp.world.validate` with the visibility check made at one field of view.
+    """`dicpp.world.validate.validate_map` with the visibility check made at one field of view.
 
     The zone-type and reachability checks are the world's; instead of requiring
     every free ground cell to be visible at every field of view, it requires each to
@@ -218,7 +216,7 @@ def validate_visibility(
     alpha_deg : float
         Half apex angle of the camera, degrees, 0 < alpha < 90.
     unreachable : {"error", "obstacle"}
-        As in `dicpp.world.validate`.
+        As in `dicpp.world.validate.validate_map`.
     source : str
         Prefix for error messages (the map file).
 
@@ -246,7 +244,7 @@ def validate_visibility(
     dicpp.errors.UncoverableCellError: m.yaml: free ground cell (2, 2) cannot be seen \
 from any viewpoint of its zone with alpha = 30 deg (1 such cells)
     """
-    env = _validate_world(env, unreachable=unreachable, any_fov=False, source=source)
+    env = validate_map(env, unreachable=unreachable, any_fov=False, source=source)
     unseen = unseen_ground_cells(env, alpha_deg)
     if unseen.size:
         prefix = f"{source}: " if source else ""

@@ -3,7 +3,7 @@
 Modules, from the model up:
 
 * `environment` - `Environment`, `Division`, `Zone` (the conventions of the model);
-  `validate` - the geometric checks a map must pass;
+  `validate_map` - the geometric checks a map must pass;
 * `downsampling` - block votes over grids and label images (thesis section 5.1);
   `images` - decoding level and label PNGs; `compare` - equality and differences;
 * `npz` - exact voxel arrays; `mapfolder` - `load` (folders and ``.npz``) and `save`,
@@ -27,7 +27,7 @@ from dicpp.world.environment import Division, Environment, Zone, overhang_column
 from dicpp.world.images import read_label_image, read_level_image
 from dicpp.world.mapfolder import load, save
 from dicpp.world.npz import save_npz
-from dicpp.world.validate import unreachable_voxels, unseen_ground_cells, validate
+from dicpp.world.validate import roofed_ground_cells, unreachable_voxels, validate_map
 
 __all__ = [
     "BUILTIN_NAMES",
@@ -42,10 +42,10 @@ __all__ = [
     "overhang_columns",
     "read_label_image",
     "read_level_image",
+    "roofed_ground_cells",
     "save",
     "save_npz",
     "slab_bounds",
     "unreachable_voxels",
-    "unseen_ground_cells",
-    "validate",
+    "validate_map",
 ]

@@ -36,7 +36,7 @@ import numpy as np
 from dicpp.errors import DicppError, InputError, MapFormatError, MapTooLargeError
 from dicpp.world.downsampling import downsample_labels
 from dicpp.world.environment import Division, Environment, Zone
-from dicpp.world.validate import validate as _validate
+from dicpp.world.validate import validate_map
 
 __all__ = [
     "PLAN_BYTES_PER_VOXEL",
@@ -240,7 +240,7 @@ def assemble(
         division = None if zones is None else zones.division(downsampled)
         env = Environment(occ, heights_m, cell_m=cell_m, depot=depot, name=name, division=division)
         if validate:
-            env = _validate(env, unreachable=unreachable)
+            env = validate_map(env, unreachable=unreachable)
     except DicppError as e:
         raise prefixed(e, where) from None
     return env

@@ -93,7 +93,7 @@ from dicpp.world.description import (
 )
 from dicpp.world.environment import Division, Environment, Zone
 from dicpp.world.georef import GeoOrigin, parse_geo
-from dicpp.world.validate import validate
+from dicpp.world.validate import validate_map
 
 __all__ = [
     "Box",
@@ -272,7 +272,7 @@ def build_environment(
         )
     except DicppError as e:
         raise type(e)(f"{src}: {e}") from None
-    return validate(env, source=src) if check else env
+    return validate_map(env, source=src) if check else env
 
 
 def _check_sheds_in_type_2(desc: Description, zones: list[Zone], src: str) -> None:

@@ -34,7 +34,7 @@ All rules are deterministic; the seed only drives the grouping of buildings.
   middle of the free corridors between buildings.
 
 `check_candidate` applies the loader's own checks (`Environment` for disjoint zones
-covering the map, `dicpp.world.validate.validate` for the zone types and
+covering the map, `dicpp.world.validate.validate_map` for the zone types and
 reachability) and requires a free ground cell in every zone; generators keep only
 the candidates it accepts, each partition once (`candidate_divisions`).
 
@@ -63,7 +63,7 @@ from scipy.cluster.vq import kmeans2
 
 from dicpp.errors import MapError
 from dicpp.world.environment import Division, Environment, Zone, overhang_columns
-from dicpp.world.validate import validate
+from dicpp.world.validate import validate_map
 
 __all__ = [
     "ROOF_MARGINS",
@@ -154,7 +154,7 @@ def check_candidate(env: Environment, division: Division) -> Environment:
     """``env`` with ``division``, if the loader's checks accept it; else raise.
 
     The checks: `Environment` (disjoint zones covering the map), then
-    `dicpp.world.validate.validate` (declared types against the columns; every free
+    `dicpp.world.validate.validate_map` (declared types against the columns; every free
     voxel reachable from the depot), then a free ground cell in every zone (a zone with
     nothing to cover has no tour).
 
@@ -171,7 +171,7 @@ def check_candidate(env: Environment, division: Division) -> Environment:
     >>> check_candidate(env, make_division([half, ~half], ["w", "e"], env.occ)).division.shape
     (2, 2)
     """
-    out = validate(env.replace(division=division), unreachable="error", any_fov=False)
+    out = validate_map(env.replace(division=division), unreachable="error", any_fov=False)
     for z in division:
         if not (z.mask & out.free_ground).any():
             raise MapError(f"zones: zone {z.name!r} has no free ground cell to cover")

@@ -17,7 +17,7 @@ from scipy import ndimage
 from dicpp.errors import InputError, UncoverableCellError, UnreachableCellError, ZoneTypeError
 from dicpp.world.environment import Environment, overhang_columns
 
-__all__ = ["validate", "unreachable_voxels", "check_zone_types", "unseen_ground_cells"]
+__all__ = ["validate_map", "unreachable_voxels", "check_zone_types", "roofed_ground_cells"]
 
 Unreachable = Literal["error", "obstacle"]
 
@@ -70,24 +70,26 @@ def check_zone_types(env: Environment) -> None:
             )
 
 
-def unseen_ground_cells(env: Environment) -> np.ndarray:
-    """(N, 2) rows and columns of free ground cells that some field of view cannot see.
+def roofed_ground_cells(env: Environment) -> np.ndarray:
+    """(N, 2) rows and columns of free ground cells under an obstacle at level 1.
+
+    These are the cells some field of view cannot see.
 
     The test holds for every field of view: a cell counts as seen when the voxel
     straight above it at level 1 is free (that viewpoint sees it at any alpha, and
     any higher one straight above looks through it). For the check at one alpha,
-    see `dicpp.geometry.sensing.unseen_ground_cells`.
+    see `dicpp.geometry.sensing.unseen_ground_cells`, which checks only these.
 
     Examples
     --------
     >>> occ = np.zeros((2, 2, 3), bool); occ[1, 0, 2] = True   # a block over (0, 2)
-    >>> unseen_ground_cells(Environment(occ, [0, 2])).tolist()
+    >>> roofed_ground_cells(Environment(occ, [0, 2])).tolist()
     [[0, 2]]
     """
     return np.argwhere(env.free_ground & env.occ[1])
 
 
-def validate(
+def validate_map(
     env: Environment,
     *,
     unreachable: Unreachable = "error",
@@ -105,7 +107,7 @@ def validate(
         turn them into obstacles and go on.
     any_fov : bool
         Check that every free ground cell is visible at every field of view
-        (`unseen_ground_cells`). False leaves visibility to the caller, as
+        (`roofed_ground_cells`). False leaves visibility to the caller, as
         `dicpp.geometry.sensing.validate_visibility` does to check it at one alpha.
     source : str
         Prefix for error messages (the map file).
@@ -113,7 +115,7 @@ def validate(
     Examples
     --------
     >>> env = Environment(np.zeros((2, 3, 3), bool), [0, 2])
-    >>> validate(env) is env
+    >>> validate_map(env) is env
     True
     """
     prefix = f"{source}: " if source else ""
@@ -151,7 +153,7 @@ def _reachable(env: Environment, unreachable: Unreachable, prefix: str) -> Envir
 
 
 def _check_visible_at_any_fov(env: Environment, prefix: str) -> None:
-    unseen = unseen_ground_cells(env)
+    unseen = roofed_ground_cells(env)
     if unseen.size:
         i, j = (int(v) for v in unseen[0])
         # The check must hold for every FOV, and a narrow cone sees a cell only from

@@ -19,8 +19,7 @@ from dicpp.geometry.sensing import (
     unseen_ground_cells,
     validate_visibility,
 )
-from dicpp.world import Division, Environment
-from dicpp.world import validate as validate_world
+from dicpp.world import Division, Environment, validate_map
 from tests.maps import open_field, split_at_column
 
 KERNELS = ["numba", "python"]
@@ -231,7 +230,7 @@ def test_unseen_ground_cells_at_one_alpha():
 def test_validate_visibility_replaces_the_any_fov_check():
     env = _block_env()
     with pytest.raises(UncoverableCellError, match="lies under an obstacle at level 1"):
-        validate_world(env)
+        validate_map(env)
     assert validate_visibility(env, 70.0) is env
     with pytest.raises(UncoverableCellError) as e:
         validate_visibility(_block_env(_split_at_column_3()), 70.0, source="m.yaml")

@@ -11,7 +11,7 @@ from PIL import Image
 
 from dicpp.cli.world import main
 from dicpp.errors import MapFormatError, UnreachableCellError, ZoneTypeError
-from dicpp.world import mapfolder, validate
+from dicpp.world import mapfolder, validate_map
 from dicpp.world.buildings import (
     Box,
     Shed,
@@ -39,7 +39,7 @@ THESIS_SIZE = {"A": (60, 70), "B": (80, 70), "C": (63, 71)}  # thesis Table 5.1
 @pytest.mark.parametrize("name", BUILTIN_NAMES)
 def test_builtin_has_thesis_geometry(name):
     env = load_builtin(name)
-    assert validate(env) is env
+    assert validate_map(env) is env
     assert env.name == name
     assert env.shape == THESIS_SIZE[name]
     assert env.heights_m.tolist() == [0, 2, 4, 6, 8, 10]

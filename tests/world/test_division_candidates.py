@@ -7,7 +7,7 @@ import pytest
 import yaml
 
 from dicpp.errors import MapError, MapFormatError, ZoneTypeError
-from dicpp.world import Division, Environment, Zone, load, load_builtin, save, validate
+from dicpp.world import Division, Environment, Zone, load, load_builtin, save, validate_map
 from dicpp.world.division_candidates import (
     CandidateRule,
     axis_cuts,
@@ -41,7 +41,7 @@ def _roofed(occ: np.ndarray) -> np.ndarray:
 
 def _assert_valid(env: Environment, division: Division) -> None:
     """The loader's own checks, and the same properties computed independently."""
-    checked = validate(Environment(env.occ, env.heights_m, cell_m=env.cell_m, depot=env.depot,
+    checked = validate_map(Environment(env.occ, env.heights_m, cell_m=env.cell_m, depot=env.depot,
                                    division=division))  # fmt: skip
     assert checked.division is division
     count = sum(z.mask.astype(int) for z in division)

@@ -1,4 +1,4 @@
-"""Geometric checks of dicpp.world.validate on hand-built environments."""
+"""Geometric checks of dicpp.world.validate (`validate_map`) on hand-built environments."""
 
 from __future__ import annotations
 
@@ -13,9 +13,9 @@ from dicpp.world import (
     Environment,
     Zone,
     environment_equal,
+    roofed_ground_cells,
     unreachable_voxels,
-    unseen_ground_cells,
-    validate,
+    validate_map,
 )
 from tests.maps import open_field, split_at_column
 
@@ -77,7 +77,7 @@ def closed_yard(open_top: bool):
 def test_closed_yard_error_names_cell_and_count():
     env = Environment(closed_yard(open_top=False), [0, 2, 4, 6], depot=(6, 6))
     with pytest.raises(UnreachableCellError) as e:
-        validate(env, source="maps/x/map.yaml")
+        validate_map(env, source="maps/x/map.yaml")
     msg = str(e.value)
     assert msg.startswith("maps/x/map.yaml: 36 free voxels cannot be reached from the depot (6, 6)")
     assert "e.g. level 0 row 2 col 2" in msg and "\n" not in msg
@@ -86,7 +86,7 @@ def test_closed_yard_error_names_cell_and_count():
 def test_closed_yard_as_obstacles():
     occ = closed_yard(open_top=False)
     env = Environment(occ, [0, 2, 4, 6])
-    out = validate(env, unreachable="obstacle")
+    out = validate_map(env, unreachable="obstacle")
     expected = occ.copy()
     expected[:, 2:5, 2:5] = True
     assert np.array_equal(out.occ, expected)
@@ -97,7 +97,7 @@ def test_closed_yard_as_obstacles():
 def test_yard_open_to_sky_is_reachable():
     env = Environment(closed_yard(open_top=True), [0, 2, 4, 6])
     assert not unreachable_voxels(env).any()
-    assert validate(env) is env
+    assert validate_map(env) is env
 
 
 def test_room_under_roof_unreachable():
@@ -108,7 +108,7 @@ def test_room_under_roof_unreachable():
     env = Environment(occ, [0, 2, 4])
     assert np.argwhere(unreachable_voxels(env)).tolist() == [[0, 2, 2], [1, 2, 2]]
     with pytest.raises(UnreachableCellError, match="^2 free voxels"):
-        validate(env)
+        validate_map(env)
 
 
 def test_filled_room_can_contradict_zone_type():
@@ -119,16 +119,16 @@ def test_filled_room_can_contradict_zone_type():
     div = halves((5, 6), 1, 2, 3)
     env = Environment(occ, [0, 2, 4], division=div)
     with pytest.raises(UnreachableCellError):
-        validate(env)
+        validate_map(env)
     with pytest.raises(ZoneTypeError) as e:
-        validate(env, unreachable="obstacle", source="m.yaml")
+        validate_map(env, unreachable="obstacle", source="m.yaml")
     assert str(e.value).startswith("m.yaml: zones: zone 'right' is declared type 2 (sheds)")
 
 
 def test_bad_unreachable_argument():
     env = open_field(2, 2, 2)
     with pytest.raises(ValueError, match="unreachable"):
-        validate(env, unreachable="drop")
+        validate_map(env, unreachable="drop")
 
 
 # ----------------------------------------------------------------------------- zone types
@@ -144,13 +144,13 @@ def sheds():
 
 def test_correct_types_pass():
     env = Environment(sheds(), [0, 2, 4], division=halves((5, 6), 1, 2, 3))
-    assert validate(env) is env
+    assert validate_map(env) is env
 
 
 def test_type_1_contradicted():
     env = Environment(sheds(), [0, 2, 4], division=halves((5, 6), 1, 1, 3))
     with pytest.raises(ZoneTypeError) as e:
-        validate(env)
+        validate_map(env)
     msg = str(e.value)
     # overhang columns of the roof: rows 1..3, cols 4..5, minus the support (2, 5)
     assert msg.startswith("zones: zone 'right' is declared type 1 (open field) but column (1, 4)")
@@ -163,19 +163,19 @@ def test_type_1_contradicted_names_lowest_overhang():
     occ[1, 0, 1] = True  # levels 1 and 3 blocked over free 0 and 2: report level 1
     env = Environment(occ, [0, 2, 4, 6], division=Division((Zone("z", 1, np.ones((2, 2))),)))
     with pytest.raises(ZoneTypeError, match=r"column \(0, 1\) has an obstacle at level 1 over"):
-        validate(env)
+        validate_map(env)
 
 
 def test_type_2_without_roof():
     env = Environment(sheds(), [0, 2, 4], division=halves((5, 6), 2, 2, 3))
     with pytest.raises(ZoneTypeError) as e:
-        validate(env)
+        validate_map(env)
     assert str(e.value).startswith("zones: zone 'left' is declared type 2 (sheds) but no column")
 
 
 def test_undivided_map_needs_no_types():
     env = Environment(sheds(), [0, 2, 4])
-    assert validate(env) is env
+    assert validate_map(env) is env
     assert env.whole_zone().type == 2
 
 
@@ -185,9 +185,9 @@ def test_ground_under_level_1_obstacle_is_uncoverable():
     occ[1, 1, 2] = occ[1, 3, 4] = True  # floating blocks at level 1 over free ground
     occ[2, 0, 0] = True  # a roof at level 2 does not hide the ground from level 1
     env = Environment(occ, [0, 2, 4])
-    assert unseen_ground_cells(env).tolist() == [[1, 2], [3, 4]]
+    assert roofed_ground_cells(env).tolist() == [[1, 2], [3, 4]]
     with pytest.raises(UncoverableCellError) as e:
-        validate(env, source="f.yaml")
+        validate_map(env, source="f.yaml")
     msg = str(e.value)
     assert msg.startswith("f.yaml: free ground cell (1, 2) lies under an obstacle at level 1")
     assert "(2 such cells)" in msg and "\n" not in msg
@@ -199,12 +199,12 @@ def test_visibility_can_be_left_to_the_caller():
     occ[1, 1, 2] = True
     env = Environment(occ, [0, 2, 4])
     with pytest.raises(UncoverableCellError):
-        validate(env)
-    assert validate(env, any_fov=False) is env
+        validate_map(env)
+    assert validate_map(env, any_fov=False) is env
 
 
 def test_buildings_hide_nothing():
     occ = np.zeros((3, 4, 5), bool)
     occ[:2, 1:3, 1:3] = True  # obstacles on the ground are not cells to cover
     env = Environment(occ, [0, 2, 4])
-    assert unseen_ground_cells(env).shape == (0, 2)
+    assert roofed_ground_cells(env).shape == (0, 2)

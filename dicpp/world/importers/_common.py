@@ -36,7 +36,7 @@ import numpy as np
 
 from dicpp.errors import DepotError, InputError, MapError, MissingDependencyError
 from dicpp.world.environment import Division, Environment, Zone, overhang_columns, slab_bounds
-from dicpp.world.validate import validate
+from dicpp.world.validate import validate_map
 
 __all__ = [
     "THESIS_HEIGHTS_M",
@@ -277,6 +277,6 @@ def finish(
     try:
         env = Environment(occ, heights_m, cell_m=cell_m, depot=choose_depot(occ, depot),
                           name=name, division=divide(occ, split), geo=geo)
-        return validate(env, unreachable=unreachable)
+        return validate_map(env, unreachable=unreachable)
     except DicppError as e:
         raise prefixed(e, source) from None
