@@ -183,15 +183,17 @@ def gurobi_used(tsp_method: TspMethod | str, agp: AgpMethod | str = AgpMethod.gr
     return solvers and gurobi_available()
 
 
-#: What the cached stages run: the layers below the campaign, as whole folders, the
-#: top-level modules they share, and this module (the contexts it makes and the entries' keys
-#: are part of what an entry holds). Not dicpp/io or dicpp/report: they never change a plan.
+#: What the cached stages run: the layers below the campaign, as whole folders (the
+#: solvers' lifecycle in _solvers/ included), the top-level modules they share, and this
+#: module (the contexts it makes and the entries' keys are part of what an entry holds).
+#: Not dicpp/io or dicpp/report: they never change a plan.
 PLANNING_SOURCES = (
     "*.py",
     "world/**/*.py",
     "geometry/**/*.py",
     "planning/**/*.py",
     "tsp/**/*.py",
+    "_solvers/**/*.py",
     "campaign/cache.py",
 )
 

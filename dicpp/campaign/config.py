@@ -20,6 +20,10 @@ equal their plain strings).
 One job is one (environment, field of view, method) configuration over its height
 pairs, or over the one pair that ``heights.single`` / ``heights.two`` select.
 
+(The module passes 500 lines: it is the one place every option is defined, each with
+its default, its checks and its naming metadata; split, an option would again live in
+several files.)
+
 Examples
 --------
 >>> cfg = JobConfig(env=EnvConfig(name="B"), fov=FovConfig(alpha_deg=85.0),
