@@ -39,6 +39,40 @@ def files(planned, tmp_path_factory):
     return out
 
 
+#: The ceiling of the block map's fence, by hand: levels at 0, 2, 4, 6 m, so the top
+#: level's slab runs from 5 m (midway to 4 m) to 7 m (as far above 6 m as 5 m is below).
+CEILING_M = 7.0
+
+
+def shoelace(x, y) -> float:
+    """Twice the signed area of a closed ring (positive: counter-clockwise)."""
+    return float(np.sum(x[:-1] * y[1:] - x[1:] * y[:-1]))
+
+
+def expected_corners(env) -> list[tuple[float, float]]:
+    """(lat, lon) of the map's outer corners, top-left, top-right, bottom-right, bottom-left.
+
+    Computed apart from `dicpp.world.georef`'s topocentric conversion: each corner is a
+    geodesic (pyproj.Geod) from the origin, at the bearing and distance its map metres
+    have in the tangent plane. Columns point along the bearing yaw + 90 deg, rows along
+    yaw + 180 deg (map.yaml's convention); over 28 m the geodesic and the tangent plane
+    part by far under a millimetre.
+    """
+    rows, cols = env.shape
+    w, h = cols * env.cell_m, rows * env.cell_m
+    geod = Geod(ellps="WGS84")
+    out = []
+    for x, y in ((0.0, 0.0), (w, 0.0), (w, h), (0.0, h)):
+        if x == y == 0.0:
+            out.append((ORIGIN.lat, ORIGIN.lon))
+            continue
+        # x along bearing yaw+90, y along yaw+180: the bearing of (x, y) is yaw+90+atan2(y, x)
+        az = ORIGIN.yaw_deg + 90.0 + math.degrees(math.atan2(y, x))
+        lon, lat, _ = geod.fwd(ORIGIN.lon, ORIGIN.lat, az, math.hypot(x, y))
+        out.append((lat, lon))
+    return out
+
+
 def tour_vertices(tour):
     """The tour's vertices between its two depot visits: what the waypoints are."""
     return tour.polyline[1:-1]
@@ -115,6 +149,51 @@ def test_plan_has_qgcs_documented_fields(planned, files):
     assert plan["dicpp"]["flight_s"] == pytest.approx(m.flight.seconds, abs=1e-3)
 
 
+def test_plan_has_qgcs_geofence_and_rally_point(planned, files):
+    # the sections as QGC's GeoFenceController / QGCFencePolygon / RallyPointController
+    # load them: the keys each requires and no other, the versions each accepts
+    env, tour, m = planned
+    plan = json.loads(files["plan"].read_text())
+    fence = plan["geoFence"]
+    assert set(fence) == {"version", "circles", "polygons"} and fence["version"] == 2
+    assert fence["circles"] == []
+    (poly,) = fence["polygons"]
+    assert set(poly) == {"version", "inclusion", "polygon"}
+    assert poly["version"] == 1 and poly["inclusion"] is True
+    corners = poly["polygon"]
+    assert len(corners) == 4 and all(len(c) == 2 for c in corners)  # not closed, no altitude
+    geod = Geod(ellps="WGS84")
+    for (lat, lon), (wlat, wlon) in zip(corners, expected_corners(env), strict=True):
+        assert geod.inv(lon, lat, wlon, wlat)[2] < 1e-3  # metres
+    # clockwise seen from above, as QGC draws its own inclusion polygons
+    ring = np.array([[lon, lat] for lat, lon in corners + corners[:1]])
+    assert shoelace(ring[:, 0], ring[:, 1]) < 0
+    rally = plan["rallyPoints"]
+    assert set(rally) == {"version", "points"} and rally["version"] == 2
+    (point,) = rally["points"]
+    lat0, lon0, _ = plan["mission"]["plannedHomePosition"]
+    assert point[:2] == pytest.approx([lat0, lon0], abs=1e-12)
+    assert point[2] == env.heights_m[tour.polyline[1][0]]  # the checked takeoff altitude
+    summary = plan["dicpp"]["fence"]
+    assert summary["max_alt_m"] == CEILING_M
+    assert summary["max_alt_amsl"] == pytest.approx(ORIGIN.alt_amsl + CEILING_M)
+    assert summary["max_alt_parameters"] == {"PX4": {"GF_MAX_VER_DIST": CEILING_M},
+                                             "ArduPilot": {"FENCE_ALT_MAX": CEILING_M}}
+
+
+def test_the_flown_path_stays_inside_the_fence(planned):
+    # every vertex of the flown path, in map metres, inside the corners and below the
+    # ceiling; the tallest obstacle (5 m, the top of level 2's slab) is below it too
+    env, _, m = planned
+    x, y, _ = from_geodetic(ORIGIN, m.fence.lat, m.fence.lon, np.full(4, ORIGIN.alt_amsl))
+    rows, cols = env.shape
+    np.testing.assert_allclose(x, [0, cols * env.cell_m, cols * env.cell_m, 0], atol=1e-6)
+    np.testing.assert_allclose(y, [0, 0, rows * env.cell_m, rows * env.cell_m], atol=1e-6)
+    px, py, pz = m.path.xyz_m.T
+    assert (px > 0).all() and (px < x[1]).all() and (py > 0).all() and (py < y[2]).all()
+    assert pz.max() < m.fence.max_alt_m == CEILING_M and 5.0 < m.fence.max_alt_m
+
+
 def test_kml_parses_strictly(planned, files):
     etree = pytest.importorskip("lxml.etree")
     env, tour, m = planned
@@ -129,7 +208,7 @@ def test_kml_parses_strictly(planned, files):
     np.testing.assert_allclose(rel, m.path.xyz_m[:, 2])
     assert local_length(ORIGIN, lat, lon, ORIGIN.alt_amsl + rel) == pytest.approx(
         m.flight.length_m, abs=0.01)
-    polys = root.findall(".//k:Polygon", ns)
+    polys = root.findall(".//k:MultiGeometry/k:Polygon", ns)  # the footprints
     assert len(polys) == tour.n_points
     geod = Geod(ellps="WGS84")
     points = root.findall(".//k:MultiGeometry/k:Point", ns)
@@ -142,6 +221,18 @@ def test_kml_parses_strictly(planned, files):
     data = {d.get("name"): d.findtext("k:value", namespaces=ns)
             for d in root.findall(".//k:Data", ns)}  # fmt: skip
     assert data["takeoff_free"] == "true" and float(data["flight_s"]) > 0
+    # the fence: one extruded polygon at the ceiling, closed, counter-clockwise
+    (fence,) = [p for p in root.findall("k:Document/k:Placemark/k:Polygon", ns)]
+    assert fence.findtext("k:extrude", namespaces=ns) == "1"
+    assert fence.findtext("k:altitudeMode", namespaces=ns) == "relativeToGround"
+    ring = np.array([list(map(float, c.split(","))) for c in
+                     fence.findtext(".//k:coordinates", namespaces=ns).split()])  # fmt: skip
+    assert len(ring) == 5 and (ring[0] == ring[-1]).all()
+    np.testing.assert_allclose(ring[:, 2], CEILING_M)
+    assert shoelace(ring[:, 0], ring[:, 1]) > 0
+    # the plan's clockwise corners, reversed: bottom-left, bottom-right, top-right, top-left
+    for (lon, lat), (wlat, wlon) in zip(ring[:4, :2], expected_corners(env)[::-1], strict=True):
+        assert geod.inv(lon, lat, wlon, wlat)[2] < 1e-3  # metres
 
 
 def test_geojson_has_the_same_content(planned, files):
@@ -150,6 +241,11 @@ def test_geojson_has_the_same_content(planned, files):
     assert fc["type"] == "FeatureCollection"
     kinds = [f["properties"]["kind"] for f in fc["features"]]
     assert kinds.count("tour") == 1 and kinds.count("home") == 1
+    assert kinds.count("fence") == 1 and kinds.count("rally") == 1
+    fence_f = fc["features"][kinds.index("fence")]
+    assert fence_f["properties"]["max_alt_m"] == CEILING_M
+    ring = fence_f["geometry"]["coordinates"][0]
+    assert len(ring) == 5 and {p[2] for p in ring} == {ORIGIN.alt_amsl + CEILING_M}
     assert kinds.count("cover") == kinds.count("footprint") == tour.n_points
     tour_f = fc["features"][kinds.index("tour")]
     coords = tour_f["geometry"]["coordinates"]
@@ -164,7 +260,7 @@ def test_geojson_has_the_same_content(planned, files):
             assert (ring[0] == ring[-1]).all()
             # RFC 7946: exterior rings counter-clockwise (positive shoelace area)
             x, y = ring[:, 0], ring[:, 1]
-            assert np.sum(x[:-1] * y[1:] - x[1:] * y[:-1]) > 0
+            assert shoelace(x, y) > 0
 
 
 def test_blocked_takeoff_is_said_in_the_files(tmp_path, caplog):
@@ -235,6 +331,18 @@ def test_plan_loads_through_mavsdks_qgc_importer(files):
         if it["command"] == CMD_WAYPOINT:  # MAVLink INT frames: degrees x 1e7
             assert i.x == round(it["params"][4] * 1e7) and i.y == round(it["params"][5] * 1e7)
             assert i.z == pytest.approx(it["params"][6])
+    # the fence as MAVSDK uploads it: one MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION
+    # (5001) per corner, param 1 the vertex count; the rally point as
+    # MAV_CMD_NAV_RALLY_POINT (5100) in frame 3 (altitude relative to home)
+    plan = json.loads(files["plan"].read_text())
+    corners = plan["geoFence"]["polygons"][0]["polygon"]
+    fence = imported.geofence_items
+    assert [(i.command, i.param1) for i in fence] == [(5001, 4.0)] * 4
+    assert [(i.x, i.y) for i in fence] == [(round(a * 1e7), round(b * 1e7)) for a, b in corners]
+    (rally,) = imported.rally_items
+    lat, lon, alt = plan["rallyPoints"]["points"][0]
+    assert (rally.command, rally.frame) == (5100, 3)
+    assert (rally.x, rally.y, rally.z) == (round(lat * 1e7), round(lon * 1e7), pytest.approx(alt))
 
 
 def test_kml_validates_against_the_ogc_kml_22_schema(files):

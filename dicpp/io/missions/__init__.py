@@ -6,15 +6,18 @@
 check (the takeoff column above the depot must be free up to the first altitude,
 and likewise the other extra legs; a blocked one becomes a warning in the files'
 metadata, a log line on ``dicpp.io.missions`` and ``Mission.takeoff_free`` False),
-its flight-time estimate, and WGS84 coordinates of every vertex. The writers:
+its flight-time estimate, WGS84 coordinates of every vertex and its `Fence` (the
+map's extent as an inclusion polygon, a ceiling at the top of the map's airspace, a
+rally point above the depot). The writers:
 
 =========  ==========  ================================================================
 format     suffix      content
 =========  ==========  ================================================================
-plan       .plan       QGroundControl JSON plan, mission version 2 (`_mavlink`)
+plan       .plan       QGroundControl JSON plan, mission version 2, with the geofence
+                       and rally point (`_mavlink`)
 wpl        .waypoints  ``QGC WPL 110`` text, the same items (`_mavlink`)
 kml        .kml        Google Earth: the tour as a 3D line, covering points and their
-                       ground footprints (`_gis`)
+                       ground footprints, the geofence and rally point (`_gis`)
 kmz        .kmz        the same KML zipped as ``doc.kml`` (`_gis`)
 geojson    .geojson    QGIS: the same content as RFC 7946 features (`_gis`)
 =========  ==========  ================================================================
@@ -52,10 +55,11 @@ from dicpp.io.missions._gis import (
     write_kmz,
 )
 from dicpp.io.missions._mavlink import mission_items, plan_dict, wpl_text, write_plan, write_wpl
-from dicpp.io.missions._mission import NO_GEO_HINT, Mission, build_mission
+from dicpp.io.missions._mission import NO_GEO_HINT, Fence, Mission, build_mission
 
 __all__ = [
     "FORMATS",
+    "Fence",
     "NO_GEO_HINT",
     "Mission",
     "build_mission",

@@ -12,9 +12,12 @@ Both files hold:
 * every footprint as a ground polygon: the geodesic circle of radius r about the
   point's ground position (64 vertices, pyproj.Geod), which is what the camera cone
   meets on flat ground;
+* the geofence (`dicpp.io.missions._mission.Fence`): the map's extent as a polygon
+  at the ceiling's altitude (KML: extruded to the ground, so Google Earth draws its
+  walls), its ring closed and counter-clockwise, and the rally point above the depot;
 * the mission's summary (flight time, distances, the takeoff check and its warnings,
-  the origin): KML ``ExtendedData`` of the document, GeoJSON ``properties`` of the
-  tour feature.
+  the origin, the fence): KML ``ExtendedData`` of the document, GeoJSON
+  ``properties`` of the tour feature.
 
 GeoJSON is RFC 7946: [longitude, latitude(, altitude)] positions, exterior rings
 counter-clockwise. (RFC 7946 means ellipsoidal heights; dicpp writes heights above
@@ -55,6 +58,16 @@ def footprint_ring(lat: float, lon: float, radius_m: float) -> list[tuple[float,
     lons, lats, _ = _GEOD.fwd(np.full_like(az, lon), np.full_like(az, lat), az,
                               np.full_like(az, radius_m))  # fmt: skip
     ring = [(float(a), float(b)) for a, b in zip(lons, lats, strict=True)]
+    return ring + ring[:1]
+
+
+def _fence_ring(m: Mission) -> list[tuple[float, float]]:
+    """(lon, lat) of the fence's corners as a closed counter-clockwise ring.
+
+    The fence lists them clockwise (top-left, top-right, bottom-right, bottom-left):
+    reversed, they run counter-clockwise, as RFC 7946 wants an exterior ring.
+    """
+    ring = [(float(a), float(b)) for a, b in zip(m.fence.lon, m.fence.lat, strict=True)][::-1]
     return ring + ring[:1]
 
 
@@ -114,6 +127,27 @@ def _kml_cover(folder, m: Mission, order: int, n: int) -> None:
     _el(ring, "coordinates", " ".join(f"{a!r},{b!r},0" for a, b in footprint_ring(lat, lon, r)))
 
 
+def _kml_fence(doc, m: Mission) -> None:
+    f = m.fence
+    pm = _el(doc, "Placemark")
+    _el(pm, "name", f"geofence: map extent, ceiling {f.max_alt_m:g} m")
+    _el(pm, "description", "inclusion polygon of the map's extent up to the top of its "
+                           f"airspace, {f.max_alt_m:g} m above home ({f.max_alt_amsl:g} m AMSL)")
+    _el(pm, "styleUrl", "#fence")
+    poly = _el(pm, "Polygon")
+    _el(poly, "extrude", "1")
+    _el(poly, "altitudeMode", "relativeToGround")
+    ring = _el(_el(poly, "outerBoundaryIs"), "LinearRing")
+    _el(ring, "coordinates", " ".join(f"{a!r},{b!r},{f.max_alt_m!r}" for a, b in _fence_ring(m)))
+    rally = _el(doc, "Placemark")
+    _el(rally, "name", "rally point")
+    lat, lon, alt = f.rally
+    _el(rally, "description", f"rally (safe) point {alt:g} m above the depot")
+    pt = _el(rally, "Point")
+    _el(pt, "altitudeMode", "relativeToGround")
+    _el(pt, "coordinates", f"{lon!r},{lat!r},{alt!r}")
+
+
 def kml_bytes(m: Mission) -> bytes:
     """The KML document of ``m`` (module docstring), UTF-8."""
     root = etree.Element(f"{{{KML_NS}}}kml", nsmap={None: KML_NS})
@@ -124,6 +158,7 @@ def kml_bytes(m: Mission) -> bytes:
     # the document's own features (strict readers refuse another order)
     _kml_style(doc, "tour", "ff0000ff", "3")
     _kml_style(doc, "footprint", "ff00aaff", "1", poly="3300aaff")
+    _kml_style(doc, "fence", "ff0000ff", "2", poly="1a0000ff")
     data = _el(doc, "ExtendedData")
     for key, value in m.summary().items():
         _el(_el(data, "Data", name=key), "value", _summary_text(value))
@@ -132,6 +167,7 @@ def kml_bytes(m: Mission) -> bytes:
     _el(home, "name", "home (depot)")
     pt = _el(home, "Point")
     _el(pt, "coordinates", f"{float(m.lon[0])!r},{float(m.lat[0])!r},0")
+    _kml_fence(doc, m)
     folder = _el(doc, "Folder")
     _el(folder, "name", f"covering points ({m.flight.n_photos}) and footprints")
     for order, n in _cover_points(m):
@@ -181,6 +217,17 @@ def geojson_dict(m: Mission) -> dict:
     home = [float(m.lon[0]), float(m.lat[0]), float(m.alt_amsl[0])]
     features.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": home},
                      "properties": {"kind": "home", "rel_alt_m": 0.0}})  # fmt: skip
+    f = m.fence
+    top = f.max_alt_amsl
+    fence_props = {"kind": "fence", "inclusion": True, "max_alt_m": f.max_alt_m,
+                   "max_alt_amsl": top}  # fmt: skip
+    ring = [[lo, la, top] for lo, la in _fence_ring(m)]
+    features.append({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [ring]},
+                     "properties": fence_props})  # fmt: skip
+    lat, lon, alt = f.rally
+    features.append({"type": "Feature",
+                     "geometry": {"type": "Point", "coordinates": [lon, lat, m.geo.alt_amsl + alt]},
+                     "properties": {"kind": "rally", "rel_alt_m": alt}})  # fmt: skip
     for order, n in _cover_points(m):
         lat, lon, r = float(m.lat[n]), float(m.lon[n]), float(m.footprint_m[n])
         props = {"order": order, "level": int(m.path.voxels[n, 0]),

@@ -25,15 +25,25 @@ Format"): ``fileType: "Plan"``, file version 1, mission version 2 with
 (relative), ``plannedHomePosition`` [lat, lon, alt AMSL] of the depot, and
 ``SimpleItem`` items with ``autoContinue``, ``command``, ``doJumpId``, ``frame``,
 ``params`` (7 numbers, NaN written as null as QGC does) and, on positioned items,
-``Altitude``/``AltitudeMode``/``AMSLAltAboveTerrain``; an empty ``geoFence`` and
-``rallyPoints``. A ``dicpp`` member holds the mission's summary (flight time,
-checks, warnings, origin, the role of every waypoint), which QGC ignores.
+``Altitude``/``AltitudeMode``/``AMSLAltAboveTerrain``. The mission's `Fence`
+(`dicpp.io.missions._mission`) fills the two optional sections as QGC writes them
+(its ``GeoFenceController``, ``QGCFencePolygon`` and ``RallyPointController``):
+``geoFence`` version 2 with ``circles`` empty and ``polygons`` holding one
+``{"version": 1, "inclusion": true, "polygon": [[lat, lon], ...]}`` (the map's four
+corners, clockwise, not closed), no ``breachReturn``; ``rallyPoints`` version 2 with
+one point ``[lat, lon, alt]`` above the depot, the altitude relative to home (QGC
+and MAVSDK send rally points in frame 3). The plan format has no place for a
+ceiling: the ``dicpp`` member's ``fence`` gives it, with the parameters that set it
+(PX4 ``GF_MAX_VER_DIST``, ArduPilot ``FENCE_ALT_MAX``). That member holds the
+mission's summary (flight time, checks, warnings, origin, fence, the role of every
+waypoint), which QGC ignores.
 
 ``QGC WPL 110`` (mavlink.io, "File Formats") is tab-separated text: line 0 is the home
 position (frame 0, absolute altitude), then one line per item: index, current,
 frame, command, param 1..4, latitude, longitude, altitude, autocontinue. It has no
 place for a comment, so a blocked takeoff is said only by the writer's return value
-and log line.
+and log line, nor for a geofence or rally points (mavlink.io says so): use the
+``.plan`` for those.
 """
 
 from __future__ import annotations
@@ -129,6 +139,8 @@ def plan_dict(m: Mission) -> dict:
     speed = m.options.speed_m_s
     home = [float(m.lat[0]), float(m.lon[0]), float(m.alt_amsl[0])]
     summary = m.summary() | {"item_roles": [it["role"] for it in mission_items(m)]}
+    corners = [[float(a), float(b)] for a, b in zip(m.fence.lat, m.fence.lon, strict=True)]
+    fence_polygon = {"inclusion": True, "polygon": corners, "version": 1}
     return {
         "fileType": "Plan",
         "version": 1,
@@ -143,8 +155,8 @@ def plan_dict(m: Mission) -> dict:
             "plannedHomePosition": home,
             "items": items,
         },
-        "geoFence": {"circles": [], "polygons": [], "version": 2},
-        "rallyPoints": {"points": [], "version": 2},
+        "geoFence": {"circles": [], "polygons": [fence_polygon], "version": 2},
+        "rallyPoints": {"points": [list(m.fence.rally)], "version": 2},
         "dicpp": summary,
     }
 

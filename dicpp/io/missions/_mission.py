@@ -6,6 +6,21 @@ it into the flown path of `dicpp.planning.flight` (vertical takeoff above the de
 the tour's vertices, return above the depot), checks the extra legs, estimates the
 flight time, and converts every vertex to latitude, longitude and altitude with the
 map's geodetic origin (`dicpp.world.georef`).
+
+It also draws the mission's `Fence`, what a ground station expects with a mission:
+
+* an inclusion polygon, the map's extent: its four outer ground corners (x = 0 or
+  columns x cell_m, y = 0 or rows x cell_m, the frame of `dicpp.world.georef`) in
+  WGS84, listed top-left, top-right, bottom-right, bottom-left (clockwise seen from
+  above). Every vertex of the flown path is a cell centre, so it lies at least half
+  a cell inside;
+* a ceiling, the top of the map's modelled airspace: the upper bound of the top
+  flight level's voxel slab (`dicpp.world.environment.slab_bounds`), half a level
+  spacing above the top flight level and at or above every obstacle the map holds
+  (an obstacle's voxels end there at most). It is a height above the depot's
+  ground, which is the map's ground (the origin's ``alt_amsl``);
+* one rally (safe) point, above the depot at the mission's first altitude, the
+  column the takeoff check clears.
 """
 
 from __future__ import annotations
@@ -21,10 +36,10 @@ from dicpp._validators import check_alpha
 from dicpp.errors import InputError
 from dicpp.planning.flight import FlightOptions, FlightTime, FlownPath, Role, flight_time
 from dicpp.planning.flight import flown_path as _flown_path
-from dicpp.world.environment import Environment
+from dicpp.world.environment import Environment, slab_bounds
 from dicpp.world.georef import GeoOrigin, to_geodetic
 
-__all__ = ["NO_GEO_HINT", "Mission", "build_mission"]
+__all__ = ["NO_GEO_HINT", "Fence", "Mission", "build_mission", "map_fence"]
 
 logger = logging.getLogger("dicpp.io.missions")
 
@@ -33,6 +48,71 @@ NO_GEO_HINT = (
     "add `geo: {lat: ..., lon: ..., alt_amsl: ..., yaw_deg: ...}` (the top-left map "
     "corner) to its map.yaml, or give env.geo.lat=... env.geo.lon=..."
 )
+
+
+@dataclass(frozen=True, eq=False)
+class Fence:
+    """The geofence and rally point of a mission (module docstring).
+
+    Attributes
+    ----------
+    lat, lon : ndarray of float64, shape (4,)
+        The map's outer ground corners in WGS84 degrees: top-left, top-right,
+        bottom-right, bottom-left (clockwise seen from above; the ring is not closed).
+    max_alt_m : float
+        The ceiling, metres above the depot's ground (home).
+    max_alt_amsl : float
+        The same ceiling above mean sea level.
+    rally : tuple of float
+        (lat, lon, metres above home) of the rally point above the depot.
+    """
+
+    lat: np.ndarray
+    lon: np.ndarray
+    max_alt_m: float
+    max_alt_amsl: float
+    rally: tuple[float, float, float]
+
+    def summary(self) -> dict:
+        """The fence as the files' headers record it, with the autopilots' own parameters.
+
+        QGroundControl's plan has no field for a ceiling: PX4 takes it as
+        ``GF_MAX_VER_DIST`` and ArduPilot as ``FENCE_ALT_MAX``, both metres above home.
+        """
+        return {
+            "inclusion_polygon": "map extent",
+            "corners_lat_lon": [[float(a), float(b)] for a, b in zip(self.lat, self.lon,
+                                                                     strict=True)],
+            "max_alt_m": round(self.max_alt_m, 6),
+            "max_alt_amsl": round(self.max_alt_amsl, 6),
+            "max_alt_parameters": {"PX4": {"GF_MAX_VER_DIST": round(self.max_alt_m, 6)},
+                                   "ArduPilot": {"FENCE_ALT_MAX": round(self.max_alt_m, 6)}},
+            "rally_point": list(self.rally),
+        }  # fmt: skip
+
+
+def map_fence(env: Environment, geo: GeoOrigin, rally: tuple[float, float, float]) -> Fence:
+    """The `Fence` of ``env`` placed by ``geo``, with ``rally`` (lat, lon, metres above home).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> env = Environment(np.zeros((3, 2, 3), bool), [0, 2, 4], cell_m=2.0)
+    >>> f = map_fence(env, GeoOrigin(45.5, 9.25, 120.0), (45.5, 9.25, 2.0))
+    >>> f.max_alt_m, f.max_alt_amsl        # the top level's slab: 4 m + (4 - 3) m
+    (5.0, 125.0)
+    >>> round(float(f.lat[0]), 9), round(float(f.lon[0]), 9)    # top-left: the origin
+    (45.5, 9.25)
+    >>> bool(f.lon[1] > 9.25 and f.lat[2] < 45.5)                # then east, then south
+    True
+    """
+    rows, cols = env.shape
+    w, h = cols * env.cell_m, rows * env.cell_m
+    lat, lon, _ = to_geodetic(geo, [0.0, w, w, 0.0], [0.0, 0.0, h, h], [0.0] * 4)
+    ceiling = float(slab_bounds(env.heights_m)[1][-1])
+    return Fence(lat=lat, lon=lon, max_alt_m=ceiling, max_alt_amsl=geo.alt_amsl + ceiling,
+                 rally=tuple(float(v) for v in rally))  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,6 +136,8 @@ class Mission:
     alpha_deg : float
     flight : FlightTime
     options : FlightOptions
+    fence : Fence
+        The map's extent and ceiling, and the rally point above the depot.
     metadata : dict
         Extra facts for the files' headers (row key, cost, ...), JSON-able.
     """
@@ -72,6 +154,7 @@ class Mission:
     alpha_deg: float
     flight: FlightTime
     options: FlightOptions
+    fence: Fence
     metadata: dict = field(default_factory=dict)
 
     @property
@@ -112,6 +195,7 @@ class Mission:
             "takeoff_free": self.takeoff_free,
             "flyable": self.path.flyable,
             "warnings": list(self.warnings),
+            "fence": self.fence.summary(),
             **self.metadata,
         }
 
@@ -179,7 +263,7 @@ def build_mission(
         name=name or env.name, env_name=env.name, geo=geo, path=fp,
         lat=lat, lon=lon, alt_amsl=alt, rel_alt=fp.xyz_m[:, 2].copy(), footprint_m=radius,
         alpha_deg=alpha, flight=flight_time(fp.xyz_m, cover, opts), options=opts,
-        metadata=dict(metadata or {}),
+        fence=map_fence(env, geo, (lat[0], lon[0], fp.xyz_m[1, 2])), metadata=dict(metadata or {}),
     )  # fmt: skip
     for w in mission.warnings:
         logger.warning("%s: %s", mission.name, w)
