@@ -304,7 +304,8 @@ class JobConfig:
     ``paths.cache_dir``);
     ``paths`` are the run's folders (`PathsConfig`); ``flight`` the flight-time
     estimate's speeds (`FlightConfig`); ``export`` the mission formats the best tour
-    of the job is written in (`dicpp.io.missions.FORMATS`: plan, wpl, kml, kmz, geojson).
+    of the job is written in (`dicpp.io.missions.FORMATS`; not hashed: a finished job
+    asked for other formats writes its stored tour in them, planning nothing).
     """
 
     env: EnvConfig = field(default_factory=EnvConfig)
@@ -323,7 +324,7 @@ class JobConfig:
     cache_dir: str | None = option(None, hash=False)
     paths: PathsConfig = option(factory=PathsConfig, hash=False)
     flight: FlightConfig = option(factory=FlightConfig, hash_omit_default=True)
-    export: list[str] = option(factory=list, hash_omit_default=True)
+    export: list[str] = option(factory=list, hash=False)  # which files, not what is planned
 
     @property
     def job_name(self) -> str:
@@ -531,9 +532,10 @@ def config_hash(cfg: JobConfig) -> str:
     """16 hex digits of SHA-256 over the configuration, without the `UNHASHED` fields.
 
     ``force``, ``cache_dir`` and ``paths`` change how or where a job runs, not what it
-    computes. The options marked ``hash_omit_default`` (`option`) are left out while
-    they equal their defaults: the hashes of results stored before those options
-    existed stay as they were (tests/campaign/test_config_compat.py holds them).
+    computes, ``export`` only which files its stored tours become. The options marked
+    ``hash_omit_default`` (`option`) are left out while they equal their defaults: the
+    hashes of results stored before those options existed stay as they were
+    (tests/campaign/test_config_compat.py holds them).
     """
     text = json.dumps(_hashed(cfg), sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]

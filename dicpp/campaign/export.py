@@ -5,13 +5,17 @@ A row is picked (the cheapest ``ok`` row by default) and its tour written with
 ``mission.plan``, ``mission.waypoints``, ``mission.kml``, ``mission.kmz``,
 ``mission.geojson`` for the best tour, ``mission-<row>.<suffix>`` for a chosen row.
 
-Two entries, one way of writing: `export_tours` takes a job that has just run from
+Three entries, one way of writing: `export_tours` takes a job that has just run from
 memory (`dicpp.campaign.job.run_job` hands over its rows, its tours and the map it
-flew, nothing is read back), `export_job` a stored job folder later, read through
-`dicpp.campaign.folder` (`stored_job`): the configuration the job's ``log.mcap``
-recorded, the map loaded again from it and refused unless it is the one the job
-planned (its content hash against ``done.json``'s), the tour rebuilt from the waypoint
-table. The geodetic origin is the map's ``geo`` with the job's ``env.geo`` overrides
+flew, nothing is read back); `export_stored` the tours of an up-to-date folder with
+the map its job has just checked (`run_job` on a finished job asked for an
+``export``: the formats are no part of the configuration hash, so the job is not
+planned again, its stored tour is written in them); `export_job` a stored job
+folder later, read through `dicpp.campaign.folder` (`stored_job`): the
+configuration the job's ``log.mcap`` recorded, the map loaded again from it and
+refused unless it is the one the job planned (its content hash against
+``done.json``'s), the tour rebuilt from the waypoint table. The geodetic origin is
+the map's ``geo`` with the job's ``env.geo`` overrides
 (`dicpp.campaign.folder.job_geo`); a map without one is refused, with one line saying
 how to add one. The flight-time estimate uses the job's ``flight`` speeds.
 
@@ -41,7 +45,7 @@ import numpy as np
 import pandas as pd
 
 from dicpp.campaign.config import JobConfig
-from dicpp.campaign.folder import stored_config, stored_job
+from dicpp.campaign.folder import JobFolder, stored_config, stored_job
 from dicpp.campaign.rows import cell_label
 from dicpp.errors import REFUSALS, ConfigError, refuse
 from dicpp.io.missions import FORMATS, NO_GEO_HINT, build_mission, check_formats, write_mission
@@ -51,7 +55,7 @@ from dicpp.planning.options import Method
 from dicpp.planning.tour import Tour
 from dicpp.world.environment import Environment
 
-__all__ = ["ExportResult", "export_job", "export_tours", "main"]
+__all__ = ["ExportResult", "export_job", "export_stored", "export_tours", "main"]
 
 logger = logging.getLogger(__name__)
 
@@ -176,6 +180,52 @@ def export_tours(
     out = Path(out_dir)
     return _export(rows, lambda k: (tours[k].polyline, tours[k].kinds), lambda _m: env,
                    tuple(formats), flight, row, out, out)  # fmt: skip
+
+
+def export_stored(
+    folder: JobFolder,
+    formats: tuple[str, ...] | list[str],
+    rows: pd.DataFrame,
+    env: Environment,
+    flight: FlightOptions,
+    row: str | None = None,
+) -> ExportResult:
+    """Write the best (or ``row``'s) stored tour of an up-to-date job folder into it.
+
+    What `dicpp.campaign.job.run_job` calls when it skips a finished job whose
+    configuration asks for an ``export``: the tours come from the folder's waypoint
+    table, the map is the one the job has just checked (its content hash is the one
+    ``done.json`` records), so nothing is loaded again.
+
+    Parameters
+    ----------
+    folder : JobFolder
+        The job's folder (the files go there).
+    formats : sequence of str
+        Names of `dicpp.io.missions.FORMATS`, checked; empty: nothing is written.
+    rows : DataFrame
+        The job's result rows, as read back.
+    env : Environment
+        The map the tours flew (`dicpp.campaign.folder.planned_map`) with the job's origin.
+    flight : FlightOptions
+        The flight-time estimate's speeds (`JobConfig.flight_options`).
+    row : str, optional
+        Row key or grid label; default the cheapest ok row.
+
+    Returns
+    -------
+    ExportResult
+
+    Raises
+    ------
+    ConfigError
+        An unknown row, a map without geodetic origin.
+    """
+    if not formats:
+        return ExportResult()
+    waypoints = folder.waypoints()
+    return _export(rows, lambda k: folder.tour(k, waypoints), lambda _m: env, tuple(formats),
+                   flight, row, folder.path, folder.path)  # fmt: skip
 
 
 def export_job(

@@ -21,6 +21,9 @@ temporary files a killed writer left (`dicpp._atomic.remove_temps`) go first.
 Resume: a job whose ``done.json`` names the same configuration hash, map content,
 code (version and source hash) and Gurobi availability is not run again unless
 ``force``; its outcome is read back from ``rows.parquet`` with status ``skipped``.
+The ``export`` formats are no part of the hash: a skipped job asked for them writes
+its stored best tour in them (`dicpp.campaign.export.export_stored`), without
+planning anything.
 The git revision is recorded (rows and ``done.json``) but not compared: a commit
 that touches only documentation changes it, while the source hash already covers
 every module that can change a result.
@@ -74,7 +77,7 @@ from dicpp._atomic import remove_temps
 from dicpp._validators import check_level
 from dicpp.campaign.cache import StageCache, env_hash, gurobi_used
 from dicpp.campaign.config import JobConfig, config_dict, config_hash
-from dicpp.campaign.export import export_tours
+from dicpp.campaign.export import export_stored, export_tours
 from dicpp.campaign.folder import JobFolder, job_geo, load_map, planned_map
 from dicpp.campaign.joblog import recording, silenced
 from dicpp.campaign.planned import JobSpec, Planned, auto_division, plan_job, validate_cells
@@ -298,6 +301,9 @@ def check_job(cfg: JobConfig, out_dir: str | os.PathLike) -> JobSpec:
 def _skipped(job: JobSpec, done: dict, t_wall: float) -> JobOutcome:
     rows = job.folder.rows()
     K = job.options.K
+    if job.cfg.export:  # not hashed: the stored best tour in the formats asked for now
+        export_stored(job.folder, job.cfg.export, rows, job.plan_env.replace(geo=job.geo),
+                      job.cfg.flight_options())  # fmt: skip
     return JobOutcome(
         job=job.name, status=JobStatus.skipped, out_dir=job.out_dir, rows=rows, tours={},
         table=grid_table(rows, job.title, K), paths=job.paths,

@@ -164,17 +164,19 @@ def test_every_plan_option_is_fed_by_one_schema_field():
 def test_hash_omits_the_marked_options_only_at_their_defaults():
     from dicpp.campaign.config import UNHASHED, AgpConfig, FlightConfig, GeoConfig
 
-    assert UNHASHED == ("force", "cache_dir", "paths")
+    assert UNHASHED == ("force", "cache_dir", "paths", "export")
     base = config_hash(JobConfig())
+    # the export formats say which files the stored tours become, not what is planned
+    assert config_hash(JobConfig(export=["kml", "plan"])) == base
     # each option added after results were stored moves the hash once it is set ...
     moved = [JobConfig(agp=AgpConfig(node_limit=5)), JobConfig(flight=FlightConfig(hold_s=2)),
-             JobConfig(export=["kml"]), JobConfig(env=EnvConfig(geo=GeoConfig(lat=1.0))),
+             JobConfig(env=EnvConfig(geo=GeoConfig(lat=1.0))),
              JobConfig(heights=HeightsConfig(prune=True)),
              JobConfig(env=EnvConfig(division="auto"))]
     assert len({base, *(config_hash(c) for c in moved)}) == len(moved) + 1
     # ... and at its default it is absent from the hashed text, by hand:
     d = config_dict(JobConfig())
-    for key in UNHASHED + ("agp", "flight", "export"):
+    for key in UNHASHED + ("agp", "flight"):
         d.pop(key)
     d["env"].pop("geo"), d["env"].pop("division"), d["heights"].pop("prune")
     text = json.dumps(d, sort_keys=True, separators=(",", ":"))

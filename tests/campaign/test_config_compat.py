@@ -7,6 +7,11 @@ this module as a script on that checkout::
     PYTHONPATH=/path/to/1f92ce5 python tests/campaign/test_config_compat.py \\
         --conf /path/to/1f92ce5/conf --out tests/campaign/data/job_names_hashes.json
 
+One change since, on purpose: ``export`` left the hash (it says which files a job's
+stored tours become, not what is planned), so the 23 recorded cases that set it
+(22 composed, ``export=[kmz]`` of the schema cases) carry the hash of the same
+configuration without it; their names did not move.
+
 The stored results' ``done.json`` files and rows carry those hashes and live in folders
 of those names: a job whose name or hash moved would be recomputed (or, worse, two
 configurations would share a folder). The cases are every campaign of conf/campaign

@@ -53,6 +53,39 @@ def test_run_job_exports_the_best_tour(tmp_path):
     assert kml.name == "mission-tiny_70_merge2_2_1_0.kml"
 
 
+def test_another_export_of_a_finished_job_plans_nothing(tmp_path, monkeypatch):
+    # the formats are no part of the configuration hash: the job is skipped and its
+    # stored best tour written in the new formats (it used to be planned again)
+    import dicpp.campaign.job as job_module
+
+    tiny_map(tmp_path / "tiny", GeoOrigin(45.5, 9.25, 120.0))
+    first = run_job(job(tmp_path, ["plan"]), tmp_path / "job", cache_dir=tmp_path / "cache")
+    done = (tmp_path / "job" / "done.json").read_text()
+
+    def no_planning(*args, **kwargs):
+        raise AssertionError("a finished job was planned again for another export")
+
+    monkeypatch.setattr(job_module, "plan_job", no_planning)
+    again = run_job(job(tmp_path, ["kml", "geojson"]), tmp_path / "job",
+                    cache_dir=tmp_path / "cache")  # fmt: skip
+    assert str(again.status) == "skipped" and again.cold_stages == ()
+    assert (tmp_path / "job" / "done.json").read_text() == done
+    names = sorted(p.name for p in (tmp_path / "job").glob("mission*"))
+    assert names == ["mission.geojson", "mission.kml", "mission.plan"]
+    # the same tour as the planned run wrote: the best row, its flight time
+    fc = json.loads((tmp_path / "job" / "mission.geojson").read_text())
+    plan = json.loads((tmp_path / "job" / "mission.plan").read_text())
+    props = fc["features"][0]["properties"]
+    assert props["row_key"] == plan["dicpp"]["row_key"] == first.best[0]
+    assert props["flight_s"] == plan["dicpp"]["flight_s"]
+    items = plan["mission"]["items"]
+    shots = [items[n - 1]["params"][4:6] for n, it in enumerate(items) if it["command"] == 2000]
+    covers = [f["geometry"]["coordinates"][1::-1] for f in fc["features"]
+              if f["properties"]["kind"] == "cover"]  # fmt: skip
+    assert len(covers) == len(shots) > 0
+    np.testing.assert_allclose(covers, shots, atol=1e-12)
+
+
 def test_a_map_without_origin_is_refused_before_anything_is_planned(tmp_path, capsys):
     tiny_map(tmp_path / "tiny", None)
     with pytest.raises(ConfigError, match=r"export: map 'tiny' has no geodetic origin: add `geo:"):
