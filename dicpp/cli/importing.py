@@ -6,21 +6,37 @@ Usage::
     python -m dicpp.world import footprints B.geojson [--cell 2] [--extent X0 Y0 X1 Y1] --out DIR
     python -m dicpp.world import ros L0.yaml [L1.yaml ...] --out DIR
     python -m dicpp.world import ros MAP.yaml --height-image H.png [--height-scale 0.1] --out DIR
+    ... [--alt-amsl M]                          # footprints, ros: the ground's altitude
+    ... [--lat DEG --lon DEG [--yaw-deg DEG]]   # ros: where the map frame's origin lies
 
 Every source takes ``--heights`` (levels in metres, default 0,2,4,6,8,10), ``--depot
 ROW,COL``, ``--name``, ``--split col=N|row=N|auto`` (two zones; the roofed side is type
 2) and ``--unreachable error|obstacle``. The map folder is written by
-`dicpp.world.save` (atomically); the command prints it, the map's size and its origin.
+`dicpp.world.save` (atomically); the command prints it, the map's size and its origin
+on stdout, and the importer's notes (features skipped, voxels filled, an altitude
+assumed) on stderr. Errors and hints name the flags, not the importers' keywords.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from dicpp.errors import InputError
 
-__all__ = ["add_import_parser", "run_import"]
+__all__ = ["FLAGS", "add_import_parser", "run_import"]
+
+#: The importers' keywords and the flags that set them, for their messages
+#: (`dicpp.world.importers._common.Names`).
+FLAGS = {
+    "heights_m": "--heights", "depot": "--depot", "split": "--split",
+    "unreachable": "--unreachable", "ground_m": "--ground", "cell_m": "--cell",
+    "extent": "--extent", "default_height_m": "--default-height",
+    "level_height_m": "--level-height", "alt_amsl": "--alt-amsl", "lat": "--lat",
+    "lon": "--lon", "yaw_deg": "--yaw-deg", "height_image": "--height-image",
+    "height_scale_m": "--height-scale",
+}
 
 
 def _heights(text: str) -> list[float]:
@@ -52,6 +68,12 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help="free voxels the UAV cannot reach: refuse (default) or make obstacles")
 
 
+def _alt_amsl(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--alt-amsl", type=float,
+                   help="ground altitude above mean sea level for the map's geo (default 0, "
+                        "with a warning)")
+
+
 def add_import_parser(sub) -> None:
     """Add ``import`` with its three sources to the subparsers ``sub``."""
     imp = sub.add_parser("import", help="write a dicpp map folder from a real map",
@@ -74,8 +96,7 @@ def add_import_parser(sub) -> None:
     f.add_argument("--default-height", type=float,
                    help="height of features with neither height nor building:levels")
     f.add_argument("--src-crs", help="CRS of the coordinates (default: file's crs, else WGS84)")
-    f.add_argument("--alt-amsl", type=float, default=0.0,
-                   help="ground altitude above mean sea level for the map's geo (default 0)")
+    _alt_amsl(f)
     f.add_argument("--all-touched", action="store_true",
                    help="a cell belongs to every footprint its outline touches (default: centre)")
     _common(f)
@@ -84,6 +105,13 @@ def add_import_parser(sub) -> None:
     r.add_argument("--height-image", type=Path, help="heights of the occupied pixels (one map)")
     r.add_argument("--height-scale", type=float, default=0.1,
                    help="metres per unit of the height image (default 0.1)")
+    r.add_argument("--lat", type=float,
+                   help="WGS84 latitude of the map frame's origin (x = y = 0), for the map's geo")
+    r.add_argument("--lon", type=float, help="WGS84 longitude of the map frame's origin")
+    r.add_argument("--yaw-deg", type=float,
+                   help="compass bearing of the map frame's +y axis, degrees clockwise from "
+                        "north (default 0: x east, y north, as REP 103)")
+    _alt_amsl(r)
     _common(r)
 
 
@@ -99,7 +127,8 @@ def _imported(args, common: dict):
             level_height_m=args.level_height, default_height_m=args.default_height,
             src_crs=args.src_crs, all_touched=args.all_touched, alt_amsl=args.alt_amsl, **common)
     return importers.import_ros(args.maps, height_image=args.height_image,
-                                height_scale_m=args.height_scale, **common)
+                                height_scale_m=args.height_scale, lat=args.lat, lon=args.lon,
+                                alt_amsl=args.alt_amsl, yaw_deg=args.yaw_deg, **common)
 
 
 def run_import(args) -> int:
@@ -111,9 +140,11 @@ def run_import(args) -> int:
         raise InputError(f"--out {args.out}: give a folder name for the map")
     common = dict(heights_m=args.heights or list(THESIS_HEIGHTS_M),
                   name=args.name or args.out.name, depot=args.depot,
-                  split=parse_split(args.split), unreachable=args.unreachable)
+                  split=parse_split(args.split), unreachable=args.unreachable, names=FLAGS)
     imp = _imported(args, common)
     save(imp.env, args.out)
+    for note in imp.notes:
+        print(note, file=sys.stderr)
     env = imp.env
     zones = ", ".join(f"{z.name} (type {z.type})" for z in env.zones())
     print(f"{args.out}: {env.shape[0]}x{env.shape[1]} cells of {env.cell_m:g} m, "

@@ -95,6 +95,7 @@ def validate_map(
     unreachable: Unreachable = "error",
     any_fov: bool = True,
     source: str = "",
+    obstacle_hint: str = "set `unreachable: obstacle`",
 ) -> Environment:
     """Run every geometric check; return the environment (changed only as asked).
 
@@ -111,6 +112,9 @@ def validate_map(
         `dicpp.geometry.sensing.validate_visibility` does to check it at one alpha.
     source : str
         Prefix for error messages (the map file).
+    obstacle_hint : str
+        How the caller asks for ``unreachable="obstacle"``, for the error's hint: the
+        map.yaml key by default; an importer's command line names its flag instead.
 
     Examples
     --------
@@ -122,7 +126,7 @@ def validate_map(
     if unreachable not in ("error", "obstacle"):
         raise InputError(f"unreachable must be 'error' or 'obstacle', got {unreachable!r}")
     _check_zone_types(env, prefix)
-    env = _reachable(env, unreachable, prefix)
+    env = _reachable(env, unreachable, prefix, obstacle_hint)
     if any_fov:
         _check_visible_at_any_fov(env, prefix)
     return env
@@ -135,7 +139,8 @@ def _check_zone_types(env: Environment, prefix: str) -> None:
         raise ZoneTypeError(prefix + str(e)) from None
 
 
-def _reachable(env: Environment, unreachable: Unreachable, prefix: str) -> Environment:
+def _reachable(env: Environment, unreachable: Unreachable, prefix: str,
+               obstacle_hint: str) -> Environment:
     """``env``, or with its unreachable voxels made obstacles (and zone types checked again)."""
     lost = unreachable_voxels(env)
     if not lost.any():
@@ -145,7 +150,7 @@ def _reachable(env: Environment, unreachable: Unreachable, prefix: str) -> Envir
         raise UnreachableCellError(
             f"{prefix}{int(lost.sum())} free voxels cannot be reached from the depot "
             f"{env.depot} in 3D, e.g. level {k} row {i} col {j} (a closed yard or "
-            "room); open it, or set `unreachable: obstacle` to treat them as obstacles"
+            f"room); open it, or {obstacle_hint} to treat them as obstacles"
         )
     env = env.replace(occ=env.occ | lost)
     _check_zone_types(env, prefix)

@@ -102,7 +102,18 @@ def test_lon_lat_footprints_are_projected_to_utm():
     ({"height": "tall"}, _square(4, 4, 8, 8), r"features\[0\]\.height: expected a number"),
     ({"height": -3}, _square(4, 4, 8, 8), r"height: must be a finite height >= 0"),
     ({"height": 4, "min_height": 4}, _square(4, 4, 8, 8), "min_height 4 m is not below"),
-    ({"height": 4}, {"type": "Point", "coordinates": [1, 2]}, "MultiPolygon, got 'Point'"),
+    ({"height": 4}, {"type": "Point", "coordinates": [1, 2]},
+     r"no building footprints among 1 features \(Point 1\)"),
+    ({"height": 4}, {"type": "Circle", "coordinates": [1, 2]},
+     r"features\[0\]: geometry must be a GeoJSON geometry .* got 'Circle'"),
+    ({"height": 4}, "Polygon", r"features\[0\]: geometry must be a GeoJSON geometry object "
+                               r"or null, got a str"),
+    ({"building:levels": "three"}, _square(4, 4, 8, 8),
+     r"features\[0\]\.building:levels: expected a number of levels, got 'three'"),
+    ({"building:levels": "3 m"}, _square(4, 4, 8, 8), "expected a number of levels"),
+    ({"building:levels": -1}, _square(4, 4, 8, 8), "must be a finite number of levels >= 0"),
+    ({"height": 4, "building:min_level": "x"}, _square(4, 4, 8, 8),
+     r"building:min_level: expected a number of levels"),
 ])
 def test_bad_features(props, geom, match):
     with pytest.raises(MapFormatError, match=match):

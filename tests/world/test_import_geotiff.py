@@ -19,6 +19,7 @@ from dicpp.errors import (  # noqa: E402
     MapError,
     MapFormatError,
     UncoverableCellError,
+    UnreachableCellError,
 )
 from dicpp.world import environment_equal, load, save  # noqa: E402
 from dicpp.world.importers import import_geotiff  # noqa: E402
@@ -183,3 +184,37 @@ def test_geo_origin_places_the_map_on_earth(tmp_path):
         assert err == pytest.approx(abs(1 - k) * dist, abs=0.01)   # only the scale factor
     save(env, tmp_path / "m")
     assert load(tmp_path / "m").geo == env.geo
+
+
+def _walled_yard(tmp_path, unknown_ring=False):
+    """An 8 x 8 field: a 12 m ring (rows, cols 1-6) round a 2 x 2 yard (rows, cols 3-4)."""
+    z = np.full((8, 8), G, np.float32)
+    z[1:7, 1:7] = G + 12.0
+    z[3:5, 3:5] = G
+    if unknown_ring:                    # nodata round the yard: closed at every level
+        z[2:6, 2:6] = -9999.0
+        z[3:5, 3:5] = G
+    z[7, 7] = -9999.0                   # a nodata cell elsewhere: no height, never "tall"
+    path = tmp_path / "yard.tif"
+    write_raster(path, z, T, CRS, nodata=-9999.0)
+    return path
+
+
+def test_a_ring_taller_than_the_top_level_suggests_the_levels_over_it(tmp_path):
+    path = _walled_yard(tmp_path)
+    # 4 yard cells x 6 levels, 6 x 6 - 4 ring cells; 12 m fills the slabs up to [11, 13]
+    # and leaves [13, 15] free: levels 12 and 14
+    with pytest.raises(UnreachableCellError,
+                       match=r"24 free voxels cannot be reached .* 32 cells hold obstacles up to "
+                             r"12 m, taller than the top level \(10 m\), .* `heights_m "
+                             r"0,2,4,6,8,10,12,14` adds"):
+        import_geotiff(path)
+    env = import_geotiff(path, heights_m=[0, 2, 4, 6, 8, 10, 12, 14]).env
+    assert not env.occ[:, 3:5, 3:5].any()
+
+
+def test_no_levels_suggested_when_more_levels_would_not_open_the_yard(tmp_path):
+    with pytest.raises(UnreachableCellError) as e:
+        import_geotiff(_walled_yard(tmp_path, unknown_ring=True))
+    assert "taller than the top level" not in str(e.value)
+    assert 'pass `unreachable="obstacle"`' in str(e.value)

@@ -105,7 +105,8 @@ def test_bad_ros_maps(tmp_path):
         import_ros([good, _ros(tmp_path, "m6", [[F, F, F]])], heights_m=[0, 2])
     with pytest.raises(MapFormatError, match="resolution and origin differ"):
         import_ros([good, _ros(tmp_path, "m7", [[F, F]], resolution=0.5)], heights_m=[0, 2])
-    with pytest.raises(InputError, match="1 ROS maps for 6 levels"):
+    with pytest.raises(InputError, match="1 ROS map for 6 levels .* give its heights with "
+                                         "height_image, or give one map per level"):
         import_ros(good)
     Image.fromarray(np.zeros((2, 3), np.uint8)).save(tmp_path / "h.png")
     with pytest.raises(LevelShapeError, match="h.png: image is 3x2 pixels"):

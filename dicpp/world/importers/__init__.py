@@ -9,8 +9,11 @@ so every later step reads one format:
 * `ros` - ROS ``map_server`` / Nav2 occupancy maps, one per level or one footprint
   with a height image.
 
-Heights become voxels by one surface rule (`dicpp.world.importers._common`). The
-command line is ``python -m dicpp.world import geotiff|footprints|ros ... --out DIR``.
+Heights become voxels by one surface rule (`dicpp.world.importers._common`). What an
+import assumed or changed (features skipped, unreachable voxels filled, an altitude
+taken as 0 m) comes back in `Imported.notes`. The command line is ``python -m
+dicpp.world import geotiff|footprints|ros ... --out DIR``; it passes its flags as the
+importers' ``names``, so that their messages name what the user typed.
 rasterio (the ``geo`` extra) is imported only when a GeoTIFF or footprints are read.
 
 Examples

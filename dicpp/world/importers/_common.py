@@ -29,24 +29,36 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
-from dicpp.errors import DepotError, InputError, MapError, MissingDependencyError
+from dicpp.errors import (
+    DepotError,
+    DicppError,
+    InputError,
+    MapError,
+    MissingDependencyError,
+    UnreachableCellError,
+)
 from dicpp.world.environment import Division, Environment, Zone, overhang_columns, slab_bounds
-from dicpp.world.validate import validate_map
+from dicpp.world.validate import unreachable_voxels, validate_map
 
 __all__ = [
     "THESIS_HEIGHTS_M",
     "Imported",
     "MapOrigin",
+    "Names",
     "choose_depot",
     "divide",
     "finish",
+    "levels_over",
     "parse_split",
     "require",
+    "sea_level_warning",
+    "spell",
     "surface_voxels",
 ]
 
@@ -55,6 +67,25 @@ THESIS_HEIGHTS_M = (0.0, 2.0, 4.0, 6.0, 8.0, 10.0)
 
 Split = tuple[Literal["col", "row"], int] | Literal["auto"] | None
 _SPLIT_RE = re.compile(r"(col|row)=(\d+)")
+
+#: How the caller spells the importers' options in messages, keyword -> name: the
+#: command line passes its flags (``{"depot": "--depot", ...}``), so that a hint names
+#: what the user typed; a keyword left out is named as itself.
+Names = Mapping[str, str]
+
+#: Environment errors that start with a keyword an importer takes, hence the caller's name.
+_ENV_KEYS = ("depot", "heights_m", "cell_m")
+
+
+def spell(names: Names | None, key: str) -> str:
+    """How the caller names option ``key`` (its flag on the command line, else the keyword).
+
+    Examples
+    --------
+    >>> spell({"heights_m": "--heights"}, "heights_m"), spell(None, "depot")
+    ('--heights', 'depot')
+    """
+    return (names or {}).get(key, key)
 
 
 def require(module: str, extra: str = "geo"):
@@ -147,12 +178,16 @@ class Imported:
 
     ``ground_m`` is the height of the map's ground in the source's vertical datum
     (the surface model's metres, usually above mean sea level), or None when the
-    source has none (footprints, ROS maps).
+    source has none (footprints, ROS maps). ``notes`` are lines for the user about
+    what the import assumed or changed (features skipped, voxels filled, an altitude
+    assumed), each starting ``note:`` or ``warning:``; the command line prints them on
+    stderr.
     """
 
     env: Environment
     origin: MapOrigin
     ground_m: float | None = None
+    notes: tuple[str, ...] = ()
 
 
 def surface_voxels(top_m, bottom_m, heights_m, cell_m: float) -> np.ndarray:
@@ -177,13 +212,15 @@ def surface_voxels(top_m, bottom_m, heights_m, cell_m: float) -> np.ndarray:
     return occ
 
 
-def choose_depot(occ: np.ndarray, depot: tuple[int, int] | None) -> tuple[int, int]:
+def choose_depot(occ: np.ndarray, depot: tuple[int, int] | None,
+                 names: Names | None = None) -> tuple[int, int]:
     """``depot``, or the first free ground cell in reading order (row by row)."""
     if depot is not None:
         return int(depot[0]), int(depot[1])
     free = np.argwhere(~occ[0] & ~occ[1])
     if not free.size:
-        raise DepotError("depot: the imported map has no free ground cell under a free level 1")
+        raise DepotError(f"{spell(names, 'depot')}: the imported map has no free ground cell "
+                         "under a free level 1")
     return int(free[0][0]), int(free[0][1])
 
 
@@ -203,7 +240,7 @@ def parse_split(text: str | None) -> Split:
     return m.group(1), int(m.group(2))
 
 
-def divide(occ: np.ndarray, split: Split) -> Division | None:
+def divide(occ: np.ndarray, split: Split, names: Names | None = None) -> Division | None:
     """Two zones on either side of a column (or row) boundary, typed by their geometry.
 
     The side holding every roofed column (a free voxel under an occupied one) is the
@@ -219,16 +256,17 @@ def divide(occ: np.ndarray, split: Split) -> Division | None:
     """
     if split is None:
         return None
+    flag = spell(names, "split")
     roofs = overhang_columns(occ)
     if not roofs.any():
-        raise MapError("--split: the map has no roof (no free level under an obstacle), so "
+        raise MapError(f"{flag}: the map has no roof (no free level under an obstacle), so "
                        "it has no type-2 zone; import it without --split and plan merge=whole_map")
     if split == "auto":
-        split = _auto_split(roofs)
+        split = _auto_split(roofs, flag)
     axis, n = split
     size = roofs.shape[1] if axis == "col" else roofs.shape[0]
     if not 0 < n < size:
-        raise InputError(f"--split: {axis}={n} must lie strictly between 0 and {size}")
+        raise InputError(f"{flag}: {axis}={n} must lie strictly between 0 and {size}")
     first = np.zeros(roofs.shape, bool)
     if axis == "col":
         first[:, :n] = True
@@ -236,14 +274,14 @@ def divide(occ: np.ndarray, split: Split) -> Division | None:
         first[:n, :] = True
     in_first, in_second = bool((roofs & first).any()), bool((roofs & ~first).any())
     if in_first and in_second:
-        raise MapError(f"--split: {axis}={n} leaves roofs on both sides; choose a boundary "
+        raise MapError(f"{flag}: {axis}={n} leaves roofs on both sides; choose a boundary "
                        "with every roof on one side")
     names = ("west", "east") if axis == "col" else ("north", "south")
     types = (2, 1) if in_first else (1, 2)
     return Division((Zone(names[0], types[0], first), Zone(names[1], types[1], ~first)))
 
 
-def _auto_split(roofs: np.ndarray) -> tuple[Literal["col", "row"], int]:
+def _auto_split(roofs: np.ndarray, flag: str) -> tuple[Literal["col", "row"], int]:
     for axis, prof in (("col", roofs.any(axis=0)), ("row", roofs.any(axis=1))):
         idx = np.nonzero(prof)[0]
         lo, hi = int(idx[0]), int(idx[-1]) + 1       # roofs span [lo, hi)
@@ -251,8 +289,76 @@ def _auto_split(roofs: np.ndarray) -> tuple[Literal["col", "row"], int]:
         if cands:
             mid = prof.size / 2
             return axis, min(cands, key=lambda n: (abs(n - mid), n))
-    raise MapError("--split auto: roofs span the whole map in both directions; give "
-                   "--split col=N or row=N, or import without --split")
+    raise MapError(f"{flag} auto: roofs span the whole map in both directions; give "
+                   f"{flag} col=N or row=N, or import without {flag}")
+
+
+def sea_level_warning(where: str, names: Names | None) -> str:
+    """The warning of an import that puts the ground at 0 m above sea level unasked."""
+    return (f"warning: {where}: the ground's altitude is assumed 0 m above sea level "
+            f"(geo.alt_amsl, the altitude of home in the missions); give "
+            f"{spell(names, 'alt_amsl')} M")
+
+
+def levels_over(heights_m, top_m: float) -> list[float]:
+    """``heights_m`` continued at its last spacing until the top level clears ``top_m``.
+
+    By the surface rule an obstacle ``top_m`` tall stays out of the top slab when the
+    slab's lower bound, the midpoint between the last two levels, is at or above it.
+
+    Examples
+    --------
+    >>> levels_over([0, 2, 4, 6, 8, 10], 12.0)   # 12 m fills level 12, not level 14
+    [0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0]
+    """
+    out = [float(h) for h in heights_m]
+    step = out[-1] - out[-2] if len(out) > 1 else 1.0
+    while len(out) < 2 or (out[-2] + out[-1]) / 2.0 < top_m:
+        out.append(out[-1] + step)
+    return out
+
+
+def _over_the_top(env: Environment, top_m, bottom_m, names: Names | None) -> str:
+    """A hint for unreachable voxels walled in by obstacles that reach the top level.
+
+    Empty unless levels above the tallest such obstacle (`levels_over`) would make every
+    unreachable voxel reachable - checked on the map re-made with those levels.
+    """
+    if top_m is None:
+        return ""
+    top = np.asarray(top_m, np.float64)
+    bottom = np.zeros_like(top) if bottom_m is None else np.asarray(bottom_m, np.float64)
+    h = np.asarray(env.heights_m, np.float64)
+    lo, hi = slab_bounds(h / env.cell_m)
+    known = np.isfinite(top)
+    reach = np.where(known, top, 0.0) > lo[-1] * env.cell_m
+    tall = known & reach & (bottom < hi[-1] * env.cell_m)
+    if not tall.any():
+        return ""
+    t_max = float(top[tall].max())
+    more = levels_over(h, t_max)
+    occ = surface_voxels(top, bottom, more, env.cell_m)
+    occ[: env.n_levels] |= env.occ          # what the source added beyond the rule stays
+    lost = unreachable_voxels(env)
+    taller = Environment(occ, more, cell_m=env.cell_m, depot=env.depot)
+    if (unreachable_voxels(taller)[: env.n_levels] & lost).any():
+        return ""
+    flag = spell(names, "heights_m")
+    value = ",".join(f"{v:g}" for v in more)
+    if len(more) > 30:
+        value = f"<levels up to {more[-1]:g} m>"
+    return (f"; {int(tall.sum())} cells hold obstacles up to {t_max:g} m, taller than the top "
+            f"level ({h[-1]:g} m), so the UAV cannot fly over them: `{flag} {value}` adds the "
+            "levels above them that reach every voxel")
+
+
+def _spelled(err: DicppError, names: Names | None) -> DicppError:
+    """``err`` with a leading keyword of the environment's checks named as the caller names it."""
+    msg = str(err)
+    for key in _ENV_KEYS:
+        if msg.startswith(f"{key}:") and spell(names, key) != key:
+            return type(err)(spell(names, key) + msg[len(key):])
+    return err
 
 
 def finish(
@@ -265,18 +371,38 @@ def finish(
     split: Split,
     unreachable: Literal["error", "obstacle"],
     source: str,
+    origin: MapOrigin,
     geo=None,
-) -> Environment:
-    """The validated `Environment` of imported voxels; errors start with ``source``.
+    ground_m: float | None = None,
+    top_m=None,
+    bottom_m=None,
+    names: Names | None = None,
+    notes: tuple[str, ...] = (),
+) -> Imported:
+    """The `Imported` map of the voxels ``occ``, validated; errors start with ``source``.
 
     ``geo`` is the map's `dicpp.world.georef.GeoOrigin` (None: not geo-referenced).
+    ``top_m`` and ``bottom_m`` are the heights the voxels were made of (None when the
+    source gave voxels), for the hint on obstacles taller than the top level; ``names``
+    spells the options in messages (`Names`); ``notes`` go into the result, with one
+    more when ``unreachable="obstacle"`` filled voxels.
     """
-    from dicpp.errors import DicppError
     from dicpp.world._loading import prefixed
 
+    flag = spell(names, "unreachable")
+    hint = f"give `{flag} obstacle`" if flag != "unreachable" else 'pass `unreachable="obstacle"`'
     try:
-        env = Environment(occ, heights_m, cell_m=cell_m, depot=choose_depot(occ, depot),
-                          name=name, division=divide(occ, split), geo=geo)
-        return validate_map(env, unreachable=unreachable)
+        env = Environment(occ, heights_m, cell_m=cell_m, depot=choose_depot(occ, depot, names),
+                          name=name, division=divide(occ, split, names), geo=geo)
+        checked = validate_map(env, unreachable=unreachable, obstacle_hint=hint)
+    except UnreachableCellError as e:
+        more = _over_the_top(env, top_m, bottom_m, names)
+        raise prefixed(UnreachableCellError(str(e) + more), source) from None
     except DicppError as e:
-        raise prefixed(e, source) from None
+        raise prefixed(_spelled(e, names), source) from None
+    filled = int(checked.occ.sum()) - int(env.occ.sum())
+    if filled:
+        more = _over_the_top(env, top_m, bottom_m, names)
+        notes = (*notes, f"note: {flag} obstacle: filled {filled} free voxels the UAV cannot "
+                         f"reach from the depot (closed yards or rooms) as obstacles{more}")
+    return Imported(checked, origin, ground_m, tuple(notes))

@@ -1,13 +1,27 @@
 """Building footprints with heights (GeoJSON) -> dicpp map (needs rasterio and pyproj).
 
-Each feature is a ``Polygon`` or ``MultiPolygon`` whose properties give its height,
-OpenStreetMap style:
+The file is a GeoJSON FeatureCollection (or one Feature), such as OpenStreetMap data
+exported by overpass turbo or osmtogeojson. Which features are buildings:
+
+* ``Polygon`` and ``MultiPolygon`` features are footprints; every other geometry
+  (``Point``, ``LineString``, their ``Multi`` forms, a ``GeometryCollection``, none) is
+  skipped, and the skipped features are counted in one note of the result;
+* when any footprint of the file carries a ``building`` tag, a footprint is a building
+  only if it has one whose value is not ``"no"`` (OSM's ``building=yes``, ``house``,
+  ...); the others (land use, parks, ``building=no``) are skipped and counted;
+* a file without any ``building`` tag (a building-only export) takes every footprint.
+
+A building's properties give its height, OpenStreetMap style:
 
 * ``height`` - metres (a number, or a string such as ``"12"`` or ``"12.5 m"``); else
-  ``building:levels`` times ``level_height_m`` (default `DEFAULT_LEVEL_HEIGHT_M`,
-  3 m, a common storey height); else ``default_height_m`` when given; else an error;
+  ``building:levels`` (a number of storeys) times ``level_height_m`` (default
+  `DEFAULT_LEVEL_HEIGHT_M`, 3 m, a common storey height); else ``default_height_m``
+  when given; else an error;
 * ``min_height`` (metres) or ``building:min_level`` (storeys): the underside of a part
   raised above free ground (a roof on pillars, a shed), free below.
+
+Errors name a feature by its ``id`` (the feature's own, else its ``@id`` or ``id``
+property, as ``"way/123"`` in an OSM export), else by its index, ``features[3]``.
 
 The footprints are rasterised with ``rasterio.features.rasterize`` over a ground
 extent: a cell belongs to a footprint when its centre lies inside (GDAL's default;
@@ -51,9 +65,12 @@ from dicpp.world.importers._common import (
     THESIS_HEIGHTS_M,
     Imported,
     MapOrigin,
+    Names,
     Split,
     finish,
     require,
+    sea_level_warning,
+    spell,
     surface_voxels,
 )
 
@@ -63,39 +80,46 @@ __all__ = ["DEFAULT_LEVEL_HEIGHT_M", "import_footprints"]
 DEFAULT_LEVEL_HEIGHT_M = 3.0
 
 _NUMBER = re.compile(r"\s*([-+]?\d+(?:\.\d*)?|[-+]?\.\d+)\s*(m|metres|meters)?\s*")
+_COUNT = re.compile(r"\s*([-+]?\d+(?:\.\d*)?|[-+]?\.\d+)\s*")
+#: GeoJSON geometries without an area: skipped, not refused (an OSM export has them).
+_NOT_AREAL = ("Point", "MultiPoint", "LineString", "MultiLineString", "GeometryCollection")
 
 
-def _metres(value: Any, where: str) -> float:
-    """A height property as metres: a number or a string like ``"12.5 m"``."""
+def _value(value: Any, where: str, unit: str) -> float:
+    """A height property as a number of ``unit`` (``"metres"`` also takes ``"12.5 m"``)."""
     if isinstance(value, bool):
-        raise MapFormatError(f"{where}: expected a number of metres, got {value!r}")
+        raise MapFormatError(f"{where}: expected a number of {unit}, got {value!r}")
     if isinstance(value, int | float):
         v = float(value)
     else:
-        m = _NUMBER.fullmatch(str(value))
+        m = (_NUMBER if unit == "metres" else _COUNT).fullmatch(str(value))
         if not m:
-            raise MapFormatError(f"{where}: expected a number of metres, got {value!r}")
+            raise MapFormatError(f"{where}: expected a number of {unit}, got {value!r}")
         v = float(m.group(1))
     if not (math.isfinite(v) and v >= 0):
-        raise MapFormatError(f"{where}: must be a finite height >= 0, got {value!r}")
+        what = "height" if unit == "metres" else "number of levels"
+        raise MapFormatError(f"{where}: must be a finite {what} >= 0, got {value!r}")
     return v
 
 
-def _heights(props: dict, where: str, level_h: float, default: float | None):
+def _heights(props: dict, where: str, level_h: float, default: float | None,
+             names: Names | None = None):
     """(top, bottom) metres of one feature from its properties."""
     if props.get("height") is not None:
-        top = _metres(props["height"], f"{where}.height")
+        top = _value(props["height"], f"{where}.height", "metres")
     elif props.get("building:levels") is not None:
-        top = _metres(props["building:levels"], f"{where}.building:levels") * level_h
+        top = _value(props["building:levels"], f"{where}.building:levels", "levels") * level_h
     elif default is not None:
         top = default
     else:
-        raise MapFormatError(f"{where}: no height or building:levels (give a default height)")
+        raise MapFormatError(f"{where}: no height or building:levels (give a default height, "
+                             f"{spell(names, 'default_height_m')})")
     bottom = 0.0
     if props.get("min_height") is not None:
-        bottom = _metres(props["min_height"], f"{where}.min_height")
+        bottom = _value(props["min_height"], f"{where}.min_height", "metres")
     elif props.get("building:min_level") is not None:
-        bottom = _metres(props["building:min_level"], f"{where}.building:min_level") * level_h
+        bottom = _value(props["building:min_level"], f"{where}.building:min_level",
+                        "levels") * level_h
     if bottom >= top and top > 0:
         raise MapFormatError(f"{where}: min_height {bottom:g} m is not below height {top:g} m")
     return top, bottom
@@ -115,17 +139,63 @@ def _read(source, where: str) -> dict:
     return data
 
 
-def _features(data: dict, where: str) -> list[dict]:
+def _label(f: dict, n: int) -> str:
+    """How errors name feature ``n``: its id (``feature way/123``), else ``features[n]``."""
+    props = f.get("properties") if isinstance(f.get("properties"), dict) else {}
+    for fid in (f.get("id"), props.get("@id"), props.get("id")):
+        if fid is not None and str(fid).strip():
+            return f"feature {fid}"
+    return f"features[{n}]"
+
+
+def _is_building(props: dict) -> bool:
+    v = props.get("building")
+    return v is not None and str(v).strip().lower() != "no"
+
+
+def _features(data: dict, where: str) -> tuple[list[tuple[dict, str]], str | None]:
+    """The buildings, each with its label for errors, and a note on what was skipped."""
     feats = data["features"] if data.get("type") == "FeatureCollection" else [data]
     if not isinstance(feats, list) or not feats:
         raise MapFormatError(f"{where}: features: no building footprints")
+    areal, skipped = [], {}
     for n, f in enumerate(feats):
-        g = f.get("geometry") if isinstance(f, dict) else None
-        if not isinstance(g, dict) or g.get("type") not in ("Polygon", "MultiPolygon"):
-            kind = g.get("type") if isinstance(g, dict) else g
-            raise MapFormatError(f"{where}: features[{n}]: geometry must be a Polygon or "
-                                 f"MultiPolygon, got {kind!r}")
-    return feats
+        if not isinstance(f, dict):
+            raise MapFormatError(f"{where}: features[{n}]: expected a GeoJSON Feature, got "
+                                 f"a {type(f).__name__}")
+        label = _label(f, n)
+        g = f.get("geometry")
+        if g is not None and not isinstance(g, dict):
+            raise MapFormatError(f"{where}: {label}: geometry must be a GeoJSON geometry "
+                                 f"object or null, got a {type(g).__name__}")
+        kind = g.get("type") if isinstance(g, dict) else None
+        if kind in ("Polygon", "MultiPolygon"):
+            if not isinstance(f.get("properties") or {}, dict):
+                raise MapFormatError(f"{where}: {label}: properties must be an object")
+            areal.append((f, label))
+        elif g is None or kind in _NOT_AREAL:
+            kind = kind or "no geometry"
+            skipped[kind] = skipped.get(kind, 0) + 1
+        else:
+            raise MapFormatError(f"{where}: {label}: geometry must be a GeoJSON geometry "
+                                 f"(Polygon or MultiPolygon for a footprint), got {kind!r}")
+    tagged = any("building" in (f.get("properties") or {}) for f, _ in areal)
+    if tagged:
+        kept = [(f, label) for f, label in areal if _is_building(f.get("properties") or {})]
+        if len(kept) < len(areal):
+            skipped["polygon not a building"] = len(areal) - len(kept)
+        areal = kept
+    parts = ", ".join(f"{k} {v}" for k, v in skipped.items())
+    if not areal:
+        raise MapFormatError(f"{where}: features: no building footprints among {len(feats)} "
+                             f"features ({parts})")
+    note = None
+    if skipped:
+        rule = (" (the file tags buildings, so a polygon without `building`, or with "
+                "building=no, is not one)" if "polygon not a building" in skipped else "")
+        note = (f"note: {where}: skipped {sum(skipped.values())} of {len(feats)} features "
+                f"that are no building footprints: {parts}{rule}")
+    return areal, note
 
 
 def _source_crs(data: dict, src_crs: str | None) -> str:
@@ -179,7 +249,8 @@ def _positions(geom: dict):
                 yield p[0], p[1]
 
 
-def _grid(geoms, cell: float, extent, margin: float) -> tuple[float, float, int, int]:
+def _grid(geoms, cell: float, extent, margin: float,
+          names: Names | None = None) -> tuple[float, float, int, int]:
     """(xmin, ymax, rows, cols) of the raster grid over ``extent`` or the grown bounds."""
     if extent is None:
         pts = np.array([p for g in geoms for p in _positions(g)], dtype=np.float64)
@@ -190,7 +261,7 @@ def _grid(geoms, cell: float, extent, margin: float) -> tuple[float, float, int,
     else:
         x0, y0, x1, y1 = (float(v) for v in extent)
     if not (x1 > x0 and y1 > y0):
-        raise InputError(f"extent: ({x0:g}, {y0:g}, {x1:g}, {y1:g}) is empty")
+        raise InputError(f"{spell(names, 'extent')}: ({x0:g}, {y0:g}, {x1:g}, {y1:g}) is empty")
     return x0, y1, math.ceil((y1 - y0) / cell - 1e-9), math.ceil((x1 - x0) / cell - 1e-9)
 
 
@@ -209,28 +280,33 @@ def import_footprints(
     depot: tuple[int, int] | None = None,
     split: Split = None,
     unreachable: Literal["error", "obstacle"] = "error",
-    alt_amsl: float = 0.0,
+    alt_amsl: float | None = None,
+    names: Names | None = None,
 ) -> Imported:
     """Rasterise building footprints into a validated dicpp map (see the module).
 
     ``alt_amsl`` is the ground's altitude above mean sea level, for the map's ``geo``
-    (footprints carry none).
+    (footprints carry none); None takes 0 m and says so in a warning of the result's
+    ``notes``. ``names`` spells the options in messages
+    (`dicpp.world.importers._common.Names`; the command line passes its flags).
 
     Returns
     -------
     Imported
         The environment and its origin (projected CRS, top-left corner of the extent);
-        ``ground_m`` is None (footprints carry no ground height).
+        ``ground_m`` is None (footprints carry no ground height); ``notes`` count the
+        features skipped and say what was assumed.
     """
     where = "<geojson>" if isinstance(source, dict) else str(source)
     if not (math.isfinite(cell_m) and cell_m > 0):
-        raise InputError(f"cell_m: must be a positive number of metres, got {cell_m!r}")
+        raise InputError(f"{spell(names, 'cell_m')}: must be a positive number of metres, "
+                         f"got {cell_m!r}")
     data = _read(source, where)
-    feats = _features(data, where)
-    tops = [_heights(f.get("properties") or {}, f"{where}: features[{n}]", level_height_m,
-                     default_height_m) for n, f in enumerate(feats)]
-    geoms, crs = _projected([f["geometry"] for f in feats], _source_crs(data, src_crs), where)
-    x0, y1, rows, cols = _grid(geoms, cell_m, extent, margin_m)
+    feats, skipped = _features(data, where)
+    tops = [_heights(f.get("properties") or {}, f"{where}: {label}", level_height_m,
+                     default_height_m, names) for f, label in feats]
+    geoms, crs = _projected([f["geometry"] for f, _ in feats], _source_crs(data, src_crs), where)
+    x0, y1, rows, cols = _grid(geoms, cell_m, extent, margin_m, names)
     require("rasterio")
     from rasterio.features import rasterize
     from rasterio.transform import Affine
@@ -245,6 +321,11 @@ def import_footprints(
     occ = surface_voxels(top, bottom, heights_m, cell_m)
     default_name = "footprints" if isinstance(source, dict) else Path(source).stem
     origin = MapOrigin(crs, x0, y1)
-    env = finish(occ, heights_m, cell_m, name=name or default_name, depot=depot, split=split,
-                 unreachable=unreachable, source=where, geo=origin.geo_origin(alt_amsl))
-    return Imported(env, origin)
+    notes = [skipped] if skipped else []
+    if alt_amsl is None:
+        alt_amsl = 0.0
+        notes.append(sea_level_warning(where, names))
+    return finish(occ, heights_m, cell_m, name=name or default_name, depot=depot, split=split,
+                  unreachable=unreachable, source=where, origin=origin,
+                  geo=origin.geo_origin(alt_amsl), top_m=top, bottom_m=bottom, names=names,
+                  notes=tuple(notes))

@@ -43,6 +43,7 @@ from dicpp.world.importers._common import (
     THESIS_HEIGHTS_M,
     Imported,
     MapOrigin,
+    Names,
     Split,
     finish,
     require,
@@ -116,6 +117,7 @@ def import_geotiff(
     depot: tuple[int, int] | None = None,
     split: Split = None,
     unreachable: Literal["error", "obstacle"] = "error",
+    names: Names | None = None,
 ) -> Imported:
     """Read a surface model (and roof undersides) into a validated dicpp map.
 
@@ -134,11 +136,15 @@ def import_geotiff(
         The map's name (default the file's stem), depot (default the first free ground
         cell in reading order), division (`dicpp.world.importers._common.divide`) and
         what to do with unreachable voxels (`dicpp.world.validate`).
+    names : mapping, optional
+        How messages spell the options (`dicpp.world.importers._common.Names`; the
+        command line passes its flags).
 
     Returns
     -------
     Imported
-        The environment, the origin (CRS, top-left corner) and the ground height.
+        The environment, the origin (CRS, top-left corner), the ground height and the
+        notes on what the import changed.
     """
     top_abs, transform, crs = read_raster(path)
     cell = _cell_size(path, transform)
@@ -151,6 +157,7 @@ def import_geotiff(
         bottom = _roof_bottom(roof_bottom, top_abs, transform, crs, ground)
     occ = surface_voxels(top, bottom, heights_m, cell)
     origin = MapOrigin(crs, float(transform.c), float(transform.f))
-    env = finish(occ, heights_m, cell, name=name or Path(path).stem, depot=depot, split=split,
-                 unreachable=unreachable, source=str(path), geo=origin.geo_origin(ground))
-    return Imported(env, origin, ground)
+    return finish(occ, heights_m, cell, name=name or Path(path).stem, depot=depot, split=split,
+                  unreachable=unreachable, source=str(path), origin=origin,
+                  geo=origin.geo_origin(ground), ground_m=ground, top_m=top, bottom_m=bottom,
+                  names=names)

@@ -30,6 +30,15 @@ Two layouts (`import_ros`):
 Row 0 of the images is row 0 of the map (the image's top, the map frame's largest
 y). The origin is the map frame's (crs None), at the image's top-left corner.
 
+A ROS map frame is local. Given the WGS84 position ``lat``, ``lon`` of the map
+frame's origin (the point x = y = 0 of the frame, e.g. the datum of
+robot_localization's navsat_transform), the ground's ``alt_amsl`` there, and
+``yaw_deg``, the compass bearing (clockwise from true north) of the frame's +y axis
+(default 0: x east, y north, the ENU map frame of REP 103), the map gets a ``geo``
+origin: the image's top-left corner placed by the topocentric frame of
+`dicpp.world.georef` about the frame's origin, and the bearing of the image's up
+direction, ``yaw_deg`` less the origin's yaw.
+
 Examples
 --------
 >>> import tempfile, pathlib, numpy as np
@@ -61,8 +70,11 @@ from dicpp.world.importers._common import (
     THESIS_HEIGHTS_M,
     Imported,
     MapOrigin,
+    Names,
     Split,
     finish,
+    sea_level_warning,
+    spell,
     surface_voxels,
 )
 
@@ -180,9 +192,12 @@ def _origin(m: RosMap) -> MapOrigin:
     return MapOrigin(None, x - up * math.sin(yaw), y + up * math.cos(yaw), math.degrees(yaw))
 
 
-def _footprint_voxels(m: RosMap, height_image, scale: float, heights_m) -> np.ndarray:
+def _footprint_voxels(m: RosMap, height_image, scale: float, heights_m,
+                      names: Names | None) -> tuple[np.ndarray, np.ndarray]:
+    """The voxels of a footprint map with heights, and the obstacles' tops in metres."""
     if not (math.isfinite(scale) and scale > 0):
-        raise InputError(f"height_scale_m: must be a positive number, got {scale!r}")
+        raise InputError(f"{spell(names, 'height_scale_m')}: must be a positive number, "
+                         f"got {scale!r}")
     h = _channels_mean(Path(height_image)) * scale
     if h.shape != m.state.shape:
         raise LevelShapeError(f"{height_image}: image is {h.shape[1]}x{h.shape[0]} pixels but "
@@ -191,7 +206,31 @@ def _footprint_voxels(m: RosMap, height_image, scale: float, heights_m) -> np.nd
     top[m.state == -1] = np.nan
     occ = surface_voxels(top, None, heights_m, m.resolution)
     occ[0] |= m.state == 1          # an occupied pixel is an obstacle, however low
-    return occ
+    return occ, top
+
+
+def _geo(origin: MapOrigin, lat, lon, alt_amsl, yaw_deg, names: Names | None):
+    """The `GeoOrigin` of the image's top-left corner, from the map frame's origin on Earth."""
+    given = {k: v for k, v in dict(lat=lat, lon=lon, alt_amsl=alt_amsl, yaw_deg=yaw_deg).items()
+             if v is not None}
+    if not given:
+        return None
+    if lat is None or lon is None:
+        extra = ", ".join(spell(names, k) for k in given if k not in ("lat", "lon"))
+        raise InputError(f"{spell(names, 'lat')} and {spell(names, 'lon')}: give both, the "
+                         "WGS84 position of the map frame's origin"
+                         + (f" ({extra} need them)" if extra else ""))
+    from dicpp.world.georef import GeoOrigin, to_geodetic
+
+    beta = math.radians(yaw_deg or 0.0)
+    # The corner in East-North metres from the frame's origin: the frame's +y axis
+    # points at bearing beta, its +x axis 90 degrees clockwise from it.
+    e = origin.x * math.cos(beta) + origin.y * math.sin(beta)
+    n = -origin.x * math.sin(beta) + origin.y * math.cos(beta)
+    at = GeoOrigin(float(lat), float(lon), float(alt_amsl or 0.0), 0.0)
+    clat, clon, _ = to_geodetic(at, e, -n, 0.0)   # yaw 0: x_m east, y_m south
+    up = ((yaw_deg or 0.0) - origin.yaw_deg + 180.0) % 360.0 - 180.0
+    return GeoOrigin(float(clat), float(clon), float(alt_amsl or 0.0), up)
 
 
 def import_ros(
@@ -204,27 +243,48 @@ def import_ros(
     depot: tuple[int, int] | None = None,
     split: Split = None,
     unreachable: Literal["error", "obstacle"] = "error",
+    lat: float | None = None,
+    lon: float | None = None,
+    alt_amsl: float | None = None,
+    yaw_deg: float | None = None,
+    names: Names | None = None,
 ) -> Imported:
     """One ROS map per level, or one footprint map with ``height_image`` (see the module).
 
     ``height_scale_m`` is metres per unit of the height image (default 0.1 m, so an
     8-bit image spans 0..25.5 m). ``name`` defaults to the first YAML file's stem;
-    ``depot``, ``split`` and ``unreachable`` are as in `import_geotiff`.
+    ``depot``, ``split`` and ``unreachable`` are as in `import_geotiff`. ``lat``,
+    ``lon`` (the map frame's origin, WGS84 degrees), ``alt_amsl`` (metres; None takes
+    0 m with a warning in the result's ``notes``) and ``yaw_deg`` (bearing of the frame's
+    +y axis, default 0) geo-reference the map (see the module); without them the map
+    has no ``geo``. ``names`` spells the options in messages
+    (`dicpp.world.importers._common.Names`).
     """
     paths = [Path(maps)] if isinstance(maps, str | os.PathLike) else [Path(p) for p in maps]
     if not paths:
         raise InputError("maps: no ROS map given")
     rmaps = [read_ros_map(p) for p in paths]
     _same_grid(rmaps)
+    top = None
+    hflag = spell(names, "height_image")
     if height_image is not None:
         if len(rmaps) != 1:
-            raise InputError(f"maps: a height image goes with one footprint map, got {len(rmaps)}")
-        occ = _footprint_voxels(rmaps[0], height_image, height_scale_m, heights_m)
+            raise InputError(f"maps: {hflag} goes with one footprint map, got {len(rmaps)} maps")
+        occ, top = _footprint_voxels(rmaps[0], height_image, height_scale_m, heights_m, names)
     else:
         if len(rmaps) != len(heights_m):
-            raise InputError(f"maps: {len(rmaps)} ROS maps for {len(heights_m)} levels "
-                             f"(heights_m {list(heights_m)}); give one map per level")
+            levels = ",".join(f"{h:g}" for h in heights_m)
+            one = ("a ROS map alone is a footprint: give its heights with "
+                   f"{hflag}, or " if len(rmaps) == 1 else "")
+            raise InputError(f"maps: {len(rmaps)} ROS map{'s' if len(rmaps) > 1 else ''} for "
+                             f"{len(heights_m)} levels ({spell(names, 'heights_m')} {levels}); "
+                             f"{one}give one map per level")
         occ = np.stack([m.state != 0 for m in rmaps])
-    env = finish(occ, heights_m, rmaps[0].resolution, name=name or paths[0].stem, depot=depot,
-                 split=split, unreachable=unreachable, source=str(paths[0]))
-    return Imported(env, _origin(rmaps[0]))
+    origin = _origin(rmaps[0])
+    geo = _geo(origin, lat, lon, alt_amsl, yaw_deg, names)
+    notes = ()
+    if geo is not None and alt_amsl is None:
+        notes = (sea_level_warning(str(paths[0]), names),)
+    return finish(occ, heights_m, rmaps[0].resolution, name=name or paths[0].stem, depot=depot,
+                  split=split, unreachable=unreachable, source=str(paths[0]), origin=origin,
+                  geo=geo, top_m=top, names=names, notes=notes)
