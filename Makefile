@@ -53,15 +53,16 @@ maps: $(STAMP)
 # The whole thesis campaign (24 jobs on two joblib workers), then the options beyond the
 # thesis (results/runs/beyond: re-optimised merges, the survey grid, the reduced Art
 # Gallery cover, the pruned search, the division searched for; they share the thesis
-# jobs' stage cache) and the cover counts (results/beyond/), then the report from the
-# stored results. Finished jobs
-# are skipped on a re-run (resume); `make report` alone rebuilds results/report/ in
-# seconds. The exact regimes are separate (make reproduce-exact): they take far longer.
-# The report of the thesis campaign, with the beyond and exact campaigns that have run
-# (tested in the shell: make expands a recipe before its first line creates a folder).
-REPORT = $(PY) -m dicpp.report results/runs/thesis --out results/report \
-	$$([ -d results/runs/beyond ] && echo --beyond results/runs/beyond) \
-	$$([ -d results/runs/thesis_exact ] && echo --exact results/runs/thesis_exact)
+# jobs' stage cache) and the cover counts (results/beyond/). Everything is computed into
+# results/runs/ (git-ignored; finished jobs are skipped on a re-run, and the committed
+# raw rows are never read there). Then PUBLISH copies the record of every finished job
+# of the campaigns named (rows, waypoints, done.json, config.yaml; not the MCAP logs)
+# into results/raw/ in the repository, each campaign replaced as a whole, and REPORT
+# builds results/report/ from results/raw/ alone.
+PUBLISH = $(PY) -m dicpp.cli publish results/runs results/raw
+# The report of the raw rows: their thesis campaign, with the beyond and thesis_exact
+# campaigns when they are there (dicpp.report.build.RAW_CAMPAIGNS).
+REPORT = $(PY) -m dicpp.report --raw results/raw --out results/report
 
 reproduce: $(STAMP)
 	$(PY) run.py -m campaign=thesis
@@ -70,21 +71,26 @@ reproduce: $(STAMP)
 	$(PY) run.py -m campaign=beyond_pruned
 	$(PY) run.py -m campaign=beyond_division
 	$(PY) studies/agp_gap.py
+	$(PUBLISH) thesis beyond
 	$(REPORT)
 
 # The exact regimes, for measurement: every TSP of Merge 1, Merge 2 and the whole map
 # solved to optimality (campaign=thesis_exact, the thesis's own regime) and the Art Gallery
-# cover as an integer programme (campaign=beyond_agp_exact), then the report again. Far
-# longer than make reproduce (the README says how long). The exact covers of A's and C's
-# whole map at 85 deg are left out: HiGHS had not finished them after hours (each point
-# sees thousands of cells); `python run.py -m campaign=beyond_agp_exact` runs them too.
+# cover as an integer programme (campaign=beyond_agp_exact, into results/runs/beyond),
+# then both campaigns published and the report again. Far longer than make reproduce.
+# The exact covers of A's and C's whole map at 85 deg are left out: HiGHS had not
+# finished them after hours (each point sees thousands of cells);
+# `python run.py -m campaign=beyond_agp_exact` runs them too.
 reproduce-exact: $(STAMP)
 	$(PY) run.py -m campaign=thesis_exact
 	$(PY) run.py -m campaign=beyond_agp_exact fov=60
 	$(PY) run.py -m campaign=beyond_agp_exact fov=85 merge=2
 	$(PY) run.py -m campaign=beyond_agp_exact fov=85 merge=whole_map env=B
+	$(PUBLISH) thesis_exact beyond
 	$(REPORT)
 
+# results/report/ again from the raw rows in the repository (results/raw/), in seconds:
+# nothing is planned, so it works on a fresh clone after make setup.
 report: $(STAMP)
 	$(REPORT)
 

@@ -92,6 +92,7 @@ nav:
       - Benchmark: results/bench/README.md
       - Scale: results/bench/scale.md
       - Revisions: results/bench/revisions.md
+      - The raw rows: results/raw/README.md
   - API reference:
       - api/world.md
       - api/geometry.md

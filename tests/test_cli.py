@@ -11,7 +11,7 @@ import pytest
 from dicpp.cli import CONF_DIR, main
 
 ROOT = Path(__file__).resolve().parents[1]
-SUBCOMMANDS = ("plan", "campaign", "show", "import", "report", "export")
+SUBCOMMANDS = ("plan", "campaign", "show", "import", "report", "publish", "export")
 
 
 def _run(args, cwd, env=None, exe=(sys.executable, "-m", "dicpp.cli")):
@@ -42,7 +42,8 @@ def test_an_unknown_subcommand_is_refused(capsys):
 @pytest.mark.parametrize("sub, options", [
     ("show", ["--out", "--dpi"]),
     ("import", ["geotiff", "footprints", "ros"]),
-    ("report", ["--out", "--dpi", "--tour-dpi", "--no-tours"]),
+    ("report", ["--out", "--dpi", "--tour-dpi", "--no-tours", "--raw"]),
+    ("publish", ["runs_dir", "raw_dir", "CAMPAIGN"]),
     ("export", ["--formats", "--row", "--out"]),
 ])
 def test_each_subcommand_lists_its_options(capsys, sub, options):
@@ -82,7 +83,7 @@ def test_export_writes_the_best_tour_of_a_stored_job_later(tmp_path, capsys):
     assert capsys.readouterr().err.startswith("error: ")
 
 
-@pytest.mark.parametrize("sub", ["show", "import", "report", "export"])
+@pytest.mark.parametrize("sub", ["show", "import", "report", "publish", "export"])
 def test_each_subcommand_names_itself_as_invoked(capsys, sub):
     """``dicpp report --help`` says ``usage: dicpp report``, not ``python -m dicpp.report``."""
     with pytest.raises(SystemExit):

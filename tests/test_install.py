@@ -23,7 +23,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-SUBCOMMANDS = ("plan", "campaign", "show", "import", "report", "export")
+SUBCOMMANDS = ("plan", "campaign", "show", "import", "report", "publish", "export")
 
 
 def _copy_project(dst: Path) -> Path:
@@ -83,7 +83,7 @@ def test_pip_install_in_a_clean_venv_gives_a_working_dicpp_command(tmp_path):
     helped = run("--help")
     assert helped.returncode == 0, helped.stderr[-3000:]
     assert all(s in helped.stdout for s in SUBCOMMANDS), helped.stdout
-    for sub in ("show", "import", "report", "export"):
+    for sub in ("show", "import", "report", "publish", "export"):
         sub_help = run(sub, "--help")
         assert sub_help.returncode == 0, (sub, sub_help.stderr[-3000:])
     shown = run("show", "A")

@@ -10,9 +10,14 @@ and the report (`dicpp.report.stored`) read through it.
 * ``done.json``: the job's record, written last (`JobFolder.write_done`), read by
   `JobFolder.read_done` (None when missing, unreadable or not a mapping): no other
   module parses it.
-* The stored configuration: the one the job ran with, which `run_job` records in its
-  MCAP log; `stored_config` rebuilds the whole `JobConfig` from it, every field,
-  and refuses a record that does not name its map (no map is guessed).
+* The stored configuration: the one the job ran with, which `run_job` writes as
+  ``config.yaml`` (`CONFIG_FILE`, `JobFolder.write_config`) and records in its MCAP log
+  too; `stored_config` rebuilds the whole `JobConfig` from it, every field, and refuses
+  a record that does not name its map (no map is guessed). A folder written before
+  ``config.yaml`` existed is read from its MCAP log (`JobFolder.config_text`).
+* The job's record (`RECORD`, `JobFolder.record`): the files the report reads, and all
+  it needs, without the MCAP log (`dicpp.campaign.publish` copies them to
+  ``results/raw/``).
 * The rows and waypoints readers (`JobFolder.rows`, `JobFolder.waypoints`,
   `JobFolder.tour`).
 * The planned map: `load_map` loads a checked configuration's map, `planned_map`
@@ -27,7 +32,7 @@ Examples
 >>> import tempfile
 >>> folder = JobFolder(tempfile.mkdtemp())
 >>> folder.read_done() is None, folder.is_done(), sorted(folder.paths())
-(True, False, ['done', 'mcap', 'rows', 'waypoints'])
+(True, False, ['config', 'done', 'mcap', 'rows', 'waypoints'])
 >>> folder.write_done({"status": "done", "config_hash": "0123"})
 >>> folder.is_done(), folder.read_done()["config_hash"]
 (True, '0123')
@@ -47,7 +52,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from dicpp._atomic import write_text_atomic
+from dicpp._atomic import is_temp, write_text_atomic
 from dicpp.campaign.cache import env_hash
 from dicpp.campaign.config import GeoConfig, JobConfig
 from dicpp.errors import ConfigError, DicppError, InputError, ResultsFileError
@@ -69,11 +74,13 @@ from dicpp.world.environment import Environment
 from dicpp.world.georef import GeoOrigin, override_origin
 
 __all__ = [
+    "CONFIG_FILE",
     "DIVISION_FILES",
     "DONE_FILE",
     "FILES",
     "LOCK_FILE",
     "MCAP_FILE",
+    "RECORD",
     "ROWS_FILE",
     "WAYPOINTS_FILE",
     "JobFolder",
@@ -86,8 +93,12 @@ __all__ = [
     "stored_job",
 ]
 
+#: The configuration the job ran with (`config_dict` as YAML, the text its MCAP log holds).
+CONFIG_FILE = "config.yaml"
+
 #: The files every finished job folder holds, by the key `JobFolder.paths` gives them.
-FILES = {"rows": ROWS_FILE, "waypoints": WAYPOINTS_FILE, "mcap": MCAP_FILE, "done": DONE_FILE}
+FILES = {"rows": ROWS_FILE, "waypoints": WAYPOINTS_FILE, "mcap": MCAP_FILE, "done": DONE_FILE,
+         "config": CONFIG_FILE}
 
 #: The folder's lock, held from the resume check to ``done.json`` (hidden: loaders skip it).
 LOCK_FILE = ".job.lock"
@@ -95,6 +106,12 @@ LOCK_FILE = ".job.lock"
 #: The files a job with a division searched for writes beside its rows
 #: (`dicpp.campaign.planned.write_division`): the runner-up table, its data, the map.
 DIVISION_FILES = {"table": "division.md", "record": "division.json", "map": "division_map"}
+
+#: The record of a finished job: what the report reads (rows, waypoints, ``done.json``, the
+#: configuration, for its map), by `FILES` key, and the `DIVISION_FILES` a job has. Not the
+#: MCAP log (the tours again, the log lines, the timings: ten times the size), the mission
+#: files, Hydra's folder or run.log.
+RECORD = ("rows", "waypoints", "done", "config")
 
 
 @dataclass(frozen=True)
@@ -112,7 +129,8 @@ class JobFolder:
         object.__setattr__(self, "path", Path(path))
 
     def file(self, key: str) -> Path:
-        """The path of one of `FILES` (``"rows"``, ``"waypoints"``, ``"mcap"``, ``"done"``)."""
+        """The path of one of `FILES` (``"rows"``, ``"waypoints"``, ``"mcap"``, ``"done"``,
+        ``"config"``)."""
         return self.path / FILES[key]
 
     def paths(self) -> dict[str, Path]:
@@ -162,6 +180,46 @@ class JobFolder:
     def write_done(self, record: dict) -> None:
         """Write ``record`` as ``done.json`` (atomically, indented, one trailing newline)."""
         write_text_atomic(self.file("done"), json.dumps(record, indent=2) + "\n")
+
+    # -- the stored configuration --------------------------------------------------------
+    def write_config(self, text: str) -> None:
+        """Write ``text`` (the job's configuration as YAML) as ``config.yaml``, atomically."""
+        write_text_atomic(self.file("config"), text)
+
+    def config_text(self) -> tuple[str, Path] | None:
+        """The stored configuration's YAML and the file it came from (None: there is none).
+
+        ``config.yaml`` when there is one, else the record in the MCAP log (a folder
+        written before ``config.yaml`` existed).
+
+        Raises
+        ------
+        DicppError
+            The MCAP log is unreadable.
+        """
+        cfg = self.file("config")
+        if cfg.is_file():
+            return cfg.read_text(encoding="utf-8"), cfg
+        mcap = self.file("mcap")
+        if mcap.is_file():
+            return read_config(mcap), mcap
+        return None
+
+    # -- the record ----------------------------------------------------------------------
+    def record(self) -> list[Path]:
+        """The files of the job's record (`RECORD`) that are there, relative to the folder.
+
+        Sorted; the division map's files one by one. ``config.yaml`` is listed only when
+        the folder has it (`dicpp.campaign.publish` writes it from the MCAP log otherwise).
+        """
+        out = [Path(FILES[k]) for k in RECORD if self.file(k).is_file()]
+        out += [Path(DIVISION_FILES[k]) for k in ("table", "record")
+                if (self.path / DIVISION_FILES[k]).is_file()]
+        division_map = self.path / DIVISION_FILES["map"]
+        if division_map.is_dir():
+            out += [p.relative_to(self.path) for p in division_map.rglob("*")
+                    if p.is_file() and not is_temp(p)]
+        return sorted(out)
 
     def division(self) -> tuple[Environment, dict] | None:
         """The division a job searched for: its map folder and ``division.json`` (None: none).
@@ -219,7 +277,7 @@ def _build(cls: type, data, where: str):
 
 
 def stored_config(job_dir: str | os.PathLike) -> JobConfig:
-    """The whole `JobConfig` the job in ``job_dir`` ran with, from its MCAP log's record.
+    """The whole `JobConfig` the job in ``job_dir`` ran with (`JobFolder.config_text`).
 
     It is the configuration `dicpp.campaign.job.run_job` checked and recorded, so its
     `config_hash` is the one ``done.json`` holds. Fields the record lacks take the
@@ -229,22 +287,23 @@ def stored_config(job_dir: str | os.PathLike) -> JobConfig:
     Raises
     ------
     ConfigError
-        ``job_dir`` has no MCAP log (not a job folder).
+        ``job_dir`` has neither ``config.yaml`` nor an MCAP log (not a job folder).
     DicppError
-        The log is unreadable, or its configuration is not one of this schema
+        The log is unreadable, or the configuration is not one of this schema
         (`dicpp.errors.ResultsFileError`, naming the file and the field).
     """
-    mcap = JobFolder(job_dir).file("mcap")
-    if not mcap.is_file():
-        raise ConfigError(f"{job_dir}: not a job folder (no {MCAP_FILE})")
+    found = JobFolder(job_dir).config_text()
+    if found is None:
+        raise ConfigError(f"{job_dir}: not a job folder (no {CONFIG_FILE} and no {MCAP_FILE})")
+    text, where = found
     try:
-        data = yaml.safe_load(read_config(mcap))
+        data = yaml.safe_load(text)
     except yaml.YAMLError as e:
-        raise ResultsFileError(f"{mcap}: the recorded configuration is not YAML ({e})") from None
+        raise ResultsFileError(f"{where}: the recorded configuration is not YAML ({e})") from None
     if not isinstance(data, dict) or not isinstance(data.get("env"), dict) or not data["env"].get(
             "name"):  # fmt: skip
-        raise ResultsFileError(f"{mcap}: the recorded configuration names no map (env.name)")
-    return _build(JobConfig, data, f"{mcap}: configuration")
+        raise ResultsFileError(f"{where}: the recorded configuration names no map (env.name)")
+    return _build(JobConfig, data, f"{where}: configuration")
 
 
 # -- the planned map ---------------------------------------------------------------------

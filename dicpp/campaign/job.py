@@ -10,6 +10,8 @@ row, never a stored tour), and writes into the job's folder, each file atomicall
   `dicpp.io.results` (status ``ok`` / ``infeasible`` / ``error`` with a message;
   built by `dicpp.campaign.rows`);
 * ``waypoints.parquet``: the polyline of every stored tour;
+* ``config.yaml``: the configuration the job ran with (`dicpp.campaign.folder.stored_config`
+  reads it back);
 * ``log.mcap``: the levels, the tours, the progress and solver messages, the
   timings and the configuration, for Foxglove (`dicpp.io.mcap_log`);
 * ``done.json`` last: the configuration hash and code version the results are for.
@@ -316,7 +318,7 @@ def _note_replaced(job: JobSpec) -> None:
 
 
 def _write(job: JobSpec, planned: Planned, maker: RowMaker, rows, lines, table: str) -> None:
-    """Rows and waypoints, then the MCAP log; the old ``done.json`` goes first."""
+    """Rows, waypoints and ``config.yaml``, then the MCAP log; the old ``done.json`` goes first."""
     # Planning is over, so a failure from here on is in the writing; dropping the old
     # done.json first makes a half-replaced folder count as not done (resume reruns it).
     env, paths = planned.env.replace(geo=job.geo), job.paths
@@ -329,6 +331,10 @@ def _write(job: JobSpec, planned: Planned, maker: RowMaker, rows, lines, table: 
     )
     # cfg.export: the best tour as mission files, from memory (checked in check_job)
     export_tours(job.out_dir, job.cfg.export, rows, maker.tours, env, job.cfg.flight_options())
+    # config.yaml beside the rows: with them it is the job's record, which the report
+    # reads without the MCAP log (dicpp.campaign.publish copies it to results/raw/)
+    config_text = yaml.safe_dump(config_dict(job.cfg), sort_keys=False)
+    job.folder.write_config(config_text)
     with McapLog(paths["mcap"]) as log:
         log.add_environment(env)
         for k, t in maker.tours.items():
@@ -343,7 +349,7 @@ def _write(job: JobSpec, planned: Planned, maker: RowMaker, rows, lines, table: 
         log.timings(planned.stage_seconds, key=job.name)
         for r in maker.rows:
             log.timings({f"sec_{s}": r[f"sec_{s}"] for s in (*Stage, "total")}, key=r["row_key"])
-        log.attach_config(yaml.safe_dump(config_dict(job.cfg), sort_keys=False))
+        log.attach_config(config_text)
 
 
 def _mark_done(job: JobSpec, outcome: JobOutcome) -> None:

@@ -1,5 +1,5 @@
 """The ``dicpp`` command (installed by ``pip install .``): plan, campaign, show, import, report,
-export.
+publish, export.
 
 Usage::
 
@@ -10,6 +10,8 @@ Usage::
     dicpp show A [--out A.png]                        draw a map (built-in or a folder)
     dicpp import geotiff|footprints|ros ... --out DIR real maps in (dicpp.world.importers)
     dicpp report RESULTS_DIR [--out DIR]              the report from stored results
+    dicpp report --raw results/raw --out DIR          the report from the raw rows
+    dicpp publish RUNS_DIR RAW_DIR [CAMPAIGN ...]     finished jobs' records to the raw rows
     dicpp export JOB_DIR [--formats plan,wpl,kml,kmz,geojson] [--row LABEL] [--out DIR]
 
 ``plan`` and ``campaign`` take Hydra overrides of the configuration shipped inside the
@@ -17,7 +19,8 @@ package (``dicpp/conf``, the repository's ``conf/``), so they work from any fold
 write below ``./results`` unless ``paths.results_dir=...`` says otherwise; ``dicpp plan
 --help`` lists every config group and key. Every command lives in this package:
 ``show`` and ``import`` in `dicpp.cli.world` (also ``python -m dicpp.world``), ``report``
-in `dicpp.cli.report` (also ``python -m dicpp.report``); ``export`` is the command line
+in `dicpp.cli.report` (also ``python -m dicpp.report``), ``publish`` in
+`dicpp.cli.publish`; ``export`` is the command line
 of `dicpp.campaign.export` (also ``python -m dicpp.campaign.export``). Each names
 itself in its help as it was invoked (``dicpp report`` here), and each refuses bad
 input with one ``error:`` line and exit status 2 (`dicpp.errors.refusing`).
@@ -90,6 +93,8 @@ def _parser() -> argparse.ArgumentParser:
                                   "GeoJSON footprints or ROS maps", add_help=False)
     sub.add_parser("report", help="tables, charts and tour figures from stored results",
                    add_help=False)
+    sub.add_parser("publish", help="the finished jobs' records (rows, waypoints, done.json, "
+                                   "config) into the raw rows", add_help=False)
     sub.add_parser("export", help="mission files (.plan, WPL, KML, GeoJSON) of a stored job",
                    add_help=False)
     return p
@@ -100,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     """Run ``dicpp``; return the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help") or argv[0] not in (
-            *_HYDRA, "show", "import", "report", "export"):
+            *_HYDRA, "show", "import", "report", "publish", "export"):
         _parser().parse_args(argv)          # prints the help or the usage error and exits
         return 2
     command, rest = argv[0], argv[1:]
@@ -114,6 +119,10 @@ def main(argv: list[str] | None = None) -> int:
         from dicpp.cli.report import main as report_main
 
         return report_main(rest, prog="dicpp report")
+    if command == "publish":
+        from dicpp.cli.publish import main as publish_main
+
+        return publish_main(rest, prog="dicpp publish")
     return _export(rest)
 
 

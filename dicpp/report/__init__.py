@@ -1,6 +1,7 @@
 """The report stage: the thesis's tables, charts and tour figures from stored results.
 
-``python -m dicpp.report RESULTS_DIR [--out DIR]`` (or `write_report`) reads only
+``python -m dicpp.report RESULTS_DIR [--out DIR]`` (or `write_report`; ``--raw
+results/raw``, `write_raw_report`, the raw rows in the repository) reads only
 what a campaign stored (`dicpp.campaign.store.load`, `dicpp.campaign.store.load_waypoints`,
 each job's ``done.json`` and configuration) and writes ``RESULTS_DIR/report/``:
 README, comparison with the thesis, Tables 5.2-5.10 in Markdown and LaTeX,
@@ -21,12 +22,13 @@ Examples
 """
 
 from dicpp.errors import ReportInputError
-from dicpp.report.build import Report, write_report
+from dicpp.report.build import RAW_CAMPAIGNS, Report, write_raw_report, write_report
 from dicpp.report.data import computational_time
 from dicpp.report.findings import Finding, check_findings
 from dicpp.report.thesis import ThesisData, load_thesis
 
 __all__ = [
+    "RAW_CAMPAIGNS",
     "Finding",
     "Report",
     "ReportInputError",
@@ -34,5 +36,6 @@ __all__ = [
     "check_findings",
     "computational_time",
     "load_thesis",
+    "write_raw_report",
     "write_report",
 ]

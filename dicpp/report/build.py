@@ -17,6 +17,12 @@ Files of an earlier run in ``tables/``, ``charts/`` and ``tours/`` that this run
 did not write (a configuration no longer in the results) are removed, so the
 folder always describes the results it was made from.
 
+`write_raw_report` is `write_report` on the raw rows (`dicpp.campaign.publish`,
+``results/raw/``): the campaigns of `RAW_CAMPAIGNS`, each one that is there (``make
+report``). The pages hold nothing but what the stored files hold (no date, host or
+path of this run), and the charts' files carry no creation date
+(`dicpp.report.charts.save_figure`), so the same rows give the same report.
+
 Examples
 --------
 >>> import tempfile
@@ -38,6 +44,7 @@ import pandas as pd
 
 from dicpp._atomic import is_temp, write_text_atomic
 from dicpp.campaign import store
+from dicpp.errors import ReportInputError
 from dicpp.io.results import RowStatus
 from dicpp.planning.grid import fmt_cost
 from dicpp.report.beyond import BeyondInputs, write_beyond
@@ -64,7 +71,7 @@ from dicpp.report.tables import (
 from dicpp.report.thesis import ThesisData, load_thesis
 from dicpp.report.tours import save_tour_figure
 
-__all__ = ["Report", "write_report"]
+__all__ = ["RAW_CAMPAIGNS", "Report", "write_raw_report", "write_report"]
 
 # The sub-folders the report owns, and the suffixes of its files there (`_clean_stale`).
 _OWNED = {"tables": (".md", ".tex"), "charts": (".png", ".pdf"), "tours": (".png",)}
@@ -272,3 +279,33 @@ def write_report(
     files["readme"] = [_write_readme(stored, out, files, summaries_md, findings, thesis, notes)]
     _clean_stale(out, {p.resolve() for ps in files.values() for p in ps})
     return Report(out, files, summary, findings, notes, levels)
+
+
+#: The campaign folder of the raw rows (`write_raw_report`) behind each input of
+#: `write_report`: the thesis campaign, and, when they are there, the campaigns beyond it
+#: and the exact-TSP regime.
+RAW_CAMPAIGNS = {"results_dir": "thesis", "beyond_dir": "beyond", "exact_dir": "thesis_exact"}
+
+
+def write_raw_report(raw_dir: str | os.PathLike, out_dir: str | os.PathLike, **options
+                     ) -> Report:  # fmt: skip
+    """`write_report` of the raw rows in ``raw_dir`` (`RAW_CAMPAIGNS`) into ``out_dir``.
+
+    ``options`` are those of `write_report` (``dpi``, ``tour_dpi``, ``tours``). A
+    campaign folder that is missing is left out, but the thesis campaign's.
+
+    Raises
+    ------
+    ReportInputError
+        ``raw_dir`` has no thesis campaign (or no finished job in it).
+    dicpp.errors.ResultsFileError
+        A stored table is damaged.
+    """
+    raw = Path(raw_dir)
+    dirs = {k: raw / name for k, name in RAW_CAMPAIGNS.items()}
+    if not dirs["results_dir"].is_dir():
+        raise ReportInputError(f"{raw}: no {RAW_CAMPAIGNS['results_dir']} campaign in the raw "
+                               f"rows (make reproduce, or dicpp publish RUNS_DIR {raw} "
+                               f"{RAW_CAMPAIGNS['results_dir']}, writes it)")
+    optional = {k: d for k, d in dirs.items() if k != "results_dir" and d.is_dir()}
+    return write_report(dirs["results_dir"], out_dir, **optional, **options)

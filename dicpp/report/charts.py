@@ -34,6 +34,7 @@ from matplotlib.figure import Figure
 from dicpp._atomic import atomic_file
 from dicpp.planning.options import Method
 from dicpp.report.data import METHOD_ORDER, alpha_label, method_label, safe_name
+from dicpp.world.figure import savefig_metadata
 
 __all__ = ["CHART_SIZE", "chart_pixels", "save_figure", "save_time_charts", "time_chart"]
 
@@ -50,10 +51,15 @@ def chart_pixels(dpi: float) -> tuple[int, int]:
 
 
 def save_figure(fig: Figure, path: str | Path, *, dpi: float) -> Path:
-    """Save ``fig`` atomically; the format follows the suffix. No tight bounding box."""
+    """Save ``fig`` atomically; the format follows the suffix. No tight bounding box.
+
+    No date or version goes into the file (`dicpp.world.figure.savefig_metadata`): the
+    same figure gives the same bytes on every run.
+    """
     path = Path(path)
+    fmt = path.suffix.lower().lstrip(".")
     with atomic_file(path, "wb") as fh:
-        fig.savefig(fh, format=path.suffix.lower().lstrip("."), dpi=dpi)
+        fig.savefig(fh, format=fmt, dpi=dpi, metadata=savefig_metadata(fmt))
     return path
 
 

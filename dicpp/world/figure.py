@@ -27,11 +27,26 @@ from scipy import ndimage
 from dicpp._atomic import atomic_file
 from dicpp.world.environment import Environment
 
-__all__ = ["FIGSIZE", "ZONE_COLOURS", "figure_pixels", "draw_levels", "save_levels_figure"]
+__all__ = ["FIGSIZE", "ZONE_COLOURS", "figure_pixels", "draw_levels", "save_levels_figure",
+           "savefig_metadata"]
 
 FIGSIZE = (12.0, 8.5)  # inches; fixed so that the pixel size is FIGSIZE * dpi
 ZONE_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:cyan")
 _NCOLS = 3
+
+
+def savefig_metadata(fmt: str) -> dict | None:
+    """The ``metadata`` of ``Figure.savefig`` that makes a file depend on the figure alone.
+
+    Matplotlib stamps a PDF with the time it was written (``CreationDate``) and a PNG
+    with its own version (``Software``); None leaves each out (Matplotlib's savefig
+    documentation), so the same figure gives the same bytes on every run. Other
+    formats: None (Matplotlib's defaults).
+
+    >>> savefig_metadata("pdf"), savefig_metadata("svg")
+    ({'CreationDate': None}, None)
+    """
+    return {"pdf": {"CreationDate": None}, "png": {"Software": None}}.get(fmt.lower())
 
 
 def figure_pixels(dpi: float) -> tuple[int, int]:
@@ -157,7 +172,8 @@ def save_levels_figure(
 
     The format follows the suffix.
 
-    The size is fixed (no tight bounding box): a PNG is `figure_pixels` ``(dpi)``.
+    The size is fixed (no tight bounding box): a PNG is `figure_pixels` ``(dpi)``; the
+    file carries no date or version (`savefig_metadata`).
     The file is written to a temporary name in the same folder, then renamed.
 
     Returns
@@ -169,5 +185,5 @@ def save_levels_figure(
     fmt = path.suffix.lower().lstrip(".")
     fig = draw_levels(env, note=note)
     with atomic_file(path, "wb") as fh:
-        fig.savefig(fh, format=fmt, dpi=dpi)
+        fig.savefig(fh, format=fmt, dpi=dpi, metadata=savefig_metadata(fmt))
     return path

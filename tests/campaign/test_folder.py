@@ -113,12 +113,38 @@ def test_the_stored_configuration_is_the_one_the_job_ran(roofed, tmp_path):
 
 
 def _rewrite_config(job_dir, change, cfg: JobConfig | None = None) -> None:
-    """Replace the job's MCAP log by one holding only the configuration, changed."""
+    """Replace the job's MCAP log by one holding only the configuration, changed.
+
+    ``config.yaml`` goes: the record is read from the MCAP log, as in a folder written
+    before config.yaml existed (`test_config_yaml_is_read_first_and_refused_alike`
+    checks config.yaml itself).
+    """
     data = config_dict(cfg if cfg is not None else stored_config(job_dir))
     change(data)
+    (job_dir / "config.yaml").unlink(missing_ok=True)
     (job_dir / "log.mcap").unlink()
     with McapLog(job_dir / "log.mcap") as log:
         log.attach_config(yaml.safe_dump(data, sort_keys=False))
+
+
+def test_config_yaml_is_read_first_and_refused_alike(roofed, tmp_path):
+    """config.yaml holds the text the MCAP log records; stored_config reads it first
+    (a raw folder has no MCAP log) and refuses a bad one naming config.yaml."""
+    from dicpp.io.mcap_log import read_config
+
+    cfg = _cfg(roofed, "merge1", seed=4)
+    run_job(cfg, tmp_path / "job", cache_dir=tmp_path / "cache")
+    job = tmp_path / "job"
+    assert (job / "config.yaml").read_text() == read_config(job / "log.mcap")
+    (job / "log.mcap").unlink()
+    assert stored_config(job) == cfg
+    (job / "config.yaml").write_text("env: {path: /x}\n")
+    with pytest.raises(ResultsFileError, match=r"config\.yaml: the recorded configuration "
+                                               "names no map"):
+        stored_config(job)
+    (job / "config.yaml").unlink()
+    with pytest.raises(ConfigError, match="no config.yaml and no log.mcap"):
+        stored_config(job)
 
 
 def test_a_record_without_its_map_is_refused_not_read_as_map_B(roofed, tmp_path, capsys):
@@ -205,6 +231,7 @@ def test_read_map_falls_back_to_the_builtin_of_the_rows_name(roofed, tmp_path):
     env, why = read_map(tmp_path / "job", "roofed")
     assert why == "" and env.shape == (4, 8)
     (tmp_path / "job" / "log.mcap").unlink()  # no record: the name decides
+    (tmp_path / "job" / "config.yaml").unlink()
     assert read_map(tmp_path / "job", "roofed")[0] is None
     env, why = read_map(None, "A")
     assert why == "" and env.name == "A"

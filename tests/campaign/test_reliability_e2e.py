@@ -90,7 +90,7 @@ def check_every_file_readable(runs: Path) -> set[str]:
                 assert json.loads(f.read_text())["status"] == "done"
                 done.add(job.name)
         if job.name in done:
-            for name in ("rows.parquet", "waypoints.parquet", "log.mcap"):
+            for name in ("rows.parquet", "waypoints.parquet", "config.yaml", "log.mcap"):
                 assert (job / name).is_file(), f"{job.name}/{name}"
     return done
 

@@ -14,8 +14,8 @@ from dicpp.campaign.store import load
 ROOT = Path(__file__).resolve().parents[2]
 JOBS = {"A-fov85-merge1-s1-t1", "A-fov85-merge2-s1-t1"}
 #: What every job folder holds when the job is done (README, "What a job writes").
-JOB_FILES = ("rows.parquet", "waypoints.parquet", "log.mcap", "done.json", "run.log",
-             ".hydra/config.yaml", ".hydra/overrides.yaml")  # fmt: skip
+JOB_FILES = ("rows.parquet", "waypoints.parquet", "config.yaml", "log.mcap", "done.json",
+             "run.log", ".hydra/config.yaml", ".hydra/overrides.yaml")  # fmt: skip
 
 
 @pytest.mark.slow

@@ -95,3 +95,32 @@ def test_missing_jobs_are_said_not_measured(stored, tmp_path):
     assert "- small at 85°: not measured (no automatic Merge 2 job with a tour is stored)." in lines
     assert figures == []
 
+
+
+def test_the_beyond_report_from_the_raw_rows_is_the_one_from_the_runs(stored, tmp_path):
+    """The raw rows of a searched division hold its map and record (the division
+    figure), and beyond.md, its charts and figures come out the same bytes."""
+    from dicpp.campaign.publish import publish
+    from dicpp.report import write_raw_report, write_report
+
+    root, raw = stored[0], tmp_path / "raw"
+    assert [p.campaign for p in publish(root / "runs", raw)] == ["beyond", "thesis"]
+    auto = next(p for p in (raw / "beyond").iterdir() if p.name.endswith("-auto"))
+    names = {p.relative_to(auto).parts[0] for p in auto.rglob("*")}
+    assert names == {"rows.parquet", "waypoints.parquet", "done.json", "config.yaml",
+                     "division.md", "division.json", "division_map"}
+    kw = {"dpi": 30, "tour_dpi": 25}
+    write_report(root / "runs" / "thesis", tmp_path / "a", beyond_dir=root / "runs" / "beyond",
+                 **kw)
+    write_raw_report(raw, tmp_path / "b", **kw)
+    a, b = ({p.relative_to(d).as_posix(): p.read_bytes() for p in sorted(d.rglob("*"))
+             if p.is_file()} for d in (tmp_path / "a", tmp_path / "b"))
+    assert "beyond.md" in a and sorted(a) == sorted(b)
+    assert [n for n in a if a[n] != b[n]] == []
+    # the division figure (write_beyond draws A, B and C only): the same from the raw rows
+    drawn = []
+    for src, out in ((root / "runs", tmp_path / "fa"), (raw, tmp_path / "fb")):
+        lines, figures = division_section(read_stored(src / "thesis"), read_stored(src / "beyond"),
+                                          out, configs=[("small", ALPHA)])
+        drawn.append((lines, [f.read_bytes() for f in figures]))
+    assert drawn[0] == drawn[1] and len(drawn[0][1]) == 1
