@@ -109,8 +109,8 @@ DIVISION_FILES = {"table": "division.md", "record": "division.json", "map": "div
 
 #: The record of a finished job: what the report reads (rows, waypoints, ``done.json``, the
 #: configuration, for its map), by `FILES` key, and the `DIVISION_FILES` a job has. Not the
-#: MCAP log (the tours again, the log lines, the timings: ten times the size), the mission
-#: files, Hydra's folder or run.log.
+#: MCAP log (the tours again, the log lines and timings, for Foxglove: the largest file),
+#: the mission files, Hydra's folder or run.log.
 RECORD = ("rows", "waypoints", "done", "config")
 
 
