@@ -72,8 +72,12 @@ def test_the_report_from_the_raw_rows_is_the_report_from_the_runs(runs, tmp_path
     # and built again: the charts carry no date (PDF CreationDate, PNG Software)
     write_raw_report(raw, tmp_path / "c", **DPI)
     assert _files(tmp_path / "c") == b
-    for pdf in (n for n in b if n.endswith(".pdf")):
-        assert b"CreationDate" not in b[pdf]
+    # (built within one second, the stamps could agree anyway: they must not be there)
+    for name, data in b.items():
+        if name.endswith(".pdf"):
+            assert b"CreationDate" not in data, name
+        if name.endswith(".png"):
+            assert b"Software" not in data and b"Matplotlib" not in data, name
 
 
 def test_a_raw_job_folder_is_its_record_without_the_mcap_log(runs, tmp_path):
