@@ -11,7 +11,9 @@ Usage::
 
 Every source takes ``--heights`` (levels in metres, default 0,2,4,6,8,10), ``--depot
 ROW,COL``, ``--name``, ``--split col=N|row=N|auto`` (two zones; the roofed side is type
-2) and ``--unreachable error|obstacle``. The map folder is written by
+2) and ``--unreachable error|obstacle``: with ``--alt-amsl``, these flags become one
+`dicpp.world.importers.ImportOptions` (`import_options`, the one place that reads
+them), handed to whichever importer runs. The map folder is written by
 `dicpp.world.save` (atomically); the command prints it, the map's size and its origin
 on stdout, and the importer's notes (features skipped, voxels filled, an altitude
 assumed) on stderr. Errors and hints name the flags, not the importers' keywords.
@@ -22,15 +24,19 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from dicpp.errors import InputError
 
-__all__ = ["FLAGS", "add_import_parser", "run_import"]
+if TYPE_CHECKING:
+    from dicpp.world.importers import ImportOptions
 
-#: The importers' keywords and the flags that set them, for their messages
-#: (`dicpp.world.importers._common.Names`).
+__all__ = ["FLAGS", "add_import_parser", "import_options", "run_import"]
+
+#: The fields of `ImportOptions` and the importers' keywords, and the flags that set
+#: them, for their messages (`dicpp.world.importers.options.Names`).
 FLAGS = {
-    "heights_m": "--heights", "depot": "--depot", "split": "--split",
+    "heights_m": "--heights", "name": "--name", "depot": "--depot", "split": "--split",
     "unreachable": "--unreachable", "ground_m": "--ground", "cell_m": "--cell",
     "extent": "--extent", "default_height_m": "--default-height",
     "level_height_m": "--level-height", "alt_amsl": "--alt-amsl", "lat": "--lat",
@@ -115,33 +121,53 @@ def add_import_parser(sub) -> None:
     _common(r)
 
 
-def _imported(args, common: dict):
+def import_options(args) -> ImportOptions:
+    """The `ImportOptions` of the parsed flags ``args``, spelled by `FLAGS` in messages.
+
+    The one place that maps the shared flags to the importers' options; ``--name``
+    defaults to the ``--out`` folder's name, ``--alt-amsl`` to None where a source has
+    no such flag (geotiff).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> args = argparse.Namespace(heights=[0.0, 2.0], name=None, out=Path("maps/yard"),
+    ...                           depot=None, split="auto", unreachable="error")
+    >>> o = import_options(args)
+    >>> o.heights_m, o.name, o.split, o.alt_amsl, o.names["depot"]
+    ((0.0, 2.0), 'yard', 'auto', None, '--depot')
+    """
+    from dicpp.world.importers import THESIS_HEIGHTS_M, ImportOptions, parse_split
+
+    return ImportOptions(heights_m=args.heights or THESIS_HEIGHTS_M,
+                         name=args.name or args.out.name, depot=args.depot,
+                         split=parse_split(args.split), unreachable=args.unreachable,
+                         alt_amsl=getattr(args, "alt_amsl", None), names=FLAGS)
+
+
+def _imported(args, options):
     from dicpp.world import importers
 
     if args.source == "geotiff":
         return importers.import_geotiff(args.raster, roof_bottom=args.roof_bottom,
-                                        ground_m=args.ground, **common)
+                                        ground_m=args.ground, options=options)
     if args.source == "footprints":
         return importers.import_footprints(
             args.geojson, cell_m=args.cell, extent=args.extent, margin_m=args.margin,
             level_height_m=args.level_height, default_height_m=args.default_height,
-            src_crs=args.src_crs, all_touched=args.all_touched, alt_amsl=args.alt_amsl, **common)
+            src_crs=args.src_crs, all_touched=args.all_touched, options=options)
     return importers.import_ros(args.maps, height_image=args.height_image,
                                 height_scale_m=args.height_scale, lat=args.lat, lon=args.lon,
-                                alt_amsl=args.alt_amsl, yaw_deg=args.yaw_deg, **common)
+                                yaw_deg=args.yaw_deg, options=options)
 
 
 def run_import(args) -> int:
     """Import, write the map folder, print what was written; return the exit status."""
-    from dicpp.world.importers import THESIS_HEIGHTS_M, parse_split
     from dicpp.world.mapfolder import save
 
     if args.out.name in ("", ".", ".."):
         raise InputError(f"--out {args.out}: give a folder name for the map")
-    common = dict(heights_m=args.heights or list(THESIS_HEIGHTS_M),
-                  name=args.name or args.out.name, depot=args.depot,
-                  split=parse_split(args.split), unreachable=args.unreachable, names=FLAGS)
-    imp = _imported(args, common)
+    imp = _imported(args, import_options(args))
     save(imp.env, args.out)
     for note in imp.notes:
         print(note, file=sys.stderr)

@@ -236,7 +236,7 @@ def test_unreachable_obstacle_says_how_many_voxels_it_filled(tmp_path, capsys):
 def test_hints_name_the_flags_the_user_typed(tmp_path, capsys):
     pytest.importorskip("rasterio", reason="rasterio (the geo extra) is not installed")
     from dicpp.cli import main as dicpp
-    from dicpp.world.importers import import_footprints
+    from dicpp.world.importers import ImportOptions, import_footprints
 
     src = _courtyard(tmp_path)
     assert dicpp(["import", "footprints", src, "--extent", "0", "0", "24", "24",
@@ -250,7 +250,7 @@ def test_hints_name_the_flags_the_user_typed(tmp_path, capsys):
     assert f"error: {src}: --heights: must start at 0" in capsys.readouterr().err
     # called from Python, the same checks name the keywords
     with pytest.raises(DepotError, match=r"osm.geojson: depot: \(3, 3\) is on an obstacle"):
-        import_footprints(src, extent=(0, 0, 24, 24), depot=(3, 3))
+        import_footprints(src, extent=(0, 0, 24, 24), options=ImportOptions(depot=(3, 3)))
     with pytest.raises(UnreachableCellError, match='pass `unreachable="obstacle"`'):
         import_footprints(src, extent=(0, 0, 24, 24))
 

@@ -22,7 +22,7 @@ from dicpp.errors import (  # noqa: E402
     UnreachableCellError,
 )
 from dicpp.world import environment_equal, load, save  # noqa: E402
-from dicpp.world.importers import import_geotiff  # noqa: E402
+from dicpp.world.importers import ImportOptions, import_geotiff  # noqa: E402
 from dicpp.world.importers.geotiff import write_raster  # noqa: E402
 
 CRS = "EPSG:32632"
@@ -101,17 +101,17 @@ def test_ground_below_the_field_leaves_no_free_cell(field):
 
 def test_split_auto_types_the_zones(field):
     dsm, rb = field
-    env = import_geotiff(dsm, roof_bottom=rb, split="auto").env
+    env = import_geotiff(dsm, roof_bottom=rb, options=ImportOptions(split="auto")).env
     west, east = env.division
     assert (west.name, west.type, east.name, east.type) == ("west", 1, "east", 2)
     assert east.mask[:, 4:].all() and not east.mask[:, :4].any()   # the boundary nearest 4
     with pytest.raises(MapError, match="no roof"):
-        import_geotiff(dsm, split="auto")
+        import_geotiff(dsm, options=ImportOptions(split="auto"))
 
 
 def test_written_folder_loads_back(field, tmp_path):
     dsm, rb = field
-    env = import_geotiff(dsm, roof_bottom=rb, split=("col", 5)).env
+    env = import_geotiff(dsm, roof_bottom=rb, options=ImportOptions(split=("col", 5))).env
     save(env, tmp_path / "m")
     assert environment_equal(load(tmp_path / "m"), env)
 
@@ -209,7 +209,7 @@ def test_a_ring_taller_than_the_top_level_suggests_the_levels_over_it(tmp_path):
                              r"12 m, taller than the top level \(10 m\), .* `heights_m "
                              r"0,2,4,6,8,10,12,14` adds"):
         import_geotiff(path)
-    env = import_geotiff(path, heights_m=[0, 2, 4, 6, 8, 10, 12, 14]).env
+    env = import_geotiff(path, options=ImportOptions(heights_m=[0, 2, 4, 6, 8, 10, 12, 14])).env
     assert not env.occ[:, 3:5, 3:5].any()
 
 

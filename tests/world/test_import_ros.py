@@ -15,8 +15,10 @@ import pytest
 from PIL import Image
 
 from dicpp.errors import InputError, LevelShapeError, MapFormatError
-from dicpp.world.importers import import_ros
+from dicpp.world.importers import ImportOptions, import_ros
 from dicpp.world.importers.ros import read_ros_map
+
+TWO = ImportOptions(heights_m=[0, 2])   # the ground and one flight level
 
 F, X, U = 254, 0, 205   # free, occupied (X), unknown pixels
 
@@ -54,7 +56,8 @@ def test_one_map_per_level(tmp_path):
     l0 = _ros(tmp_path, "l0", [[F, F, F, F], [F, X, U, F], [F, F, F, X]])
     l1 = _ros(tmp_path, "l1", [[F, F, F, F], [F, X, F, F], [F, F, F, U]])
     l2 = _ros(tmp_path, "l2", [[F, F, F, F], [F, F, F, F], [F, F, F, F]])
-    imp = import_ros([l0, l1, l2], heights_m=[0, 2, 4], unreachable="obstacle")
+    opts = ImportOptions(heights_m=[0, 2, 4], unreachable="obstacle")
+    imp = import_ros([l0, l1, l2], options=opts)
     env = imp.env
     assert env.cell_m == 1.0 and env.name == "l0"
     assert env.occ.astype(int).tolist() == [
@@ -69,7 +72,7 @@ def test_one_map_per_level(tmp_path):
 
 def test_yawed_origin_is_the_top_left_corner(tmp_path):
     p = _ros(tmp_path, "m", [[F, F], [F, F], [F, F]], origin=f"[1.0, 2.0, {math.pi / 2}]")
-    o = import_ros([p, p], heights_m=[0, 2]).origin
+    o = import_ros([p, p], options=ImportOptions(heights_m=[0, 2])).origin
     # the column axis points along +y, rows (downward in the image) along +x
     assert o.x == pytest.approx(-2.0) and o.y == pytest.approx(2.0) and o.yaw_deg == 90
     assert o.cell_corner(3, 0, 1.0) == pytest.approx((1.0, 2.0))     # ROS's lower-left pixel
@@ -79,13 +82,14 @@ def test_footprint_with_a_height_image(tmp_path):
     p = _ros(tmp_path, "fp", [[F, X, X, U, F], [F, F, F, F, F]])
     heights = np.array([[200, 50, 0, 0, 0], [200, 200, 200, 200, 200]], np.uint8)
     Image.fromarray(heights).save(tmp_path / "h.png")
-    env = import_ros(p, height_image=tmp_path / "h.png", heights_m=[0, 2, 4, 6]).env
+    four = ImportOptions(heights_m=[0, 2, 4, 6])
+    env = import_ros(p, height_image=tmp_path / "h.png", options=four).env
     # slab lower bounds 0, 1, 3, 5 m: 5 m fills slabs 0..2; a 0 m obstacle the ground only
     assert env.occ[:, 0].astype(int).T.tolist() == [
         [0, 0, 0, 0], [1, 1, 1, 0], [1, 0, 0, 0], [1, 1, 1, 1], [0, 0, 0, 0]]
     assert not env.occ[:, 1].any()                     # free pixels: their heights do not count
     env = import_ros(p, height_image=tmp_path / "h.png", height_scale_m=0.2,
-                     heights_m=[0, 2, 4, 6]).env
+                     options=four).env
     assert env.occ[:, 0, 1].astype(int).tolist() == [1, 1, 1, 1]   # 10 m
 
 
@@ -102,9 +106,9 @@ def test_bad_ros_maps(tmp_path):
     with pytest.raises(MapFormatError, match="nothere.pgm: image not found"):
         read_ros_map(_ros(tmp_path, "m5", [[F]], image="nothere.pgm"))
     with pytest.raises(LevelShapeError, match="m6.yaml: image is 3x1 pixels"):
-        import_ros([good, _ros(tmp_path, "m6", [[F, F, F]])], heights_m=[0, 2])
+        import_ros([good, _ros(tmp_path, "m6", [[F, F, F]])], options=TWO)
     with pytest.raises(MapFormatError, match="resolution and origin differ"):
-        import_ros([good, _ros(tmp_path, "m7", [[F, F]], resolution=0.5)], heights_m=[0, 2])
+        import_ros([good, _ros(tmp_path, "m7", [[F, F]], resolution=0.5)], options=TWO)
     with pytest.raises(InputError, match="1 ROS map for 6 levels .* give its heights with "
                                          "height_image, or give one map per level"):
         import_ros(good)

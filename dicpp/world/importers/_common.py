@@ -1,5 +1,8 @@
 """What every importer shares: the surface rule, the depot, the division and the origin.
 
+The options they share (`ImportOptions`, with `Names`, `spell` and the default levels
+`THESIS_HEIGHTS_M`) live in `dicpp.world.importers.options`; `finish` applies them.
+
 Surface rule. A source gives, per ground cell, the top ``t`` of the obstacle standing
 on it (metres above the ground) and, for a roof over free ground, the height ``b`` of
 the roof's underside (``b = 0``: solid from the ground up). Voxel (k, i, j) is the
@@ -29,7 +32,6 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal
 
@@ -44,6 +46,7 @@ from dicpp.errors import (
     UnreachableCellError,
 )
 from dicpp.world.environment import Division, Environment, Zone, overhang_columns, slab_bounds
+from dicpp.world.importers.options import THESIS_HEIGHTS_M, ImportOptions, Names, Split, spell
 from dicpp.world.validate import unreachable_voxels, validate_map
 
 __all__ = [
@@ -62,30 +65,10 @@ __all__ = [
     "surface_voxels",
 ]
 
-#: The thesis's levels (section 5.2), the default of every importer.
-THESIS_HEIGHTS_M = (0.0, 2.0, 4.0, 6.0, 8.0, 10.0)
-
-Split = tuple[Literal["col", "row"], int] | Literal["auto"] | None
 _SPLIT_RE = re.compile(r"(col|row)=(\d+)")
-
-#: How the caller spells the importers' options in messages, keyword -> name: the
-#: command line passes its flags (``{"depot": "--depot", ...}``), so that a hint names
-#: what the user typed; a keyword left out is named as itself.
-Names = Mapping[str, str]
 
 #: Environment errors that start with a keyword an importer takes, hence the caller's name.
 _ENV_KEYS = ("depot", "heights_m", "cell_m")
-
-
-def spell(names: Names | None, key: str) -> str:
-    """How the caller names option ``key`` (its flag on the command line, else the keyword).
-
-    Examples
-    --------
-    >>> spell({"heights_m": "--heights"}, "heights_m"), spell(None, "depot")
-    ('--heights', 'depot')
-    """
-    return (names or {}).get(key, key)
 
 
 def require(module: str, extra: str = "geo"):
@@ -363,38 +346,39 @@ def _spelled(err: DicppError, names: Names | None) -> DicppError:
 
 def finish(
     occ: np.ndarray,
-    heights_m,
     cell_m: float,
     *,
-    name: str,
-    depot: tuple[int, int] | None,
-    split: Split,
-    unreachable: Literal["error", "obstacle"],
+    options: ImportOptions,
+    default_name: str,
     source: str,
     origin: MapOrigin,
     geo=None,
     ground_m: float | None = None,
     top_m=None,
     bottom_m=None,
-    names: Names | None = None,
     notes: tuple[str, ...] = (),
 ) -> Imported:
     """The `Imported` map of the voxels ``occ``, validated; errors start with ``source``.
 
+    ``occ`` has one level per ``options.heights_m``; the map is named ``options.name``,
+    else ``default_name``, and takes the depot, division and unreachable rule of
+    ``options`` (`ImportOptions`), whose ``names`` spell the options in messages.
     ``geo`` is the map's `dicpp.world.georef.GeoOrigin` (None: not geo-referenced).
     ``top_m`` and ``bottom_m`` are the heights the voxels were made of (None when the
-    source gave voxels), for the hint on obstacles taller than the top level; ``names``
-    spells the options in messages (`Names`); ``notes`` go into the result, with one
-    more when ``unreachable="obstacle"`` filled voxels.
+    source gave voxels), for the hint on obstacles taller than the top level; ``notes``
+    go into the result, with one more when ``unreachable="obstacle"`` filled voxels.
     """
     from dicpp.world._loading import prefixed
 
+    names = options.names
     flag = spell(names, "unreachable")
     hint = f"give `{flag} obstacle`" if flag != "unreachable" else 'pass `unreachable="obstacle"`'
     try:
-        env = Environment(occ, heights_m, cell_m=cell_m, depot=choose_depot(occ, depot, names),
-                          name=name, division=divide(occ, split, names), geo=geo)
-        checked = validate_map(env, unreachable=unreachable, obstacle_hint=hint)
+        env = Environment(occ, options.heights_m, cell_m=cell_m,
+                          depot=choose_depot(occ, options.depot, names),
+                          name=options.name or default_name,
+                          division=divide(occ, options.split, names), geo=geo)
+        checked = validate_map(env, unreachable=options.unreachable, obstacle_hint=hint)
     except UnreachableCellError as e:
         more = _over_the_top(env, top_m, bottom_m, names)
         raise prefixed(UnreachableCellError(str(e) + more), source) from None

@@ -56,23 +56,20 @@ import math
 import os
 import re
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
 from dicpp.errors import InputError, MapFormatError
 from dicpp.world.importers._common import (
-    THESIS_HEIGHTS_M,
     Imported,
     MapOrigin,
-    Names,
-    Split,
     finish,
     require,
     sea_level_warning,
-    spell,
     surface_voxels,
 )
+from dicpp.world.importers.options import ImportOptions, Names, spell
 
 __all__ = ["DEFAULT_LEVEL_HEIGHT_M", "import_footprints"]
 
@@ -275,20 +272,15 @@ def import_footprints(
     default_height_m: float | None = None,
     src_crs: str | None = None,
     all_touched: bool = False,
-    heights_m=THESIS_HEIGHTS_M,
-    name: str | None = None,
-    depot: tuple[int, int] | None = None,
-    split: Split = None,
-    unreachable: Literal["error", "obstacle"] = "error",
-    alt_amsl: float | None = None,
-    names: Names | None = None,
+    options: ImportOptions = ImportOptions(),
 ) -> Imported:
     """Rasterise building footprints into a validated dicpp map (see the module).
 
-    ``alt_amsl`` is the ground's altitude above mean sea level, for the map's ``geo``
-    (footprints carry none); None takes 0 m and says so in a warning of the result's
-    ``notes``. ``names`` spells the options in messages
-    (`dicpp.world.importers._common.Names`; the command line passes its flags).
+    ``options`` (`ImportOptions`) gives the levels, the name (default the file's stem,
+    ``footprints`` for a mapping), the depot, the division, the rule for unreachable
+    voxels and how messages spell them; ``options.alt_amsl`` is the ground's altitude
+    above mean sea level for the map's ``geo`` (footprints carry none): None takes 0 m
+    and says so in a warning of the result's ``notes``.
 
     Returns
     -------
@@ -297,6 +289,7 @@ def import_footprints(
         ``ground_m`` is None (footprints carry no ground height); ``notes`` count the
         features skipped and say what was assumed.
     """
+    names, alt_amsl = options.names, options.alt_amsl
     where = "<geojson>" if isinstance(source, dict) else str(source)
     if not (math.isfinite(cell_m) and cell_m > 0):
         raise InputError(f"{spell(names, 'cell_m')}: must be a positive number of metres, "
@@ -318,14 +311,13 @@ def import_footprints(
                     all_touched=all_touched, dtype="int32")
     top = np.array([0.0] + [t for t, _ in tops])[idx]
     bottom = np.array([0.0] + [b for _, b in tops])[idx]
-    occ = surface_voxels(top, bottom, heights_m, cell_m)
+    occ = surface_voxels(top, bottom, options.heights_m, cell_m)
     default_name = "footprints" if isinstance(source, dict) else Path(source).stem
     origin = MapOrigin(crs, x0, y1)
     notes = [skipped] if skipped else []
     if alt_amsl is None:
         alt_amsl = 0.0
         notes.append(sea_level_warning(where, names))
-    return finish(occ, heights_m, cell_m, name=name or default_name, depot=depot, split=split,
-                  unreachable=unreachable, source=where, origin=origin,
-                  geo=origin.geo_origin(alt_amsl), top_m=top, bottom_m=bottom, names=names,
+    return finish(occ, cell_m, options=options, default_name=default_name, source=where,
+                  origin=origin, geo=origin.geo_origin(alt_amsl), top_m=top, bottom_m=bottom,
                   notes=tuple(notes))

@@ -34,21 +34,18 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Literal
 
 import numpy as np
 
-from dicpp.errors import MapFormatError
+from dicpp.errors import InputError, MapFormatError
 from dicpp.world.importers._common import (
-    THESIS_HEIGHTS_M,
     Imported,
     MapOrigin,
-    Names,
-    Split,
     finish,
     require,
     surface_voxels,
 )
+from dicpp.world.importers.options import ImportOptions, spell
 
 __all__ = ["import_geotiff", "read_raster", "write_raster"]
 
@@ -112,12 +109,7 @@ def import_geotiff(
     *,
     roof_bottom: str | os.PathLike | None = None,
     ground_m: float | None = None,
-    heights_m=THESIS_HEIGHTS_M,
-    name: str | None = None,
-    depot: tuple[int, int] | None = None,
-    split: Split = None,
-    unreachable: Literal["error", "obstacle"] = "error",
-    names: Names | None = None,
+    options: ImportOptions = ImportOptions(),
 ) -> Imported:
     """Read a surface model (and roof undersides) into a validated dicpp map.
 
@@ -130,22 +122,29 @@ def import_geotiff(
     ground_m : float, optional
         Height of the ground in the raster's datum (the map's ``geo.alt_amsl``); default
         the raster's minimum.
-    heights_m : sequence of float
-        The levels, metres above the ground (default the thesis's 0, 2, ..., 10).
-    name, depot, split, unreachable
-        The map's name (default the file's stem), depot (default the first free ground
-        cell in reading order), division (`dicpp.world.importers._common.divide`) and
-        what to do with unreachable voxels (`dicpp.world.validate`).
-    names : mapping, optional
-        How messages spell the options (`dicpp.world.importers._common.Names`; the
-        command line passes its flags).
+    options : ImportOptions
+        The levels, the map's name (default the file's stem), depot, division and what
+        to do with unreachable voxels, and how messages spell them (`ImportOptions`).
+        ``options.alt_amsl`` is refused: the ground height is the altitude.
 
     Returns
     -------
     Imported
         The environment, the origin (CRS, top-left corner), the ground height and the
         notes on what the import changed.
+
+    Examples
+    --------
+    >>> import_geotiff("dsm.tif", options=ImportOptions(alt_amsl=120.0))
+    Traceback (most recent call last):
+    dicpp.errors.InputError: alt_amsl: a GeoTIFF's ground altitude is its ground height in \
+the raster's datum; give ground_m (default the raster's minimum)
     """
+    names = options.names
+    if options.alt_amsl is not None:
+        raise InputError(f"{spell(names, 'alt_amsl')}: a GeoTIFF's ground altitude is its ground "
+                         f"height in the raster's datum; give {spell(names, 'ground_m')} "
+                         "(default the raster's minimum)")
     top_abs, transform, crs = read_raster(path)
     cell = _cell_size(path, transform)
     if np.isnan(top_abs).all():
@@ -155,9 +154,8 @@ def import_geotiff(
     bottom = None
     if roof_bottom is not None:
         bottom = _roof_bottom(roof_bottom, top_abs, transform, crs, ground)
-    occ = surface_voxels(top, bottom, heights_m, cell)
+    occ = surface_voxels(top, bottom, options.heights_m, cell)
     origin = MapOrigin(crs, float(transform.c), float(transform.f))
-    return finish(occ, heights_m, cell, name=name or Path(path).stem, depot=depot, split=split,
-                  unreachable=unreachable, source=str(path), origin=origin,
-                  geo=origin.geo_origin(ground), ground_m=ground, top_m=top, bottom_m=bottom,
-                  names=names)
+    return finish(occ, cell, options=options, default_name=Path(path).stem, source=str(path),
+                  origin=origin, geo=origin.geo_origin(ground), ground_m=ground, top_m=top,
+                  bottom_m=bottom)

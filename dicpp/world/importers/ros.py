@@ -48,7 +48,7 @@ Examples
 >>> Image.fromarray(img).save(d / "m.pgm")
 >>> _ = (d / "m.yaml").write_text("image: m.pgm\\nresolution: 2\\norigin: [0, 0, 0]\\n"
 ...      "negate: 0\\noccupied_thresh: 0.65\\nfree_thresh: 0.196\\n")
->>> imp = import_ros([d / "m.yaml", d / "m.yaml"], heights_m=[0, 2])
+>>> imp = import_ros([d / "m.yaml", d / "m.yaml"], options=ImportOptions(heights_m=[0, 2]))
 >>> imp.env.occ[0].astype(int).tolist(), imp.origin.y
 ([[0, 0, 0, 1], [0, 0, 1, 0], [0, 0, 0, 0]], 6.0)
 """
@@ -59,7 +59,7 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 import yaml
@@ -67,16 +67,13 @@ from PIL import Image, UnidentifiedImageError
 
 from dicpp.errors import InputError, LevelShapeError, MapFormatError
 from dicpp.world.importers._common import (
-    THESIS_HEIGHTS_M,
     Imported,
     MapOrigin,
-    Names,
-    Split,
     finish,
     sea_level_warning,
-    spell,
     surface_voxels,
 )
+from dicpp.world.importers.options import ImportOptions, Names, spell
 
 __all__ = ["RosMap", "import_ros", "read_ros_map"]
 
@@ -238,28 +235,23 @@ def import_ros(
     *,
     height_image: str | os.PathLike | None = None,
     height_scale_m: float = 0.1,
-    heights_m=THESIS_HEIGHTS_M,
-    name: str | None = None,
-    depot: tuple[int, int] | None = None,
-    split: Split = None,
-    unreachable: Literal["error", "obstacle"] = "error",
     lat: float | None = None,
     lon: float | None = None,
-    alt_amsl: float | None = None,
     yaw_deg: float | None = None,
-    names: Names | None = None,
+    options: ImportOptions = ImportOptions(),
 ) -> Imported:
     """One ROS map per level, or one footprint map with ``height_image`` (see the module).
 
     ``height_scale_m`` is metres per unit of the height image (default 0.1 m, so an
-    8-bit image spans 0..25.5 m). ``name`` defaults to the first YAML file's stem;
-    ``depot``, ``split`` and ``unreachable`` are as in `import_geotiff`. ``lat``,
-    ``lon`` (the map frame's origin, WGS84 degrees), ``alt_amsl`` (metres; None takes
-    0 m with a warning in the result's ``notes``) and ``yaw_deg`` (bearing of the frame's
-    +y axis, default 0) geo-reference the map (see the module); without them the map
-    has no ``geo``. ``names`` spells the options in messages
-    (`dicpp.world.importers._common.Names`).
+    8-bit image spans 0..25.5 m). ``lat``, ``lon`` (the map frame's origin, WGS84
+    degrees), ``options.alt_amsl`` (metres; None takes 0 m with a warning in the
+    result's ``notes``) and ``yaw_deg`` (bearing of the frame's +y axis, default 0)
+    geo-reference the map (see the module); without them the map has no ``geo``.
+    ``options`` (`ImportOptions`) gives the levels, one per map in the per-level layout,
+    the name (default the first YAML file's stem), the depot, the division, the rule for
+    unreachable voxels and how messages spell them.
     """
+    names, heights_m, alt_amsl = options.names, options.heights_m, options.alt_amsl
     paths = [Path(maps)] if isinstance(maps, str | os.PathLike) else [Path(p) for p in maps]
     if not paths:
         raise InputError("maps: no ROS map given")
@@ -285,6 +277,5 @@ def import_ros(
     notes = ()
     if geo is not None and alt_amsl is None:
         notes = (sea_level_warning(str(paths[0]), names),)
-    return finish(occ, heights_m, rmaps[0].resolution, name=name or paths[0].stem, depot=depot,
-                  split=split, unreachable=unreachable, source=str(paths[0]), origin=origin,
-                  geo=geo, top_m=top, names=names, notes=notes)
+    return finish(occ, rmaps[0].resolution, options=options, default_name=paths[0].stem,
+                  source=str(paths[0]), origin=origin, geo=geo, top_m=top, notes=notes)
