@@ -1,7 +1,7 @@
 """dicpp: divide-et-impera coverage path planning for a UAV with a conic camera.
 
-The library is pure: no configuration framework, no printing. See the README for
-the command-line entry points.
+The library is pure: no configuration framework, no printing. The manual (docs/,
+``make docs``) describes the command-line entry points.
 
 The package imports as ``dicpp`` and installs as the distribution `DISTRIBUTION`
 (``dicpp`` on the package index is an unrelated project); `install_hint` is the pip

@@ -1,6 +1,6 @@
 """The shape of the package: layers import only downward, modules and functions stay short.
 
-The layers, bottom to top (README, "Module map"): the error tree, the shared checks,
+The layers, bottom to top (docs/concepts.md, "Module map"): the error tree, the shared checks,
 atomic writes, the kernel decorator, progress lines and the solvers' lifecycles
 (`dicpp._solvers`); the environment model and
 the TSP engine; geometry; planning; io; the campaign; the report. A module may import

@@ -2,7 +2,7 @@
 
 A floor plan none of the thesis's map descriptions came from: a small school campus
 drawn cell by cell (2 m cells, levels at 0, 3, 6 and 9 m), turned into the map-folder
-format of the README (one PNG per level, black = obstacle, and a map.yaml whose
+format of docs/maps.md (one PNG per level, black = obstacle, and a map.yaml whose
 ``zones: auto`` leaves the division to `dicpp.planning.division.search_division`).
 
 Legend: ``#`` a building two levels high (levels 0-1), ``H`` the three-level hall

@@ -392,7 +392,8 @@ def test_yaml_errors_are_omegaconf_errors(hydra_conf):
         job(["env=custom"])
 
 
-#: Multiruns whose jobs Preflight must list as Hydra's sweeper runs them (README, Makefile).
+#: Multiruns whose jobs Preflight must list as Hydra's sweeper runs them (docs/campaigns.md,
+#: Makefile).
 MULTIRUNS = [
     *[[f"campaign={p.stem}"] for p in sorted((CONF / "campaign").glob("*.yaml"))],
     ["campaign=beyond_agp_exact", "fov=60"],

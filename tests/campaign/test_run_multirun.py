@@ -13,7 +13,7 @@ from dicpp.campaign.store import load
 
 ROOT = Path(__file__).resolve().parents[2]
 JOBS = {"A-fov85-merge1-s1-t1", "A-fov85-merge2-s1-t1"}
-#: What every job folder holds when the job is done (README, "What a job writes").
+#: What every job folder holds when the job is done (docs/campaigns.md, "What a job writes").
 JOB_FILES = ("rows.parquet", "waypoints.parquet", "config.yaml", "log.mcap", "done.json",
              "run.log", ".hydra/config.yaml", ".hydra/overrides.yaml")  # fmt: skip
 
