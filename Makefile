@@ -57,8 +57,8 @@ maps: $(STAMP)
 # results/runs/ (git-ignored; finished jobs are skipped on a re-run, and the committed
 # raw rows are never read there). Then PUBLISH copies the record of every finished job
 # of the campaigns named (rows, waypoints, done.json, config.yaml; not the MCAP logs)
-# into results/raw/ in the repository, each campaign replaced as a whole, and REPORT
-# builds results/report/ from results/raw/ alone.
+# into results/raw/ in the repository, each job replacing its folder (the campaign's
+# other jobs stay), and REPORT builds results/report/ from results/raw/ alone.
 PUBLISH = $(PY) -m dicpp.cli publish results/runs results/raw
 # The report of the raw rows: their thesis campaign, with the beyond and thesis_exact
 # campaigns when they are there (dicpp.report.build.RAW_CAMPAIGNS).

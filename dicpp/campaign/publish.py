@@ -11,11 +11,14 @@ the report can be rebuilt from a clone of the repository without planning anythi
 A job is finished when its ``done.json`` says done and its rows are there
 (`dicpp.campaign.folder.JobFolder.up_to_date`); an interrupted or running job is not
 published. A folder written before ``config.yaml`` existed gets one from its MCAP log's
-record (the same text). Each campaign is replaced as a whole: its finished jobs are
-copied into a hidden folder beside it (``.<campaign>.new-<pid>``, which the stores skip),
-which then takes the place of the old one by two renames, so a reader sees the old
-campaign or the new one, never a mixture; a campaign that is not published stays as it
-was.
+record (the same text). A published job replaces its folder in the raw campaign; the
+raw campaign's other jobs stay (`Published.kept`): ``make reproduce`` and ``make
+reproduce-exact`` both publish ``beyond``, whose exact covers only the latter runs, and
+one must not drop what the other published. The campaign is staged in a hidden folder
+beside it (``.<campaign>.new-<pid>``, which the stores skip): the kept jobs' records and
+the new ones, which then takes the place of the old folder by two renames, so a reader
+sees the old campaign or the new one, never a mixture; a campaign that is not published
+stays as it was.
 
 Examples
 --------
@@ -54,11 +57,16 @@ INDEX_FILE = "README.md"
 
 @dataclass(frozen=True)
 class Published:
-    """One campaign copied by `publish`: its name, its folder and its jobs (sorted)."""
+    """One campaign copied by `publish`: its name, its folder, its jobs copied and kept.
+
+    ``kept`` are the jobs the raw campaign already held that the runs did not finish
+    (left as they were), both sorted.
+    """
 
     campaign: str
     path: Path
     jobs: tuple[str, ...]
+    kept: tuple[str, ...] = ()
 
 
 def finished_jobs(campaign_dir: str | os.PathLike) -> list[JobFolder]:
@@ -104,14 +112,17 @@ def _publish_one(campaign_dir: Path, raw_dir: Path, jobs: list[JobFolder]) -> Pu
     for left in [*raw_dir.glob(f".{name}.new-*"), *raw_dir.glob(f".{name}.old-*")]:
         shutil.rmtree(left, ignore_errors=True)  # what an interrupted publish left
     staged = raw_dir / f".{name}.new-{os.getpid()}"
+    copied = {j.path.name for j in jobs}
+    kept = [j for j in finished_jobs(raw_dir / name) if j.path.name not in copied]
     try:
-        for job in jobs:
+        for job in [*kept, *jobs]:
             _copy_record(job, staged / job.path.name)
         _replace(staged, raw_dir / name)
     except BaseException:
         shutil.rmtree(staged, ignore_errors=True)
         raise
-    return Published(name, raw_dir / name, tuple(j.path.name for j in jobs))
+    return Published(name, raw_dir / name, tuple(j.path.name for j in jobs),
+                     tuple(j.path.name for j in kept))
 
 
 def publish(runs_dir: str | os.PathLike, raw_dir: str | os.PathLike,

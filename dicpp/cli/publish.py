@@ -37,6 +37,7 @@ def main(argv: list[str] | None = None, prog: str = "dicpp publish") -> int:
 
     done = publish(args.runs_dir, args.raw_dir, args.campaigns or None)
     for p in done:
-        print(f"{p.campaign}: {len(p.jobs)} jobs -> {p.path}")
+        kept = f" ({len(p.kept)} more kept from before)" if p.kept else ""
+        print(f"{p.campaign}: {len(p.jobs)} jobs -> {p.path}{kept}")
     print(args.raw_dir / INDEX_FILE)
     return 0

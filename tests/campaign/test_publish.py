@@ -110,17 +110,22 @@ def test_an_unfinished_job_is_not_published(runs, tmp_path):
     assert _files(raw) == before
 
 
-def test_re_publishing_replaces_a_campaign_whole_and_leaves_the_others(runs, tmp_path):
+def test_re_publishing_replaces_the_jobs_it_copies_and_keeps_the_others(runs, tmp_path):
+    """A job the runs lack (the exact covers only make reproduce-exact runs) stays."""
     raw = tmp_path / "raw"
     publish(runs, raw)
-    stale = raw / "thesis" / "A-fov60-old"
-    stale.mkdir()
-    (stale / "done.json").write_text('{"status": "done"}')
+    jobs = sorted(p.name for p in (raw / "thesis").iterdir())
+    kept = raw / "thesis" / "A-fov60-exact"
+    shutil.copytree(raw / "thesis" / jobs[0], kept)
+    (raw / "thesis" / jobs[1] / "rows.parquet").write_bytes(b"stale")  # replaced below
     other = _files(raw / "other")
     (raw / "elsewhere").mkdir()
     (raw / "elsewhere" / "note.txt").write_text("kept")
-    publish(runs, raw, ["thesis"])
-    assert not stale.exists()
+    done = publish(runs, raw, ["thesis"])
+    assert done[0].jobs == tuple(jobs) and done[0].kept == ("A-fov60-exact",)
+    assert _files(kept) == _files(raw / "thesis" / jobs[0])
+    assert (raw / "thesis" / jobs[1] / "rows.parquet").read_bytes() == (
+        runs / "thesis" / jobs[1] / "rows.parquet").read_bytes()
     assert _files(raw / "other") == other and (raw / "elsewhere" / "note.txt").is_file()
     assert not [p for p in raw.iterdir() if p.name.startswith(".")]
 
