@@ -26,9 +26,9 @@ def _files(folder: Path) -> dict[str, Path]:
 
 @pytest.mark.slow
 def test_the_committed_report_is_the_report_of_the_committed_raw_rows(tmp_path):
-    if not (RAW / "thesis").is_dir():
-        pytest.skip("results/raw/thesis is not in the repository yet (make reproduce "
-                    "publishes it)")
+    # a committed report without the rows it was built from is what this test is for
+    assert (RAW / "thesis").is_dir(), (
+        "results/report/ is committed without results/raw/thesis: run make reproduce")
     write_raw_report(RAW, tmp_path)  # the defaults of make report (dicpp report --raw)
     built, committed = _files(tmp_path), _files(REPORT)
     assert sorted(built) == sorted(committed)
