@@ -75,11 +75,13 @@ def require(module: str, extra: str = "geo"):
     """Import an optional dependency, or raise `MissingDependencyError` saying how to get it."""
     import importlib
 
+    from dicpp import install_hint  # the distribution's name is dicpp-uav, not dicpp
+
     try:
         return importlib.import_module(module)
     except ImportError as e:
         raise MissingDependencyError(
-            f"{module}: cannot import ({e}); install it with `pip install dicpp[{extra}]`"
+            f"{module}: cannot import ({e}); install it with `{install_hint(extra)}`"
         ) from None
 
 
