@@ -78,6 +78,7 @@ __all__ = [
     "config_hash",
     "job_name",
     "job_name_from",
+    "computing_suffix",
     "option",
 ]
 
@@ -462,6 +463,29 @@ def job_name_from(values: Mapping[str, Any]) -> str:
         if part.always or (v != default and (part.when is None or part.when(values))):
             text.append(part.text(v))
     return "".join(text)
+
+
+#: The named options that only select which height pairs run or seed the run: they
+#: name a job's folder but not what one of its rows computes (`computing_suffix`).
+SELECTING = ("heights.single", "heights.two", "seed")
+
+
+def computing_suffix(cfg: JobConfig) -> str:
+    """The job name's suffix of the options that change what a row computes.
+
+    Every `NAME_PARTS` option but the map, angle and method the name starts with and
+    the `SELECTING` ones (a job that selects pairs keys its rows as the full grid does):
+    K, P, the TSP, the cover, pruning, the division.
+
+    >>> computing_suffix(JobConfig(heights=HeightsConfig(single=3, K=2), seed=4))
+    'K2'
+    >>> computing_suffix(JobConfig())
+    ''
+    """
+    values = {path: _get(cfg, path) for path, _, _ in NAME_PARTS}
+    values |= {path: d for path, _, d in NAME_PARTS if path in SELECTING}
+    head = {path: (values[path] if part.always else d) for path, part, d in NAME_PARTS}
+    return job_name_from(values)[len(job_name_from(head)):].lstrip("-")
 
 
 def job_name(env: str, alpha_deg: float, method, single=None, two=None, **options) -> str:

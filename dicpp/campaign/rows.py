@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from dicpp.campaign.config import JobConfig, job_name
+from dicpp.campaign.config import JobConfig, computing_suffix
 from dicpp.campaign.provenance import code_version, machine
 from dicpp.io.results import RowStatus
 from dicpp.planning.flight import tour_flight_time
@@ -209,22 +209,17 @@ class RowMaker:
     def key(self, single: int, two: int, zone_levels: Sequence[int] | None = None) -> str:
         """The row key: ``env|alpha|method|single|two|seed``, then ``|<options>`` if any.
 
-        ``<options>`` is the job name's suffix (`dicpp.campaign.config.job_name`) for the
+        ``<options>`` is the job name's suffix (`dicpp.campaign.config.computing_suffix`) for the
         settings that change what is computed (K, P, the TSP, the cover, pruning), e.g.
         ``agp_exact-pruned``: jobs of one map, FOV and method that compute different
         things (one campaign may hold several) never share a key, while a job that only
         selects pairs (``heights.single``/``two``) keys its rows as the full grid does.
         ``zone_levels`` (more than two zones) ends the key: ``...|auto|5,4,2``.
         """
-        cfg, h, t = self.cfg, self.cfg.heights, self.cfg.tsp
+        cfg = self.cfg
         method, alpha = cfg.merge.method.value, float(cfg.fov.alpha_deg)
         key = f"{self.env.name}|{alpha:g}|{method}|{single}|{two}|{int(cfg.seed)}"
-        name = job_name(
-            cfg.env.name, alpha, method, K=h.K, perception=cfg.perception,
-            tsp_method=t.method, time_limit=t.time_limit, agp=cfg.agp.method,
-            agp_node_limit=cfg.agp.node_limit, prune=h.prune, division=cfg.env.division,
-        )  # fmt: skip
-        options = name[len(job_name(cfg.env.name, alpha, method)):].lstrip("-")
+        options = computing_suffix(cfg)
         key = f"{key}|{options}" if options else key
         if zone_levels is not None and len(zone_levels) > 2:
             key += "|" + ",".join(str(int(v)) for v in zone_levels)

@@ -1,0 +1,36 @@
+"""The rows' key suffix is the job name without its head and its selecting parts.
+
+Checked against the job names the code at 1f92ce5 recorded for 238 configurations
+(tests/campaign/data/job_names_hashes.json): dropping ``{env}-fov{alpha}-{method}``,
+``-s<n>``, ``-t<n>`` and ``-seed<n>`` from a recorded name leaves the suffix.
+"""
+
+import json
+import re
+from pathlib import Path
+
+from dicpp.campaign.config import HeightsConfig, JobConfig, computing_suffix
+from dicpp.campaign.folder import _build
+
+DATA = Path(__file__).parent / "data" / "job_names_hashes.json"
+
+
+def _by_hand(name: str, head: str) -> str:
+    rest = name[len(head):]
+    rest = re.sub(r"-(s|t|seed)\d+(?=-|$)", "", rest)
+    return rest.lstrip("-")
+
+
+def test_the_suffix_of_every_recorded_configuration():
+    composed = json.loads(DATA.read_text())["composed"]
+    for _, rec in composed:
+        cfg = _build(JobConfig, rec["config"], "fixture")
+        head = f"{cfg.env.name}-fov{float(cfg.fov.alpha_deg):g}-{cfg.merge.method.value}"
+        assert rec["hydra_job_name"].startswith(head)
+        assert computing_suffix(cfg) == _by_hand(rec["hydra_job_name"], head), rec
+
+
+def test_selecting_pairs_or_a_seed_leaves_the_suffix_alone():
+    base = JobConfig(heights=HeightsConfig(K=2), perception=0.5)
+    picked = JobConfig(heights=HeightsConfig(K=2, single=3, two=4), perception=0.5, seed=7)
+    assert computing_suffix(base) == computing_suffix(picked) == "K2-P0.5"
