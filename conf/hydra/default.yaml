@@ -1,7 +1,10 @@
 # Hydra's own settings for dicpp: the job's name, where single runs and sweeps write,
-# the job log file and the default launcher.
+# the logging (stderr and the job's run.log) and the default launcher.
 defaults:
   - override launcher: joblib_local
+  # logs on stderr, results on stdout (hydra/job_logging/dicpp.yaml, hydra_logging/dicpp.yaml)
+  - override job_logging: dicpp
+  - override hydra_logging: dicpp
 
 job:
   # <job> = dicpp.campaign.config.job_name: {env}-fov{alpha}-{method} and a suffix for
@@ -23,17 +26,3 @@ sweep:
 callbacks:
   preflight:
     _target_: dicpp.cli.hydra_app.Preflight
-
-job_logging:
-  # the library logs through module loggers under `dicpp`; its INFO records (the
-  # progress of the long stages) go to the console and to <job>/run.log, each line
-  # naming its job (the workers of a sweep share the console)
-  formatters:
-    simple:
-      format: '[%(asctime)s][%(name)s][%(levelname)s] - [${hydra.job.name}] %(message)s'
-  loggers:
-    dicpp:
-      level: INFO
-  handlers:
-    file:
-      filename: ${hydra.runtime.output_dir}/run.log

@@ -22,8 +22,8 @@ Command line::
 
 ``--row`` takes a row key (``B|85|merge2|4|5|0``) or the cell label the job's grid
 prints (``Single h4 x h1,5``, ``whole map h3``). It prints one line per file written,
-and one ``warning:`` line when the takeoff column above the depot is blocked (the
-files say so too). Bad input is one ``error:`` line on stderr and exit status 2.
+and one ``warning:`` line on stderr when the takeoff column above the depot is blocked
+(the files say so too). Bad input is one ``error:`` line on stderr and exit status 2.
 """
 
 from __future__ import annotations
@@ -260,7 +260,7 @@ def main(argv: list[str] | None = None, prog: str = "python -m dicpp.campaign.ex
         print(f"{f}: {path}")
     print(f"row {res.row_key}: estimated flight {res.flight_s:.0f} s")
     for w in res.warnings:
-        print(f"warning: {w}")
+        print(f"warning: {w}", file=sys.stderr)  # stdout carries only the results
     return 0
 
 

@@ -289,6 +289,8 @@ def plan_job(job: JobSpec, stages: StageCache) -> Planned:
     logger.info(
         "planning %s at %g deg, %s, cache %s", job.env.name, job.alpha, job.method, stages.path
     )
+    # `dicpp -v`: what identifies the job's results (its folder, its configuration hash)
+    logger.debug("job %s: configuration hash %s, folder %s", job.name, job.chash, job.out_dir)
     if job.method is Method.lawnmower:
         return _lawnmower(job, stages)
     if job.method.merges and auto_division(job.cfg):

@@ -10,7 +10,10 @@ map) has what Hydra made for it taken back (`dicpp.cli._folders.FolderState`). A
 that fails while running exits 1. In a sweep the other jobs go on; the failures are
 gathered in ``<sweep>/.dicpp-failed/`` and reported at the end, one line each, with
 exit status 1. ``DICPP_DEBUG=1`` (or Hydra's ``HYDRA_FULL_ERROR=1``) shows full
-tracebacks instead.
+tracebacks instead. Results (the job's table, its paths, a sweep's summary lines) are
+printed on stdout; log lines go where Hydra's job logging sends them
+(conf/hydra/job_logging/dicpp.yaml: stderr and ``<job>/run.log``), at the level
+``DICPP_LOG_LEVEL`` names (`dicpp.cli._logs`: ``dicpp -q`` / ``-v`` set it).
 
 `task` and `Preflight` live in this importable module (not in a ``__main__`` script) so
 that the launchers' workers (joblib, submitit) unpickle the same task, and so that
@@ -47,6 +50,7 @@ from dicpp.cli._lines import (
     one_line,
     quote_group_numbers,
 )
+from dicpp.cli._logs import apply_level
 from dicpp.errors import DicppError, FileFormatError, InputError, refuse
 
 if TYPE_CHECKING:  # for the annotations only: the module imports without OmegaConf
@@ -327,6 +331,7 @@ def task(cfg) -> None:
     multirun = hc.mode == RunMode.MULTIRUN
     out_dir = hc.runtime.output_dir
     try:
+        apply_level()  # dicpp -q / -v, through hydra.job.env_set (dicpp.cli._logs)
         out = run_job(_job_of(cfg, check=False), out_dir)  # run_job checks it, once
     except Exception as e:
         line, refused = _failure(e, hc.job.name, out_dir)

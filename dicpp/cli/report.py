@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from dicpp.cli._help import plain_help
 from dicpp.errors import refusing
 
 
@@ -32,7 +33,7 @@ def _parser(prog: str) -> argparse.ArgumentParser:
                    help="the beyond campaign's folder: write beyond.md against RESULTS_DIR")
     p.add_argument("--exact", type=Path, default=None, metavar="DIR",
                    help="the thesis_exact campaign's folder (the exact-TSP regime in beyond.md)")
-    return p
+    return plain_help(p)
 
 
 @refusing

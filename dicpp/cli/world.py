@@ -27,6 +27,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from dicpp.cli._help import plain_help
 from dicpp.cli.importing import add_import_parser, run_import
 from dicpp.errors import DicppError, refusing
 
@@ -36,6 +37,12 @@ _FORMATS = (".png", ".pdf", ".svg")
 def _parser(prog: str = "python -m dicpp.world") -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n")[0])
     sub = p.add_subparsers(dest="command", required=True)
+    _add_show_build(sub)
+    add_import_parser(sub)
+    return plain_help(p)
+
+
+def _add_show_build(sub) -> None:
     s = sub.add_parser("show", help="draw the levels of a map with its division")
     s.add_argument("map", help="a built-in map name (A, B, C) or a map folder / .npz file")
     s.add_argument("--out", type=Path, help="output file (.png, .pdf, .svg); default <name>.png")
@@ -54,8 +61,6 @@ def _parser(prog: str = "python -m dicpp.world") -> argparse.ArgumentParser:
     b = sub.add_parser("build", help="regenerate the built-in map folders from their descriptions")
     b.add_argument("names", nargs="*", help="maps to build (default: all built-in maps)")
     b.add_argument("--check", action="store_true", help="only compare; exit 1 if out of date")
-    add_import_parser(sub)
-    return p
 
 
 def _load(spec: str):
@@ -80,7 +85,7 @@ def _auto_division(env, args):
     from dicpp.planning.division import search_division
 
     log = logging.getLogger("dicpp.planning.division")
-    if not log.handlers and not logging.getLogger().handlers:
+    if not log.hasHandlers():  # ``dicpp show`` has one already (dicpp.cli._logs)
         handler = logging.StreamHandler(sys.stderr)
         handler.setFormatter(logging.Formatter("%(message)s"))
         log.addHandler(handler)

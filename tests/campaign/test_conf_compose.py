@@ -256,7 +256,7 @@ def restore_logging():
     lib.setLevel(saved[3])
 
 
-def test_job_logging_sends_dicpp_info_to_console_and_run_log(
+def test_job_logging_sends_dicpp_info_to_stderr_and_run_log(
     hydra_conf, tmp_path, restore_logging, capsys
 ):
     cfg = with_hydra()
@@ -271,7 +271,8 @@ def test_job_logging_sends_dicpp_info_to_console_and_run_log(
     line = "[dicpp.campaign.job][INFO] - [B-fov85-merge2] zone tours computed"
     text = (tmp_path / "run.log").read_text(encoding="utf-8")
     assert line in text and "a detail" not in text
-    assert line in capsys.readouterr().out
+    console = capsys.readouterr()
+    assert line in console.err and console.out == ""  # logs on stderr, stdout for results
 
 
 def test_default_launcher_is_joblib_on_two_workers(hydra_conf):
