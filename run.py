@@ -10,9 +10,10 @@
 Configuration: conf/ (groups env, fov, merge, heights, tsp, campaign, paths; schema
 dicpp.campaign.config.JobConfig; conf/hydra/default.yaml names the job and its
 folders). Results: results/runs/<campaign>/<job>/, or under ``paths.results_dir=DIR``
-(README, "Running campaigns"). The library logs through loggers under ``dicpp``;
-Hydra's job logging (conf/hydra/default.yaml) sends their INFO records to the
-console and to ``<job>/run.log``.
+(README, "Running campaigns"). Results are printed on stdout. The library logs
+through loggers under ``dicpp``; Hydra's job logging (conf/hydra/job_logging/dicpp.yaml)
+sends their INFO records to stderr and to ``<job>/run.log`` (``DICPP_LOG_LEVEL=WARNING``
+for warnings only; Hydra's ``hydra/job_logging=disabled`` for none).
 
 The app itself is `dicpp.cli.hydra_app` (the installed ``dicpp plan`` and ``dicpp
 campaign`` run the same one on the packaged copy of conf/): whatever it refuses is one
