@@ -204,3 +204,19 @@ def test_help_texts_are_plain_text(tmp_path, args):
 ])
 def test_plain_text_strips_the_markup(text, plain):
     assert plain_text(text) == plain
+
+
+def test_exports_warning_goes_to_stderr(planned, monkeypatch, capsys):
+    """A blocked takeoff is a warning: stderr, while stdout keeps the files and the row."""
+    from dicpp.campaign import export
+    from dicpp.cli import main
+
+    _, job = planned
+    done = export.ExportResult(row_key="A|85|merge2|1|1|0", paths={"plan": Path("m.plan")},
+                               takeoff_free=False, warnings=("the takeoff column is blocked",),
+                               flight_s=12.0)
+    monkeypatch.setattr(export, "export_job", lambda *a, **k: done)
+    assert main(["export", str(job)]) == 0
+    out, err = capsys.readouterr()
+    assert out.splitlines() == ["plan: m.plan", "row A|85|merge2|1|1|0: estimated flight 12 s"]
+    assert err == "warning: the takeoff column is blocked\n"
