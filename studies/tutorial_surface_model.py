@@ -2,9 +2,9 @@
 
     python studies/tutorial_surface_model.py --out tutorial
 
-The rasters and the command live in the package (`dicpp.world.tutorial`,
-`dicpp.cli.tutorial`), so an installed ``dicpp tutorial --out tutorial`` writes the same
-files; this script only keeps the old command working. Needs rasterio (the geo extra).
+The rasters and the command live in the package (`dicpp.cli.tutorial`), so an installed
+``dicpp tutorial --out tutorial`` writes the same files; this script only keeps the old
+command working. Needs rasterio (the geo extra).
 """
 
 from __future__ import annotations

@@ -10,8 +10,7 @@ Modules, from the model up:
   with the ``map.yaml`` fields checked in the private `_fields` and the last steps
   both loaders share in the private `_loading`;
 * `description` and `buildings` - readable building descriptions and their voxel
-  rule; `builtin` - the thesis's maps A, B and C; `figure` - drawing the levels;
-  `tutorial` - the tutorial's synthetic surface model (``dicpp tutorial``).
+  rule; `builtin` - the thesis's maps A, B and C; `figure` - drawing the levels.
 
 Examples
 --------
