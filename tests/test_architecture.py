@@ -12,7 +12,8 @@ Every command lives in the top floor, `dicpp.cli` (``dicpp show`` and ``python -
 dicpp.world show --division auto`` run the planners' division search from
 `dicpp.cli.world`). A package's ``__main__`` module is an alias of one of them, an edge
 like run.py: it may import any layer, and no library module may import a ``__main__``
-module, so no library code depends on a command.
+module, so no library code depends on a command. So may a module's ``if __name__ ==
+"__main__":`` block, which runs only when the file is the program.
 
 A layer imports another one through its public modules, with one exception: a kernel
 module imports the segment test of `dicpp.geometry` privately, so that numba inlines
@@ -70,11 +71,29 @@ def _unit(module: str) -> str:
     return ".".join(parts[:2]) if len(parts) > 1 else "dicpp"
 
 
+def _is_main_guard(node: ast.AST) -> bool:
+    """``if __name__ == "__main__":``, the block that runs only when the file is the program."""
+    return (isinstance(node, ast.If) and isinstance(node.test, ast.Compare)
+            and isinstance(node.test.left, ast.Name) and node.test.left.id == "__name__"
+            and any(isinstance(c, ast.Constant) and c.value == "__main__"
+                    for c in node.test.comparators))  # fmt: skip
+
+
+def _walk(node: ast.AST):
+    """`ast.walk` without the ``__main__`` guards: run as a program the module is
+    ``__main__``, a command at the edge like a ``__main__.py`` (the alias ``python -m
+    dicpp.campaign.export`` of `dicpp.cli.export`), not the library module."""
+    yield node
+    for child in ast.iter_child_nodes(node):
+        if not _is_main_guard(child):
+            yield from _walk(child)
+
+
 def _imports(path: Path) -> set[str]:
     """Every dicpp module ``path`` imports, at module level or deferred in a function."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
     found = set()
-    for node in ast.walk(tree):
+    for node in _walk(tree):
         if isinstance(node, ast.Import):
             found |= {a.name for a in node.names}
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:

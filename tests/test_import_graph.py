@@ -19,6 +19,8 @@ level, inside a function, inside a ``try``). How a statement becomes edges:
   dependency (an edge to the ``__init__`` would make every package that re-exports
   its submodules one big cycle).
 * Imports under ``if TYPE_CHECKING:`` never run: they are annotations, not edges.
+  Imports under ``if __name__ == "__main__":`` run only when the file is the program,
+  whose module is ``__main__`` (a command at the edge), not this module: no edges.
 
 `find_cycles` runs Tarjan's strongly connected components over the graph; a
 component of two or more modules (or a module importing itself) holds a cycle, and
@@ -56,6 +58,14 @@ def _is_type_checking(test: ast.expr) -> bool:
     )
 
 
+def _is_main_guard(test: ast.expr) -> bool:
+    """``__name__ == "__main__"``."""
+    return (isinstance(test, ast.Compare) and isinstance(test.left, ast.Name)
+            and test.left.id == "__name__"
+            and any(isinstance(c, ast.Constant) and c.value == "__main__"
+                    for c in test.comparators))  # fmt: skip
+
+
 def _import_nodes(tree: ast.AST) -> list[ast.Import | ast.ImportFrom]:
     """Every import statement of ``tree``, at any depth, but those under ``if TYPE_CHECKING``."""
     found: list[ast.Import | ast.ImportFrom] = []
@@ -65,6 +75,8 @@ def _import_nodes(tree: ast.AST) -> list[ast.Import | ast.ImportFrom]:
             for child in node.orelse:
                 visit(child)
             return
+        if isinstance(node, ast.If) and _is_main_guard(node.test):
+            return  # run only as the program, whose module is __main__, not this one
         if isinstance(node, ast.Import | ast.ImportFrom):
             found.append(node)
         for child in ast.iter_child_nodes(node):
@@ -288,3 +300,16 @@ def test_type_checking_imports_are_not_edges(tmp_path):
     })  # fmt: skip
     graph = import_graph(root, "pkg")
     assert graph["pkg.a"] == set() and find_cycles(graph) == []
+
+
+def test_main_guard_imports_are_not_edges_but_a_function_inside_one_is_seen(tmp_path):
+    root = _package(tmp_path, {
+        "__init__.py": "",
+        "a.py": 'if __name__ == "__main__":\n    from pkg.b import main\n',
+        "b.py": "from pkg.a import thing\n",
+        "c.py": "def f():\n    from pkg.d import x\n",
+        "d.py": "import pkg.c\n",
+    })  # fmt: skip
+    graph = import_graph(root, "pkg")
+    assert graph["pkg.a"] == set()
+    assert find_cycles(graph) == [["pkg.c", "pkg.d"]]  # the guard hides only itself

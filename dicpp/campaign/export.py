@@ -19,20 +19,12 @@ the map's ``geo`` with the job's ``env.geo`` overrides
 (`dicpp.campaign.folder.job_geo`); a map without one is refused, with one line saying
 how to add one. The flight-time estimate uses the job's ``flight`` speeds.
 
-Command line::
-
-    python -m dicpp.campaign.export JOB_DIR [--formats plan,wpl,kml,kmz,geojson]
-        [--row LABEL] [--out DIR] [--lat DEG --lon DEG] [--alt-amsl M] [--yaw-deg DEG]
-
-``--row`` takes a row key (``B|85|merge2|4|5|0``) or the cell label the job's grid
-prints (``Single h4 x h1,5``, ``whole map h3``). It prints one line per file written,
-and one ``warning:`` line on stderr when the takeoff column above the depot is blocked
-(the files say so too). Bad input is one ``error:`` line on stderr and exit status 2.
+Its command line is `dicpp.cli.export` (``dicpp export JOB_DIR``, also ``python -m
+dicpp.campaign.export``).
 """
 
 from __future__ import annotations
 
-import argparse
 import logging
 import os
 import re
@@ -45,9 +37,9 @@ import numpy as np
 import pandas as pd
 
 from dicpp.campaign.config import JobConfig
-from dicpp.campaign.folder import JobFolder, stored_config, stored_job
+from dicpp.campaign.folder import JobFolder, stored_job
 from dicpp.campaign.rows import cell_label
-from dicpp.errors import REFUSALS, ConfigError, refuse
+from dicpp.errors import ConfigError
 from dicpp.io.missions import FORMATS, NO_GEO_HINT, build_mission, check_formats, write_mission
 from dicpp.io.results import RowStatus
 from dicpp.planning.flight import FlightOptions
@@ -55,7 +47,7 @@ from dicpp.planning.options import Method
 from dicpp.planning.tour import Tour
 from dicpp.world.environment import Environment
 
-__all__ = ["ExportResult", "export_job", "export_stored", "export_tours", "main"]
+__all__ = ["ExportResult", "export_job", "export_stored", "export_tours"]
 
 logger = logging.getLogger(__name__)
 
@@ -276,43 +268,7 @@ def export_job(
                    tuple(fmts), job.config.flight_options(), row, out, job_dir)  # fmt: skip
 
 
-# --------------------------------------------------------------------------- command line
-def _parser(prog: str) -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog=prog,
-        description="Write a stored tour of a job folder as mission files.",
-    )
-    p.add_argument("job_dir", type=Path, help="a job folder (results/runs/<campaign>/<job>)")
-    p.add_argument("--formats", default=",".join(FORMATS),
-                   help=f"comma-separated, of {','.join(FORMATS)} (default: all)")  # fmt: skip
-    p.add_argument("--row", help="row key or grid label (default: the cheapest ok row)")
-    p.add_argument("--out", type=Path, help="output folder (default: the job folder)")
-    for name in ("lat", "lon", "alt-amsl", "yaw-deg"):
-        p.add_argument(f"--{name}", type=float, help=f"override the map origin's {name}")
-    return p
+if __name__ == "__main__":  # the old spelling of ``dicpp export``, kept as its alias
+    from dicpp.cli.export import main
 
-
-def main(argv: list[str] | None = None, prog: str = "python -m dicpp.campaign.export") -> int:
-    """Run the command line (named ``prog`` in its help); return the exit status."""
-    args = _parser(prog).parse_args(argv)
-    logging.basicConfig(level=logging.WARNING, format="%(message)s")
-    try:
-        cfg = stored_config(args.job_dir)
-        given = {"lat": args.lat, "lon": args.lon, "alt_amsl": args.alt_amsl,
-                 "yaw_deg": args.yaw_deg}  # fmt: skip
-        for k, v in given.items():
-            if v is not None:
-                setattr(cfg.env.geo, k, v)
-        res = export_job(args.job_dir, args.formats, args.row, args.out, cfg=cfg)
-    except REFUSALS as e:
-        return refuse(e)
-    for f, path in res.paths.items():
-        print(f"{f}: {path}")
-    print(f"row {res.row_key}: estimated flight {res.flight_s:.0f} s")
-    for w in res.warnings:
-        print(f"warning: {w}", file=sys.stderr)  # stdout carries only the results
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(prog="python -m dicpp.campaign.export"))

@@ -24,8 +24,8 @@ write below ``./results`` unless ``paths.results_dir=...`` says otherwise; ``dic
 ``show`` and ``import`` in `dicpp.cli.world` (also ``python -m dicpp.world``), ``report``
 in `dicpp.cli.report` (also ``python -m dicpp.report``), ``publish`` in
 `dicpp.cli.publish`, ``tutorial`` in
-`dicpp.cli.tutorial` (also ``python -m dicpp.tutorial``); ``export`` is the command
-line of `dicpp.campaign.export` (also ``python -m dicpp.campaign.export``). Each names
+`dicpp.cli.tutorial` (also ``python -m dicpp.tutorial``), ``export`` in
+`dicpp.cli.export` (also ``python -m dicpp.campaign.export``). Each names
 itself in its help as it was invoked (``dicpp report`` here), prints its help as plain
 text (`dicpp.cli._help`), and refuses bad input with one ``error:`` line and exit
 status 2 (`dicpp.errors.refusing`).
@@ -94,8 +94,8 @@ def _run_hydra(command: str, overrides: list[str], level: str | None = None) -> 
 
 
 def _export(argv: list[str]) -> int:
-    """``dicpp export``: the command line of `dicpp.campaign.export` (every option is its)."""
-    from dicpp.campaign.export import main as export_main
+    """``dicpp export``: `dicpp.cli.export`, the command line of `dicpp.campaign.export`."""
+    from dicpp.cli.export import main as export_main
 
     return export_main(argv, prog="dicpp export")
 

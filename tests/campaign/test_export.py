@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from dicpp.campaign.config import EnvConfig, FovConfig, GeoConfig, JobConfig, MergeConfig
-from dicpp.campaign.export import export_job, main
+from dicpp.campaign.export import export_job
 from dicpp.campaign.job import run_job
+from dicpp.cli.export import main
 from dicpp.errors import ConfigError
 from dicpp.io.results import read_rows
 from dicpp.planning.options import Method

@@ -31,9 +31,10 @@ from dicpp.campaign.config import (
     config_dict,
     config_hash,
 )
-from dicpp.campaign.export import export_job, main
+from dicpp.campaign.export import export_job
 from dicpp.campaign.folder import JobFolder, planned_map, read_map, stored_config, stored_job
 from dicpp.campaign.job import check_job, run_job
+from dicpp.cli.export import main
 from dicpp.errors import ConfigError, ResultsFileError
 from dicpp.io.mcap_log import McapLog
 from dicpp.planning.options import Method
