@@ -15,18 +15,20 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from dicpp.cli._help import plain_help
 from dicpp.errors import refusing
 
 __all__ = ["main"]
 
 
 def _parser(prog: str) -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n")[0])
+    p = argparse.ArgumentParser(prog=prog, description=(
+        "Copy the record of every finished job of the campaigns into the raw rows."))
     p.add_argument("runs_dir", type=Path, help="the campaigns' folders (results/runs)")
     p.add_argument("raw_dir", type=Path, help="where their records go (results/raw)")
     p.add_argument("campaigns", nargs="*", metavar="CAMPAIGN",
                    help="campaign folders to publish (default: every one with a finished job)")
-    return p
+    return plain_help(p)
 
 
 @refusing
