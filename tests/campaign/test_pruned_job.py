@@ -58,9 +58,10 @@ def test_pruned_job_rows_and_best(map_dir, tmp_path, method):
     assert n_pruned > 0 and "pruned" in pruned.table and "pruned" in pruned.summary()
     done = json.loads(pruned.paths["done"].read_text())
     assert done["counts"]["pruned"] == n_pruned and "bound" in done["stage_seconds"]
-    assert done["stage_seconds"]["tsp"] + done["stage_seconds"].get("merge", 0.0) <= (
-        full.stage_seconds["tsp"] + full.stage_seconds.get("merge", 0.0)
-    )
+    # the saving as a work count, not a clock (a timing comparison failed under load):
+    # every pruned cell is a tour the pruned job did not compute
+    full_done = json.loads(full.paths["done"].read_text())
+    assert done["counts"]["ok"] + n_pruned == full_done["counts"]["ok"] == len(f)
 
 
 def test_pruned_and_exhaustive_jobs_share_the_cache(map_dir, tmp_path):
