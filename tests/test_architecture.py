@@ -31,6 +31,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.test_import_graph import _is_main_guard  # one reading of the guard
+
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "dicpp"
 
@@ -71,21 +73,13 @@ def _unit(module: str) -> str:
     return ".".join(parts[:2]) if len(parts) > 1 else "dicpp"
 
 
-def _is_main_guard(node: ast.AST) -> bool:
-    """``if __name__ == "__main__":``, the block that runs only when the file is the program."""
-    return (isinstance(node, ast.If) and isinstance(node.test, ast.Compare)
-            and isinstance(node.test.left, ast.Name) and node.test.left.id == "__name__"
-            and any(isinstance(c, ast.Constant) and c.value == "__main__"
-                    for c in node.test.comparators))  # fmt: skip
-
-
 def _walk(node: ast.AST):
     """`ast.walk` without the ``__main__`` guards: run as a program the module is
     ``__main__``, a command at the edge like a ``__main__.py`` (the alias ``python -m
     dicpp.campaign.export`` of `dicpp.cli.export`), not the library module."""
     yield node
     for child in ast.iter_child_nodes(node):
-        if not _is_main_guard(child):
+        if not (isinstance(child, ast.If) and _is_main_guard(child.test)):
             yield from _walk(child)
 
 
