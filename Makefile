@@ -6,7 +6,8 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.dicpp-installed
 
-.PHONY: all setup test test-no-gurobi lint docs bench bench-tsp maps reproduce reproduce-exact report \
+.PHONY: all setup test test-no-gurobi lint docs bench bench-tsp bench-line maps reproduce reproduce-beyond \
+	reproduce-certified reproduce-exact report \
 	clean clean-cache
 
 all: test
@@ -47,31 +48,50 @@ bench: $(STAMP)
 bench-tsp: $(STAMP)
 	$(PY) -m benchmarks.tsp --seeds 3 --highs-limit 60
 
+# Where exact solving is cheap (the default TSP regime's line, TspSettings.local_exact_n):
+# results/bench/tsp_line.md, from the stage cache of make reproduce when it is there.
+bench-line: $(STAMP)
+	$(PY) -m benchmarks.tsp_line --cache results/cache
+
 maps: $(STAMP)
 	$(PY) -m dicpp.world build
 
-# The whole thesis campaign (24 jobs on two joblib workers), then the options beyond the
-# thesis (results/runs/beyond: re-optimised merges, the survey grid, the reduced Art
-# Gallery cover, the pruned search, the division searched for; they share the thesis
-# jobs' stage cache) and the cover counts (results/beyond/). Everything is computed into
-# results/runs/ (git-ignored; finished jobs are skipped on a re-run, and the committed
-# raw rows are never read there). Then PUBLISH copies the record of every finished job
-# of the campaigns named (rows, waypoints, done.json, config.yaml; not the MCAP logs)
-# into results/raw/ in the repository, each job replacing its folder (the campaign's
-# other jobs stay), and REPORT builds results/report/ from results/raw/ alone.
+# The thesis campaign (24 jobs on two joblib workers, the default TSP regime: the local
+# search with its Held-Karp bound) computed into results/runs/ (git-ignored; finished jobs
+# are skipped on a re-run, and the committed raw rows are never read there). Then PUBLISH
+# copies the record of every finished job of the campaigns named (rows, waypoints,
+# done.json, config.yaml; not the MCAP logs) into results/raw/ in the repository, each job
+# replacing its folder (the campaign's other jobs stay), and REPORT builds results/report/
+# from results/raw/ alone (the beyond pages from the beyond rows committed there).
 PUBLISH = $(PY) -m dicpp.cli publish results/runs results/raw
-# The report of the raw rows: their thesis campaign, with the beyond and thesis_exact
-# campaigns when they are there (dicpp.report.build.RAW_CAMPAIGNS).
+# The report of the raw rows: their thesis campaign, with the beyond, thesis_certified and
+# thesis_exact campaigns when they are there (dicpp.report.build.RAW_CAMPAIGNS).
 REPORT = $(PY) -m dicpp.report --raw results/raw --out results/report
 
 reproduce: $(STAMP)
 	$(PY) run.py -m campaign=thesis
+	$(PUBLISH) thesis
+	$(REPORT)
+
+# The options beyond the thesis (results/runs/beyond: re-optimised merges, the survey
+# grid, the reduced Art Gallery cover, the pruned search, the division searched for; they
+# share the thesis jobs' stage cache), the cover counts (results/beyond/), then their raw
+# rows and the report's beyond pages.
+reproduce-beyond: $(STAMP)
 	$(PY) run.py -m campaign=beyond_merges
 	$(PY) run.py -m campaign=beyond_agp
 	$(PY) run.py -m campaign=beyond_pruned
 	$(PY) run.py -m campaign=beyond_division
 	$(PY) studies/agp_gap.py
-	$(PUBLISH) thesis beyond
+	$(PUBLISH) beyond
+	$(REPORT)
+
+# The thesis campaign under tsp=certified (the default before issue 23: every tour proven
+# optimal or certified within 1 % by HiGHS), which the report compares cell by cell with
+# the default regime's; a few minutes more than make reproduce.
+reproduce-certified: $(STAMP)
+	$(PY) run.py -m campaign=thesis_certified
+	$(PUBLISH) thesis_certified
 	$(REPORT)
 
 # The exact regimes, for measurement: every TSP of Merge 1, Merge 2 and the whole map

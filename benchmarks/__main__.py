@@ -4,7 +4,7 @@ One run, same inputs, medians over a few repeats, ratios:
 
 1. the literal thesis procedure against dicpp's `plan_configuration` on one
    configuration (`benchmarks.literal`);
-2. dicpp's TSP (heuristic, auto) against OR-Tools routing (guided local search) and LKH
+2. dicpp's TSP (heuristic, certified) against OR-Tools routing (guided local search) and LKH
    (elkai) at equal budgets, and against the optimum where known, on the campaign's own
    union instances and on TSPLIB instances (`benchmarks.solvers`,
    `benchmarks.instances`);

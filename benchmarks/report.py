@@ -103,18 +103,18 @@ def _gap(cell: dict, ref: float, kind: str) -> str:
 
 def _tsp_rows(rows: list[dict]) -> list[str]:
     out = [
-        "| instance | n | reference | heuristic s | gap % | auto s | gap % "
-        "| OR-Tools gap % @heur | LKH gap % @heur (s, runs) | OR-Tools gap % @auto "
-        "| LKH gap % @auto (s, runs) |",
+        "| instance | n | reference | heuristic s | gap % | certified s | gap % "
+        "| OR-Tools gap % @heur | LKH gap % @heur (s, runs) | OR-Tools gap % @certified "
+        "| LKH gap % @certified (s, runs) |",
         "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         ref, kind = r["reference"], r["reference_kind"]
         cells = [f"{r['name']}", str(r["n"]), f"{ref:.4f} ({kind})"]
-        for m in ("heuristic", "auto"):
+        for m in ("heuristic", "certified"):
             mark = "" if r[m]["repeatable"] else "*"
             cells += [f"{r[m]['seconds']:.3f}{mark}", _gap(r[m], ref, kind)]
-        for b in ("at_heuristic", "at_auto"):
+        for b in ("at_heuristic", "at_certified"):
             lkh = r[b]["lkh"]
             extra = "" if "skipped" in lkh else f" ({lkh['seconds']:.3f}, {lkh['runs']})"
             cells += [_gap(r[b]["ortools"], ref, kind), _gap(lkh, ref, kind) + extra]
@@ -137,7 +137,8 @@ def _tsp_summary(rows: list[dict], label: str) -> str:
     hits = sum(abs(gap_pct(r["heuristic"]["cost"], r["reference"])) < 1e-9 for r in rows)
     return (
         f"{label} ({len(rows)} instances): median excess over the reference, heuristic "
-        f"{med(lambda r: g(r, 'heuristic')):.3f} %, auto {med(lambda r: g(r, 'auto')):.3f} %, "
+        f"{med(lambda r: g(r, 'heuristic')):.3f} %, "
+        f"certified {med(lambda r: g(r, 'certified')):.3f} %, "
         f"OR-Tools at the heuristic's time {med(lambda r: g(r, 'at_heuristic', 'ortools')):.3f} "
         f"%, LKH {med(lambda r: g(r, 'at_heuristic', 'lkh')):.3f} %; the heuristic met the "
         f"reference on {hits}."
@@ -148,15 +149,15 @@ def _tsp(data: dict, repeats: int) -> list[str]:
     out = [
         "## 2. dicpp's TSP against OR-Tools and LKH",
         "",
-        f"dicpp `solve_tsp(method=\"heuristic\")` and `\"auto\"` (median wall times of "
+        f"dicpp `solve_tsp(method=\"heuristic\")` and `\"certified\"` (median wall times of "
         f"{_runs(repeats)}, 1 run when the first takes over {REPEAT_UNDER:g} s; a dicpp `*` "
         "marks a tour that differed between runs); OR-Tools "
         "routing with guided local search, time limit = dicpp's measured time (`@heur`: the "
-        "heuristic's, `@auto`: auto's); LKH (elkai) with as many runs as fit in the same "
+        "heuristic's, `@certified`: certified's); LKH (elkai) with as many runs as fit in the same "
         "time, measured from one run (at least one: its own time is shown). External solvers "
         "get the matrix scaled to integers (campaign: x1000, TSPLIB: already integer); "
         "every tour is costed on the original matrix. Gap % = excess over the reference: "
-        "the published optimum (TSPLIB), dicpp auto's proven optimum, or (≤) its certified "
+        "the published optimum (TSPLIB), dicpp certified's proven optimum, or (≤) its certified "
         "lower bound.",
         "",
     ]

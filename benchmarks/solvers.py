@@ -3,7 +3,7 @@
 Every instance is solved by
 
 * dicpp ``solve_tsp(method="heuristic")`` (deterministic ILS, Held–Karp certified) and
-  ``solve_tsp(method="auto")`` (exact under work limits), medians of their wall times
+  ``solve_tsp(method="certified")`` (exact under work limits), medians of their wall times
   (one run when the first takes over `REPEAT_UNDER` seconds);
 * OR-Tools routing with guided local search, its time limit set to dicpp's measured
   time (``budget``), on the matrix scaled to integers (``round(D * scale)``);
@@ -13,7 +13,7 @@ Every instance is solved by
 
 Every tour is re-evaluated on the float matrix (the row keeps each tour, ``order``), and
 compared with the exact optimum where one is known: the published TSPLIB optimum, or on
-a campaign instance the cost of a tour dicpp's ``auto`` proved optimal (else its
+a campaign instance the cost of a tour dicpp's ``certified`` proved optimal (else its
 certified lower bound, marked).
 """
 
@@ -131,21 +131,21 @@ def solver_row(name: str, D: np.ndarray, *, optimum: float | None = None, scale:
     """Every engine on one instance (module docstring); costs on the float matrix ``D``.
 
     ``optimum`` is a known optimal length (TSPLIB); without it the row's reference is
-    dicpp ``auto``'s cost when proven optimal, else its lower bound (``reference_kind``).
+    dicpp ``certified``'s cost when proven optimal, else its lower bound (``reference_kind``).
     """
     D = np.asarray(D, dtype=np.float64)
     row = {"name": name, "n": int(len(D)), "scale": scale}
     row["heuristic"] = _dicpp(D, "heuristic", repeats)
-    row["auto"] = _dicpp(D, "auto", repeats)
+    row["certified"] = _dicpp(D, "certified", repeats)
     M = integer_matrix(D, scale)
-    for budget_of in ("heuristic", "auto"):
+    for budget_of in ("heuristic", "certified"):
         row[f"at_{budget_of}"] = _external(D, M, row[budget_of]["seconds"])
     if optimum is not None:
         row["reference"], row["reference_kind"] = float(optimum), "published optimum"
-    elif row["auto"]["optimal"]:
-        row["reference"], row["reference_kind"] = row["auto"]["cost"], "proven optimum"
+    elif row["certified"]["optimal"]:
+        row["reference"], row["reference_kind"] = row["certified"]["cost"], "proven optimum"
     else:
-        row["reference"], row["reference_kind"] = row["auto"]["lower_bound"], "lower bound"
+        row["reference"], row["reference_kind"] = row["certified"]["lower_bound"], "lower bound"
     return row
 
 

@@ -5,9 +5,9 @@ like dicpp's covering points: free cells of an 80 x 70 grid with rectangular bui
 distances = 8-connected shortest paths around the buildings (many equal distances).
 
 Engines side by side: the deterministic ILS (``heuristic``), the old clock-stopped
-fast_tsp (``fast_tsp``, 2 s clock, as ``auto`` used to run it), ``highs`` and
+fast_tsp (``fast_tsp``, 2 s clock, as the default once ran it), ``highs`` and
 ``gurobi`` under their default work limits (``--highs-limit`` adds a clock safety net),
-and ``auto``. The ``repeat`` column says whether a second run of ``auto`` gave the same
+and ``certified``. The ``repeat`` column says whether a second run of ``certified`` gave the same
 tour and bound (it must, without a clock).
 
 Run:  ``make bench-tsp`` or ``python -m benchmarks.tsp [--seeds 3] [--highs-limit 60]``
@@ -78,7 +78,7 @@ def run(seeds: int, highs_limit: float | None, sizes) -> str:
         ("heuristic", dict(method="heuristic")),
         ("gurobi", dict(method="gurobi")),
         ("highs", dict(method="highs", time_limit=highs_limit)),
-        ("auto", dict(method="auto")),
+        ("certified", dict(method="certified")),
     ]
     cores, cpu = machine()
     lines = [
@@ -90,7 +90,7 @@ def run(seeds: int, highs_limit: float | None, sizes) -> str:
         "(not reproducible); the others on their default work limits (TspSettings()), "
         f"`highs` with a {highs_limit} s clock safety net. `gurobi` beyond the pip licence "
         "(n >= 64) falls back to the heuristic tour with its bound. `repeat`: runs of "
-        "`auto` whose second run gave the same tour and bound.",
+        "`certified` whose second run gave the same tour and bound.",
         "",
         "| instance | n | " + " | ".join(f"{m} s | {m} gap % | {m} opt" for m, _ in methods)
         + " | vs fast_tsp % | repeat |",
@@ -107,7 +107,7 @@ def run(seeds: int, highs_limit: float | None, sizes) -> str:
                     D = make(n, 1000 * n + s)
                     r = solve_tsp(D, seed=s, **kw)
                     costs.setdefault(name, []).append(r.cost)
-                    if name == "auto":
+                    if name == "certified":
                         r2 = solve_tsp(D, seed=s, **kw)
                         same += bool(np.array_equal(r.order, r2.order)
                                      and r.lower_bound == r2.lower_bound)

@@ -10,7 +10,7 @@ defaults:
   - fov: "85"
   - merge: "2"
   - heights: all
-  - tsp: auto
+  - tsp: local
   - agp: greedy
   - campaign: default
   - _self_

@@ -115,10 +115,10 @@ def test_solver_row_reference_is_the_optimum():
     best = brute_force_tsp(D)[1]
     assert row["reference_kind"] == "proven optimum"
     assert row["reference"] == pytest.approx(best)
-    for engine in ("heuristic", "auto"):
+    for engine in ("heuristic", "certified"):
         assert row[engine]["cost"] == pytest.approx(best) and row[engine]["repeatable"]
-    assert row["at_auto"]["lkh"]["cost"] >= best - 1e-9
-    assert row["at_auto"]["ortools"]["cost"] >= best - 1e-9
+    assert row["at_certified"]["lkh"]["cost"] >= best - 1e-9
+    assert row["at_certified"]["ortools"]["cost"] >= best - 1e-9
 
 
 # -- section 3: the Dijkstra graph ---------------------------------------------------------
@@ -262,8 +262,8 @@ def test_quick_needs_a_folder_of_its_own(capsys):
 
 def _check_tours(row: dict, D: np.ndarray) -> int:
     """Every tour of a solver row: a permutation from node 0 whose cost on ``D`` is the row's."""
-    cells = [row["heuristic"], row["auto"]]
-    cells += [row[b][e] for b in ("at_heuristic", "at_auto") for e in ("ortools", "lkh")]
+    cells = [row["heuristic"], row["certified"]]
+    cells += [row[b][e] for b in ("at_heuristic", "at_certified") for e in ("ortools", "lkh")]
     checked = 0
     for cell in cells:
         if "skipped" in cell:
@@ -366,8 +366,8 @@ def test_bench_tsp_table_on_a_tiny_size():
     header = next(line for line in table.splitlines() if line.startswith("| instance")).split(" | ")
     for r in rows:
         assert len(r) == len(header)
-        assert r[header.index("auto opt")] == "1/1"  # auto proves n = 8 optimal
-        assert r[-1] == "1/1 |"  # without a clock, auto's second run is its first
+        assert r[header.index("certified opt")] == "1/1"  # certified proves n = 8 optimal
+        assert r[-1] == "1/1 |"  # without a clock, certified's second run is its first
 
 
 # -- two revisions side by side ----------------------------------------------------------

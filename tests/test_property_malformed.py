@@ -158,7 +158,8 @@ def matrices(draw):
     return rows
 
 
-methods = st.one_of(st.sampled_from(["auto", "heuristic", "highs", "nope", ""]), st.integers())
+methods = st.one_of(st.sampled_from(["local", "certified", "heuristic", "highs", "nope", ""]),
+                    st.integers())
 # Any seed: an integer is used, anything else is refused with a TspInputError.
 seeds = st.one_of(st.integers(-5, 2**70), st.booleans(), st.floats(), st.text(max_size=3))
 limits = st.one_of(st.none(), st.floats(allow_nan=True), st.integers(-2, 5))

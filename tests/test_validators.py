@@ -38,8 +38,8 @@ def test_check_finite():
 def test_check_choice_lists_plain_values():
     assert check_choice("merge1", tuple(Method), "merge") == "merge1"
     with pytest.raises(InputError) as e:
-        check_choice("x", (TspMethod.auto, TspMethod.highs), "tsp.method")
-    assert str(e.value) == "tsp.method: expected one of auto, highs, got 'x'"
+        check_choice("x", (TspMethod.local, TspMethod.highs), "tsp.method")
+    assert str(e.value) == "tsp.method: expected one of local, highs, got 'x'"
     with pytest.raises(InputError) as e:
         check_choice(3, (1, 2), "n")
     assert str(e.value) == "n: expected one of 1, 2, got 3"

@@ -169,16 +169,17 @@ def gurobi_used(tsp_method: TspMethod | str, agp: AgpMethod | str = AgpMethod.gr
     """Whether planning with ``tsp_method`` and cover ``agp`` may run Gurobi in this process.
 
     True when gurobipy is importable and not disabled by ``DICPP_DISABLE_GUROBI`` and
-    either the TSP method is ``auto``, ``gurobi`` or ``exact`` or the Art Gallery cover
-    is ``exact`` (which tries Gurobi first); those fall back to other engines otherwise,
-    so this is part of every planning cache key and of a job's resume record.
+    either the TSP method is ``local``, ``certified``, ``gurobi`` or ``exact`` or the Art
+    Gallery cover is ``exact`` (which tries Gurobi first); those fall back to other engines
+    otherwise, so this is part of every planning cache key and of a job's resume record.
 
     Examples
     --------
     >>> gurobi_used("heuristic")
     False
     """
-    solvers = str(tsp_method) in (TspMethod.auto, TspMethod.gurobi, TspMethod.exact) or (
+    solvers = str(tsp_method) in (TspMethod.local, TspMethod.certified, TspMethod.gurobi,
+                                  TspMethod.exact) or (
         str(agp) == AgpMethod.exact)
     return solvers and gurobi_available()
 

@@ -69,6 +69,7 @@ from dicpp.io.results import (
 )
 from dicpp.planning.lawnmower import survey_environment
 from dicpp.planning.options import Method
+from dicpp.tsp import TspMethod
 from dicpp.world import BUILTIN_NAMES, load, load_builtin
 from dicpp.world.environment import Environment
 from dicpp.world.georef import GeoOrigin, override_origin
@@ -251,6 +252,10 @@ class JobFolder:
 
 # -- the stored configuration ------------------------------------------------------------
 
+#: Values older records spell differently, per enum: until issue 23 the TSP method that
+#: certifies within 1 % was called ``auto`` (and was the default); it is ``certified``.
+LEGACY_VALUES: dict[type, dict[str, Enum]] = {TspMethod: {"auto": TspMethod.certified}}
+
 
 def _build(cls: type, data, where: str):
     """An instance of the dataclass ``cls`` from the plain ``data`` `config_dict` wrote."""
@@ -268,7 +273,7 @@ def _build(cls: type, data, where: str):
             value = _build(kind, value, f"{where}.{name}")
         elif isinstance(kind, type) and issubclass(kind, Enum):
             try:
-                value = kind(value)
+                value = LEGACY_VALUES.get(kind, {}).get(value) or kind(value)
             except ValueError:
                 raise ResultsFileError(f"{where}.{name}: {value!r} is not a {kind.__name__}"
                                        ) from None  # fmt: skip

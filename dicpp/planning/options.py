@@ -123,7 +123,7 @@ class PlanOptions:
 
     K: int = 1
     perception: float = 0.0
-    tsp_method: TspMethod = TspMethod.auto
+    tsp_method: TspMethod = TspMethod.local
     tsp_time_limit: float | None = None
     seed: int = 0
     agp: AgpMethod = AgpMethod.greedy
@@ -160,7 +160,7 @@ class PlanOptions:
         >>> PlanOptions(seed=3, tsp_method="highs").key()
         (1, 0.0, 'highs', None, 3, 'greedy', 10000)
         >>> PlanOptions(K=2).key(without=("K",))
-        (0.0, 'auto', None, 0, 'greedy', 10000)
+        (0.0, 'local', None, 0, 'greedy', 10000)
         """
         names = {f.name for f in dataclasses.fields(self)}
         if not set(without) <= names:

@@ -302,7 +302,8 @@ def _exact_section(inputs: BeyondInputs, findings: Callable[[Stored], list[Findi
     missing = _missing_exact_jobs(inputs)
     out += [
         "The thesis solved every TSP to optimality with Gurobi, whose time grows steeply "
-        "with the number of points; dicpp's default settles for a tour certified within 1 % "
+        "with the number of points; dicpp's default (`tsp=local`) keeps the local search's "
+        "tour and its Held–Karp gap above 63 points, `tsp=certified` certifies it within 1 %. "
         "above 200 points. Here the campaign runs with `tsp=exact` (Gurobi where its "
         "licence takes the model, else HiGHS under generous node and round counts, "
         f"stopping within {gap:.2%} of the bound as Gurobi's default `MIPGap` does): "

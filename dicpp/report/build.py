@@ -8,6 +8,7 @@ each file atomically, into ``out_dir`` (default ``results_dir/report``)::
 
     README.md                      what was run, machine, how long, links, findings
     comparison.md                  the thesis's numbers next to ours, the six findings
+    regime.md                      the default TSP regime against tsp=certified, cell by cell
     tables/<env>_fov<a>.md|.tex    thesis Tables 5.2-5.7 layout, one per env x FOV
     tables/summary_<method>.md|.tex  thesis Tables 5.8-5.10 layout, one per method
     charts/time_<env>.png|.pdf     computational time, FOVs side by side
@@ -58,6 +59,7 @@ from dicpp.report.data import (
 )
 from dicpp.report.findings import Finding, check_findings
 from dicpp.report.readme import render_readme, run_metadata
+from dicpp.report.regime import regime_markdown
 from dicpp.report.stored import Stored, flight_levels, job_times, read_stored
 from dicpp.report.tables import (
     ConfigTable,
@@ -226,6 +228,7 @@ def write_report(
     tours: bool = True,
     beyond_dir: str | os.PathLike | None = None,
     exact_dir: str | os.PathLike | None = None,
+    certified_dir: str | os.PathLike | None = None,
 ) -> Report:
     """Write the report of the results below ``results_dir`` (module docstring).
 
@@ -244,6 +247,9 @@ def write_report(
         The ``beyond`` and ``thesis_exact`` campaigns' folders: ``beyond.md`` compares
         them with these results (`dicpp.report.beyond`); a folder without finished jobs
         is a `ReportInputError`.
+    certified_dir : path-like, optional
+        The ``thesis_certified`` campaign's folder: ``regime.md`` compares it with these
+        results cell by cell (`dicpp.report.regime`).
 
     Returns
     -------
@@ -276,6 +282,10 @@ def write_report(
     if beyond_dir is not None or exact_dir is not None:
         files["beyond"] = write_beyond(out, BeyondInputs(
             stored, _read_optional(beyond_dir), _read_optional(exact_dir)), levels, dpi=dpi)
+    if certified_dir is not None:
+        files["regime"] = [out / "regime.md"]
+        write_text_atomic(files["regime"][0], regime_markdown(
+            stored.rows, read_stored(certified_dir).rows))
     files["readme"] = [_write_readme(stored, out, files, summaries_md, findings, thesis, notes)]
     _clean_stale(out, {p.resolve() for ps in files.values() for p in ps})
     return Report(out, files, summary, findings, notes, levels)
@@ -284,7 +294,8 @@ def write_report(
 #: The campaign folder of the raw rows (`write_raw_report`) behind each input of
 #: `write_report`: the thesis campaign, and, when they are there, the campaigns beyond it
 #: and the exact-TSP regime.
-RAW_CAMPAIGNS = {"results_dir": "thesis", "beyond_dir": "beyond", "exact_dir": "thesis_exact"}
+RAW_CAMPAIGNS = {"results_dir": "thesis", "beyond_dir": "beyond", "exact_dir": "thesis_exact",
+                 "certified_dir": "thesis_certified"}
 
 
 def write_raw_report(raw_dir: str | os.PathLike, out_dir: str | os.PathLike, **options

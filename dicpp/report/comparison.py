@@ -155,6 +155,36 @@ def _summary_vs(th: ThesisData, ours: pd.DataFrame) -> list[str]:
         out += ["", "† The thesis's time for this entry equals a cost of one of its grids "
                 "(see *Inconsistencies in the thesis's own tables* below), so it is left "
                 "out of the count."]
+    return [*out, "", *_where_seconds_go(ours)]
+
+
+#: The stages of a tour's time, as the speed table names them (`STAGE_COLUMNS` order).
+_STAGE_NAMES = {"sec_sensing": "sensing", "sec_art_gallery": "Art Gallery",
+                "sec_theta_star": "Theta*", "sec_tsp": "TSP", "sec_merge": "merge"}
+
+
+def _where_seconds_go(ours: pd.DataFrame) -> list[str]:
+    """Per summary row, our tour's seconds split by stage, the largest named."""
+    if not len(ours) or not all(c in ours for c in _STAGE_NAMES):
+        return []
+    out = ["### Where our seconds go", "",
+           "Each tour's time above is the sum of its stages (what `computational_time` "
+           "charges it): its share of the sensing of its levels, its Art Gallery calls, its "
+           "points' share of the Theta* table, its TSPs (the zone tours', and the union's "
+           "for the TSP over the union; the whole map has one) and its merge.", "",
+           "| Method | Environment | α | " + " | ".join(_STAGE_NAMES.values())
+           + " | total (s) | largest |",
+           "|---|---|---|" + "---:|" * (len(_STAGE_NAMES) + 1) + "---|"]
+    for r in ours.itertuples(index=False):
+        secs = {name: float(getattr(r, col)) for col, name in _STAGE_NAMES.items()}
+        if not all(math.isfinite(v) for v in secs.values()):
+            continue
+        top = max(secs, key=lambda k: secs[k])
+        total = sum(secs.values())
+        share = f"{top} ({secs[top] / total:.0%})" if total > 0 else "—"
+        out.append(f"| {METHOD_LABELS[r.method]} | {r.env} | {alpha_label(r.alpha_deg)} | "
+                   + " | ".join(fmt_seconds(v) for v in secs.values())
+                   + f" | {fmt_seconds(total)} | {share} |")
     return [*out, ""]
 
 

@@ -234,6 +234,17 @@ def _beyond_section(out_dir: Path, files: dict[str, list[Path]]) -> list[str]:
             f"draws, each next to the plain methods: {_link(pages[0], out_dir)}.", ""]
 
 
+def _regime_section(out_dir: Path, files: dict[str, list[Path]]) -> list[str]:
+    """The link to the page comparing the TSP regimes (nothing when it was not written)."""
+    pages = files.get("regime", [])
+    if not pages:
+        return []
+    return ["## The default TSP regime", "",
+            "The best costs of the summary tables and every grid cell that differs between "
+            "the default regime (`tsp=local`) and the 1 % certificate (`tsp=certified`): "
+            f"{_link(pages[0], out_dir)}.", ""]
+
+
 def _notes_section(notes: list[str], errors: list[str], limit: int = 20) -> list[str]:
     """The notes and the first ``limit`` rows with status error (nothing when neither)."""
     if not (notes or errors):
@@ -265,7 +276,8 @@ def render_readme(
     out_dir : Path
         The report folder; links are relative to it.
     files : dict of str to list of Path
-        By category ("tables", "summaries", "charts", "tours", "comparison", "beyond").
+        By category ("tables", "summaries", "charts", "tours", "comparison", "beyond",
+        "regime").
     summaries_md : dict of str to str
         The Markdown summary table of each method.
     findings_md : str
@@ -280,5 +292,6 @@ def render_readme(
     lines += _tours_section(out_dir, files)
     lines += _comparison_section(out_dir, files, findings_md)
     lines += _beyond_section(out_dir, files)
+    lines += _regime_section(out_dir, files)
     lines += _notes_section(notes, errors)
     return "\n".join(lines)

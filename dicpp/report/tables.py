@@ -39,6 +39,7 @@ from dicpp.planning.grid import INFEASIBLE, ThesisGrid, fmt_cost, pair_label, si
 from dicpp.planning.options import Method
 from dicpp.report.data import (
     METHOD_ORDER,
+    STAGE_COLUMNS,
     alpha_label,
     best_rows,
     config_tag,
@@ -247,7 +248,7 @@ def _summary_row(env: str, alpha: float, method: Method, best: pd.DataFrame) -> 
     if best.empty:
         return dict(env=env, alpha_deg=alpha, method=method, cost=np.nan, single_level=-1,
                     two_level=-1, heights=INFEASIBLE, n_points=-1, flight_s=np.nan,
-                    seconds=np.nan, row_key="")
+                    seconds=np.nan, row_key="", **dict.fromkeys(STAGE_COLUMNS, np.nan))
     r = best.iloc[0]
     single = None if method == Method.whole_map else int(r["single_level"])  # no type-1 zone
     return dict(
@@ -256,6 +257,7 @@ def _summary_row(env: str, alpha: float, method: Method, best: pd.DataFrame) -> 
         heights=heights_label(single, int(r["two_level"])),
         n_points=int(r["n_points"]), flight_s=float(r.get("flight_s", np.nan)),
         seconds=float(r["ct"]), row_key=str(r["row_key"]),
+        **{c: float(r[c]) if pd.notna(r[c]) else 0.0 for c in STAGE_COLUMNS},
     )
 
 
@@ -264,7 +266,8 @@ def summary_frame(df: pd.DataFrame) -> pd.DataFrame:
 
     Columns: env, alpha_deg, method, cost, single_level, two_level, heights,
     n_points, flight_s (its estimated flight time), seconds (computational time of that
-    tour), row_key. An
+    tour), row_key, and the tour's seconds per stage (`STAGE_COLUMNS`: ``sec_sensing``
+    ... ``sec_merge``, whose sum is ``seconds``). An
     environment x FOV x method whose rows are all infeasible has cost nan.
     """
     best = best_rows(df)
@@ -278,7 +281,7 @@ def summary_frame(df: pd.DataFrame) -> pd.DataFrame:
                      & (best["method"] == m)]
             rows.append(_summary_row(env, alpha, m, b))
     cols = ["env", "alpha_deg", "method", "cost", "single_level", "two_level", "heights",
-            "n_points", "flight_s", "seconds", "row_key"]
+            "n_points", "flight_s", "seconds", "row_key", *STAGE_COLUMNS]
     return pd.DataFrame(rows, columns=cols)
 
 

@@ -8,8 +8,11 @@
 - ``highs``: licence-free branch and cut on HiGHS;
 - ``heuristic``: a deterministic iterated local search (2-opt, Or-opt, Or-3opt; numba),
   certified by the Held–Karp 1-tree bound;
-- ``auto`` (default): exact under deterministic work limits (`TspSettings`), else the
-  heuristic tour with its certified bound.
+- ``local`` (default): the heuristic with its bound, and an exact engine only where a
+  proof is cheap (up to `TspSettings.local_exact_n` = 63 nodes, Gurobi's licence size);
+- ``certified``: exact under deterministic work limits (`TspSettings`), else the
+  heuristic tour certified within 1 % by HiGHS;
+- ``exact``: the thesis's regime, optimality proved at every size within generous counts.
 
 No clock decides a result unless ``time_limit`` is given (a safety net; the result then
 says ``stopped_by_clock``): the same ``(D, method, settings, seed)`` gives the same tour.

@@ -112,21 +112,30 @@ class TspSettings:
         Row-generation rounds (MIP re-solves) of HiGHS.
     mip_max_nodes : int
         Branch-and-bound nodes per HiGHS MIP round.
+    local_exact_n : int
+        Largest n for which ``local`` (the default) goes on to an exact engine when the
+        Held–Karp bound does not meet the local search's tour: Gurobi where its licence
+        takes the model, else all ``mip_rounds`` of the HiGHS MIP. 63 is the largest
+        model the pip licence of gurobipy accepts; on the thesis campaign's instances of
+        that size the proof takes milliseconds to a few tenths of a second
+        (``results/bench/tsp_line.md``, written by ``python -m benchmarks.tsp_line``),
+        while above it the certificate costs seconds to minutes for tours that it almost
+        never shortens.
     exact_max_n : int
-        Largest n for which ``auto`` runs all ``mip_rounds`` of the HiGHS MIP; above
-        it, ``auto`` only bounds the heuristic tour, up to ``large_mip_rounds`` rounds
-        and ``large_target_gap``. The methods ``highs``/``gurobi`` ignore it.
+        Largest n for which ``certified`` runs all ``mip_rounds`` of the HiGHS MIP; above
+        it, ``certified`` only bounds the heuristic tour, up to ``large_mip_rounds``
+        rounds and ``large_target_gap``. The methods ``highs``/``gurobi`` ignore it.
     large_mip_rounds : int
-        MIP rounds of ``auto`` above ``exact_max_n`` (0: the subtour LP bound only). Most
+        MIP rounds of ``certified`` above ``exact_max_n`` (0: the subtour LP bound only). Most
         campaign instances are certified by the first; the rest need the subtour cuts
         of two or three more (each round over the few thousand edges the certificate
         keeps takes a second or two).
     large_target_gap : float
-        Above ``exact_max_n``, ``auto`` stops bounding as soon as the tour is certified
+        Above ``exact_max_n``, ``certified`` stops bounding as soon as the tour is certified
         within this gap of its bound (0.01: 1 %); the MIP round is then built over the
         edges that certificate needs only. 0 asks for the bound the round can reach.
     lp_max_n : int
-        Largest n for which ``auto`` builds a HiGHS model at all; above it the bound is
+        Largest n for which ``certified`` builds a HiGHS model at all; above it the bound is
         the Held–Karp 1-tree's. The subtour LP has n (n - 1) / 2 columns (2 million at
         n = 2000), whose memory and time grow past any campaign's budget, while the
         1-tree bound is within a few tenths of a per cent of it on campaign instances.
@@ -134,7 +143,7 @@ class TspSettings:
         Gurobi ``WorkLimit`` (deterministic work units, roughly seconds on one core).
     exact_mip_rounds, exact_mip_max_nodes : int
         The generous limits of method ``exact`` (HiGHS row-generation rounds and nodes per
-        round), for proving optimality where ``auto`` settles for a certified gap.
+        round), for proving optimality where ``certified`` settles for a certified gap.
     exact_rel_gap : float
         Method ``exact`` stops its HiGHS search once the bound certifies the tour within
         this relative gap: Gurobi's default ``MIPGap`` (1e-4), the tolerance under which
@@ -163,6 +172,7 @@ class TspSettings:
     lp_rounds: int = 200
     mip_rounds: int = 8
     mip_max_nodes: int = 200
+    local_exact_n: int = 63
     exact_max_n: int = 200
     large_mip_rounds: int = 8
     large_target_gap: float = 0.01
@@ -174,7 +184,8 @@ class TspSettings:
 
     def __post_init__(self):
         for name in ("neighbours", "kick_length", "lp_rounds", "mip_rounds", "mip_max_nodes",
-                     "exact_max_n", "lp_max_n", "exact_mip_rounds", "exact_mip_max_nodes"):
+                     "local_exact_n", "exact_max_n", "lp_max_n", "exact_mip_rounds",
+                     "exact_mip_max_nodes"):
             _check_count(name, getattr(self, name))
         for name in ("iterations", "bound_iterations", "shuffle_length", "large_mip_rounds"):
             if getattr(self, name) is not None:
@@ -212,7 +223,8 @@ def default_iterations(n: int) -> int:
 class TspMethod(StrEnum):
     """The engines `dicpp.tsp.solve_tsp` can be asked for (module docstring)."""
 
-    auto = "auto"
+    local = "local"
+    certified = "certified"
     gurobi = "gurobi"
     highs = "highs"
     heuristic = "heuristic"

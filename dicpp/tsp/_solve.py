@@ -79,7 +79,7 @@ def _check_args(method, time_limit, settings) -> TspSettings:
 def solve_tsp(
     D,
     *,
-    method: str = "auto",
+    method: str = "local",
     time_limit: float | None = None,
     seed: int = 0,
     settings: TspSettings | None = None,
@@ -96,17 +96,21 @@ def solve_tsp(
     D : array_like, shape (n, n)
         Symmetric, finite, non-negative distances (the diagonal is ignored). Node 0 is
         the depot.
-    method : {"auto", "gurobi", "highs", "heuristic", "exact"}
-        ``heuristic``: the deterministic iterated local search, certified by the
-        Held–Karp bound; ``gurobi``: DFJ with lazy subtour cuts (thesis §4.1.3);
-        ``highs``: licence-free exact branch and cut; ``auto``: gurobi when its licence
-        takes the model, else highs (all MIP rounds up to ``settings.exact_max_n`` nodes,
-        above it ``settings.large_mip_rounds`` for a bound that certifies the tour within
-        ``settings.large_target_gap``), each under its work
-        limits, starting from the heuristic tour; above ``settings.lp_max_n`` nodes
-        no HiGHS model is built and the Held–Karp bound stands. When gurobi cannot run,
-        ``method="gurobi"`` returns the heuristic tour and says why in ``status``; it
-        does not raise. ``exact``: Gurobi where its licence takes the model, and HiGHS at
+    method : {"local", "certified", "gurobi", "highs", "heuristic", "exact"}
+        ``local`` (default): the deterministic iterated local search with its Held–Karp
+        bound, the gap whatever it is, and an exact engine only where that is cheap:
+        when the bound does not meet the tour and ``n <= settings.local_exact_n`` (63,
+        the largest model Gurobi's pip licence takes), Gurobi, else all HiGHS MIP
+        rounds, goes on from the tour. ``heuristic``: the local search and its bound,
+        never an exact engine. ``certified``: exact under work limits, gurobi when its
+        licence takes the model, else highs (all MIP rounds up to
+        ``settings.exact_max_n`` nodes, above it ``settings.large_mip_rounds`` for a
+        bound that certifies the tour within ``settings.large_target_gap``: 1 %),
+        starting from the heuristic tour; above ``settings.lp_max_n`` nodes no HiGHS
+        model is built and the Held–Karp bound stands. ``gurobi``: DFJ with lazy subtour
+        cuts (thesis §4.1.3); when gurobi cannot run it returns the heuristic tour and
+        says why in ``status``, it does not raise. ``highs``: licence-free exact branch
+        and cut. ``exact``: Gurobi where its licence takes the model, and HiGHS at
         every size Gurobi did not prove, with the generous ``settings.exact_mip_rounds``
         and ``exact_mip_max_nodes`` (the regime of the thesis, which solved every TSP to
         optimality), HiGHS until its bound is within ``settings.exact_rel_gap`` of the
@@ -161,6 +165,10 @@ def solve_tsp(
     heur_status = f"heuristic {engine} ({kicks}), certified by the Held-Karp bound"
     if method == "heuristic":
         return _result(A, order, lb, False, engine, heur_status, t0, clock)
+    if method == "local" and n > s.local_exact_n:
+        status = f"{heur_status}; exact skipped: n = {n} > settings.local_exact_n = " \
+                 f"{s.local_exact_n}"
+        return _result(A, order, lb, False, engine, status, t0, clock)
     return _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, t0)
 
 
@@ -186,7 +194,7 @@ def _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, 
     """The exact stage of ``solve_tsp`` (gurobi, then highs), from the heuristic tour."""
     n = A.shape[0]
     notes: list[str] = []
-    if method in ("auto", "gurobi", "exact"):
+    if method in ("local", "certified", "gurobi", "exact"):
         out = _gurobi.solve_gurobi(A, order, settings=s, deadline=deadline, lower_bound=lb,
                                    seed=seed)
         if out.order is not None and method == "exact" and not out.optimal:
@@ -203,7 +211,7 @@ def _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, 
     if not highs_available():
         notes.append("highs unavailable: highspy not importable")
         return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0, clock)
-    if method == "auto" and n > s.lp_max_n:
+    if method == "certified" and n > s.lp_max_n:
         notes.append(f"highs skipped: n = {n} > settings.lp_max_n = {s.lp_max_n}")
         return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0, clock)
     target = None
@@ -212,7 +220,7 @@ def _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, 
                                 mip_max_nodes=s.exact_mip_max_nodes)
         mip = True
         target = s.exact_rel_gap or None
-    elif method == "auto" and n > s.exact_max_n:
+    elif method == "certified" and n > s.exact_max_n:
         s = dataclasses.replace(s, mip_rounds=max(s.large_mip_rounds, 1))
         mip = s.large_mip_rounds > 0
         target = s.large_target_gap or None

@@ -79,7 +79,8 @@ def test_defaults(hydra_conf):
         "B", None, 85.0, Method.merge2,
     )
     assert (j.heights.single, j.heights.two, j.heights.K) == (None, None, 1)
-    assert (j.seed, j.force, j.campaign.name, j.tsp.method) == (0, False, "default", TspMethod.auto)
+    assert (j.seed, j.force, j.campaign.name, j.tsp.method) == (0, False, "default",
+                                                               TspMethod.local)
     assert j.tsp.time_limit is None  # no clock decides a default result
 
 
@@ -152,7 +153,7 @@ def test_heights_pair(hydra_conf):
     assert j.job_name == "B-fov85-merge2-s5-t4"
 
 
-@pytest.mark.parametrize("opt", ["auto", "gurobi", "highs", "heuristic"])
+@pytest.mark.parametrize("opt", ["local", "certified", "gurobi", "highs", "heuristic"])
 def test_tsp(hydra_conf, opt):
     j = job([f"tsp={opt}"])
     assert (j.tsp.method, j.tsp.time_limit) == (TspMethod(opt), None)  # no clock

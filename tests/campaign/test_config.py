@@ -43,7 +43,7 @@ def test_job_name_suffixes_for_non_defaults():
     base = JobConfig(env=EnvConfig(name="B"), fov=FovConfig(85.0))
     assert base.job_name == "B-fov85-merge2"
     assert job_name("B", 85.0, "merge2", None, None, seed=0, K=1, perception=0.0,
-                    tsp_method="auto", time_limit=None) == "B-fov85-merge2"  # fmt: skip
+                    tsp_method="local", time_limit=None) == "B-fov85-merge2"  # fmt: skip
     variants = {
         "seed": (JobConfig(env=base.env, fov=base.fov, seed=1), "-seed1"),
         "K": (JobConfig(env=base.env, fov=base.fov, heights=HeightsConfig(K=2)), "-K2"),
@@ -103,7 +103,7 @@ def test_check_treats_an_empty_cache_dir_as_unset(monkeypatch):
 def test_fields_hold_the_shared_vocabularies():
     assert TspMethod is dicpp.tsp.TspMethod
     cfg = JobConfig()
-    assert cfg.merge.method is Method.merge2 and cfg.tsp.method is dicpp.tsp.TspMethod.auto
+    assert cfg.merge.method is Method.merge2 and cfg.tsp.method is dicpp.tsp.TspMethod.local
     # StrEnum members are their strings: names, rows and hashes read the same
     assert job_name("B", 85.0, Method.whole_map, 4, 3) == job_name("B", 85.0, "whole_map", 4, 3)
     assert config_dict(JobConfig(merge=MergeConfig(Method.tsp_union)))["merge"] == {
@@ -120,14 +120,9 @@ def test_paths_are_recorded_but_not_hashed():
         "results_dir": "results", "runs_dir": "results/runs", "cache_dir": "results/cache",
     }
     assert config_hash(moved) == config_hash(JobConfig())
-    # the hashes stored in done.json and the rows before the schema had `paths` (when the
-    # TSP default was a 2 s clock): adding a field that is not hashed moved no hash
-    old = TspConfig(time_limit=2.0)
-    a60 = JobConfig(env=EnvConfig("A"), fov=FovConfig(60.0), merge=MergeConfig(Method.merge1),
-                    tsp=old)  # fmt: skip
-    assert config_hash(a60) == "a61dce0c025565ce"
-    b85 = JobConfig(env=EnvConfig("B"), fov=FovConfig(85.0), tsp=old)
-    assert config_hash(b85) == "8de7d121203b58a3"
+    # (the hashes recorded before the schema had `paths` were of the old default TSP method,
+    # auto, which issue 23 renamed; tests/campaign/test_config_compat.py holds the recorded
+    # hashes of 238 configurations, and which of them that change moved)
 
 
 def test_plan_options_carry_the_job_settings():

@@ -12,6 +12,14 @@ stored tours become, not what is planned), so the 23 recorded cases that set it
 (22 composed, ``export=[kmz]`` of the schema cases) carry the hash of the same
 configuration without it; their names did not move.
 
+Another, on purpose (issue 23): the default TSP method changed from ``auto`` to
+``local``, and ``auto`` became ``certified``. A recorded configuration at the old default
+is today's at ``local``: its name did not move, its hash did (a different computation
+must not be served the old results). ``data/issue23_hashes.json`` maps each recorded hash
+of those cases to today's and holds the records of the campaign added with the change
+(``thesis_certified``); it was written by running this module with ``--issue23``, which
+checks that every such case composes to the recorded configuration but for the method.
+
 The stored results' ``done.json`` files and rows carry those hashes and live in folders
 of those names: a job whose name or hash moved would be recomputed (or, worse, two
 configurations would share a folder). The cases are every campaign of conf/campaign
@@ -24,6 +32,7 @@ composed through conf/ with Hydra's compose API (the job name also as Hydra's
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import os
 import random
@@ -41,6 +50,7 @@ from dicpp.cli.hydra_app import register_configs
 
 ROOT = Path(__file__).resolve().parents[2]
 FIXTURE = Path(__file__).parent / "data" / "job_names_hashes.json"
+ISSUE23 = FIXTURE.parent / "issue23_hashes.json"
 
 #: The Makefile's reproduce-exact lines narrow a campaign's sweep from the command line.
 MAKE_NARROWED = [
@@ -169,9 +179,32 @@ def conf_dir():
         os.environ["DICPP_CACHE"] = saved
 
 
+def _at_old_default(record: dict) -> bool:
+    return record["config"]["tsp"]["method"] == "auto"
+
+
+def _today(record: dict, moved: dict) -> dict:
+    """A recorded case as today's code must give it (the module docstring, issue 23)."""
+    if not _at_old_default(record):
+        return record
+    cfg = copy.deepcopy(record["config"])
+    cfg["tsp"]["method"] = "local"
+    return {**record, "config": cfg, "config_hash": moved[record["config_hash"]]}
+
+
+def _recorded() -> dict:
+    return json.loads(FIXTURE.read_text(encoding="utf-8"))
+
+
 @pytest.fixture(scope="module")
 def stored() -> dict:
-    return json.loads(FIXTURE.read_text(encoding="utf-8"))
+    old, new = _recorded(), json.loads(ISSUE23.read_text(encoding="utf-8"))
+    moved = new["moved"]
+    schema = [[c, {**w, "config_hash": moved.get(w["config_hash"], w["config_hash"])}
+               if not any(d.startswith("tsp.method=") for d in c) else w]
+              for c, w in old["schema"]]  # fmt: skip
+    return {"composed": [[c, _today(w, moved)] for c, w in old["composed"]] + new["added"],
+            "schema": schema}
 
 
 def test_the_fixture_covers_many_distinct_jobs(stored):
@@ -223,18 +256,46 @@ def test_every_campaign_job_of_conf_is_in_the_fixture(conf_dir, stored):
     assert not missing, missing[:5]
 
 
+def issue23_cases(conf: Path) -> dict:
+    """The hashes moved by the new default TSP method, checked, and the added campaign's."""
+    old = _recorded()
+    moved: dict[str, str] = {}
+    for overrides, want in old["composed"]:
+        if _at_old_default(want):
+            got = composed(overrides)
+            cfg = copy.deepcopy(want["config"])
+            cfg["tsp"]["method"] = "local"
+            same = (got["job_name"], got["hydra_job_name"], got["config"]) == (
+                want["job_name"], want["hydra_job_name"], cfg)
+            assert same, (overrides, want, got)  # nothing but the method may move
+            moved[want["config_hash"]] = got["config_hash"]
+    for dotted, want in old["schema"]:
+        if not any(d.startswith("tsp.method=") for d in dotted):
+            got = schema_only(dotted)
+            assert got["job_name"] == want["job_name"], dotted
+            moved[want["config_hash"]] = got["config_hash"]
+    known = {tuple(c) for c, _ in old["composed"]}
+    added = [[j, composed(j)] for j in campaign_jobs(conf) if tuple(j) not in known]
+    return {"moved": moved, "added": added}
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description="write the names-and-hashes fixture")
     p.add_argument("--conf", type=Path, default=ROOT / "conf")
     p.add_argument("--out", type=Path, default=FIXTURE)
+    p.add_argument("--issue23", action="store_true",
+                   help="write data/issue23_hashes.json (to --out) instead")
     a = p.parse_args()
     os.environ.pop("DICPP_CACHE", None)
     register_configs()
     with initialize_config_dir(config_dir=str(a.conf.resolve()), version_base="1.3"):
-        data = all_cases(a.conf)
+        data = issue23_cases(a.conf) if a.issue23 else all_cases(a.conf)
     a.out.parent.mkdir(parents=True, exist_ok=True)
     a.out.write_text(json.dumps(data, indent=0, sort_keys=True) + "\n", encoding="utf-8")
-    print(f"{a.out}: {len(data['composed'])} composed, {len(data['schema'])} schema cases")
+    if a.issue23:
+        print(f"{a.out}: {len(data['moved'])} hashes moved, {len(data['added'])} cases added")
+    else:
+        print(f"{a.out}: {len(data['composed'])} composed, {len(data['schema'])} schema cases")
 
 
 if __name__ == "__main__":

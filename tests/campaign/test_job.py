@@ -223,12 +223,13 @@ def test_disabling_gurobi_changes_cache_key_and_resume_record(map_dir, tmp_path,
     def opts(m: str) -> PlanOptions:
         return PlanOptions(K=1, perception=0.0, tsp_method=m, tsp_time_limit=None, seed=0)
 
-    keys = {m: stages._plan_key(*args, opts(m)) for m in ("auto", "gurobi", "heuristic")}
+    methods = ("local", "certified", "gurobi", "heuristic")
+    keys = {m: stages._plan_key(*args, opts(m)) for m in methods}
     record = campaign._done_record(cfg_for(map_dir, "merge1"), "h", "e")
     cfg = cfg_for(map_dir, "merge1", single=2, two=2)
     assert run_job(cfg, tmp_path / "job", cache_dir=tmp_path / "cache").status == "done"
     monkeypatch.setenv("DICPP_DISABLE_GUROBI", "1")
-    for m in ("auto", "gurobi"):
+    for m in ("local", "certified", "gurobi"):
         assert stages._plan_key(*args, opts(m)) != keys[m]
     assert stages._plan_key(*args, opts("heuristic")) == keys["heuristic"]  # never uses it
     assert campaign._done_record(cfg_for(map_dir, "merge1"), "h", "e") != record

@@ -22,7 +22,7 @@ def test_key_is_every_field_in_order():
     assert [f.name for f in dataclasses.fields(PlanOptions)] == list(CHANGED)
     assert opts.key() == (2, 0.5, "highs", 3.0, 7, "exact", 50)
     assert type(opts.key()[2]) is str and type(opts.key()[5]) is str  # plain, not enum members
-    assert PlanOptions().key() == (1, 0.0, "auto", None, 0, "greedy", 10_000)
+    assert PlanOptions().key() == (1, 0.0, "local", None, 0, "greedy", 10_000)
 
 
 def test_key_without_leaves_out_only_the_named_fields():
@@ -60,7 +60,8 @@ def test_fields_are_normalised():
         ({"tsp_time_limit": 0}, "tsp_time_limit: expected a finite number > 0, got 0"),
         ({"tsp_time_limit": math.inf}, "tsp_time_limit: expected a finite number > 0, got inf"),
         ({"tsp_method": "fast"},
-         "tsp_method: expected one of auto, gurobi, highs, heuristic, exact, got 'fast'"),
+         "tsp_method: expected one of local, certified, gurobi, highs, heuristic, exact, "
+         "got 'fast'"),
     ],
 )
 def test_checks_name_the_field(kwargs, message):

@@ -39,7 +39,7 @@ needs_gurobi = pytest.mark.skipif(
 
 def _exact(method):
     """Methods that must prove optimality here; ``gurobi`` without Gurobi is a heuristic."""
-    return method in ("auto", "highs") or (method == "gurobi" and GUROBI)
+    return method in ("local", "certified", "highs") or (method == "gurobi" and GUROBI)
 
 
 def _euclid(n, seed, scale=70.0):
@@ -141,7 +141,7 @@ def test_gurobi_over_the_licence_size_falls_back_cleanly():
         pytest.skip(f"this Gurobi licence accepted n = 80: {r.status}")
     assert r.solver != "gurobi"
     assert "too large" in r.status
-    a = solve_tsp(D, method="auto")
+    a = solve_tsp(D, method="certified")
     _check(a, 80, D)
     assert a.optimal and "10010" in a.status and "highs: optimal" in a.status
     h = solve_tsp(D, method="highs")
@@ -267,7 +267,7 @@ def test_gurobipy_missing(monkeypatch):
     r = solve_tsp(D, method="gurobi")
     _check(r, 40, D)
     assert "not importable" in r.status
-    a = solve_tsp(D, method="auto")
+    a = solve_tsp(D, method="certified")
     assert a.optimal and "not importable" in a.status
     assert a.cost == pytest.approx(solve_tsp(D, method="highs").cost, rel=1e-9)
 
@@ -319,7 +319,7 @@ def _status(r):
     return r.status.replace(", known from an earlier try", "")
 
 
-@pytest.mark.parametrize("method", ["heuristic", "auto"])
+@pytest.mark.parametrize("method", ["heuristic", "local", "certified"])
 @pytest.mark.parametrize("shape", ["euclid", "grid"])
 def test_same_input_gives_the_same_answer(method, shape):
     D = _euclid(120, 8) if shape == "euclid" else _grid(120, 8)
@@ -345,7 +345,7 @@ def test_never_worse_than_the_start_tour(seed):
     good = _highs.solve_highs(A, _nearest_neighbour(A)).order
     bad = np.random.default_rng(seed).permutation(90)
     for start in (good, bad, np.roll(good[::-1], 7)):
-        for method in ("heuristic", "auto"):
+        for method in ("heuristic", "local", "certified"):
             r = solve_tsp(D, method=method, start=start, settings=TspSettings(iterations=30))
             _check(r, 90, D)
             assert r.cost <= tour_cost(A, start) + 1e-12 * tour_cost(A, start)
@@ -445,7 +445,7 @@ def test_gurobi_model_over_the_licence_is_refused_without_a_dense_matrix(monkeyp
     assert peak < 100e6, f"peak Python allocation {peak / 1e6:.0f} MB"
 
 
-def test_auto_above_lp_max_n_keeps_the_held_karp_bound_and_builds_no_highs_model(monkeypatch):
+def test_certified_above_lp_max_n_keeps_the_held_karp_bound_and_builds_no_highs_model(monkeypatch):
     D = validate_matrix(_euclid(90, 7))
     settings = TspSettings(lp_max_n=50, iterations=200)
 
@@ -453,7 +453,7 @@ def test_auto_above_lp_max_n_keeps_the_held_karp_bound_and_builds_no_highs_model
         raise AssertionError("no HiGHS model above lp_max_n")
 
     monkeypatch.setattr(_highs, "solve_highs", refuse)
-    r = solve_tsp(D, method="auto", settings=settings, seed=3)
+    r = solve_tsp(D, method="certified", settings=settings, seed=3)
     heur = solve_tsp(D, method="heuristic", settings=settings, seed=3)
     assert "lp_max_n = 50" in r.status
     assert np.array_equal(r.order, heur.order) and r.lower_bound == heur.lower_bound
