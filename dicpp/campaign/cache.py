@@ -26,6 +26,18 @@ whether Gurobi is usable (`gurobi_used`):
   and the whole-map entry are built on it, so the Theta* table is computed once for
   pruned and exhaustive jobs alike; a pruned job whose zone stage is already on disk
   starts from that entry instead (its zone tours are then free).
+* ``division scores``: the candidates of an automatic division search and their
+  scores (`dicpp.planning.division.score_divisions`), per (environment, alpha, levels,
+  options but the TSP's, search settings): the searches of every merge method share it.
+* ``bound stage``: a candidate division's table stage with the quick bound of every
+  height combination computed (`dicpp.planning.pruning.quick_bounds`), per (candidate
+  map, alpha, levels, options but the TSP's): what the division search's full plan of
+  that candidate starts from, for every merge method (each adds only its refined bounds,
+  its zone TSPs and its merges).
+
+(The module passes 500 lines: every entry's key sits beside its computation and the
+rule of what it may leave out of that key, so one file shows why no entry can serve a
+stale result.)
 
 An entry stores the seconds its computation took (the stage seconds inside the
 plans are those of the cold computation), so a job that reads it reports the same
@@ -82,7 +94,9 @@ from dicpp._validators import blank_as_none
 from dicpp.geometry.sensing import Coverage, coverage
 from dicpp.planning.configuration import BaselineRow, plan_zone_tours, whole_map_row
 from dicpp.planning.context import PlanningContext
+from dicpp.planning.division import DivisionScores, score_divisions
 from dicpp.planning.options import DEFAULT_OPTIONS, AgpMethod, PlanOptions, Stage
+from dicpp.planning.pruning import quick_bounds
 from dicpp.planning.zones import covering_sets
 from dicpp.tsp import TspMethod, gurobi_available
 from dicpp.world.environment import Environment
@@ -273,6 +287,32 @@ def _whole_map_entry(
     return row, time.perf_counter() - t0
 
 
+def _division_scores_entry(
+    key: dict, env: Environment, cold: set, stages: StageCache, options: PlanOptions
+) -> tuple[DivisionScores, float]:
+    cold.add(Stage.art_gallery.value)
+    t0 = time.perf_counter()
+    ctx = stages.context(env, key["alpha_deg"])
+    got = score_divisions(env, key["alpha_deg"], levels=key["levels"], options=options, ctx=ctx,
+                          **key["search"])  # fmt: skip
+    return got, time.perf_counter() - t0
+
+
+def _bound_stage_entry(
+    key: dict, env: Environment, cold: set, stages: StageCache, options: PlanOptions
+) -> tuple[PlanningContext, float]:
+    t0 = time.perf_counter()
+    ctx = stages._table(env, key["alpha_deg"], key["levels"], options, whole=False)
+    quick_bounds(ctx.env, key["alpha_deg"], levels=key["levels"], options=options, ctx=ctx)
+    return ctx, time.perf_counter() - t0
+
+
+def _untimed_tsp(options: PlanOptions) -> PlanOptions:
+    """``options`` with the TSP's settings set to fixed values: for the stages that solve
+    no TSP (`StageCache.division_scores`, `StageCache.bound_stage`)."""
+    return options.replace(tsp_method=TspMethod.heuristic, tsp_time_limit=None)
+
+
 def _table_options(options: PlanOptions) -> PlanOptions:
     """``options`` with what the table stage never reads set to fixed values
     (`StageCache._table_key`)."""
@@ -314,6 +354,8 @@ class StageCache:
         self._zone_stage = self.memory.cache(_zone_stage_entry, ignore=ignore)
         self._whole_map = self.memory.cache(_whole_map_entry, ignore=ignore)
         self._table_stage = self.memory.cache(_table_stage_entry, ignore=ignore)
+        self._division_scores = self.memory.cache(_division_scores_entry, ignore=ignore)
+        self._bound_stage = self.memory.cache(_bound_stage_entry, ignore=ignore)
         self.cold: set[str] = set()
 
     @contextmanager
@@ -477,3 +519,48 @@ class StageCache:
             if any(self._zone_stage.check_call_in_cache(k, env, None, None, None) for k in keys):
                 return self.zone_stage(env, alpha_deg, levels=levels, options=options)[0]
         return self._table(env, alpha_deg, levels, options, whole=whole)
+
+    def division_scores(
+        self,
+        env: Environment,
+        alpha_deg: float,
+        *,
+        levels: Sequence[int] | None = None,
+        options: PlanOptions = DEFAULT_OPTIONS,
+        search: dict | None = None,
+    ) -> DivisionScores:
+        """`dicpp.planning.division.score_divisions` through the cache.
+
+        ``search`` holds its ``max_zones``, ``beam`` and ``stride`` (others are
+        ignored: ``n_full`` changes no score). The TSP settings are not in the key
+        (no TSP runs in the scoring), so the searches of every merge method and TSP
+        engine share one entry.
+        """
+        options = _untimed_tsp(PlanOptions.check(options))
+        search = {k: int(v) for k, v in (search or {}).items()
+                  if k in ("max_zones", "beam", "stride")}  # fmt: skip
+        key = {**self._plan_key(env, alpha_deg, levels, options), "search": search}
+        got, _ = self._cached("division_scores", self._division_scores, DivisionScores, key,
+                              env, self.cold, self, options)  # fmt: skip
+        return got
+
+    def bound_stage(
+        self,
+        env: Environment,
+        alpha_deg: float,
+        *,
+        levels: Sequence[int] | None = None,
+        options: PlanOptions = DEFAULT_OPTIONS,
+    ) -> PlanningContext:
+        """A divided map's table stage with every cell's quick bound (`quick_bounds`).
+
+        What `dicpp.planning.pruning.prune_configuration` of any merge method starts
+        from (with the default ``max_iter``); pass ``ctx.env`` with the context.
+        Keyed without the TSP settings (the bounds solve no TSP).
+        """
+        options = _untimed_tsp(PlanOptions.check(options))
+        key = self._plan_key(env, alpha_deg, levels, options)
+        ctx, _ = self._cached("bound", self._bound_stage, PlanningContext, key, env, self.cold,
+                              self, options)  # fmt: skip
+        self.attach(ctx)
+        return ctx

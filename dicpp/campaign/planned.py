@@ -38,10 +38,17 @@ from dicpp.campaign.folder import DIVISION_FILES, JobFolder
 from dicpp.campaign.rows import WHOLE_MAP, Cell, axis_roles, pruned_cells
 from dicpp.errors import DicppError, MapFormatError
 from dicpp.planning.configuration import ConfigurationResult, plan_configuration
-from dicpp.planning.division import DivisionSearch, search_division
+from dicpp.planning.context import PlanningContext
+from dicpp.planning.division import DivisionSearch, HeightSearch, search_division
 from dicpp.planning.lawnmower import plan_sweep
 from dicpp.planning.options import Method, PlanOptions, Stage
-from dicpp.planning.pruning import BOUND_KEY, PairStatus, prune_configuration, prune_whole_map
+from dicpp.planning.pruning import (
+    BOUND_KEY,
+    PairStatus,
+    PrunedResult,
+    prune_configuration,
+    prune_whole_map,
+)
 from dicpp.planning.tour import validate
 from dicpp.world.environment import Environment
 from dicpp.world.georef import GeoOrigin
@@ -267,9 +274,23 @@ def _auto(job: JobSpec, stages: StageCache) -> Planned:
     logger.info("searching for a division of %s at %g deg for %s (%s)", job.env.name,
                 job.alpha, job.method, ", ".join(f"{k}={v}" for k, v in AUTO_SEARCH.items()))
     ctx = stages.context(job.env, job.alpha)  # coverage sets from the stage cache
-    found = search_division(job.env, job.alpha, job.method, options=job.options, ctx=ctx,
-                            **AUTO_SEARCH)  # fmt: skip
-    stages.cold.update(s.value for s in Stage if s is not Stage.sensing)  # never cached alone
+    opts = job.options
+    # the scores and each candidate's table, zone tours or quick bounds depend on no merge
+    # method: from the stage cache, shared by the searches of every merge
+    scores = stages.division_scores(job.env, job.alpha, options=opts, search=AUTO_SEARCH)
+
+    def plan_context(env_d: Environment, search: HeightSearch) -> PlanningContext:
+        if search is HeightSearch.pruned:
+            return stages.bound_stage(env_d, job.alpha, options=opts)
+        return stages.zone_stage(env_d, job.alpha, options=opts)[0]
+
+    found = search_division(job.env, job.alpha, job.method, options=opts, ctx=ctx,
+                            scores=scores, plan_context=plan_context, **AUTO_SEARCH)  # fmt: skip
+    # the merges always run; zone TSPs of a pruned plan are solved now (the cached stages
+    # add what they computed themselves)
+    stages.cold.add(Stage.merge.value)
+    if any(isinstance(p.result, PrunedResult) and p.result.n_solved for p in found.planned):
+        stages.cold.add(Stage.tsp.value)
     logger.info("division found: %s (%d zones), merged cost %.4f; %d candidates scored, "
                 "%d planned", found.best.scored.candidate.name, len(found.division),
                 found.cost, len(found.scores), len(found.planned))  # fmt: skip

@@ -133,6 +133,9 @@ class PlanningContext:
     * Finished zone plans (`dicpp.planning.zones.ZonePlan`) per (algorithm, zone,
       levels, options), so a plan asked for twice is the same object with the same
       `dicpp.planning.tour.Tour`.
+    * ``bounds``: the lower bounds `dicpp.planning.pruning` computed over point sets of
+      the table (its key, its value), so a bound asked for twice (or computed before
+      the context was stored, `dicpp.planning.pruning.quick_bounds`) is computed once.
 
     Stage seconds charged to one tour:
 
@@ -191,6 +194,9 @@ class PlanningContext:
         self.table: PointTable | None = None
         self.n_builds = 0
         self.theta_seconds = 0.0
+        # lower bounds over point sets of the table (`dicpp.planning.pruning`), with the
+        # seconds each took: emptied when the table is rebuilt
+        self.bounds: dict[tuple, tuple[float, int, float]] = {}
 
     def sibling(self) -> PlanningContext:
         """A context sharing this one's coverage sets, with its own table and plans.
@@ -383,6 +389,7 @@ class PlanningContext:
         old = table.dm.points if table is not None else np.zeros((0, 3), np.int64)
         table = PointTable.build(self.env, np.concatenate([old, pts]))
         self.table = table
+        self.bounds = {}
         self.n_builds += 1
         self.theta_seconds += table.seconds
         return table

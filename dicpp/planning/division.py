@@ -23,7 +23,11 @@ The search
    the depot, with Theta* legs no shorter than straight lines, so it is at least the
    union's MST, which this tree (a spanning tree of the same points) approximates from
    above. A zone's MST with the depot bounds its own tour from below
-   (`ZoneScore.bound`). A zone no option covers makes the score inf.
+   (`ZoneScore.bound`). A zone no option covers makes the score inf. A zone's answer
+   depends on the zone alone, and the candidates share most of their zones (a
+   refinement keeps all but one of its parent's), so each distinct zone is scored
+   once per search. Steps 1 and 2 are `score_divisions`; they do not depend on the
+   merge method, so searches of several merges can share them (``scores``).
 3. **Full plans.** Candidates in increasing score, each planned in full by
    `dicpp.planning.configuration.plan_configuration` (every zone at every option,
    every combination merged; k > 2 zones are merged nearest first by
@@ -33,6 +37,14 @@ The search
    `dicpp.planning.pruning.prune_configuration`, which returns exactly the exhaustive
    search's best cell while pruning the cells whose Held-Karp bound cannot beat it.
    The division whose best merged tour is cheapest wins (ties: the better score).
+   A caller may hand each full plan a context that holds the merge-independent part
+   already (``plan_context``: the candidate's zone tours, or its Theta* table and
+   quick bounds, `dicpp.planning.pruning.quick_bounds`), as the campaign's stage cache
+   does.
+
+(The module passes 500 lines: the three steps, their records and the hooks that let a
+cache share steps 2 and 3 across searches are one search, kept beside the argument of
+why the score ranks divisions.)
 
 Everything is deterministic for a seed: the candidates (the k-means of the corridor
 rule is seeded), the Art Gallery tie-breaks and the TSPs (`dicpp.planning.context`).
@@ -54,7 +66,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 
@@ -66,7 +78,7 @@ from dicpp._progress import Progress
 from dicpp._validators import check_int
 from dicpp.errors import PlanInputError, PlanningError
 from dicpp.planning.configuration import ConfigurationResult, plan_configuration
-from dicpp.planning.context import PlanningContext, planning_context
+from dicpp.planning.context import PlanningContext, planning_context, zone_key
 from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, merge_method
 from dicpp.planning.pruning import PrunedResult, prune_configuration
 from dicpp.planning.tour import Tour
@@ -83,11 +95,13 @@ from dicpp.world.environment import Division, Environment, Zone
 __all__ = [
     "EXHAUSTIVE_CELLS",
     "CandidateScore",
+    "DivisionScores",
     "DivisionSearch",
     "HeightSearch",
     "PlannedCandidate",
     "ZoneScore",
     "score_candidate",
+    "score_divisions",
     "search_division",
 ]
 
@@ -267,8 +281,25 @@ def _mst(xyz: np.ndarray) -> float:
     return float(minimum_spanning_tree(cdist(xyz, xyz)).sum())
 
 
-def _zone_score(ctx: PlanningContext, zone: Zone, levels, options: PlanOptions):
-    """The cheapest option of ``zone`` and its points, or None when no option covers it."""
+def _zone_memo_key(zone: Zone, levels, options: PlanOptions) -> tuple:
+    """What `_zone_score` reads besides its context (map, alpha): the zone (its name seeds
+    the Art Gallery), its type, the levels and the options but the TSP's."""
+    return (zone_key(zone), int(zone.type), tuple(levels),
+            options.key(without=("tsp_method", "tsp_time_limit")))  # fmt: skip
+
+
+def _zone_score(ctx: PlanningContext, zone: Zone, levels, options: PlanOptions, memo=None):
+    """The cheapest option of ``zone`` and its points, or None when no option covers it.
+
+    ``memo`` (a dict, for one context) keeps each zone's answer: the candidates of one
+    search share most of their zones (a refinement keeps all but one of its parent's),
+    and the answer is a function of the zone, the levels and the options alone.
+    """
+    if memo is not None:
+        key = _zone_memo_key(zone, levels, options)
+        if key not in memo:
+            memo[key] = _zone_score(ctx, zone, levels, options)
+        return memo[key]
     K = ctx.check_level(options.K, "K")
     depot = _xyz(ctx.env, [(0, *ctx.env.depot)])
     best = None
@@ -301,6 +332,7 @@ def score_candidate(
     *,
     levels: Sequence[int] | None = None,
     options: PlanOptions = DEFAULT_OPTIONS,
+    memo: dict | None = None,
 ) -> CandidateScore:
     """The score of ``candidate`` (module docstring, step 2) from ``ctx``'s coverage sets.
 
@@ -314,6 +346,10 @@ def score_candidate(
         The levels h of the options (default: every flight level).
     options : PlanOptions
         K (TwoHeights' fixed level), P and the seed.
+    memo : dict, optional
+        Zone answers kept across the candidates scored on ``ctx`` (start with ``{}``
+        and pass the same dict for every candidate of one context): a zone shared by
+        several candidates is scored once, with the same result.
 
     Returns
     -------
@@ -338,7 +374,7 @@ def score_candidate(
     lvls = ctx.check_levels(levels)
     zones, sets = [], []
     for z in candidate.division:
-        got = _zone_score(ctx, z, lvls, options)
+        got = _zone_score(ctx, z, lvls, options, memo)
         if got is None:
             return CandidateScore(candidate, math.inf,
                                   reason=f"zone {z.name!r} is covered at no level")  # fmt: skip
@@ -349,12 +385,12 @@ def score_candidate(
     return CandidateScore(candidate, float(score), tuple(zones), links)
 
 
-def _score_all(ctx, cands, lvls, options, what: str) -> list[CandidateScore]:
+def _score_all(ctx, cands, lvls, options, what: str, memo: dict) -> list[CandidateScore]:
     progress = Progress(logger, f"{ctx.env.name} {ctx.alpha_deg:g} deg {what}", len(cands),
                         unit="candidates")  # fmt: skip
     out = []
     for n, c in enumerate(cands, start=1):
-        out.append(score_candidate(ctx, c, levels=lvls, options=options))
+        out.append(score_candidate(ctx, c, levels=lvls, options=options, memo=memo))
         progress.step(n)
     return out
 
@@ -364,31 +400,113 @@ def _ranked(scores: Sequence[CandidateScore]) -> list[CandidateScore]:
     return sorted(scores, key=lambda s: s.score)
 
 
-def _scored_candidates(ctx, lvls, options, max_zones, beam, stride) -> list[CandidateScore]:
+def _scored_candidates(ctx, lvls, options, max_zones, beam, stride,
+                       memo: dict) -> list[CandidateScore]:  # fmt: skip
     """Steps 1 and 2: every grid-only candidate and the beam's refinements, scored."""
     env = ctx.env
     grid = [c for c in candidate_divisions(env, seed=options.seed) if c.k <= max_zones]
-    scores = _score_all(ctx, grid, lvls, options, "grid candidates")
+    scores = _score_all(ctx, grid, lvls, options, "grid candidates", memo)
     seen: set[bytes] = set()
     for k in range(3, max_zones + 1):
         parents = [s.candidate for s in _ranked(scores) if s.candidate.k == k - 1 and s.feasible]
         made = [c for p in parents[:beam] for c in refinements(env, p, stride=stride, seen=seen)]
         logger.info("%s %g deg: %d refinements into %d zones", env.name, ctx.alpha_deg,
                     len(made), k)  # fmt: skip
-        scores += _score_all(ctx, made, lvls, options, f"{k}-zone refinements")
+        scores += _score_all(ctx, made, lvls, options, f"{k}-zone refinements", memo)
     return _ranked(scores)
+
+
+@dataclass(frozen=True, eq=False)
+class DivisionScores:
+    """Steps 1 and 2 of a search: every candidate scored (`score_divisions`).
+
+    They depend on the map, alpha, the levels, the options but the TSP's and the
+    search's ``max_zones``, ``beam`` and ``stride`` -- not on the merge method nor on
+    ``n_full`` -- so searches that differ only in those can share one (the campaign's
+    stage cache does, `dicpp.campaign.cache.StageCache.division_scores`).
+
+    Attributes
+    ----------
+    scores : tuple of CandidateScore
+        Every candidate scored, best score first (ties in generation order).
+    whole_map : CandidateScore
+        The undivided map's score.
+    seconds : float
+        The scoring's seconds (Art Gallery and trees of every candidate).
+    """
+
+    scores: tuple[CandidateScore, ...]
+    whole_map: CandidateScore
+    seconds: float
+
+
+def score_divisions(
+    env: Environment,
+    alpha_deg: float,
+    *,
+    levels: Sequence[int] | None = None,
+    options: PlanOptions = DEFAULT_OPTIONS,
+    max_zones: int = 4,
+    beam: int = 3,
+    stride: int = 5,
+    ctx: PlanningContext | None = None,
+) -> DivisionScores:
+    """Steps 1 and 2 of `search_division`: the candidates and their scores.
+
+    Parameters are those of `search_division` (``ctx`` supplies the coverage sets and
+    keeps the Art Gallery runs).
+
+    Returns
+    -------
+    DivisionScores
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> occ = np.zeros((3, 6, 10), bool); occ[2, 1:5, 6:9] = True
+    >>> env = Environment(occ, [0, 2, 4], cell_m=2.0)
+    >>> got = score_divisions(env, 70.0, max_zones=2)
+    >>> found = search_division(env, 70.0, "merge2", max_zones=2, n_full=1, scores=got)
+    >>> found.scores == got.scores, found.cost == search_division(env, 70.0, max_zones=2,
+    ...                                                           n_full=1).cost
+    (True, True)
+    """
+    _check_args(Method.merge2, 1, max_zones, beam, stride)
+    options = PlanOptions.check(options)
+    ctx = planning_context(env, alpha_deg, ctx)
+    lvls = ctx.check_levels(levels)
+    t0 = time.perf_counter()
+    memo: dict = {}
+    scores = _scored_candidates(ctx, lvls, options, max_zones, beam, stride, memo)
+    whole_map = Candidate("whole map", CandidateRule.whole, Division((env.whole_zone(),)))
+    whole = score_candidate(ctx, whole_map, levels=lvls, options=options, memo=memo)
+    logger.info("%s %g deg: %d candidates scored, %d distinct zones", env.name, ctx.alpha_deg,
+                len(scores), len(memo))  # fmt: skip
+    return DivisionScores(tuple(scores), whole, time.perf_counter() - t0)
 
 
 # -- step 3: the full plans ----------------------------------------------------------------
 
 
 def _plan_full(env_d: Environment, scored: CandidateScore, base: PlanningContext, merge: Method,
-               lvls, options: PlanOptions) -> PlannedCandidate:  # fmt: skip
-    """``scored``'s candidate planned in full on its own context (sharing the coverage sets)."""
-    ctx = PlanningContext(env_d, base.alpha_deg)
+               lvls, options: PlanOptions, plan_context=None) -> PlannedCandidate:  # fmt: skip
+    """``scored``'s candidate planned in full on its own context (sharing the coverage sets),
+    and the map it planned.
+
+    ``plan_context(env_d, search)``, when given, supplies that context (its ``env`` is
+    planned).
+    """
+    exhaustive = len(lvls) ** scored.candidate.k <= EXHAUSTIVE_CELLS
+    if plan_context is not None:
+        kind = HeightSearch.exhaustive if exhaustive else HeightSearch.pruned
+        ctx = plan_context(env_d, kind)
+        env_d = ctx.env
+    else:
+        ctx = PlanningContext(env_d, base.alpha_deg)
     for k in sorted(base.coverage_seconds):
         ctx.add_coverage(k, base.coverage(k), base.coverage_seconds[k])
-    if len(lvls) ** scored.candidate.k <= EXHAUSTIVE_CELLS:
+    if exhaustive:
         res = plan_configuration(env_d, base.alpha_deg, merge, levels=lvls, options=options,
                                  ctx=ctx)  # fmt: skip
         tour = None if res.best is None else res.tours[res.best[0]]
@@ -400,7 +518,7 @@ def _plan_full(env_d: Environment, scored: CandidateScore, base: PlanningContext
         search, axes, best, seconds = HeightSearch.pruned, res.zones, res.best, res.seconds
     key, cost = (None, math.nan) if best is None else best
     return PlannedCandidate(scored, search, key, float(cost), tour, tuple(axes), dict(seconds),
-                            res)  # fmt: skip
+                            res), env_d  # fmt: skip
 
 
 def _check_args(merge, n_full, max_zones, beam, stride) -> Method:
@@ -425,6 +543,8 @@ def search_division(
     beam: int = 3,
     stride: int = 5,
     ctx: PlanningContext | None = None,
+    scores: DivisionScores | None = None,
+    plan_context: Callable[[Environment, HeightSearch], PlanningContext] | None = None,
 ) -> DivisionSearch:
     """The division of ``env`` whose best merged tour is cheapest, among scored candidates.
 
@@ -451,6 +571,18 @@ def search_division(
     ctx : PlanningContext, optional
         A context for ``env`` at ``alpha_deg`` whose coverage sets (computed or added)
         the search uses.
+    scores : DivisionScores, optional
+        Steps 1 and 2 done already: `score_divisions` of the same map, alpha, levels,
+        options, ``max_zones``, ``beam`` and ``stride`` (e.g. from a cache); the
+        search then plans only. Default: scored here.
+    plan_context : callable, optional
+        ``plan_context(env_d, search) -> PlanningContext``: the context a candidate's
+        full plan starts from, for the candidate's map ``env_d`` (`check_candidate`) at
+        ``alpha_deg`` and the `HeightSearch` its plan takes; it may hold its covering
+        sets, Theta* table, zone plans (made with ``options``) or bounds already (e.g.
+        from a cache: `dicpp.planning.pruning.quick_bounds` for a pruned one). The plan
+        uses the context's own ``env`` (equal to ``env_d``). Default: a fresh context
+        sharing ``ctx``'s coverage sets.
 
     Returns
     -------
@@ -471,17 +603,16 @@ def search_division(
     for k in sorted({*lvls, ctx.check_level(options.K, "K")}):
         ctx.coverage(k)
     sensing = float(sum(ctx.coverage_seconds.values()))
-    t_score = time.perf_counter()
-    scores = _scored_candidates(ctx, lvls, options, max_zones, beam, stride)
-    whole_map = Candidate("whole map", CandidateRule.whole, Division((env.whole_zone(),)))
-    whole = score_candidate(ctx, whole_map, levels=lvls, options=options)
-    score_s = time.perf_counter() - t_score
+    if scores is None:
+        scores = score_divisions(env, alpha_deg, levels=lvls, options=options, ctx=ctx,
+                                 max_zones=max_zones, beam=beam, stride=stride)
+    score_s, whole = scores.seconds, scores.whole_map
     planned, feasible = [], []
-    for s in scores:
+    for s in scores.scores:
         if len(feasible) >= n_full or not s.feasible:
             break
-        env_d = check_candidate(env, s.candidate.division)
-        p = _plan_full(env_d, s, ctx, method, lvls, options)
+        p, env_d = _plan_full(check_candidate(env, s.candidate.division), s, ctx, method, lvls,
+                              options, plan_context)  # fmt: skip
         logger.info("%s %g deg %s: score %.2f, merged cost %.4f", env.name, ctx.alpha_deg,
                     s.candidate.name, s.score, p.cost)  # fmt: skip
         planned.append((p, env_d))
@@ -497,4 +628,4 @@ def search_division(
     seconds["total"] = float(sum(seconds.values()))
     seconds["wall"] = time.perf_counter() - t_wall
     return DivisionSearch(env_best, float(alpha_deg), method, best,
-                          tuple(p for p, _ in planned), tuple(scores), whole, seconds)  # fmt: skip
+                          tuple(p for p, _ in planned), scores.scores, whole, seconds)  # fmt: skip

@@ -103,6 +103,7 @@ __all__ = [
     "PrunedResult",
     "prune_configuration",
     "prune_whole_map",
+    "quick_bounds",
     "union_bound",
 ]
 
@@ -291,13 +292,19 @@ def union_bound(
 
 @dataclass
 class _Search:
-    """The mutable state of one search (its cells in grid order, the best so far)."""
+    """The mutable state of one search (its cells in grid order, the best so far).
+
+    ``memo`` is the context's ``bounds``: a bound over the same points with the same
+    arguments is the same number (`held_karp_bound` runs on counts), so it is computed
+    once and charged the seconds it took then.
+    """
 
     table: PointTable
     perception: float
     max_iter: int | None
     plan: Callable[[tuple[int, ...]], tuple[Tour | None, tuple[ZonePlan, ...]]]
     share: Callable[[Sequence[CoveringSet]], dict[str, float]]
+    memo: dict = field(default_factory=dict)
     best_key: tuple[int, ...] | None = None
     best_cost: float = float("inf")
     bound_seconds: float = 0.0
@@ -309,12 +316,18 @@ class _Search:
         return bound > self.best_cost or (bound >= self.best_cost and idx > grid[self.best_key])
 
     def bound(self, sets, target=None) -> tuple[float, int, float]:
-        t0 = time.perf_counter()
-        b, it = union_bound(self.table, sets, self.perception, target=target,
-                            max_iter=self.max_iter)  # fmt: skip
-        dt = time.perf_counter() - t0
-        self.bound_seconds += dt
-        return b, it, dt
+        rows = _union_rows(self.table, sets)
+        key = (self.table.dm.points[rows].tobytes(), float(self.perception),
+               None if target is None else float(target), self.max_iter)  # fmt: skip
+        hit = self.memo.get(key)
+        if hit is None:
+            t0 = time.perf_counter()
+            b, it = union_bound(self.table, sets, self.perception, target=target,
+                                max_iter=self.max_iter)  # fmt: skip
+            hit = (b, it, time.perf_counter() - t0)
+            self.memo[key] = hit
+        self.bound_seconds += hit[2]
+        return hit
 
     def planned(self, key, idx: int, grid: dict, bound: float, it: int, dt: float, sets):
         tour, plans = self.plan(key)
@@ -463,12 +476,7 @@ def prune_configuration(
     t_wall = time.perf_counter()
     method = merge_method(merge)
     options = PlanOptions.check(options)
-    ctx, zones, lvls, sets = covering_sets(env, alpha_deg, levels=levels, options=options,
-                                           ctx=ctx)  # fmt: skip
-    by = {(z.name, lv): sets[n * len(lvls) + m] for n, z in enumerate(zones)
-          for m, lv in enumerate(lvls)}  # fmt: skip
-    cells = {key: tuple(by[(z.name, lv)] for z, lv in zip(zones, key, strict=True))
-             for key in _check_keys(keys, len(zones), lvls)}  # fmt: skip
+    ctx, zones, lvls, cells = _cells(env, alpha_deg, levels, keys, options, ctx)
 
     def plan(key):
         plans = tuple(
@@ -483,8 +491,69 @@ def prune_configuration(
         return merge_tours([p.tour for p in plans], ctx.table, method, options), plans
 
     before = set(ctx.plans)
-    search = _Search(ctx.table, options.perception, max_iter, plan, _share(ctx))
+    search = _Search(ctx.table, options.perception, max_iter, plan, _share(ctx), ctx.bounds)
     return _result(method, zones, lvls, options.K, search, cells, ctx, before, t_wall)
+
+
+def _cells(env, alpha_deg, levels, keys, options, ctx):
+    """The context, zones, levels and cells (key -> covering sets) of `prune_configuration`."""
+    ctx, zones, lvls, sets = covering_sets(env, alpha_deg, levels=levels, options=options,
+                                           ctx=ctx)  # fmt: skip
+    by = {(z.name, lv): sets[n * len(lvls) + m] for n, z in enumerate(zones)
+          for m, lv in enumerate(lvls)}  # fmt: skip
+    cells = {key: tuple(by[(z.name, lv)] for z, lv in zip(zones, key, strict=True))
+             for key in _check_keys(keys, len(zones), lvls)}  # fmt: skip
+    return ctx, zones, lvls, cells
+
+
+def quick_bounds(
+    env: Environment,
+    alpha_deg: float,
+    *,
+    levels: Sequence[int] | None = None,
+    options: PlanOptions = DEFAULT_OPTIONS,
+    ctx: PlanningContext | None = None,
+    max_iter: int | None = None,
+) -> PlanningContext:
+    """The context of `prune_configuration` with every cell's quick bound computed already.
+
+    The quick bounds (module docstring, step 2) depend on the cells' points, P and
+    ``max_iter`` only -- not on the merge method nor on any TSP -- so a context that
+    holds them (in ``ctx.bounds``) serves the pruned searches of every merge method
+    with the same arguments, each computing only its refined bounds. The results are
+    those of `prune_configuration` on a fresh context, digit for digit.
+
+    Parameters
+    ----------
+    env, alpha_deg, levels, options, ctx, max_iter
+        As in `prune_configuration` (every cell of the grid).
+
+    Returns
+    -------
+    PlanningContext
+        ``ctx`` (or a new context) with the covering sets, the table and the bounds.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Division, Environment, Zone
+    >>> west = np.zeros((6, 10), bool); west[:, :5] = True
+    >>> div = Division((Zone("west", 1, west), Zone("east", 1, ~west)))
+    >>> env = Environment(np.zeros((4, 6, 10), bool), [0, 2, 4, 6], cell_m=2.0, division=div)
+    >>> ctx = quick_bounds(env, 60.0)
+    >>> len(ctx.bounds)                                   # one per cell: 3 x 3 levels
+    9
+    >>> res = prune_configuration(env, 60.0, "merge2", ctx=ctx)
+    >>> res.best == prune_configuration(env, 60.0, "merge2").best
+    True
+    """
+    options = PlanOptions.check(options)
+    ctx, _, _, cells = _cells(env, alpha_deg, levels, None, options, ctx)
+    search = _Search(ctx.table, options.perception, max_iter, None, None, ctx.bounds)
+    for sets in cells.values():
+        if not any(len(cs.uncovered) for cs in sets):  # the cells `_run` bounds
+            search.bound(sets)
+    return ctx
 
 
 def prune_whole_map(
@@ -522,5 +591,5 @@ def prune_whole_map(
         return p.tour, (p,)
 
     before = set(ctx.plans)
-    search = _Search(ctx.table, options.perception, max_iter, plan, _share(ctx))
+    search = _Search(ctx.table, options.perception, max_iter, plan, _share(ctx), ctx.bounds)
     return _result(Method.whole_map, zones, lvls, options.K, search, cells, ctx, before, t_wall)

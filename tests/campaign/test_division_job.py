@@ -210,3 +210,41 @@ def test_beyond_division_campaign_sweep():
     GlobalHydra.instance().clear()
     assert names == {f"{e}-fov{a}-{m}-auto" for e in "ABC" for a in (60, 85)
                      for m in ("merge2", "tsp_union")}  # fmt: skip
+
+
+def _results(out) -> tuple:
+    """A job's planning results: its rows but the times and provenance, its division files
+    but the seconds."""
+    rows = out.rows
+    keep = [c for c in rows.columns
+            if not c.startswith("sec_") and c not in ("cold_stages", "git_rev")]  # fmt: skip
+    record = json.loads((out.out_dir / planned.DIVISION_FILES["record"]).read_text())
+    record.pop("seconds")
+    table = (out.out_dir / planned.DIVISION_FILES["table"]).read_text()
+    labels = load(out.out_dir / planned.DIVISION_FILES["map"]).division.labels()
+    return rows[keep].reset_index(drop=True), record, table, labels
+
+
+@pytest.mark.parametrize("exhaustive_cells", [None, 0])
+def test_a_search_after_another_merges_reuses_its_stages_and_finds_the_same(
+    map_dir, tmp_path, monkeypatch, exhaustive_cells
+):
+    """The TSP over the union after Merge 2 on one stage cache: the scores and each planned
+    candidate's table, zone tours or quick bounds come from Merge 2's entries (nothing of
+    the Art Gallery or Theta* runs again), and the rows and division files are those of
+    the job run alone on an empty cache. ``exhaustive_cells=0`` sends every candidate to
+    the pruned search (its bound stage), None keeps the exhaustive one of k <= 3 zones."""
+    import dicpp.planning.division as division
+
+    if exhaustive_cells is not None:
+        monkeypatch.setattr(division, "EXHAUSTIVE_CELLS", exhaustive_cells)
+    run_job(auto_cfg(map_dir, "merge2"), tmp_path / "m2", cache_dir=tmp_path / "shared")
+    after = run_job(auto_cfg(map_dir, "tsp_union"), tmp_path / "tu", cache_dir=tmp_path / "shared")
+    alone = run_job(auto_cfg(map_dir, "tsp_union"), tmp_path / "a", cache_dir=tmp_path / "own")
+    assert not {"art_gallery", "theta_star"} & set(after.cold_stages)
+    assert {"art_gallery", "theta_star"} <= set(alone.cold_stages)
+    a, b = _results(after), _results(alone)
+    assert a[0].equals(b[0]) and len(a[0]) > 0
+    assert a[1] == b[1] and a[2] == b[2] and np.array_equal(a[3], b[3])
+    pruned = {p["search"] for p in a[1]["planned"]}
+    assert pruned == ({"pruned"} if exhaustive_cells == 0 else {"exhaustive"})

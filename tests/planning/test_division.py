@@ -19,6 +19,7 @@ from dicpp.planning.division import (
     HeightSearch,
     _plan_full,
     score_candidate,
+    score_divisions,
     search_division,
 )
 from dicpp.planning.options import DEFAULT_OPTIONS, Method
@@ -167,3 +168,45 @@ def test_show_draws_the_division_it_found(tmp_path):
     lines = r.stdout.strip().splitlines()
     assert lines[-1] == str(out) and lines[0].startswith("| rank |")
     assert out.stat().st_size > 0
+
+
+def _score_fields(s) -> tuple:
+    return (s.candidate.name, s.score, s.links, s.reason,
+            [(z.zone, z.type, z.level, z.n_points, z.tree, z.bound) for z in s.zones])  # fmt: skip
+
+
+def test_scores_kept_per_zone_equal_each_candidate_scored_on_its_own():
+    """`score_divisions` scores a zone shared by many candidates once; every candidate's
+    score is still the one `score_candidate` gives it alone, on a fresh context."""
+    env = _shed_map()
+    got = score_divisions(env, ALPHA, max_zones=3, beam=2, stride=4)
+    assert len(got.scores) > 20
+    zones = {(z.name, np.packbits(z.mask).tobytes())
+             for s in got.scores for z in s.candidate.division}  # fmt: skip
+    n_zones = sum(len(s.candidate.division) for s in got.scores)
+    assert len(zones) < n_zones  # candidates do share zones: the memo has work to save
+    for s in [*got.scores, got.whole_map]:
+        alone = score_candidate(PlanningContext(env, ALPHA), s.candidate)
+        assert _score_fields(alone) == _score_fields(s)
+
+
+def test_a_search_given_its_scores_and_contexts_finds_what_it_finds_alone():
+    """`search_division` with ``scores`` and ``plan_context`` (a cache's hooks) returns the
+    search of its own: the same scores, planned candidates, best cell and tour."""
+    env = _shed_map()
+    kw = {"max_zones": 3, "beam": 2, "stride": 4, "n_full": 2}
+    alone = search_division(env, ALPHA, "merge2", **kw)
+    scores = score_divisions(env, ALPHA, max_zones=3, beam=2, stride=4)
+    asked = []
+
+    def plan_context(env_d, search):
+        asked.append(search)
+        return PlanningContext(env_d, ALPHA)
+
+    given = search_division(env, ALPHA, "merge2", scores=scores, plan_context=plan_context, **kw)
+    assert [_score_fields(s) for s in given.scores] == [_score_fields(s) for s in alone.scores]
+    assert len(asked) == len(alone.planned) and set(asked) == {HeightSearch.exhaustive}
+    for a, b in zip(given.planned, alone.planned, strict=True):
+        assert (a.scored.candidate.name, a.key, a.cost) == (b.scored.candidate.name, b.key, b.cost)
+    np.testing.assert_array_equal(given.tour.polyline, alone.tour.polyline)
+    assert given.markdown() == alone.markdown()

@@ -11,7 +11,13 @@ from dicpp.errors import PlanInputError
 from dicpp.planning.configuration import plan_configuration, whole_map_row
 from dicpp.planning.context import PlanningContext
 from dicpp.planning.options import ALL_MERGES, Method, PlanOptions
-from dicpp.planning.pruning import PairStatus, prune_configuration, prune_whole_map, union_bound
+from dicpp.planning.pruning import (
+    PairStatus,
+    prune_configuration,
+    prune_whole_map,
+    quick_bounds,
+    union_bound,
+)
 from dicpp.planning.zones import covering_sets
 from dicpp.tsp import brute_force_tsp
 from dicpp.world import Division, Environment, Zone
@@ -165,3 +171,31 @@ def test_same_inputs_same_search():
     assert a.order == b.order and a.best == b.best
     for k in itertools.chain(a.pairs):
         assert a.pairs[k].status is b.pairs[k].status and a.pairs[k].bound == b.pairs[k].bound
+
+
+def _outcomes(res) -> list[tuple]:
+    """What a pruned search decided, cell by cell (no seconds)."""
+    return [(k, o.status, o.bound, o.bound_iterations, o.compared, o.n_points, o.cost)
+            for k, o in res.pairs.items()]  # fmt: skip
+
+
+@pytest.mark.parametrize(("make", "alpha"), CASES)
+def test_precomputed_quick_bounds_change_no_search_of_any_merge(make, alpha):
+    """One `quick_bounds` context serving every merge in turn gives each merge the search
+    of a fresh context, digit for digit (nan == nan: a nan compared of a planned cell)."""
+    env = make()
+    ctx = quick_bounds(env, alpha)
+    _, _, _, sets = covering_sets(env, alpha)
+    n_bounded = len(ctx.bounds)
+    for method in ALL_MERGES:
+        fresh = prune_configuration(env, alpha, method)
+        shared = prune_configuration(env, alpha, method, ctx=ctx)
+        assert shared.best == fresh.best and shared.order == fresh.order
+        a, b = _outcomes(shared), _outcomes(fresh)
+        assert len(a) == len(b)
+        for x, y in zip(a, b, strict=True):
+            np.testing.assert_equal(x, y)
+    # every cell bounded by the search had its quick bound in the context already
+    assert n_bounded == len(fresh.order) + sum(
+        o.status is PairStatus.planned and not np.isfinite(o.bound) for o in fresh.pairs.values())
+    assert len(sets) and ctx.n_builds == 1  # one table for the quick bounds and every merge
