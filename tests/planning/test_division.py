@@ -133,7 +133,7 @@ def test_four_zones_at_five_levels_take_the_pruned_search_and_its_best_is_exhaus
     ctx = PlanningContext(env, 85.0)
     scored = score_candidate(ctx, cand)
     env_d = check_candidate(env, cand.division)
-    planned = _plan_full(env_d, scored, ctx, Method.merge2, (1, 2, 3, 4, 5), DEFAULT_OPTIONS)
+    planned, _ = _plan_full(env_d, scored, ctx, Method.merge2, (1, 2, 3, 4, 5), DEFAULT_OPTIONS)
     assert planned.search is HeightSearch.pruned
     full = plan_configuration(env_d, 85.0, "merge2")
     assert full.costs.size == 625 > EXHAUSTIVE_CELLS
