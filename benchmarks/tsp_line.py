@@ -40,7 +40,7 @@ from .instances import ENVS, FOVS, ROOT
 OUT = ROOT / "results" / "bench"
 #: Size bands of the page (upper ends, nodes): 63 is the licence's largest model.
 BANDS = (30, 63, 100, 200, 10**9)
-HIGHS_MAX_N = 200
+HIGHS_MAX_N = 100
 
 
 def campaign_tsps(cache: Path, envs=ENVS, fovs=FOVS) -> list[dict]:

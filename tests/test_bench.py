@@ -506,3 +506,25 @@ def test_scale_new_runs_name_this_machine_and_skip_sizes_past_a_stopped_one(tmp_
         (40, 60.0): "Stored CPU, 2 cores", (40, 85.0): "This CPU, 2 cores",
         (80, 85.0): "This CPU, 2 cores"}
     assert "Machine: Stored CPU, 2 cores; This CPU, 2 cores." in (tmp_path / "scale.md").read_text()
+
+
+def test_the_line_page_counts_each_band_from_its_rows():
+    from benchmarks import tsp_line
+
+    rows = [  # two instances up to 30 nodes (one proved by the bound), one of 80
+        {"name": "a", "kind": "zone", "n": 12, "heuristic_s": 0.1, "heuristic_cost": 10.0,
+         "bound": 10.0, "gap": 0.0, "met": True},
+        {"name": "b", "kind": "zone", "n": 20, "heuristic_s": 0.3, "heuristic_cost": 10.0,
+         "bound": 9.9, "gap": 0.0101, "met": False, "gurobi_s": 0.02, "gurobi_cost": 9.95,
+         "gurobi_optimal": True, "highs_s": 0.2, "highs_cost": 9.95, "highs_optimal": True,
+         "highs_gap": 0.0},
+        {"name": "c", "kind": "union", "n": 80, "heuristic_s": 0.5, "heuristic_cost": 50.0,
+         "bound": 49.5, "gap": 0.0101, "met": False, "highs_s": 7.0, "highs_cost": 50.0,
+         "highs_optimal": True, "highs_gap": 0.0},
+    ]
+    page = tsp_line.markdown(rows, {"machine": "m", "code": "c", "gurobi": True, "repeats": 3})
+    # 1-30: 2 instances, 1 met, 1 to prove, Gurobi 0.02 s, HiGHS 0.2 s, 1 shorter by 0.5 %
+    assert ("| 1–30 | 2 | 1 | 0.200 (max 0.300) | 1 | 0.020 (max 0.020) | 0.200 (max 0.200) "
+            "| 1 | 0.500 % |") in page
+    assert "| 64–100 | 1 | 0 | 0.500 (max 0.500) | 1 | — | 7.000 (max 7.000) | 0 | — |" in page
+    assert "| b | 20 | 10.0000 | 1.010 % | 0.020 | 0.200 | 9.9500 |" in page
