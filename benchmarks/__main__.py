@@ -9,7 +9,8 @@ One run, same inputs, medians over a few repeats, ratios:
    union instances and on TSPLIB instances (`benchmarks.solvers`,
    `benchmarks.instances`);
 3. Theta* against scipy's 26-connected Dijkstra on the same grid, and
-4. the compiled sensing kernel against its plain-Python reference
+4. the compiled sensing kernel against its plain-Python reference, and its rays from
+   per-offset test lists against one walk per ray on the built-in maps
    (`benchmarks.grid`).
 
 Writes ``results/bench/README.md`` (the report) and ``results/bench/bench.json`` (every
@@ -118,14 +119,19 @@ def section_tsp(a) -> dict:
     return rows
 
 
-def section_grid(a) -> tuple[list[dict], list[dict]]:
+def section_grid(a) -> tuple[list[dict], list[dict], list[dict]]:
     env = _map(a.grid_env)
     print(f"[3] Theta* vs scipy Dijkstra on {env.name} ...", flush=True)
     theta = [grid.thetastar_row(env, 3 if a.quick else a.sources, a.repeats, a.seed)]
     small = env if a.quick else grid.crop(env, a.sensing_size, a.sensing_size)
     print(f"[4] sensing kernel vs reference on {small.name} ...", flush=True)
     sensing = [grid.sensing_row(small, 60.0, (1, 2), a.repeats)]
-    return theta, sensing
+    lists = []
+    for name in ["tiny"] if a.quick else a.sensing_maps:
+        for alpha in (85.0, 60.0):
+            print(f"[4] sensing test lists vs walks on {name} at {alpha:g} deg ...", flush=True)
+            lists.append(grid.walk_row(_map(name), alpha, a.repeats))
+    return theta, sensing, lists
 
 
 def parse(argv=None) -> argparse.Namespace:
@@ -138,6 +144,8 @@ def parse(argv=None) -> argparse.Namespace:
     ap.add_argument("--grid-env", default="B", help="a built-in map, or tiny")
     ap.add_argument("--sources", type=int, default=8, help="section 3 search sources")
     ap.add_argument("--sensing-size", type=int, default=16, help="section 4 map side, cells")
+    ap.add_argument("--sensing-maps", nargs="*", default=["A", "B", "C"],
+                    help="section 4 built-in maps of the test lists against the walks")
     ap.add_argument("--scale", type=float, default=1000.0, help="integer scale of campaign D")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--redump", action="store_true", help="re-plan the campaign instances")
@@ -175,7 +183,7 @@ def main(argv=None) -> int:
     if 2 in a.sections:
         data["tsp"] = timed("tsp", section_tsp)
     if 3 in a.sections or 4 in a.sections:
-        data["thetastar"], data["sensing"] = timed("grid", section_grid)
+        data["thetastar"], data["sensing"], data["sensing_lists"] = timed("grid", section_grid)
     data["machine"]["load_after"] = list(os.getloadavg())
     try:  # known only once a parallel kernel has run
         data["machine"]["numba_threading_layer"] = numba.threading_layer()

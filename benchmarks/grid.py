@@ -10,7 +10,10 @@ Theta* is never longer than the 26-connected shortest path (checked on every vox
 
 Section 4 computes the coverage sets of a small map with the compiled kernel and with
 its plain-Python reference (``coverage(..., kernel="python")``) and checks that both
-give the same matrix.
+give the same matrix; then, on the built-in maps (`walk_row`), the compiled kernel's
+rays cast from per-offset test lists against one walk per ray (the former kernel, kept
+as `dicpp.geometry._sensing_kernels._coverage_csr_exact`), every level, same arrays,
+same process, checking that both give the same CSR arrays.
 """
 
 from __future__ import annotations
@@ -22,15 +25,16 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from dicpp.geometry import _sensing_kernels
 from dicpp.geometry.grid import (
     OFFSETS,  # the meaning of the move-mask bits
     voxel_grid,
 )
-from dicpp.geometry.sensing import coverage
+from dicpp.geometry.sensing import coverage, ground_radius
 from dicpp.geometry.thetastar import theta_star
 from dicpp.world import Environment
 
-__all__ = ["crop", "dijkstra_graph", "sensing_row", "thetastar_row"]
+__all__ = ["crop", "dijkstra_graph", "sensing_row", "thetastar_row", "walk_row"]
 
 
 def dijkstra_graph(env: Environment) -> sp.csr_matrix:
@@ -137,4 +141,51 @@ def sensing_row(env: Environment, alpha_deg: float, levels, repeats: int = 3) ->
         "map": env.name, "shape": list(env.occ.shape), "alpha_deg": float(alpha_deg),
         "levels": [int(k) for k in levels], "rays_seen": int(sum(c.matrix.nnz for c in fast)),
         "kernel_seconds": t_fast, "reference_seconds": t_ref, "equal": bool(equal),
+    }  # fmt: skip
+
+
+def walk_row(env: Environment, alpha_deg: float, repeats: int = 3) -> dict:
+    """Coverage of every level from test lists against one walk per ray: times, equal CSR.
+
+    Both run the kernels on the same arrays in one process (compiled beforehand by a
+    warm-up call each), alternately, so that a load on the machine falls on both; each
+    figure is the median over ``repeats`` of all levels together.
+
+    Examples
+    --------
+    >>> env = Environment(np.zeros((3, 6, 6), bool), [0, 2, 4], cell_m=2.0)
+    >>> row = walk_row(env, 60.0, repeats=1)
+    >>> row["equal"], row["pairs_seen"] > 0
+    (True, True)
+    """
+    grid = voxel_grid(env)
+    ground = np.argwhere(env.free_ground).astype(np.int64)
+    gidx = np.full(env.shape, -1, dtype=np.int64)
+    gidx[ground[:, 0], ground[:, 1]] = np.arange(len(ground))
+    calls = [
+        (np.argwhere(~env.occ[k]).astype(np.int64), float(env.z[k]),
+         ground_radius(env, k, alpha_deg))
+        for k in range(1, env.n_levels)
+    ]  # fmt: skip
+
+    def run(fn):
+        return [fn(grid.colmask, grid.zlo, grid.zhi, vp, z, r, gidx) for vp, z, r in calls]
+
+    for fn in (_sensing_kernels.coverage_csr, _sensing_kernels._coverage_csr_exact):
+        fn(grid.colmask, grid.zlo, grid.zhi, calls[0][0][:8], calls[0][1], calls[0][2], gidx)
+    walk_times, list_times = [], []
+    for _ in range(max(1, repeats)):
+        t, walk = _median_time(lambda: run(_sensing_kernels._coverage_csr_exact), 1)
+        walk_times.append(t)
+        t, lists = _median_time(lambda: run(_sensing_kernels.coverage_csr), 1)
+        list_times.append(t)
+    t_walk, t_lists = statistics.median(walk_times), statistics.median(list_times)
+    equal = all(
+        np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+        for a, b in zip(lists, walk, strict=True)
+    )
+    return {
+        "map": env.name, "shape": list(env.occ.shape), "alpha_deg": float(alpha_deg),
+        "pairs_seen": int(sum(len(c[1]) for c in lists)),
+        "walk_seconds": t_walk, "lists_seconds": t_lists, "equal": bool(equal),
     }  # fmt: skip

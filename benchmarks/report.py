@@ -167,7 +167,7 @@ def _tsp(data: dict, repeats: int) -> list[str]:
     return out
 
 
-def _grid(theta: list[dict], sensing: list[dict]) -> list[str]:
+def _grid(theta: list[dict], sensing: list[dict], lists: list[dict]) -> list[str]:
     out = [
         "## 3. Theta* against scipy's 26-connected Dijkstra",
         "",
@@ -202,6 +202,21 @@ def _grid(theta: list[dict], sensing: list[dict]) -> list[str]:
             f"| {r['reference_seconds'] / r['kernel_seconds']:.0f}x "
             f"| {'yes' if r['equal'] else '**no**'} |"
         )
+    if lists:
+        out += [
+            "", "Rays from per-offset test lists against one walk per ray (the former "
+            "kernel), every level, medians of alternating runs in one process:", "",
+            "| map | alpha | pairs seen | one walk per ray | test lists | speed-up "
+            "| same CSR |",
+            "|---|---:|---:|---:|---:|---:|---|",
+        ]  # fmt: skip
+    for r in lists:
+        out.append(
+            f"| {r['map']} {'x'.join(map(str, r['shape']))} | {r['alpha_deg']:g} deg "
+            f"| {r['pairs_seen']:,} | {_ms(r['walk_seconds'])} | {_ms(r['lists_seconds'])} "
+            f"| {r['walk_seconds'] / r['lists_seconds']:.1f}x "
+            f"| {'yes' if r['equal'] else '**no**'} |"
+        )
     return out
 
 
@@ -221,7 +236,7 @@ def render(data: dict) -> str:
         # the runs asked for (bench.json keeps the arguments as text); 3 is the default
         out += _tsp(data["tsp"], int(data.get("args", {}).get("repeats", 3)))
     if "thetastar" in data:
-        out += [*_grid(data["thetastar"], data["sensing"]), ""]
+        out += [*_grid(data["thetastar"], data["sensing"], data.get("sensing_lists", [])), ""]
     return "\n".join(out)
 
 

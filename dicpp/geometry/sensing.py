@@ -13,7 +13,9 @@ a conic camera of half apex angle alpha sees ground cell (i', j') when
 One ray is cast per (viewpoint, ground cell) pair within the radius, by the compiled
 `dicpp.geometry._sensing_kernels.coverage_csr` or its plain-Python twin of the same
 name in `dicpp.geometry._sensing_reference`, over the environment's shared
-`dicpp.geometry.grid.VoxelGrid`.
+`dicpp.geometry.grid.VoxelGrid`. The compiled kernel walks each disc offset of a level
+once and tests every ray of that offset from the kept list of its walk's tests (same
+answer, bit for bit; see that module).
 
 Progress: `coverage` casts the rays in chunks of viewpoints (about `_RAYS_PER_CHUNK`
 candidate rays each, every chunk still parallel inside the kernel) and, between two

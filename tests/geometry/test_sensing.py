@@ -293,3 +293,162 @@ def test_validate_visibility_runs_the_world_checks_first():
         validate_visibility(env, 60.0)
     out = validate_visibility(env, 60.0, unreachable="obstacle")
     assert out.occ.all(axis=0)[1:].all() and not out.occ[:, 0].any()
+
+
+# -- the rays as per-offset test lists against the walk and the definition ----------------
+
+
+def _csr(twin, env, level, radius, vp=None, gidx=None):
+    """``twin.coverage_csr`` of ``level`` with the given radius (cells), all viewpoints."""
+    cm = column_masks(env.occ)
+    if vp is None:
+        vp = np.argwhere(~env.occ[level]).astype(np.int64)
+    if gidx is None:
+        ground = np.argwhere(env.free_ground)
+        gidx = np.full(env.shape, -1, np.int64)
+        gidx[ground[:, 0], ground[:, 1]] = np.arange(len(ground))
+    zlo = np.ascontiguousarray(env.zlo, np.float64)
+    zhi = np.ascontiguousarray(env.zhi, np.float64)
+    return twin(cm, zlo, zhi, vp, float(env.z[level]), radius, gidx)
+
+
+def _assert_same_csr(got, want):
+    np.testing.assert_array_equal(got[0], want[0])
+    np.testing.assert_array_equal(got[1], want[1])
+    assert (got[0].dtype, got[1].dtype) == (want[0].dtype, want[1].dtype)
+
+
+def test_a_test_list_is_the_walk_of_its_ray():
+    # Each offset's list, evaluated on random column masks, answers what the walk
+    # (`segment_free_from_end`) and the exact rational reference answer for that ray.
+    from dicpp.geometry._segment_kernels import segment_free_from_end
+    from dicpp.geometry._segment_reference import segment_free
+
+    rng = np.random.default_rng(11)
+    zlo = np.array([0.0, 0.5, 1.25, 3.0, 3.5])  # uneven slabs
+    zhi = np.array([0.5, 1.25, 3.0, 3.5, 6.0])
+    rows, cols = 13, 13
+    offsets = _sensing_kernels.disc_offsets(6.0)
+    for zv in (1.0, 2.125, 3.0, 5.5):
+        first, cell, mask = _sensing_kernels._ray_tests(zlo, zhi, offsets, zv, cols)
+        for _ in range(8):
+            cm = rng.integers(0, 32, size=(rows, cols), dtype=np.uint64)
+            cm[rng.random((rows, cols)) < 0.6] = 0
+            flat = cm.reshape(-1)
+            for o, (di, dj) in enumerate(offsets.tolist()):
+                i, j = 6 - di, 6 - dj  # the ray ends at the ground cell (6, 6)
+                g = 6 * cols + 6
+                listed = not any(flat[g + cell[s]] & mask[s] for s in range(first[o], first[o + 1]))
+                walked = segment_free_from_end(cm, zlo, zhi, i, j, zv, 6, 6, 0.0)
+                assert listed == walked, (zv, di, dj)
+                if o % 7 == 0:  # the rational reference is slow: a sample of the rays
+                    assert listed == segment_free(cm, zlo, zhi, i, j, zv, 6, 6, 0.0)
+
+
+def _adversarial_maps():
+    """Maps whose rays graze voxel edges and corners, with thin walls and stacked roofs."""
+    maps = {}
+    occ = np.zeros((4, 17, 19), bool)
+    occ[:, 8, 3:16] = True  # a one-cell wall across, all levels
+    occ[:, 8, 9] = False  # with a one-cell gap: rays pass exactly through its corners
+    occ[0, 2:6, 2:6] = True  # a low block
+    occ[2, 11:15, 4:9] = True  # a roof at level 2 over free ground
+    occ[3, 12:16, 10:15] = True  # a roof at level 3
+    occ[1, 1, 15] = occ[1, 3, 17] = True  # corner-to-corner pillars at level 1
+    occ[:, 16, 0] = True  # a full column in a corner of the map
+    maps["walls"] = Environment(occ, [0, 1, 3, 4], cell_m=1.0)
+    ii, jj = np.indices((15, 15))
+    # diagonal chains of one-level pillars that touch corner to corner, shifted per level
+    occ = np.stack([(ii + jj + k) % 4 == 0 for k in range(5)]) & (ii % 3 != 1)
+    occ[:, 0, 0] = False  # the depot
+    maps["pillars"] = Environment(occ, [0, 1, 2.5, 3, 7], cell_m=1.0)  # uneven heights
+    occ = np.zeros((3, 9, 30), bool)
+    occ[1, :, 10] = True  # a thin floating beam: z in its slab only
+    occ[2, 4, 20:25] = True
+    maps["strip"] = Environment(occ, [0, 2, 3], cell_m=1.0)  # a long thin map
+    return maps
+
+
+@pytest.mark.parametrize("name", ["walls", "pillars", "strip"])
+def test_test_lists_give_the_definitions_csr_on_adversarial_maps(name):
+    # Radii through lattice points (squared distances 1, 2, 5, 25, 50, 68) and between.
+    # The exact rational reference is slow: it checks the small discs from every
+    # viewpoint and a larger one from a sample; the compiled walk (itself checked
+    # against the reference above) checks every disc from every viewpoint.
+    env = _adversarial_maps()[name]
+    for level in range(1, env.n_levels):
+        vp = np.argwhere(~env.occ[level]).astype(np.int64)
+        for radius in (1.0, np.sqrt(2.0), np.sqrt(5.0), 3.7, 5.0, np.sqrt(50.0), np.sqrt(68.0)):
+            got = _csr(_sensing_kernels.coverage_csr, env, level, radius)
+            _assert_same_csr(got, _csr(_sensing_kernels._coverage_csr_exact, env, level, radius))
+            if radius < 3.0:
+                _assert_same_csr(got, _csr(_sensing_reference.coverage_csr, env, level, radius))
+        sample = vp[::13]
+        _assert_same_csr(
+            _csr(_sensing_kernels.coverage_csr, env, level, 5.0, sample),
+            _csr(_sensing_reference.coverage_csr, env, level, 5.0, sample),
+        )
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_test_lists_match_the_walk_on_random_maps_with_any_viewpoint_order(seed):
+    # Random occupancy and levels, viewpoints in a random order (borders included, each
+    # row its own), ground numbered in a random order: the CSR of the lists, the walk
+    # and the definition are the same arrays.
+    rng = np.random.default_rng(100 + seed)
+    k = int(rng.integers(2, 6))
+    shape = (k, int(rng.integers(4, 11)), int(rng.integers(4, 11)))
+    occ = rng.random(shape) < rng.uniform(0.1, 0.4)
+    occ[0, 0, 0] = False
+    heights = np.concatenate([[0], np.cumsum(rng.uniform(0.3, 2.5, k - 1))])
+    env = Environment(occ, heights, cell_m=1.0)
+    ground = np.argwhere(env.free_ground)
+    gidx = np.full(env.shape, -1, np.int64)
+    gidx[ground[:, 0], ground[:, 1]] = rng.permutation(len(ground))
+    for level in range(1, k):
+        vp = np.argwhere(~env.occ[level]).astype(np.int64)
+        vp = vp[rng.permutation(len(vp))]
+        radius = float(rng.uniform(0.5, 5.0))
+        want = _csr(_sensing_reference.coverage_csr, env, level, radius, vp, gidx)
+        _assert_same_csr(_csr(_sensing_kernels.coverage_csr, env, level, radius, vp, gidx), want)
+        _assert_same_csr(
+            _csr(_sensing_kernels._coverage_csr_exact, env, level, radius, vp, gidx), want
+        )
+
+
+def test_the_walk_fallbacks_give_the_same_csr(monkeypatch):
+    env = _adversarial_maps()["walls"]
+    want = _csr(_sensing_kernels._coverage_csr_exact, env, 3, 6.5)
+    _assert_same_csr(_csr(_sensing_kernels.coverage_csr, env, 3, 6.5), want)
+    monkeypatch.setattr(_sensing_kernels, "_MAX_TESTS", 0)  # lists too large: walk
+    _assert_same_csr(_csr(_sensing_kernels.coverage_csr, env, 3, 6.5), want)
+    few = np.array([[0, 0], [16, 18], [7, 9]], np.int64)  # too few viewpoints: walk
+    _assert_same_csr(
+        _csr(_sensing_kernels.coverage_csr, env, 3, 6.5, few),
+        _csr(_sensing_reference.coverage_csr, env, 3, 6.5, few),
+    )
+
+
+def _thesis_csr_pair(name, alpha, every):
+    from dicpp.world import load_builtin
+
+    env = load_builtin(name)
+    for level in range(1, env.n_levels):
+        radius = ground_radius(env, level, alpha)
+        vp = np.argwhere(~env.occ[level]).astype(np.int64)[::every]
+        got = _csr(_sensing_kernels.coverage_csr, env, level, radius, vp)
+        want = _csr(_sensing_kernels._coverage_csr_exact, env, level, radius, vp)
+        _assert_same_csr(got, want)
+        assert len(got[1]) > 0
+
+
+@pytest.mark.parametrize("name", ["A", "B", "C"])
+def test_test_lists_match_the_walk_on_a_sample_of_the_thesis_viewpoints(name):
+    _thesis_csr_pair(name, 85.0, 97)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("alpha", [60.0, 85.0])
+@pytest.mark.parametrize("name", ["A", "B", "C"])
+def test_test_lists_match_the_walk_on_the_thesis_maps(name, alpha):
+    _thesis_csr_pair(name, alpha, 1)
