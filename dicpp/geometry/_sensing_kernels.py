@@ -354,6 +354,24 @@ def _row_major_disc(offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(rm), half
 
 
+# The lists of the last level asked for: `dicpp.geometry.sensing` casts a level in
+# chunks of viewpoints, each a call with the same level and disc.
+_LAST_TESTS: dict = {}
+
+
+def _disc_tests(zlo, zhi, offsets, zv: float, radius: float, cols: int):
+    """(half, first, cell, mask) of the disc: `_row_major_disc`'s half widths and the
+    `_ray_tests` lists of its row-major offsets, reused while the level stays the same."""
+    key = (zlo.tobytes(), zhi.tobytes(), zv, radius, cols)
+    last = _LAST_TESTS.get("entry")  # one read of (key, value): safe across threads
+    if last is not None and last[0] == key:
+        return last[1]
+    rm, half = _row_major_disc(offsets)
+    value = (half, *_ray_tests(zlo, zhi, rm, zv, cols))
+    _LAST_TESTS["entry"] = (key, value)
+    return value
+
+
 def coverage_csr(colmask, zlo, zhi, vp, zv, radius, gidx):
     """CSR arrays (indptr, indices) of the cells visible from every viewpoint.
 
@@ -364,14 +382,14 @@ def coverage_csr(colmask, zlo, zhi, vp, zv, radius, gidx):
     """
     offsets = disc_offsets(radius)
     vp = np.ascontiguousarray(vp, dtype=np.int64)
-    if len(vp) < _MIN_VIEWPOINTS or _max_tests(offsets) > _MAX_TESTS:
+    small = len(vp) < _MIN_VIEWPOINTS or _max_tests(offsets) > _MAX_TESTS
+    if small or np.shape(colmask) != np.shape(gidx):  # the lists index the flat grid
         return _coverage_csr_exact(colmask, zlo, zhi, vp, zv, radius, gidx)
     zlo = np.ascontiguousarray(zlo, dtype=np.float64)
     zhi = np.ascontiguousarray(zhi, dtype=np.float64)
     gidx = np.ascontiguousarray(gidx, dtype=np.int64)
     rows, cols = gidx.shape
-    rm, half = _row_major_disc(offsets)
-    first, cell, mask = _ray_tests(zlo, zhi, rm, float(zv), cols)
+    half, first, cell, mask = _disc_tests(zlo, zhi, offsets, float(zv), float(radius), cols)
     cm = np.ascontiguousarray(colmask, dtype=np.uint64).reshape(-1)
     gfree = np.zeros((rows, cols + 1), dtype=np.int64)
     np.cumsum(gidx >= 0, axis=1, out=gfree[:, 1:])
