@@ -30,7 +30,9 @@ Expanding ``s`` with parent ``p``, each free neighbour ``t`` is offered
 * Consistent lengths. A vertex keeps ``g(t) >= g(parent) + |parent t|``; the
   inequality is strict only when the parent improved after ``t`` was labelled.
   A final pass sets ``g`` to the exact length of the parent chain (never more
-  than before), so ``g`` is the length of the path that `parent` describes.
+  than before), so ``g`` is the length of the path that `parent` describes; a
+  search with goals does so for the goals and their chains only (the other
+  voxels keep their upper bounds), the same bits at the goals for less work.
 
 Goals. A search given goal voxels stops when every goal has a finite ``g`` and the
 smallest open key is at least the largest goal ``g``. That keeps the Dijkstra bound at
@@ -153,14 +155,20 @@ def _dist(k0, i0, j0, k1, i1, j1, z):
 
 
 @kernel
-def _chain_lengths(g, parent, nr, nc, z, source):
-    # g := exact length of each parent chain (see module docstring).
+def _chain_lengths(g, parent, nr, nc, z, source, goals):
+    # g := exact length of each parent chain (see module docstring): of every voxel, or
+    # with goals, of the goals and the voxels on their chains only. A voxel's new g is
+    # computed once, from its parent's new g, so it depends on its chain alone, not on
+    # which chains are walked: the goals' values are the same bits either way, and a
+    # search with goals is read only at its goals (theta_star_rows).
     n = g.shape[0]
     done = np.zeros(n, dtype=np.uint8)
     done[source] = 1
     stack = np.empty(n, dtype=np.int64)
     rc = nr * nc
-    for v in range(n):
+    n_walk = goals.shape[0] if goals.shape[0] > 0 else n
+    for q in range(n_walk):
+        v = goals[q] if goals.shape[0] > 0 else q
         if done[v] or parent[v] < 0:
             continue
         top = 0
@@ -286,7 +294,7 @@ def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent, 
                 g[t] = cand
                 parent[t] = s
                 size = _push_or_decrease(hv, hk, pos, size, t, cand)
-    _chain_lengths(g, parent, nr, nc, z, source)
+    _chain_lengths(g, parent, nr, nc, z, source, goals)
 
 
 @kernel

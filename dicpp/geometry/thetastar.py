@@ -78,8 +78,24 @@ __all__ = [
 
 logger = logging.getLogger(__name__)
 
-# Sources per parallel call: bounds the memory of the parent arrays kept at once.
-_CHUNK = 32
+# Sources per parallel call. Each call ends when its slowest thread does, and searches
+# vary in length (a few times the median at most), so longer calls leave threads idle
+# for less of the table; the parent arrays of a call (4 bytes a voxel each) bound it,
+# and the upper limit keeps the progress log moving.
+_CHUNK_MIN = 32
+_CHUNK_MAX = 256
+_CHUNK_BYTES = 64 << 20
+
+
+def _chunk(n_voxels: int) -> int:
+    """Sources per parallel call on a grid of ``n_voxels``.
+
+    Examples
+    --------
+    >>> _chunk(6 * 80 * 70), _chunk(6 * 200 * 200), _chunk(10 ** 8)
+    (256, 69, 32)
+    """
+    return int(min(_CHUNK_MAX, max(_CHUNK_MIN, _CHUNK_BYTES // (4 * max(n_voxels, 1)))))
 
 
 def _check_voxel(env: Environment, voxel, what: str) -> tuple[int, int, int]:
@@ -386,8 +402,9 @@ def _directed_rows(
     searched = np.flatnonzero(need.any(axis=1))
     progress = Progress(logger, f"Theta* table of {n} points", max(len(searched), 1),
                         unit="searches")
-    for start in range(0, len(searched), _CHUNK):
-        rows = searched[start : start + _CHUNK]
+    chunk = _chunk(grid.moves.size)
+    for start in range(0, len(searched), chunk):
+        rows = searched[start : start + chunk]
         dist, parents = _tk.theta_star_rows(
             grid.colmask, grid.sat, grid.zlo, grid.zhi, grid.moves, grid.z, _tk.OFFSETS,
             flat[rows], flat, need[rows],
