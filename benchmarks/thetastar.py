@@ -9,7 +9,13 @@ Prints median wall-clock times (numba compilation excluded by a warm-up):
 * how much longer 26-connected paths are than Theta* paths, and how asymmetric
   the raw Theta* distances are.
 
-Run: ``python -m benchmarks.thetastar [--map B] [--points 300] [--repeats 3]``.
+With ``--thesis-tables`` it times `distance_matrix` instead on the point sets of the
+faithful campaign's 60-deg tables (A, B, C; zone and whole map), recorded in
+``benchmarks/data/thesis_table_points.npz``: median wall-clock and CPU seconds (CPU
+time shows the work when other processes share the cores).
+
+Run: ``python -m benchmarks.thetastar [--map B] [--points 300] [--repeats 3]
+[--thesis-tables]``.
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -163,6 +170,41 @@ def report(r: dict) -> str:
     )
 
 
+THESIS_POINTS = Path(__file__).parent / "data" / "thesis_table_points.npz"
+
+
+def thesis_tables(repeats: int = 3, threads: int = 2) -> dict[str, dict]:
+    """Median wall and CPU seconds of `distance_matrix` on each recorded thesis table."""
+    from dicpp.world.builtin import load_builtin
+
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    out = {}
+    with np.load(THESIS_POINTS) as f:
+        sets = {name: f[name].astype(np.int64) for name in f.files}
+    for name, pts in sets.items():
+        env = load_builtin(name[0])
+        distance_matrix(env, pts[:8])  # warm-up: kernels and the move masks
+        wall, cpu = [], []
+        for _ in range(repeats):
+            t0, c0 = time.perf_counter(), time.process_time()
+            distance_matrix(env, pts)
+            wall.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
+        out[name] = {"points": len(pts), "wall_s": float(np.median(wall)),
+                     "cpu_s": float(np.median(cpu))}  # fmt: skip
+    return out
+
+
+def tables_report(r: dict[str, dict]) -> str:
+    cores, cpu = machine()
+    lines = [f"machine: nproc={cores}, CPU {cpu}, numba {numba.__version__}, "
+             f"{numba.get_num_threads()} thread(s); load avg {os.getloadavg()[0]:.2f}"]
+    for name, t in r.items():
+        lines.append(f"{name}: {t['points']} points, distance_matrix median "
+                     f"{t['wall_s']:.2f} s wall, {t['cpu_s']:.2f} s CPU")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.thetastar",
                                  description=__doc__.splitlines()[0])
@@ -171,7 +213,12 @@ def main(argv=None) -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--thesis-tables", action="store_true",
+                    help="time distance_matrix on the recorded 60-deg thesis tables")
     args = ap.parse_args(argv)
+    if args.thesis_tables:
+        print(tables_report(thesis_tables(args.repeats, args.threads)))
+        return
     print(report(run(args.map, args.points, args.repeats, args.seed, args.threads)))
 
 

@@ -3,7 +3,7 @@
 Issue 23 made `distance_matrix` faster on the condition that no bit of its output
 moves. The point sets are those the faithful campaign tables (A, B, C at 60 deg, the
 zone table and the whole-map table of each) were built over, recorded in
-``data/thesis_table_points.npz`` (the planner run at default options, each set as
+``benchmarks/data/thesis_table_points.npz`` (the planner run at default options, each set as
 `dicpp.planning.tour.PointTable.build` passed it on). Two independent checks:
 
 * ``data/thesis_table_digests.json`` holds a SHA-256 of every table's points, ``D``,
@@ -33,11 +33,12 @@ from dicpp.geometry.thetastar import distance_matrix
 from dicpp.world import Environment
 
 DATA = Path(__file__).parent / "data"
+POINTS = Path(__file__).parents[2] / "benchmarks" / "data" / "thesis_table_points.npz"
 TABLES = ["A60_zone", "A60_whole", "B60_zone", "B60_whole", "C60_zone", "C60_whole"]
 
 
 def _points(name: str) -> np.ndarray:
-    with np.load(DATA / "thesis_table_points.npz") as f:
+    with np.load(POINTS) as f:
         return f[name].astype(np.int64)
 
 
