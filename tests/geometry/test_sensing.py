@@ -448,7 +448,8 @@ def test_test_lists_match_the_walk_on_a_sample_of_the_thesis_viewpoints(name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("alpha", [60.0, 85.0])
-@pytest.mark.parametrize("name", ["A", "B", "C"])
+# every viewpoint at 60 deg, and at 85 deg on B (the old walk takes 6-14 s a map there;
+# the other maps' 85 deg viewpoints are sampled by the test above)
+@pytest.mark.parametrize("name, alpha", [("A", 60.0), ("B", 60.0), ("C", 60.0), ("B", 85.0)])
 def test_test_lists_match_the_walk_on_the_thesis_maps(name, alpha):
     _thesis_csr_pair(name, alpha, 1)

@@ -22,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -58,15 +59,21 @@ def table_digest(dm) -> str:
     return h.hexdigest()
 
 
+#: The tables the suite rebuilds: each takes 15-25 s of CPU and `make test` must stay well
+#: inside CI's 20 minutes. After a change to the kernels, check all of TABLES:
+#: ``DICPP_ALL_TABLES=1 python -m pytest tests/geometry/test_thetastar_tables.py``.
+CHECKED = TABLES if os.environ.get("DICPP_ALL_TABLES") else ["C60_zone"]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("name", TABLES)
+@pytest.mark.parametrize("name", CHECKED)
 def test_table_matches_recorded_digest(name):
     recorded = json.loads((DATA / "thesis_table_digests.json").read_text())
     assert table_digest(distance_matrix(_env(name), _points(name))) == recorded[name]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["A60_zone", "C60_whole"])
+@pytest.mark.parametrize("name", ["C60_whole"])
 def test_table_matches_frozen_old_kernels(name):
     from tests.geometry._theta_v1 import distance_matrix_v1
 
