@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
+from joblib import Parallel, delayed
 
 from dicpp._atomic import is_temp, write_text_atomic
 from dicpp.campaign import store
@@ -76,6 +77,9 @@ from dicpp.report.tours import save_tour_figure
 __all__ = ["RAW_CAMPAIGNS", "Report", "write_raw_report", "write_report"]
 
 # The sub-folders the report owns, and the suffixes of its files there (`_clean_stale`).
+#: Processes drawing the tour figures (at most one per core).
+TOUR_WORKERS = 2
+
 _OWNED = {"tables": (".md", ".tex"), "charts": (".png", ".pdf"), "tours": (".png",)}
 
 
@@ -158,7 +162,7 @@ def _write_tours(stored: Stored, summary: pd.DataFrame, out_dir: Path, *, dpi: f
     wp_all = store.load_waypoints(stored.results_dir, done_only=True)
     groups = dict(tuple(wp_all.groupby("row_key", sort=False))) if len(wp_all) else {}
     maps: dict = {}
-    written: list[Path] = []
+    figures: list[tuple] = []
     notes: list[str] = []
     for r in summary.itertuples(index=False):
         if not r.row_key:
@@ -178,8 +182,14 @@ def _write_tours(stored: Stored, summary: pd.DataFrame, out_dir: Path, *, dpi: f
                  f"{method_label(r.method)}: cost {fmt_cost(r.cost)} cells "
                  f"({r.heights}), {r.n_points} covering points")
         path = out_dir / "tours" / f"{config_tag(r.env, r.alpha_deg)}_{r.method}.png"
-        written.append(save_tour_figure(wp, env, path, title=title, dpi=dpi))
-    return written, notes
+        figures.append((wp, env, path, title))
+    # Drawing is most of the report's time and each figure is its own file: one process
+    # per core (the PNGs are the same bytes whichever process draws them).
+    workers = min(TOUR_WORKERS, os.cpu_count() or 1, max(len(figures), 1))
+    written = Parallel(n_jobs=workers)(
+        delayed(save_tour_figure)(wp, env, path, title=title, dpi=dpi)
+        for wp, env, path, title in figures)
+    return list(written), notes
 
 
 def _write_comparison(out_dir: Path, summary: pd.DataFrame, grids: list[ConfigTable],

@@ -112,6 +112,12 @@ class TspSettings:
         Row-generation rounds (MIP re-solves) of HiGHS.
     mip_max_nodes : int
         Branch-and-bound nodes per HiGHS MIP round.
+    local_kicks_per_node : int
+        When ``iterations`` is None, ``local`` runs ``max(5000, local_kicks_per_node * n)``
+        kicks instead of :func:`default_iterations`' ``max(5000, 100 n)``: on the thesis
+        campaign the search finds its final tour well within the first third of the
+        kicks, and the campaign's best costs are those of the longer search
+        (``results/report/regime.md`` lists every cell where a tour differs).
     local_exact_n : int
         Largest n for which ``local`` (the default) goes on to an exact engine when the
         Held–Karp bound does not meet the local search's tour: Gurobi where its licence
@@ -172,6 +178,7 @@ class TspSettings:
     lp_rounds: int = 200
     mip_rounds: int = 8
     mip_max_nodes: int = 200
+    local_kicks_per_node: int = 30
     local_exact_n: int = 63
     exact_max_n: int = 200
     large_mip_rounds: int = 8
@@ -184,8 +191,8 @@ class TspSettings:
 
     def __post_init__(self):
         for name in ("neighbours", "kick_length", "lp_rounds", "mip_rounds", "mip_max_nodes",
-                     "local_exact_n", "exact_max_n", "lp_max_n", "exact_mip_rounds",
-                     "exact_mip_max_nodes"):
+                     "local_kicks_per_node", "local_exact_n", "exact_max_n", "lp_max_n",
+                     "exact_mip_rounds", "exact_mip_max_nodes"):
             _check_count(name, getattr(self, name))
         for name in ("iterations", "bound_iterations", "shuffle_length", "large_mip_rounds"):
             if getattr(self, name) is not None:

@@ -97,8 +97,9 @@ def solve_tsp(
         Symmetric, finite, non-negative distances (the diagonal is ignored). Node 0 is
         the depot.
     method : {"local", "certified", "gurobi", "highs", "heuristic", "exact"}
-        ``local`` (default): the deterministic iterated local search with its Held–Karp
-        bound, the gap whatever it is, and an exact engine only where that is cheap:
+        ``local`` (default): the deterministic iterated local search
+        (``settings.local_kicks_per_node`` kicks a node) with its Held–Karp bound, the
+        gap whatever it is, and an exact engine only where that is cheap:
         when the bound does not meet the tour and ``n <= settings.local_exact_n`` (63,
         the largest model Gurobi's pip licence takes), Gurobi, else all HiGHS MIP
         rounds, goes on from the tour. ``heuristic``: the local search and its bound,
@@ -156,7 +157,7 @@ def solve_tsp(
         order = np.arange(n, dtype=np.int64)
         return _result(A, order, tour_cost(A, order), True, "trivial", "optimal (n <= 3)", t0)
     deadline = None if time_limit is None else t0 + float(time_limit)
-    heur, lb = _heuristic_and_bound(A, first, s, seed, deadline)
+    heur, lb = _heuristic_and_bound(A, first, s, seed, deadline, method)
     order, engine, clock = heur.order, heur.engine, heur.stopped_by_clock
     kicks = f"{heur.kicks} kicks" if engine == "ils" else engine
     if heur.cost - lb <= OPT_TOL * max(heur.cost, 1.0):
@@ -172,11 +173,20 @@ def solve_tsp(
     return _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, t0)
 
 
-def _heuristic_and_bound(A, first, s: TspSettings, seed: int, deadline):
+def _kicks(n: int, s: TspSettings, method: str) -> int:
+    """The ILS kicks of one solve: ``settings.iterations``, else the method's default."""
+    if s.iterations is not None:
+        return s.iterations
+    if method == TspMethod.local:
+        return max(5000, s.local_kicks_per_node * n)
+    return default_iterations(n)
+
+
+def _heuristic_and_bound(A, first, s: TspSettings, seed: int, deadline, method: str):
     """The heuristic tour and the Held–Karp bound, the bound computed from the tour of
     the first kicks so that the rest can stop as soon as the tour meets it."""
     left = (lambda: None) if deadline is None else (lambda: max(deadline - time.perf_counter(), 0))
-    iters = default_iterations(A.shape[0]) if s.iterations is None else s.iterations
+    iters = _kicks(A.shape[0], s, method)
     head = dataclasses.replace(s, iterations=int(math.ceil(_FIRST_SHARE * iters)))
     h1 = heuristic_tour(A, seed=seed, settings=head, start=first, time_limit=left())
     lb = held_karp_bound(A, upper_bound=h1.cost, max_iter=s.bound_iterations).value

@@ -496,3 +496,27 @@ def test_exact_method_stops_at_its_gap_and_proves_without_one(monkeypatch, seed)
     assert 0 < loose.gap <= 0.05 and not loose.optimal
     assert "subtour LP bound within the target gap 5.00%" in loose.status
     assert TspSettings().exact_rel_gap == 1e-4
+
+
+def test_local_above_the_line_is_the_shorter_search_and_its_bound():
+    # n = 90 > local_exact_n: local is the heuristic with max(5000, 30 n) = 5000 kicks
+    # and never builds a HiGHS model; the same kicks given by hand give the same answer
+    D = _euclid(90, 21)
+    s = TspSettings()
+    assert s.local_exact_n == 63 and s.local_kicks_per_node == 30
+    loc = solve_tsp(D, method="local", seed=4)
+    same = solve_tsp(D, method="heuristic", seed=4, settings=TspSettings(iterations=5000))
+    assert np.array_equal(loc.order, same.order) and loc.lower_bound == same.lower_bound
+    assert loc.optimal or "local_exact_n = 63" in loc.status
+
+
+def test_local_below_the_line_proves_what_the_bound_does_not():
+    # n = 40 <= 63: when the Held-Karp bound does not meet the tour an exact engine does
+    D = _grid(40, 5)
+    r = solve_tsp(D, method="local", seed=1)
+    assert r.optimal and r.gap == 0.0
+    assert r.cost == pytest.approx(_highs_cost(D), rel=1e-9)
+
+
+def _highs_cost(D):
+    return solve_tsp(D, method="highs").cost
