@@ -17,7 +17,8 @@ the proofs up to 63 nodes (one run above: they take seconds to minutes); the cou
 (instances, proofs, improvements) do not depend on the machine.
 
 Run: ``python -m benchmarks.tsp_line [--cache DIR] [--out results/bench]``; writes
-``tsp_line.md`` and ``tsp_line.json`` there, atomically.
+``tsp_line.md`` and ``tsp_line.json`` there, atomically (``--page-only`` rewrites the page
+from the JSON).
 """
 
 from __future__ import annotations
@@ -134,8 +135,10 @@ def markdown(rows: list[dict], info: dict) -> str:
         "Every zone-tour and union TSP of the thesis campaign's divided configurations "
         f"({len(rows)} instances), solved first by the deterministic local search with its "
         "Held–Karp bound; where the bound does not meet the tour, by the exact engines "
-        "from that tour. *Shorter* counts the proofs that found a shorter tour than the "
-        "local search's; *gain* is the largest such saving.", "",
+        "from that tour. The Gurobi and HiGHS seconds are whole `solve_tsp` calls (the "
+        "local search and its bound, then the proof). *Shorter* counts the proofs that "
+        "found a shorter tour than the local search's; *gain* is the largest such saving.",
+        "",
         "| nodes | instances | bound meets the tour | local search s, median (max) "
         "| to prove | Gurobi s, median (max) | HiGHS s, median (max) | shorter | gain |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
@@ -173,7 +176,14 @@ def main(argv=None) -> None:
     ap.add_argument("--out", type=Path, default=OUT, help="folder of tsp_line.md and .json")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--highs-max-n", type=int, default=HIGHS_MAX_N)
+    ap.add_argument("--page-only", action="store_true",
+                    help="rewrite tsp_line.md from the tsp_line.json in --out, solving nothing")
     a = ap.parse_args(argv)
+    if a.page_only:
+        data = json.loads((a.out / "tsp_line.json").read_text())
+        write_text_atomic(a.out / "tsp_line.md", markdown(data["rows"], data["info"]))
+        print(f"wrote {a.out / 'tsp_line.md'}")
+        return
     with tempfile.TemporaryDirectory(prefix="dicpp-line-") as tmp:
         instances = campaign_tsps(a.cache or Path(tmp))
         rows = measure(instances, a.repeats, a.highs_max_n)

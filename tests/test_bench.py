@@ -333,8 +333,15 @@ def _agp_gap_page(data: dict) -> str:
     return agp_gap.markdown(data["rows"], data["node_limit"], data["max_model"], data["seconds"])
 
 
+def _line_page(data: dict) -> str:
+    from benchmarks import tsp_line
+
+    return tsp_line.markdown(data["rows"], data["info"])
+
+
 @pytest.mark.parametrize("page, figures, render", [
     ("bench/README.md", "bench/bench.json", _bench_page),
+    ("bench/tsp_line.md", "bench/tsp_line.json", _line_page),
     ("bench/scale.md", "bench/scale.json", _scale_page),
     ("beyond/agp_gap.md", "beyond/agp_gap.json", _agp_gap_page),
 ])  # fmt: skip

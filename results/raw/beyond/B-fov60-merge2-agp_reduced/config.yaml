@@ -17,7 +17,7 @@ heights:
   K: 1
   prune: false
 tsp:
-  method: auto
+  method: local
   time_limit: null
 agp:
   method: reduced
