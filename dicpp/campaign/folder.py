@@ -273,8 +273,10 @@ def _build(cls: type, data, where: str):
             value = _build(kind, value, f"{where}.{name}")
         elif isinstance(kind, type) and issubclass(kind, Enum):
             try:
-                value = LEGACY_VALUES.get(kind, {}).get(value) or kind(value)
-            except ValueError:
+                legacy = LEGACY_VALUES.get(kind, {})
+                value = legacy.get(value) if isinstance(value, str) and value in legacy \
+                    else kind(value)
+            except (ValueError, TypeError):
                 raise ResultsFileError(f"{where}.{name}: {value!r} is not a {kind.__name__}"
                                        ) from None  # fmt: skip
         kwargs[name] = value
@@ -285,7 +287,9 @@ def stored_config(job_dir: str | os.PathLike) -> JobConfig:
     """The whole `JobConfig` the job in ``job_dir`` ran with (`JobFolder.config_text`).
 
     It is the configuration `dicpp.campaign.job.run_job` checked and recorded, so its
-    `config_hash` is the one ``done.json`` holds. Fields the record lacks take the
+    `config_hash` is the one ``done.json`` holds, except for a record that spells a value
+    the old way (`LEGACY_VALUES`: ``tsp.method: auto`` is read as ``certified``, whose
+    name and hash are today's). Fields the record lacks take the
     schema's defaults, except the map's name: a record that does not name its map is
     refused, not read as the default map.
 

@@ -190,8 +190,8 @@ class PlanOptions:
         return options
 
 
-#: The thesis's settings (K = 1, P = 0, ``auto`` TSP, no time limit, seed 0): every
-#: planner's default ``options`` (one frozen value, so it is safe to share).
+#: The default settings (K = 1, P = 0, the ``local`` TSP regime, no time limit, seed 0):
+#: every planner's default ``options`` (one frozen value, so it is safe to share).
 DEFAULT_OPTIONS = PlanOptions()
 
 __all__ = [

@@ -303,8 +303,8 @@ def _exact_section(inputs: BeyondInputs, findings: Callable[[Stored], list[Findi
     out += [
         "The thesis solved every TSP to optimality with Gurobi, whose time grows steeply "
         "with the number of points; dicpp's default (`tsp=local`) keeps the local search's "
-        "tour and its Held–Karp gap above 63 points, `tsp=certified` certifies it within 1 %. "
-        "above 200 points. Here the campaign runs with `tsp=exact` (Gurobi where its "
+        "tour and its Held–Karp gap above 63 points, and `tsp=certified` certifies it within "
+        "1 % above 200 points. Here the campaign runs with `tsp=exact` (Gurobi where its "
         "licence takes the model, else HiGHS under generous node and round counts, "
         f"stopping within {gap:.2%} of the bound as Gurobi's default `MIPGap` does): "
         f"{n_opt} of {n_ok} stored tours are proven optimal and {n_within} more are "

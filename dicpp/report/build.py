@@ -76,10 +76,10 @@ from dicpp.report.tours import save_tour_figure
 
 __all__ = ["RAW_CAMPAIGNS", "Report", "write_raw_report", "write_report"]
 
-# The sub-folders the report owns, and the suffixes of its files there (`_clean_stale`).
 #: Processes drawing the tour figures (at most one per core).
 TOUR_WORKERS = 2
 
+# The sub-folders the report owns, and the suffixes of its files there (`_clean_stale`).
 _OWNED = {"tables": (".md", ".tex"), "charts": (".png", ".pdf"), "tours": (".png",)}
 
 
@@ -296,6 +296,8 @@ def write_report(
         files["regime"] = [out / "regime.md"]
         write_text_atomic(files["regime"][0], regime_markdown(
             stored.rows, read_stored(certified_dir).rows))
+    elif (out / "regime.md").is_file():
+        os.unlink(out / "regime.md")  # an earlier run's page: its campaign is gone
     files["readme"] = [_write_readme(stored, out, files, summaries_md, findings, thesis, notes)]
     _clean_stale(out, {p.resolve() for ps in files.values() for p in ps})
     return Report(out, files, summary, findings, notes, levels)

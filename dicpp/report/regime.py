@@ -67,6 +67,11 @@ def _pct(x: float) -> str:
     return "—" if x is None or not math.isfinite(float(x)) else f"{100 * float(x):.3f} %"
 
 
+def _rel(a: float, b: float) -> float:
+    """(a - b) / b, nan when b is 0 (a cost of 0 cells: a tour that never leaves the depot)."""
+    return (a - b) / b if b != 0 else math.nan
+
+
 def _single(v) -> int | None:
     return None if pd.isna(v) else int(v)  # negative: the whole map (`heights_label`)
 
@@ -81,7 +86,7 @@ def _best_table(local: pd.DataFrame, certified: pd.DataFrame) -> tuple[list[str]
     changed = 0
     for r in both.itertuples(index=False):
         cl, cc = float(r.cost_l), float(r.cost_c)
-        diff = (cl - cc) / cc
+        diff = _rel(cl, cc)
         if abs(cl - cc) > SAME * max(abs(cc), 1.0):
             changed += 1
         lines.append(
@@ -122,6 +127,6 @@ def regime_markdown(local: pd.DataFrame, certified: pd.DataFrame) -> str:
                 f"| {r.env} | {alpha_label(r.alpha_deg)} | {method_label(r.method)} "
                 f"| {heights_label(_single(r.single_level), int(r.two_level))} "
                 f"| {fmt_cost(cl)} | {_pct(r.tsp_gap_local)} | {fmt_cost(cc)} "
-                f"| {_pct(r.tsp_gap_certified)} | {_pct((cl - cc) / cc)} |")
+                f"| {_pct(r.tsp_gap_certified)} | {_pct(_rel(cl, cc))} |")
         lines.append("")
     return "\n".join(lines).rstrip() + "\n"

@@ -44,3 +44,12 @@ def test_a_record_of_the_old_default_reads_as_the_certificate():
     # records written before issue 23 call tsp=certified "auto" (stored_config reads them)
     cfg = _build(JobConfig, {"env": {"name": "A"}, "tsp": {"method": "auto"}}, "done.json")
     assert cfg.tsp.method == "certified" and cfg.job_name == "A-fov60-merge2-tsp_certified"
+
+
+def test_a_list_where_an_enum_belongs_is_a_results_file_error():
+    import pytest
+
+    from dicpp.errors import ResultsFileError
+
+    with pytest.raises(ResultsFileError, match=r"done.json.tsp.method: \['auto'\] is not"):
+        _build(JobConfig, {"env": {"name": "A"}, "tsp": {"method": ["auto"]}}, "done.json")

@@ -50,3 +50,8 @@ def test_the_seconds_table_splits_each_tour_and_names_the_largest_stage():
     # 3 + 0 + 0.5 + 0.25 + 0.25 = 4 s, sensing 3 / 4 = 75 %
     assert line == ("| Merge 2 | B | 85° | 3.000 | 0.000 | 0.500 | 0.250 | 0.250 | 4.000 "
                     "| sensing (75%) |")
+
+
+def test_a_zero_cost_cell_is_shown_without_a_ratio():
+    text = regime_markdown(_rows({1: 0.0, 2: 3.0}), _rows({1: 0.0, 2: 0.0}))
+    assert "| 3.0000 | 0.000 % | 0.0000 | 0.000 % | — |" in text
