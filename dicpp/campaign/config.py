@@ -51,7 +51,7 @@ from dicpp._validators import blank_as_none, check_alpha, check_finite, check_in
 from dicpp.errors import ConfigError, InputError
 from dicpp.io.missions import check_formats
 from dicpp.planning.flight import FlightOptions
-from dicpp.planning.options import AgpMethod, Method, PlanOptions
+from dicpp.planning.options import SCALABLE_METHODS, AgpMethod, Method, PlanOptions, Regime
 from dicpp.tsp import TspMethod
 from dicpp.world.georef import GeoOrigin, override_origin
 
@@ -71,6 +71,8 @@ __all__ = [
     "NAME_PARTS",
     "NamePart",
     "PathsConfig",
+    "Regime",
+    "ScalableConfig",
     "TspConfig",
     "TspMethod",
     "UNHASHED",
@@ -277,6 +279,20 @@ class TspConfig:
 
 
 @dataclass
+class ScalableConfig:
+    """The scalable regime's settings (`dicpp.planning.scalable`).
+
+    ``zone_cells``: the largest bounding box of a zone, cells (None: the planner's
+    default, `dicpp.planning.scalable.ZONE_CELLS`); ``n_jobs``: zones planned at once
+    (joblib's count: -1 every core); it changes how fast, not what is planned.
+    """
+
+    zone_cells: int | None = option(None, name=NamePart(14, "zone_cells",
+                                                        lambda v: f"-zc{int(v)}"))  # fmt: skip
+    n_jobs: int = option(-1, hash=False)
+
+
+@dataclass
 class CampaignConfig:
     """Name of the campaign: results go to ``<paths.runs_dir>/<name>/<job>``."""
 
@@ -322,7 +338,7 @@ class JobConfig:
     # added after results were stored)
     agp: AgpConfig = option(factory=AgpConfig, hash_omit_default=True)
     campaign: CampaignConfig = field(default_factory=CampaignConfig)
-    seed: int = option(plan="seed", name=NamePart(13, "seed", lambda v: f"-seed{int(v)}"))
+    seed: int = option(plan="seed", name=NamePart(15, "seed", lambda v: f"-seed{int(v)}"))
     force: bool = option(False, hash=False)
     perception: float = option(plan="perception",
                                name=NamePart(6, "perception", lambda v: f"-P{_num(v)}"))
@@ -330,6 +346,11 @@ class JobConfig:
     paths: PathsConfig = option(factory=PathsConfig, hash=False)
     flight: FlightConfig = option(factory=FlightConfig, hash_omit_default=True)
     export: list[str] = option(factory=list, hash=False)  # which files, not what is planned
+    # the scale issue's second regime (`dicpp.planning.regime`): ``auto`` picks faithful
+    # on every map the faithful pipeline plans in its budget, so those results stay
+    regime: Regime = option(Regime.auto, hash_omit_default=True,
+                            name=NamePart(13, "regime", lambda v: f"-{_plain(v)}"))
+    scalable: ScalableConfig = option(factory=ScalableConfig, hash_omit_default=True)
 
     @property
     def job_name(self) -> str:
@@ -415,6 +436,15 @@ class JobConfig:
         check_int(self.seed, 0, "seed", ConfigError)
         check_finite(self.perception, "perception", ConfigError, at_least=0)
         check_int(self.agp.node_limit, 1, "agp.node_limit", ConfigError)
+        if self.scalable.zone_cells is not None:
+            check_int(self.scalable.zone_cells, 16, "scalable.zone_cells", ConfigError)
+        check_int(self.scalable.n_jobs, -64, "scalable.n_jobs", ConfigError)
+        if self.scalable.n_jobs == 0:
+            raise ConfigError("scalable.n_jobs: 0 plans nothing; -1 uses every core")
+        if str(self.regime) == Regime.scalable and self.merge.method not in SCALABLE_METHODS:
+            names = ", ".join(str(m) for m in SCALABLE_METHODS)
+            raise ConfigError(f"regime: scalable merges zone cycles with {names}, "
+                              f"not merge.method {self.merge.method}")
 
 
 def _default(f: dataclasses.Field) -> Any:
@@ -546,14 +576,16 @@ def _hashed(obj: Any) -> dict:
         meta, v = f.metadata, getattr(obj, f.name)
         if not meta.get("hash", True):
             continue
-        if meta.get("hash_omit_default") and _plain_data(v) == _plain_data(_default(f)):
+        if meta.get("hash_omit_default") and _hashed_data(v) == _hashed_data(_default(f)):
             continue
         out[f.name] = _hashed(v) if dataclasses.is_dataclass(v) else _jsonable(v)
     return out
 
 
-def _plain_data(v: Any) -> Any:
-    return _jsonable(dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v)
+def _hashed_data(v: Any) -> Any:
+    # a section compares by what it hashes: an unhashed field (``scalable.n_jobs``) set
+    # away from its default does not bring the section into the hash
+    return _hashed(v) if dataclasses.is_dataclass(v) else _jsonable(v)
 
 
 def config_hash(cfg: JobConfig) -> str:

@@ -79,6 +79,27 @@ def merge_method(value, field: str = "merge", error: type[InputError] = PlanInpu
     return Method(check_choice(value, ALL_MERGES, field, error))
 
 
+class Regime(StrEnum):
+    """Which pipeline plans a job (`dicpp.planning.regime`).
+
+    ``faithful`` is the thesis's pipeline (one Theta* table over every covering point
+    of the map), bit for bit; ``scalable`` plans bounded zones as independent
+    environments and merges their cycles with distances computed on demand
+    (`dicpp.planning.scalable`: it computes documented, different things);
+    ``auto`` picks ``faithful`` when its forecast fits the budget of
+    `dicpp.planning.regime.choose_regime`, else ``scalable``.
+    """
+
+    faithful = "faithful"
+    scalable = "scalable"
+    auto = "auto"
+
+
+#: The methods the scalable regime plans: it merges zone cycles with Merge 2 (and its
+#: local search); the other merges need one table over every point of the map.
+SCALABLE_METHODS = (Method.merge2, Method.merge2_opt)
+
+
 class Stage(StrEnum):
     """The timed stages of planning, in pipeline order."""
 
@@ -202,6 +223,8 @@ __all__ = [
     "MERGES",
     "Method",
     "PlanOptions",
+    "Regime",
+    "SCALABLE_METHODS",
     "Stage",
     "TspMethod",
     "ZONE_STAGES",

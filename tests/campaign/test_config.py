@@ -157,7 +157,13 @@ def test_every_plan_option_is_fed_by_one_schema_field():
 
 
 def test_hash_omits_the_marked_options_only_at_their_defaults():
-    from dicpp.campaign.config import UNHASHED, AgpConfig, FlightConfig, GeoConfig
+    from dicpp.campaign.config import (
+        UNHASHED,
+        AgpConfig,
+        FlightConfig,
+        GeoConfig,
+        ScalableConfig,
+    )
 
     assert UNHASHED == ("force", "cache_dir", "paths", "export")
     base = config_hash(JobConfig())
@@ -167,11 +173,14 @@ def test_hash_omits_the_marked_options_only_at_their_defaults():
     moved = [JobConfig(agp=AgpConfig(node_limit=5)), JobConfig(flight=FlightConfig(hold_s=2)),
              JobConfig(env=EnvConfig(geo=GeoConfig(lat=1.0))),
              JobConfig(heights=HeightsConfig(prune=True)),
-             JobConfig(env=EnvConfig(division="auto"))]
+             JobConfig(env=EnvConfig(division="auto")), JobConfig(regime="scalable"),
+             JobConfig(scalable=ScalableConfig(zone_cells=1024))]
+    # an unhashed field of a hashed section leaves the section at its default
+    assert config_hash(JobConfig(scalable=ScalableConfig(n_jobs=2))) == base
     assert len({base, *(config_hash(c) for c in moved)}) == len(moved) + 1
     # ... and at its default it is absent from the hashed text, by hand:
     d = config_dict(JobConfig())
-    for key in UNHASHED + ("agp", "flight"):
+    for key in UNHASHED + ("agp", "flight", "regime", "scalable"):
         d.pop(key)
     d["env"].pop("geo"), d["env"].pop("division"), d["heights"].pop("prune")
     text = json.dumps(d, sort_keys=True, separators=(",", ":"))
@@ -187,3 +196,18 @@ def test_flight_defaults_are_the_flight_options():
     assert [f.name for f in fields(FlightConfig)] == [f.name for f in fields(FlightOptions)]
     assert asdict(FlightConfig()) == asdict(FlightOptions())
     assert JobConfig().flight_options() == FlightOptions()
+
+
+def test_regime_and_scalable_settings_are_checked_and_named():
+    from dicpp.campaign.config import ScalableConfig
+
+    assert JobConfig(regime="scalable").job_name == "B-fov60-merge2-scalable"
+    named = JobConfig(regime="scalable", scalable=ScalableConfig(zone_cells=1024), seed=2)
+    assert named.job_name == "B-fov60-merge2-scalable-zc1024-seed2"
+    assert JobConfig(regime="auto").job_name == "B-fov60-merge2"  # the default names nothing
+    with pytest.raises(ConfigError, match="regime: scalable merges zone cycles with merge2"):
+        JobConfig(regime="scalable", merge=MergeConfig(Method.tsp_union)).check()
+    with pytest.raises(ConfigError, match="scalable.zone_cells"):
+        JobConfig(scalable=ScalableConfig(zone_cells=3)).check()
+    with pytest.raises(ConfigError, match="scalable.n_jobs"):
+        JobConfig(scalable=ScalableConfig(n_jobs=0)).check()

@@ -183,13 +183,22 @@ def _at_old_default(record: dict) -> bool:
     return record["config"]["tsp"]["method"] == "auto"
 
 
+#: Options added after the records were made (issue 24), at their defaults: a recorded
+#: configuration composes with them today, its name and hash unchanged.
+ADDED_OPTIONS = {"regime": "auto", "scalable": {"zone_cells": None, "n_jobs": -1}}
+
+
+def _with_added(record: dict) -> dict:
+    return {**record, "config": {**record["config"], **copy.deepcopy(ADDED_OPTIONS)}}
+
+
 def _today(record: dict, moved: dict) -> dict:
-    """A recorded case as today's code must give it (the module docstring, issue 23)."""
+    """A recorded case as today's code must give it (the module docstring, issues 23, 24)."""
     if not _at_old_default(record):
-        return record
+        return _with_added(record)
     cfg = copy.deepcopy(record["config"])
     cfg["tsp"]["method"] = "local"
-    return {**record, "config": cfg, "config_hash": moved[record["config_hash"]]}
+    return _with_added({**record, "config": cfg, "config_hash": moved[record["config_hash"]]})
 
 
 def _recorded() -> dict:
@@ -203,7 +212,8 @@ def stored() -> dict:
     schema = [[c, {**w, "config_hash": moved.get(w["config_hash"], w["config_hash"])}
                if not any(d.startswith("tsp.method=") for d in c) else w]
               for c, w in old["schema"]]  # fmt: skip
-    return {"composed": [[c, _today(w, moved)] for c, w in old["composed"]] + new["added"],
+    return {"composed": [[c, _today(w, moved)] for c, w in old["composed"]]
+            + [[c, _with_added(w)] for c, w in new["added"]],
             "schema": schema}
 
 
