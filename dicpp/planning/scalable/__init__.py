@@ -1,10 +1,24 @@
 """The scalable regime: zones of bounded size planned as independent environments.
 
-See `dicpp.planning.scalable.plan` (the pipeline), `dicpp.planning.scalable.divide`
-(the zones) and `dicpp.planning.scalable.zone` (one zone on its own voxels).
+`plan_scalable` (`dicpp.planning.scalable.plan`) is the pipeline; `divide`
+(`dicpp.planning.scalable.divide`) the zones; `plan_zone`
+(`dicpp.planning.scalable.zone`) one zone on its own voxels; the clean-up of cells no
+zone saw is `dicpp.planning.scalable.cleanup`.
 """
 
 from dicpp.planning.scalable.divide import ZONE_CELLS, divide
+from dicpp.planning.scalable.plan import ScalableResult, ZonePlanSummary, plan_scalable
 from dicpp.planning.scalable.zone import MARGIN, ZoneResult, ZoneTask, plan_zone, zone_task
 
-__all__ = ["MARGIN", "ZONE_CELLS", "ZoneResult", "ZoneTask", "divide", "plan_zone", "zone_task"]
+__all__ = [
+    "MARGIN",
+    "ZONE_CELLS",
+    "ScalableResult",
+    "ZonePlanSummary",
+    "ZoneResult",
+    "ZoneTask",
+    "divide",
+    "plan_scalable",
+    "plan_zone",
+    "zone_task",
+]
