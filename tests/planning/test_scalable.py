@@ -9,11 +9,11 @@ import pytest
 
 from dicpp.geometry.sensing import coverage
 from dicpp.geometry.thetastar import distance_matrix
+from dicpp.planning.context import PlanningContext
 from dicpp.planning.scalable import divide, plan_scalable, plan_zone, zone_task
 from dicpp.planning.scalable.cleanup import cover_cells
 from dicpp.planning.scalable.divide import zone_box
 from dicpp.planning.scalable.zone import covering_points, euclid_matrix
-from dicpp.planning.context import PlanningContext
 from dicpp.planning.tour import validate
 from dicpp.world import Division, Environment, Zone
 from dicpp.world.builtin import load_builtin
@@ -118,7 +118,7 @@ def test_zone_cycle_legs_lie_on_the_map():
     zone = next(iter(divide(env, 600)))
     r = plan_zone(zone_task(env, zone, 60.0, levels=(2, 3)))
     assert len(r.uncovered) == 0
-    for leg, length, a in zip(r.legs, r.leg_lengths, r.points, strict=True):
+    for leg, a in zip(r.legs, r.points, strict=True):
         assert (leg[0] == a).all()
         assert not env.occ[leg[:, 0], leg[:, 1], leg[:, 2]].any()
     assert r.cost == pytest.approx(float(r.leg_lengths.sum()))
@@ -192,14 +192,16 @@ def test_plan_scalable_covers_cells_its_crops_miss(monkeypatch):
     def forgetful(task):
         r = plan_zone(task)
         r0, c0 = task.offset
-        mine = np.argwhere(task.targets & roofed[r0 : r0 + task.env.shape[0],
-                                                 c0 : c0 + task.env.shape[1]]) + [r0, c0]  # fmt: skip
+        rows, cols = task.env.shape
+        mine = np.argwhere(task.targets & roofed[r0 : r0 + rows, c0 : c0 + cols]) + [r0, c0]
         return dataclasses.replace(r, uncovered=mine)
 
     monkeypatch.setattr(plan_mod, "plan_zone", forgetful)
     base = plan_scalable(env, 60.0, zone_cells=36)
     assert base.work["extra_points"] > 0
-    assert base.tour.n_points == base.work["extra_points"] + sum(p.n_points for p in base.zone_plans)
+    assert base.tour.n_points == base.work["extra_points"] + sum(
+        p.n_points for p in base.zone_plans
+    )
     validate(env, base.tour, env.free_ground, alpha_deg=60.0)
 
 
@@ -219,8 +221,12 @@ def test_insert_points_is_cheapest_insertion():
     seq = [tuple(p) for p in order]
     for q in map(tuple, new):
         tours = [seq[:i] + [q] + seq[i:] for i in range(len(seq) + 1)]
-        seq = min(tours, key=lambda t: sum(Manhattan().distance(a, b) for a, b in
-                                           zip([(0, 0, 0), *t], [*t, (0, 0, 0)])))  # fmt: skip
+
+        def length(t):
+            stops = [(0, 0, 0), *t, (0, 0, 0)]
+            return sum(Manhattan().distance(a, b) for a, b in zip(stops, stops[1:], strict=False))
+
+        seq = min(tours, key=length)
     assert [tuple(p) for p in got] == seq
 
 

@@ -62,7 +62,9 @@ def _box_cells(box: tuple[int, int, int, int]) -> int:
     return (box[1] - box[0]) * (box[3] - box[2])
 
 
-def _split(mask: np.ndarray, free: np.ndarray, limit: int, name: str) -> list[tuple[str, np.ndarray]]:
+def _split(
+    mask: np.ndarray, free: np.ndarray, limit: int, name: str
+) -> list[tuple[str, np.ndarray]]:
     """Pieces of ``mask`` whose free-ground boxes hold <= ``limit`` cells (quadtree halving)."""
     target = mask & free
     if not target.any():

@@ -148,8 +148,9 @@ def _run_zones(env, zones, alpha, levels, options, margin, n_jobs) -> list[tuple
     results = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(plan_zone)(t) for t in tasks)
     for i, r in enumerate(results):
         out[i] = (r, margin)
+        secs = time.perf_counter() - t0
         logger.info("zone %s (%d of %d) done after %.1f s: level %d, %d points",
-                    r.name, i + 1, len(zones), time.perf_counter() - t0, r.level, len(r.points))  # fmt: skip
+                    r.name, i + 1, len(zones), secs, r.level, len(r.points))  # fmt: skip
     limit = max(env.shape)
     for i, zone in enumerate(zones):
         res, m = out[i]
@@ -173,22 +174,45 @@ def _summary(env: Environment, zone: Zone, res: ZoneResult, margin: int) -> Zone
     )  # fmt: skip
 
 
+def _known_cycles(results, dist) -> list[np.ndarray]:
+    """The zones' cycles with every voxel once, their legs registered with ``dist``.
+
+    Crops overlap (the margins), so two zones may choose the same voxel: a later zone
+    drops it (it is visited anyway) and its neighbours' leg is left to the lazy search.
+    """
+    seen: set[tuple[int, int, int]] = set()
+    cycles = []
+    for r in results:
+        keys = [tuple(int(c) for c in p) for p in r.points]
+        keep = [k not in seen for k in keys]
+        seen.update(keys)
+        m = len(keys)
+        for i in range(m if m > 1 else 0):
+            j = (i + 1) % m
+            if keep[i] and keep[j]:
+                dist.add_known(keys[i], keys[j], r.leg_lengths[i], r.legs[i])
+        if any(keep):
+            cycles.append(r.points[np.array(keep)])
+        if not all(keep):
+            logger.info("zone %s: %d points already in another zone", r.name, m - sum(keep))
+    return cycles
+
+
 def _merge(env, results, dist, alpha, options, secs):
     """Merged, reoptimised order with the clean-up points inserted; fills ``secs``."""
-    depot = np.array([0, *env.depot], dtype=np.int64)
-    for r in results:
-        m = len(r.points)
-        for i in range(m):
-            if m > 1:
-                dist.add_known(r.points[i], r.points[(i + 1) % m], r.leg_lengths[i], r.legs[i])
+    depot = (0, int(env.depot[0]), int(env.depot[1]))
+    cycles = _known_cycles(results, dist)
     t0 = time.perf_counter()
     left = np.concatenate([r.uncovered for r in results]).reshape(-1, 2)
     extra, missed = cover_cells(env, left, alpha, seed=options.seed)
     if len(missed):
         logger.warning("%d ground cells no viewpoint sees (first %s)", len(missed), missed[0])
+    have = {tuple(int(c) for c in p) for c in cycles for p in c}
+    extra = np.array([p for p in extra if tuple(int(c) for c in p) not in have],
+                     dtype=np.int64).reshape(-1, 3)  # fmt: skip
     secs["cleanup"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    order = merge_cycles([r.points for r in results if len(r.points)], depot, dist, both_roles=True)
+    order = merge_cycles(cycles, depot, dist, both_roles=True)
     order = reoptimise_order(order, depot, dist, neighbours=8)
     order = insert_points(order, extra, depot, dist)
     secs["merge"] = time.perf_counter() - t0
@@ -265,7 +289,9 @@ def plan_scalable(
     validate(env, tour, env.free_ground, alpha_deg=alpha)
     secs["validate"] = time.perf_counter() - t0
     secs["total"] = time.perf_counter() - t_all
-    logger.info("%s: cost %.1f, %d points, %.1f s", env.name, tour.cost, tour.n_points, secs["total"])
+    logger.info(
+        "%s: cost %.1f, %d points, %.1f s", env.name, tour.cost, tour.n_points, secs["total"]
+    )
     plans = tuple(_summary(env, z, r, mm) for z, (r, mm) in zip(zones, done, strict=True))
     evaluated = [p for r in results for p in r.per_level if p.cost is not None]
     work = {

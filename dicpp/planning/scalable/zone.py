@@ -222,7 +222,9 @@ def cycle_bound(env: Environment, points: np.ndarray, perception: float) -> floa
     return float(held_karp_bound(euclid_matrix(env, points)).value) + perception * n
 
 
-def covering_points(task: ZoneTask, ctx: PlanningContext, h: int) -> tuple[np.ndarray, np.ndarray, dict]:
+def covering_points(
+    task: ZoneTask, ctx: PlanningContext, h: int
+) -> tuple[np.ndarray, np.ndarray, dict]:
     """Covering points (crop voxels) of level ``h``, the cells left, and stage seconds.
 
     SingleHeight (type 1) or TwoHeights at (h, K) (type 2), with candidates anywhere
