@@ -211,6 +211,7 @@ def _merge(env, results, dist, alpha, options, secs):
     extra = np.array([p for p in extra if tuple(int(c) for c in p) not in have],
                      dtype=np.int64).reshape(-1, 3)  # fmt: skip
     secs["cleanup"] = time.perf_counter() - t0
+    logger.info("clean-up: %d cells left by the zones, %d extra points", len(left), len(extra))
     t0 = time.perf_counter()
     order = merge_cycles(cycles, depot, dist, both_roles=True)
     order = reoptimise_order(order, depot, dist, neighbours=8)
@@ -279,6 +280,7 @@ def plan_scalable(
     secs = {k: float(sum(r.seconds[k] for r, _ in done))
             for k in ("sensing", "art_gallery", "theta_star", "tsp")}  # fmt: skip
     secs["zones"] = time.perf_counter() - t0
+    logger.info("%s: %d zones planned in %.1f s", env.name, len(zones), secs["zones"])
     results = [r for r, _ in done]
     dist = LazyDistances(env, margin=LAZY_MARGIN)
     order, n_extra = _merge(env, results, dist, alpha, options, secs)
@@ -288,6 +290,7 @@ def plan_scalable(
     t0 = time.perf_counter()
     validate(env, tour, env.free_ground, alpha_deg=alpha)
     secs["validate"] = time.perf_counter() - t0
+    logger.info("%s: tour validated on the whole map in %.1f s", env.name, secs["validate"])
     secs["total"] = time.perf_counter() - t_all
     logger.info(
         "%s: cost %.1f, %d points, %.1f s", env.name, tour.cost, tour.n_points, secs["total"]
