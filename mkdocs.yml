@@ -77,6 +77,7 @@ nav:
   - Concepts and semantics: concepts.md
   - Maps and importers: maps.md
   - Planners: planners.md
+  - Planning at scale: scale.md
   - Campaigns and conf/: campaigns.md
   - Beyond the thesis: beyond.md
   - From grid to flight: grid-to-flight.md

@@ -284,12 +284,16 @@ class ScalableConfig:
 
     ``zone_cells``: the largest bounding box of a zone, cells (None: the planner's
     default, `dicpp.planning.scalable.ZONE_CELLS`); ``n_jobs``: zones planned at once
-    (joblib's count: -1 every core); it changes how fast, not what is planned.
+    (joblib's count: -1 every core); ``scheduler``: the address of a ``dask.distributed``
+    scheduler (``tcp://host:8786``, e.g. one dask-jobqueue started on SLURM) to plan the
+    zones on, through joblib's Dask backend (the ``cluster`` extra). The last two change
+    where and how fast, not what is planned.
     """
 
     zone_cells: int | None = option(None, name=NamePart(14, "zone_cells",
                                                         lambda v: f"-zc{int(v)}"))  # fmt: skip
     n_jobs: int = option(-1, hash=False)
+    scheduler: str | None = option(None, hash=False)
 
 
 @dataclass

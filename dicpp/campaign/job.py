@@ -85,7 +85,7 @@ from dicpp.campaign.joblog import recording, silenced
 from dicpp.campaign.planned import JobSpec, Planned, auto_division, plan_job, validate_cells
 from dicpp.campaign.provenance import code_version
 from dicpp.campaign.rows import RowMaker, cell_label, grid_table
-from dicpp.errors import ConfigError
+from dicpp.errors import ConfigError, PlanInputError
 from dicpp.io.mcap_log import McapLog
 from dicpp.io.missions import NO_GEO_HINT
 from dicpp.io.results import (
@@ -96,7 +96,8 @@ from dicpp.io.results import (
     write_rows,
     write_waypoints,
 )
-from dicpp.planning.options import Method, Stage
+from dicpp.planning.options import Method, Regime, Stage
+from dicpp.planning.regime import choose_regime
 from dicpp.planning.tour import Tour, validate
 from dicpp.world.environment import Environment
 
@@ -283,8 +284,18 @@ def check_job(cfg: JobConfig, out_dir: str | os.PathLike) -> JobSpec:
     method = cfg.merge.method
     plan_env = planned_map(env, method)
     _check_selection(cfg, env, plan_env)
-    if method.merges and not auto_division(cfg) and (env.division is None
-                                                     or len(env.division) != 2):
+    levels = sorted({int(v) for v in (cfg.heights.single, cfg.heights.two) if v is not None})
+    try:
+        regime = choose_regime(plan_env, float(cfg.fov.alpha_deg), cfg.regime, method=method,
+                               levels=levels or None)  # fmt: skip
+    except PlanInputError as e:
+        raise ConfigError(str(e)) from None
+    scalable = regime.regime is Regime.scalable
+    if scalable and cfg.heights.prune:
+        raise ConfigError("heights.prune: the scalable regime prunes each zone's levels "
+                          "by its own bounds; leave heights.prune unset")  # fmt: skip
+    if (method.merges and not scalable and not auto_division(cfg)
+            and (env.division is None or len(env.division) != 2)):
         n = 0 if env.division is None else len(env.division)
         raise ConfigError(
             f"merge.method: {method} needs a map divided into two zones, {env.name!r} has "
@@ -295,8 +306,10 @@ def check_job(cfg: JobConfig, out_dir: str | os.PathLike) -> JobSpec:
         cfg=cfg, env=env, plan_env=plan_env, geo=geo, method=method,
         options=cfg.plan_options(), folder=JobFolder(out_dir), chash=chash,
         record=_done_record(cfg, chash, env_hash(env)),
-        title=f"{env.name}, alpha {float(cfg.fov.alpha_deg):g} deg, {method} "
-        f"(cost in cells of {env.cell_m:g} m; * = minimum)",
+        title=f"{env.name}, alpha {float(cfg.fov.alpha_deg):g} deg, {method}"
+        + (", scalable regime" if scalable else "")
+        + f" (cost in cells of {env.cell_m:g} m; * = minimum)",
+        regime=regime,
     )  # fmt: skip
 
 

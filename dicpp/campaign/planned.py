@@ -21,14 +21,16 @@ zone is not a rectangle) that `dicpp.world.load` reads back.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import json
 import logging
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
+import joblib
 import numpy as np
 
 from dicpp._atomic import write_text_atomic
@@ -36,12 +38,12 @@ from dicpp.campaign.cache import StageCache
 from dicpp.campaign.config import JobConfig
 from dicpp.campaign.folder import DIVISION_FILES, JobFolder
 from dicpp.campaign.rows import WHOLE_MAP, Cell, axis_roles, pruned_cells
-from dicpp.errors import DicppError, MapFormatError
+from dicpp.errors import ConfigError, DicppError, MapFormatError
 from dicpp.planning.configuration import ConfigurationResult, plan_configuration
 from dicpp.planning.context import PlanningContext
 from dicpp.planning.division import DivisionSearch, HeightSearch, search_division
 from dicpp.planning.lawnmower import plan_sweep
-from dicpp.planning.options import Method, PlanOptions, Stage
+from dicpp.planning.options import Method, PlanOptions, Regime, Stage
 from dicpp.planning.pruning import (
     BOUND_KEY,
     PairStatus,
@@ -49,14 +51,17 @@ from dicpp.planning.pruning import (
     prune_configuration,
     prune_whole_map,
 )
+from dicpp.planning.regime import RegimeChoice
+from dicpp.planning.scalable import ScalableResult, plan_scalable
 from dicpp.planning.tour import validate
 from dicpp.world.environment import Environment
 from dicpp.world.georef import GeoOrigin
 from dicpp.world.mapfolder import save, zones_auto
 
 __all__ = [
-    "AUTO_SEARCH", "DIVISION_FILES", "SCORE_KEY", "JobSpec", "Planned", "auto_division",
-    "division_record", "plan_job", "validate_cells", "write_division",
+    "AUTO_SEARCH", "DIVISION_FILES", "SCORE_KEY", "ZONES_FILE", "JobSpec", "Planned",
+    "auto_division", "division_record", "plan_job", "scalable_record", "validate_cells",
+    "write_division",
 ]  # fmt: skip
 
 #: `search_division`'s settings in a campaign job: the search is the same for every
@@ -93,6 +98,13 @@ class JobSpec:
     chash: str
     record: dict
     title: str
+    # the regime the job runs under and why (`dicpp.planning.regime.choose_regime`)
+    regime: RegimeChoice | None = None
+
+    @property
+    def scalable(self) -> bool:
+        """Whether the job is planned by the scalable regime (`dicpp.planning.scalable`)."""
+        return self.regime is not None and self.regime.regime is Regime.scalable
 
     @property
     def out_dir(self) -> Path:
@@ -306,10 +318,94 @@ def _auto(job: JobSpec, stages: StageCache) -> Planned:
     return Planned(env, _search_cells(found), seconds, lambda out: write_division(found, out))
 
 
+#: The scalable plan's record beside the rows: its zones, their levels, seconds and counts.
+ZONES_FILE = "scalable.json"
+
+
+def scalable_record(res: ScalableResult, choice: RegimeChoice) -> dict:
+    """The ``scalable.json`` of a scalable plan: why it ran, its zones, seconds and work."""
+    return {
+        "regime": str(choice.regime), "reason": choice.reason,
+        "forecast": {"points": choice.forecast.points, "seconds": choice.forecast.seconds,
+                     "table_gib": choice.forecast.table_gib, "rays": choice.forecast.rays},
+        "cost": float(res.cost), "peak_table_points": int(res.peak_table_points),
+        "seconds": {k: float(v) for k, v in res.seconds.items()},
+        "work": {k: int(v) for k, v in res.work.items()},
+        "zones": [{"name": z.name, "type": int(z.type), "bbox": [int(v) for v in z.bbox],
+                   "level": int(z.level), "levels": [int(v) for v in z.levels],
+                   "n_points": int(z.n_points), "cycle_cost": float(z.cycle_cost),
+                   "levels_pruned": [int(v) for v in z.levels_pruned],
+                   "theta_star_points": int(z.theta_star_points), "margin": int(z.margin),
+                   "n_uncovered": int(z.n_uncovered),
+                   "seconds": {k: float(v) for k, v in z.seconds.items()}}
+                  for z in res.zone_plans],
+    }  # fmt: skip
+
+
+@contextlib.contextmanager
+def _zone_backend(scheduler: str | None) -> Iterator[None]:
+    """Where the zones run: joblib's own processes, or a dask.distributed scheduler.
+
+    With ``scalable.scheduler`` set, a ``distributed.Client`` connects to it and joblib's
+    Dask backend sends the zone tasks there (joblib's documented way; the tasks and
+    their results are the same, so the plan is too).
+    """
+    if scheduler is None:
+        yield
+        return
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ConfigError("scalable.scheduler: dask.distributed is not installed; "
+                          "pip install 'dicpp-uav[cluster]'") from None  # fmt: skip
+    try:
+        client = Client(scheduler, timeout=10)
+    except (OSError, ValueError, TimeoutError) as e:
+        raise ConfigError(f"scalable.scheduler: cannot connect to {scheduler!r}: {e}") from None
+    logger.info("zones on the dask scheduler %s (%d workers)", scheduler,
+                len(client.scheduler_info()["workers"]))  # fmt: skip
+    try:
+        with joblib.parallel_config(backend="dask"):
+            yield
+    finally:
+        client.close()
+
+
+def _scalable(job: JobSpec, stages: StageCache) -> Planned:
+    """The scalable regime's one tour (`dicpp.planning.scalable`) as the job's one cell.
+
+    Its row names the division ``scalable`` and the level of every zone (``zone_levels``,
+    in the zones' order); ``single_level`` and ``two_level`` are the levels of the first
+    zone and of the first type-2 zone after it (`dicpp.campaign.rows.axis_roles`).
+    """
+    cfg, h = job.cfg, job.cfg.heights
+    levels = sorted({int(v) for v in (h.single, h.two) if v is not None}) or None
+    if auto_division(cfg):
+        logger.info("the scalable regime divides the map itself: env.division=auto is not "
+                    "searched for")  # fmt: skip
+    with _zone_backend(cfg.scalable.scheduler):
+        res = plan_scalable(job.env, job.alpha, options=job.options,
+                            zone_cells=cfg.scalable.zone_cells, n_jobs=cfg.scalable.n_jobs,
+                            levels=levels)  # fmt: skip
+    stages.cold.update(s.value for s in Stage)  # computed now: no stage of it is cached
+    zl = tuple(int(z.level) for z in res.zone_plans)
+    roles = axis_roles([z.type for z in res.zone_plans]) if len(zl) > 1 else (0, 0)
+    cell = Cell(zl[roles[0]], zl[roles[1]], res.tour, (), True, zone_levels=zl,
+                division="scalable")  # fmt: skip
+    seconds = {s.value: float(res.seconds.get(s.value, 0.0)) for s in Stage}
+    record = scalable_record(res, job.regime)
+    return Planned(job.env, [cell], seconds, lambda out: write_text_atomic(
+        out / ZONES_FILE, json.dumps(record, indent=2) + "\n"))
+
+
 def plan_job(job: JobSpec, stages: StageCache) -> Planned:
     logger.info(
         "planning %s at %g deg, %s, cache %s", job.env.name, job.alpha, job.method, stages.path
     )
+    if job.regime is not None:
+        logger.info("regime %s (%s)", job.regime.regime, job.regime.reason)
+    if job.scalable:
+        return _scalable(job, stages)
     # `dicpp -v`: what identifies the job's results (its folder, its configuration hash)
     logger.debug("job %s: configuration hash %s, folder %s", job.name, job.chash, job.out_dir)
     if job.method is Method.lawnmower:

@@ -251,7 +251,8 @@ class RowMaker:
             n_zone = list(cell.pruned.n_points)  # what its tour would visit, zone by zone
             if cell.zone_levels is not None:  # k zones: those of single and two
                 n_zone = [n_zone[r] for r in cell.roles]
-        n_zone = n_zone if cell.merged else [-1, -1]
+        # the scalable regime's cell lists no zone plans (its zones are in scalable.json)
+        n_zone = n_zone if cell.merged and len(n_zone) >= 2 else [-1, -1]
         row = {
             "row_key": key,
             **self.common,

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dicpp._validators import check_alpha, check_choice
+from dicpp._validators import check_alpha, check_choice, check_level
 from dicpp.errors import PlanInputError
 from dicpp.planning.options import SCALABLE_METHODS, Method, Regime
 from dicpp.world.environment import Environment
@@ -121,7 +121,8 @@ def forecast_faithful(
     (467, True)
     """
     a = check_alpha(alpha_deg, error=PlanInputError)
-    lv = range(1, env.n_levels) if levels is None else [int(k) for k in levels]
+    lv = range(1, env.n_levels) if levels is None else [
+        check_level(k, env.n_levels, "levels", PlanInputError) for k in levels]
     g = float(env.free_ground.sum())
     tan = float(np.tan(np.radians(a)))
     points = rays = 0.0

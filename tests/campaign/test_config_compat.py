@@ -185,7 +185,8 @@ def _at_old_default(record: dict) -> bool:
 
 #: Options added after the records were made (issue 24), at their defaults: a recorded
 #: configuration composes with them today, its name and hash unchanged.
-ADDED_OPTIONS = {"regime": "auto", "scalable": {"zone_cells": None, "n_jobs": -1}}
+ADDED_OPTIONS = {"regime": "auto",
+                 "scalable": {"zone_cells": None, "n_jobs": -1, "scheduler": None}}
 
 
 def _with_added(record: dict) -> dict:
