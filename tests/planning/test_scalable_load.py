@@ -6,6 +6,7 @@ import multiprocessing as mp
 import time
 
 import numpy as np
+import pytest
 
 from dicpp.planning.scalable import plan_scalable
 from dicpp.world.builtin import load_builtin
@@ -22,6 +23,7 @@ def _plan():
     return plan_scalable(env, 85.0, zone_cells=1200, n_jobs=2)
 
 
+@pytest.mark.slow
 def test_the_same_seed_gives_the_same_tour_beside_cpu_load():
     quiet = _plan()
     ctx = mp.get_context("spawn")
