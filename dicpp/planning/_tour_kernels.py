@@ -15,7 +15,7 @@ import numpy as np
 from dicpp._jit import kernel
 from dicpp.geometry._segment_kernels import segment_free
 
-__all__ = ["R_EPS", "covered_mask", "first_blocked_segment"]
+__all__ = ["R_EPS", "covered_mask", "drop_redundant", "first_blocked_segment", "seen_counts"]
 
 #: Tolerance on the ground radius (design note section 2).
 R_EPS = 1e-9
@@ -49,6 +49,80 @@ def covered_mask(colmask, zlo, zhi, pts, zs, radii, required):
                 if segment_free(colmask, zlo, zhi, i, j, zs[p], ti, tj, 0.0):
                     covered[ti, tj] = True
     return covered
+
+
+@kernel
+def seen_counts(colmask, zlo, zhi, pts, zs, radii, required):
+    """How many points see each ``required`` cell, and how many cells each point sees.
+
+    The sensing rule of `covered_mask`, without its skip of cells already seen: (R, C)
+    int32 counts and (n,) int64 cells per point.
+    """
+    rows, cols = required.shape
+    counts = np.zeros((rows, cols), dtype=np.int32)
+    per_point = np.zeros(pts.shape[0], dtype=np.int64)
+    for p in range(pts.shape[0]):
+        i = pts[p, 0]
+        j = pts[p, 1]
+        r = radii[p] + R_EPS
+        rr = int(np.floor(r))
+        for ti in range(max(0, i - rr), min(rows, i + rr + 1)):
+            di = ti - i
+            for tj in range(max(0, j - rr), min(cols, j + rr + 1)):
+                if not required[ti, tj]:
+                    continue
+                dj = tj - j
+                if di * di + dj * dj > r * r:
+                    continue
+                if segment_free(colmask, zlo, zhi, i, j, zs[p], ti, tj, 0.0):
+                    counts[ti, tj] += 1
+                    per_point[p] += 1
+    return counts, per_point
+
+
+@kernel
+def drop_redundant(colmask, zlo, zhi, pts, zs, radii, required, counts, order):
+    """(n,) bool: the points dropped, visited in ``order``, ``counts`` updated in place.
+
+    A point is dropped when every ``required`` cell it sees is seen by at least one
+    other point not dropped (its count is 2 or more); its cells' counts then go down
+    by one. What the kept points see together is therefore what all of them saw.
+    """
+    rows, cols = required.shape
+    dropped = np.zeros(pts.shape[0], dtype=np.bool_)
+    for q in range(order.shape[0]):
+        p = order[q]
+        i = pts[p, 0]
+        j = pts[p, 1]
+        r = radii[p] + R_EPS
+        rr = int(np.floor(r))
+        side = 2 * rr + 1
+        seen_i = np.empty(side * side, dtype=np.int64)
+        seen_j = np.empty(side * side, dtype=np.int64)
+        n_seen = 0
+        needed = False
+        for ti in range(max(0, i - rr), min(rows, i + rr + 1)):
+            di = ti - i
+            for tj in range(max(0, j - rr), min(cols, j + rr + 1)):
+                if not required[ti, tj]:
+                    continue
+                dj = tj - j
+                if di * di + dj * dj > r * r:
+                    continue
+                if segment_free(colmask, zlo, zhi, i, j, zs[p], ti, tj, 0.0):
+                    if counts[ti, tj] < 2:
+                        needed = True
+                        break
+                    seen_i[n_seen] = ti
+                    seen_j[n_seen] = tj
+                    n_seen += 1
+            if needed:
+                break
+        if not needed:
+            dropped[p] = True
+            for s in range(n_seen):
+                counts[seen_i[s], seen_j[s]] -= 1
+    return dropped
 
 
 @kernel

@@ -12,7 +12,7 @@ import numpy as np
 from dicpp.geometry._segment_reference import segment_free
 from dicpp.planning._tour_kernels import R_EPS
 
-__all__ = ["covered_mask", "first_blocked_segment"]
+__all__ = ["covered_mask", "drop_redundant", "first_blocked_segment", "seen_counts"]
 
 
 def covered_mask(colmask, zlo, zhi, pts, zs, radii, required) -> np.ndarray:
@@ -35,6 +35,39 @@ def covered_mask(colmask, zlo, zhi, pts, zs, radii, required) -> np.ndarray:
                 if required[ti, tj] and near and not covered[ti, tj]:
                     covered[ti, tj] = segment_free(colmask, zlo, zhi, i, j, z, ti, tj, 0.0)
     return covered
+
+
+def _seen(colmask, zlo, zhi, i, j, z, r, required) -> list[tuple[int, int]]:
+    """Every required cell the point (i, j) at altitude z sees, tried pair by pair."""
+    rows, cols = required.shape
+    return [(ti, tj) for ti in range(rows) for tj in range(cols)
+            if required[ti, tj] and np.hypot(ti - i, tj - j) <= r + R_EPS
+            and segment_free(colmask, zlo, zhi, i, j, z, ti, tj, 0.0)]  # fmt: skip
+
+
+def seen_counts(colmask, zlo, zhi, pts, zs, radii, required):
+    """Reference of `dicpp.planning._tour_kernels.seen_counts`."""
+    counts = np.zeros(required.shape, dtype=np.int32)
+    per_point = np.zeros(len(pts), dtype=np.int64)
+    for p, ((i, j), z, r) in enumerate(zip(np.asarray(pts).tolist(), zs, radii, strict=True)):
+        for cell in _seen(colmask, zlo, zhi, i, j, z, r, required):
+            counts[cell] += 1
+            per_point[p] += 1
+    return counts, per_point
+
+
+def drop_redundant(colmask, zlo, zhi, pts, zs, radii, required, counts, order) -> np.ndarray:
+    """Reference of `dicpp.planning._tour_kernels.drop_redundant` (``counts`` in place)."""
+    pts = np.asarray(pts).tolist()
+    dropped = np.zeros(len(pts), dtype=bool)
+    for p in order:
+        (i, j), z, r = pts[p], zs[p], radii[p]
+        cells = _seen(colmask, zlo, zhi, i, j, z, r, required)
+        if all(counts[c] >= 2 for c in cells):
+            dropped[p] = True
+            for c in cells:
+                counts[c] -= 1
+    return dropped
 
 
 def first_blocked_segment(colmask, zlo, zhi, ii, jj, zz) -> int:

@@ -13,8 +13,10 @@ What it computes, and how it differs from the faithful pipeline
    (`dicpp.planning.scalable.cleanup`).
 4. The zones' cycles are merged with the lazy whole-map distances of
    `dicpp.planning.lazy` (a cross-zone distance is searched only when the merge asks
-   for it, every zone leg is known already), reoptimised, and the extra points put in
-   by cheapest insertion.
+   for it, every zone leg is known already), the extra points put in by cheapest
+   insertion, the points made redundant by their neighbours across zone borders dropped
+   (`dicpp.planning.scalable.redundant`: every cell they see, another point sees), and
+   the order reoptimised.
 5. The tour is validated on the whole map exactly as a faithful whole-map tour is
    (`dicpp.planning.tour.validate` over ``env.free_ground``).
 
@@ -47,6 +49,7 @@ from dicpp.planning.lazy import LazyDistances, lazy_tour, merge_cycles, reoptimi
 from dicpp.planning.options import PlanOptions
 from dicpp.planning.scalable.cleanup import cover_cells, insert_points
 from dicpp.planning.scalable.divide import ZONE_CELLS, divide, zone_box
+from dicpp.planning.scalable.redundant import redundant_points
 from dicpp.planning.scalable.zone import MARGIN, ZoneResult, plan_zone, zone_task
 from dicpp.planning.tour import Tour, validate
 from dicpp.world.environment import Environment, Zone
@@ -123,7 +126,7 @@ class ScalableResult:
     work : dict
         Deterministic counts: "zones", "covering_points" (of the tour),
         "table_points" (summed over every table built), "lazy_searches",
-        "levels_evaluated", "levels_pruned", "extra_points".
+        "levels_evaluated", "levels_pruned", "extra_points", "redundant_points".
     peak_table_points : int
     """
 
@@ -214,11 +217,14 @@ def _merge(env, results, dist, alpha, options, secs):
     logger.info("clean-up: %d cells left by the zones, %d extra points", len(left), len(extra))
     t0 = time.perf_counter()
     order = merge_cycles(cycles, depot, dist, both_roles=True)
-    order = reoptimise_order(order, depot, dist, neighbours=8)
     order = insert_points(order, extra, depot, dist)
+    # points whose every cell another point sees (zones cover their own cells alone)
+    drop = redundant_points(env, order, alpha)
+    order = reoptimise_order(order[~drop], depot, dist, neighbours=8)
     secs["merge"] = time.perf_counter() - t0
-    logger.info("merge: %d zones, %d extra points, %.1f s", len(results), len(extra), secs["merge"])
-    return order, len(extra)
+    logger.info("merge: %d zones, %d extra points, %d redundant points dropped, %.1f s",
+                len(results), len(extra), int(drop.sum()), secs["merge"])  # fmt: skip
+    return order, len(extra), int(drop.sum())
 
 
 def plan_scalable(
@@ -283,7 +289,7 @@ def plan_scalable(
     logger.info("%s: %d zones planned in %.1f s", env.name, len(zones), secs["zones"])
     results = [r for r, _ in done]
     dist = LazyDistances(env, margin=LAZY_MARGIN)
-    order, n_extra = _merge(env, results, dist, alpha, options, secs)
+    order, n_extra, n_dropped = _merge(env, results, dist, alpha, options, secs)
     levels_used = tuple(sorted({int(k) for k in order[:, 0]}))
     tour = lazy_tour(env, order, dist, perception=options.perception, zone="scalable",
                      levels=levels_used, seconds={k: secs[k] for k in TOUR_STAGES})  # fmt: skip
@@ -305,6 +311,7 @@ def plan_scalable(
         "levels_evaluated": len(evaluated),
         "levels_pruned": int(sum(len(r.pruned) for r in results)),
         "extra_points": int(n_extra),
+        "redundant_points": n_dropped,
     }
     return ScalableResult(tour, tuple(zones), plans, secs, work,
                           max((r.table_points for r in results), default=0))  # fmt: skip
