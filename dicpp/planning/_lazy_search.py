@@ -52,6 +52,28 @@ def _lb_delta(xyz, e, ext_edges, b, poly_edges, rows: np.ndarray) -> np.ndarray:
     return np.stack([s1, s2], axis=-1) - removed[:, :, None]
 
 
+def lower_bounds(xyz: np.ndarray) -> Dist:
+    """``bound(u, v)``: the scaled Euclidean lower bound of the distance of nodes u, v."""
+
+    def bound(u: int, v: int) -> float:
+        return float(_norms(xyz[[u]], xyz[[v]])[0, 0])
+
+    return bound
+
+
+def min_change_bound(a, ext_edges, b, poly_edges, xyz) -> float:
+    """The smallest change bound over every Merge 2 candidate (as `best_insertion`'s)."""
+    if len(b) == 0:
+        return 0.0
+    e = np.concatenate([[0], a, [0]]).astype(np.int64)
+    step = max(1, _CHUNK_BYTES // (8 * 8 * len(b)))
+    low = np.inf
+    for start in range(0, len(e) - 1, step):
+        rows = np.arange(start, min(start + step, len(e) - 1))
+        low = min(low, float(_lb_delta(xyz, e, ext_edges, b, poly_edges, rows).min()))
+    return low
+
+
 def best_insertion(
     a: np.ndarray, ext_edges: np.ndarray, b: np.ndarray, poly_edges: np.ndarray, xyz, d: Dist
 ) -> tuple[np.ndarray, np.ndarray]:

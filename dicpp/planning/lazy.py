@@ -35,14 +35,17 @@ Examples
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections.abc import Sequence
 
 import numpy as np
 
 from dicpp.errors import InputError, UnreachableCellError
+from dicpp.geometry.grid import voxel_grid
 from dicpp.geometry.thetastar import distance_matrix
-from dicpp.planning._lazy_search import best_insertion, descend
+from dicpp.planning import _tour_kernels as _tk
+from dicpp.planning._lazy_search import best_insertion, descend, lower_bounds, min_change_bound
 from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour
 from dicpp.world.environment import Environment
 
@@ -76,6 +79,11 @@ class LazyDistances:
     path, e.g. whenever the straight segment is free, and always when the crop is the
     whole map).
 
+    A pair whose straight segment is free (the shared segment test, on the whole map's
+    column masks) is at its Euclidean distance, which no path beats and which the
+    two-point table gives too (same float operations): it is answered without a crop
+    or a search, and counted in ``n_sight``.
+
     Only the asked pairs are kept (both directions, one entry): the length and the
     path's inner bend points (none for a straight segment).
 
@@ -89,7 +97,9 @@ class LazyDistances:
     Attributes
     ----------
     n_searches : int
-        Pairs searched (crops built, retries counted).
+        Theta* searches run (one per crop, so retries count).
+    n_sight : int
+        Pairs answered by the straight segment alone.
     seconds : float
         Wall time of those searches.
 
@@ -101,6 +111,8 @@ class LazyDistances:
     >>> dist = LazyDistances(Environment(occ, [0, 2], cell_m=2.0), margin=2)
     >>> round(dist.distance((1, 2, 0), (1, 2, 4)), 4), dist.n_searches
     (4.4721, 1)
+    >>> dist.distance((1, 0, 0), (1, 0, 4)), dist.n_searches, dist.n_sight   # in sight
+    (4.0, 1, 1)
     >>> dist.path((1, 2, 4), (1, 2, 0)).tolist()
     [[1, 2, 4], [1, 1, 2], [1, 2, 0]]
     >>> round(dist.lower_bound((1, 2, 0), (1, 2, 4)), 4)
@@ -113,6 +125,7 @@ class LazyDistances:
         self.env = env
         self.margin = int(margin)
         self.n_searches = 0
+        self.n_sight = 0
         self.seconds = 0.0
         self._z = np.asarray(env.z, dtype=np.float64)
         # (a, b) with a <= b -> (length, inner vertices from a to b, (q, 3) int32)
@@ -189,8 +202,31 @@ class LazyDistances:
             mid = inner.astype(np.int64) if a <= b else inner[::-1].astype(np.int64)
         return np.concatenate([[a], mid, [b]]).astype(np.int64)
 
+    def _sight(self, a: Voxel, b: Voxel) -> float | None:
+        """The Euclidean length when the segment a-b is free, else None."""
+        grid = voxel_grid(self.env)  # column masks only: cheap even for a big map
+        ii = np.array([a[1], b[1]], dtype=np.int64)
+        jj = np.array([a[2], b[2]], dtype=np.int64)
+        zz = np.ascontiguousarray(self._z[[a[0], b[0]]])
+        if _tk.first_blocked_segment(grid.colmask, grid.zlo, grid.zhi, ii, jj, zz) >= 0:
+            return None
+        # the float operations of the Theta* kernels' own Euclidean distance
+        dx, dy, dz = float(b[2] - a[2]), float(b[1] - a[1]), float(self._z[b[0]] - self._z[a[0]])
+        return math.sqrt(dx * dx + dy * dy + dz * dz)
+
     def _search(self, a: Voxel, b: Voxel) -> tuple[float, np.ndarray | None]:
         """Theta* on growing crops until the pair connects or the crop is the whole map."""
+        for v in (a, b):
+            if not all(0 <= c < n for c, n in zip(v, self.env.occ.shape, strict=True)):
+                raise InputError(f"voxel {v} is outside the {self.env.occ.shape} grid")
+            if self.env.occ[v]:
+                raise InputError(f"voxel {v} is inside an obstacle")
+        t0 = time.perf_counter()
+        straight = self._sight(a, b)
+        self.seconds += time.perf_counter() - t0
+        if straight is not None:
+            self.n_sight += 1
+            return straight, None
         occ = self.env.occ
         _, n_r, n_c = occ.shape
         margin = self.margin
@@ -311,15 +347,34 @@ def _merge_pair(seq, edges, cyc, xyz, d, both_roles: bool):
     m = len(cyc)
     poly = np.array([d(int(cyc[j - 1]), int(cyc[j])) for j in range(m)])  # j = 0 closes
     new, new_edges = best_insertion(seq, edges, cyc, poly, xyz, d)
-    if both_roles:
+    cost = float(new_edges.sum())
+    if both_roles and not _swap_cannot_win(seq, edges, cyc, poly, xyz, cost):
         ext2 = np.concatenate([[d(0, int(cyc[0]))], poly[1:], [d(int(cyc[-1]), 0)]])
         closing = [d(int(seq[-1]), int(seq[0]))] if len(seq) else []
         poly2 = np.concatenate([closing, edges[1:-1]]) if len(seq) else np.zeros(0)
         new2, edges2 = best_insertion(cyc, ext2, seq, poly2, xyz, d)
         # the dense cost sums the same edge lengths in the same (flight) order
-        if float(edges2.sum()) < float(new_edges.sum()):
+        if float(edges2.sum()) < cost:
             new, new_edges = new2, edges2
     return new, new_edges
+
+
+def _swap_cannot_win(seq, edges, cyc, poly, xyz, cost: float) -> bool:
+    """Whether the swapped roles' Euclidean bound already shows a cost >= ``cost``.
+
+    With the cycle external its two depot edges are new (far from the depot they are
+    the costliest searches of the merge) and so is the running tour's closing edge.
+    Every candidate's length is a sum of edges, each >= its bound, so the cheapest sum
+    of bounds is a lower bound of the swapped cost, and no exact distance is needed
+    unless it comes within rounding of ``cost``.
+    """
+    if len(seq) == 0:
+        return False  # the first merge: both roles are cheap, compare them exactly
+    bound = lower_bounds(xyz)
+    ext2 = np.concatenate([[bound(0, int(cyc[0]))], poly[1:], [bound(int(cyc[-1]), 0)]])
+    poly2 = np.concatenate([[bound(int(seq[-1]), int(seq[0]))], edges[1:-1]])
+    low = float(ext2.sum()) + float(poly2.sum()) + min_change_bound(cyc, ext2, seq, poly2, xyz)
+    return low > cost + 1e-9 * max(1.0, abs(cost))
 
 
 def reoptimise_order(

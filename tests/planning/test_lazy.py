@@ -55,7 +55,8 @@ def test_distances_equal_the_whole_map_table_when_the_crop_is_the_map():
             assert dist.lower_bound(pa, pb) <= dist.distance(pa, pb) + 1e-12
     n = len(allp)
     assert len(dist) == n * (n - 1) // 2  # one entry per unordered pair, no more
-    assert dist.n_searches == len(dist)  # each pair searched once (cached both ways)
+    assert dist.n_searches + dist.n_sight == len(dist)  # each pair once, cached both ways
+    assert dist.n_searches > 0 and dist.n_sight > 0  # both ways of answering were tested
 
 
 def test_small_crops_give_flyable_paths_never_shorter_than_the_table():
@@ -107,12 +108,16 @@ def test_known_legs_are_used_both_ways_without_a_search():
 # -- merge_cycles --------------------------------------------------------------------------
 
 
-def _instance(seed: int, env: Environment, k: int = 4):
+def _instance(seed: int, env: Environment):
+    """2 to 5 cycles of 1 to 8 random free voxels (random cyclic orders)."""
     rng = np.random.default_rng(seed)
-    sizes = rng.integers(1, 7, size=k)
+    sizes = rng.integers(1, 9, size=int(rng.integers(2, 6)))
     pts = _free_points(env, int(sizes.sum()), rng)
-    cuts = np.cumsum(sizes)[:-1]
-    return [c for c in np.split(pts, cuts)]
+    return np.split(pts, np.cumsum(sizes)[:-1])
+
+
+# On these seeds the swapped roles win some merge (checked below), so both roles are tested.
+SWAP_SEEDS = (3, 6, 10, 13)
 
 
 def _dense_merge(env, cycles, D, index, both_roles):
@@ -131,7 +136,7 @@ def _dense_merge(env, cycles, D, index, both_roles):
     return seq
 
 
-@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("seed", (0, 1, 2) + SWAP_SEEDS)
 @pytest.mark.parametrize("both_roles", [True, False])
 def test_merge_equals_the_dense_merge_on_the_whole_map_table(seed, both_roles):
     env = _walled()
@@ -143,10 +148,20 @@ def test_merge_equals_the_dense_merge_on_the_whole_map_table(seed, both_roles):
     assert order.tolist() == table.dm.points[want].tolist()
 
 
-@pytest.mark.parametrize("seed", range(4))
+def test_the_swapped_roles_win_on_the_swap_seeds():
+    env = _walled()
+    for seed in SWAP_SEEDS:
+        cycles = _instance(seed, env)
+        table = PointTable.build(env, np.concatenate(cycles))
+        both = _dense_merge(env, cycles, table.D, table.index, True)
+        one = _dense_merge(env, cycles, table.D, table.index, False)
+        assert both.tolist() != one.tolist()
+
+
+@pytest.mark.parametrize("seed", (4, 5) + SWAP_SEEDS)
 def test_merge_equals_the_dense_merge_on_the_same_lazy_distances(seed):
     env = _walled()
-    cycles = _instance(seed + 10, env, k=5)
+    cycles = _instance(seed, env)
     dist = LazyDistances(env, margin=2)
     order = merge_cycles(cycles, _depot(env), dist)
     pts = np.concatenate([[_depot(env)], *cycles])
