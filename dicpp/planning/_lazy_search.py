@@ -165,6 +165,7 @@ class _Cycle:
         self.n = len(self.t)
         self.pos = np.empty(self.n, dtype=np.int64)
         self.pos[self.t] = np.arange(self.n)
+        self.lb: Dist = lambda u, v: 0.0  # the distance bound (`lower_bounds`)
 
     def succ(self, v: int) -> int:
         return int(self.t[(self.pos[v] + 1) % self.n])
@@ -194,8 +195,14 @@ class _Cycle:
 
 
 def descend(t0: np.ndarray, xyz: np.ndarray, d: Dist, k: int) -> np.ndarray:
-    """2-opt and Or-opt (segments of 1-3) over k-nearest neighbour lists, to a local optimum."""
+    """2-opt and Or-opt (segments of 1-3) over k-nearest neighbour lists, to a local optimum.
+
+    A move's gain is first bounded above with the Euclidean bounds of its new edges
+    (its removed edges are tour edges, already measured), and the new edges are measured
+    only when that bound gains: most of them are pairs out of sight, a search each.
+    """
     cyc = _Cycle(t0)
+    cyc.lb = lower_bounds(xyz)
     n = cyc.n
     dd, nn = cKDTree(xyz).query(xyz, k=min(k + 1, n))
     queue, inq = deque(int(v) for v in cyc.t), np.ones(n, bool)
@@ -222,9 +229,13 @@ def _two_opt(cyc: _Cycle, a: int, da, na, d: Dist):
                 continue
             if d_aan - e_ab * _SLACK <= _EPS:
                 break  # the list is sorted: no farther b can gain on this side
-            g1 = d_aan - d(a, b)
             bn = cyc.succ(b) if forward else cyc.pred(b)
-            if g1 <= _EPS or b == an or bn == a:
+            if b == an or bn == a:
+                continue
+            if d_aan + d(b, bn) - e_ab * _SLACK - cyc.lb(an, bn) <= _EPS:
+                continue  # even the bounds of the new edges gain nothing
+            g1 = d_aan - d(a, b)
+            if g1 <= _EPS:
                 continue
             if g1 + d(b, bn) - d(an, bn) > _EPS:
                 if forward:
@@ -266,6 +277,8 @@ def _or_place(cyc: _Cycle, seg, end, other, c, p, q, gain_out, d: Dist):
         cn = cyc.succ(c) if after else cyc.pred(c)
         if cn in seg or (after and c == p) or (not after and c == q):
             continue
+        if gain_out - (cyc.lb(c, end) + cyc.lb(other, cn) - d(c, cn)) <= _EPS:
+            continue  # even the bounds of the new edges gain nothing
         added = d(c, end) + d(other, cn) - d(c, cn)
         if gain_out - added > _EPS:
             # after c: c end .. other cn; before c: cn other .. end c
