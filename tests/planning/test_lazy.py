@@ -158,7 +158,9 @@ def test_the_swapped_roles_win_on_the_swap_seeds():
         assert both.tolist() != one.tolist()
 
 
-@pytest.mark.parametrize("seed", (4, 5) + SWAP_SEEDS)
+@pytest.mark.parametrize(
+    "seed", [3, 5, 6] + [pytest.param(s, marks=pytest.mark.slow) for s in (4, 10, 13)]
+)
 def test_merge_equals_the_dense_merge_on_the_same_lazy_distances(seed):
     env = _walled()
     cycles = _instance(seed, env)
@@ -173,7 +175,9 @@ def test_merge_equals_the_dense_merge_on_the_same_lazy_distances(seed):
 
 
 def test_pruning_measures_far_fewer_pairs_than_the_dense_merge():
-    env = Environment(np.zeros((3, 40, 60), bool), [0, 2, 4], cell_m=2.0)
+    occ = np.zeros((3, 40, 60), bool)
+    occ[:, 16:20, 5:55] = True  # a full-height block between the two rows of zones
+    env = Environment(occ, [0, 2, 4], cell_m=2.0)
     rng = np.random.default_rng(3)
     cycles = []
     for z in range(6):  # six blobs of 20 points, each cycle ordered by angle
@@ -187,11 +191,15 @@ def test_pruning_measures_far_fewer_pairs_than_the_dense_merge():
     for c in cycles:  # intra-zone legs come from the zones' own tables
         for p, q in zip(c, np.roll(c, -1, axis=0), strict=True):
             dist.add_known(tuple(p), tuple(q), _euclid(env, p, q), np.array([p, q]))
-    merge_cycles(cycles, _depot(env), dist)
+    known = len(dist)
+    order = merge_cycles(cycles, _depot(env), dist)
+    assert sorted(map(tuple, order.tolist())) == sorted(map(tuple, np.concatenate(cycles)))
     sizes = [len(c) for c in cycles]
-    # the dense merge reads every pair (running tour + depot) x (next cycle), both roles
+    # the dense merge reads every pair (running tour + depot) x (next cycle)
     dense = sum((1 + sum(sizes[:n])) * sizes[n] for n in range(len(sizes)))
-    assert dist.n_searches < dense / 4
+    measured = len(dist) - known  # pairs whose distance was asked (searched or in sight)
+    assert measured < dense / 4
+    assert dist.n_searches <= measured
 
 
 # -- reoptimise_order and lazy_tour --------------------------------------------------------
