@@ -277,7 +277,8 @@ def merge_cycles(
     when strictly cheaper. The first merge starts from the depot alone (one external
     edge ``(d, d)``), so it inserts the depot into the first cycle. For the same
     distances the result is that of the dense `dicpp.planning.merge._insertion`; only
-    the candidates whose Euclidean lower bound can still win are measured with Theta*.
+    the candidates whose Euclidean lower bound can still win are measured with Theta*
+    (and the swapped roles only when their bound can beat the given roles' cost).
 
     Order: by the Euclidean distance (`LazyDistances.lower_bound`) from the depot to a
     cycle's nearest point, nearest first, empty cycles last, ties in input order. This
