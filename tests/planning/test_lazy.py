@@ -252,3 +252,15 @@ def test_lazy_tour_validates_round_a_wall():
     tour = lazy_tour(env, order, LazyDistances(env, margin=1), zone="w")
     validate(env, tour, np.zeros(env.shape, bool), alpha_deg=60.0)
     assert (tour.kinds == 2).any()  # it bends round the wall
+
+
+def test_a_crop_without_free_ground_searches_the_whole_map():
+    occ = np.zeros((3, 14, 14), bool)
+    occ[0, 4:, 4:] = True  # no free ground cell near the pair: no depot for a crop
+    occ[:2, 10, 11] = True  # a pillar between them, flown over
+    env = Environment(occ, [0, 2, 4], cell_m=2.0)
+    a, b = (1, 10, 10), (1, 10, 12)
+    dist = LazyDistances(env, margin=1)
+    table = PointTable.build(env, [a, b])
+    assert dist.distance(a, b) == table.D[1, 2] > 2.0  # not the straight segment
+    assert dist.n_searches == 1 and dist.n_sight == 0
