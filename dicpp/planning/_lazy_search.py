@@ -52,6 +52,28 @@ def _lb_delta(xyz, e, ext_edges, b, poly_edges, rows: np.ndarray) -> np.ndarray:
     return np.stack([s1, s2], axis=-1) - removed[:, :, None]
 
 
+def lower_bounds(xyz: np.ndarray) -> Dist:
+    """``bound(u, v)``: the scaled Euclidean lower bound of the distance of nodes u, v."""
+
+    def bound(u: int, v: int) -> float:
+        return float(_norms(xyz[[u]], xyz[[v]])[0, 0])
+
+    return bound
+
+
+def min_change_bound(a, ext_edges, b, poly_edges, xyz) -> float:
+    """The smallest change bound over every Merge 2 candidate (as `best_insertion`'s)."""
+    if len(b) == 0:
+        return 0.0
+    e = np.concatenate([[0], a, [0]]).astype(np.int64)
+    step = max(1, _CHUNK_BYTES // (8 * 8 * len(b)))
+    low = np.inf
+    for start in range(0, len(e) - 1, step):
+        rows = np.arange(start, min(start + step, len(e) - 1))
+        low = min(low, float(_lb_delta(xyz, e, ext_edges, b, poly_edges, rows).min()))
+    return low
+
+
 def best_insertion(
     a: np.ndarray, ext_edges: np.ndarray, b: np.ndarray, poly_edges: np.ndarray, xyz, d: Dist
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -143,6 +165,7 @@ class _Cycle:
         self.n = len(self.t)
         self.pos = np.empty(self.n, dtype=np.int64)
         self.pos[self.t] = np.arange(self.n)
+        self.lb: Dist = lambda u, v: 0.0  # the distance bound (`lower_bounds`)
 
     def succ(self, v: int) -> int:
         return int(self.t[(self.pos[v] + 1) % self.n])
@@ -172,8 +195,14 @@ class _Cycle:
 
 
 def descend(t0: np.ndarray, xyz: np.ndarray, d: Dist, k: int) -> np.ndarray:
-    """2-opt and Or-opt (segments of 1-3) over k-nearest neighbour lists, to a local optimum."""
+    """2-opt and Or-opt (segments of 1-3) over k-nearest neighbour lists, to a local optimum.
+
+    A move's gain is first bounded above with the Euclidean bounds of its new edges
+    (its removed edges are tour edges, already measured), and the new edges are measured
+    only when that bound gains: most of them are pairs out of sight, a search each.
+    """
     cyc = _Cycle(t0)
+    cyc.lb = lower_bounds(xyz)
     n = cyc.n
     dd, nn = cKDTree(xyz).query(xyz, k=min(k + 1, n))
     queue, inq = deque(int(v) for v in cyc.t), np.ones(n, bool)
@@ -200,9 +229,13 @@ def _two_opt(cyc: _Cycle, a: int, da, na, d: Dist):
                 continue
             if d_aan - e_ab * _SLACK <= _EPS:
                 break  # the list is sorted: no farther b can gain on this side
-            g1 = d_aan - d(a, b)
             bn = cyc.succ(b) if forward else cyc.pred(b)
-            if g1 <= _EPS or b == an or bn == a:
+            if b == an or bn == a:
+                continue
+            if d_aan + d(b, bn) - e_ab * _SLACK - cyc.lb(an, bn) <= _EPS:
+                continue  # even the bounds of the new edges gain nothing
+            g1 = d_aan - d(a, b)
+            if g1 <= _EPS:
                 continue
             if g1 + d(b, bn) - d(an, bn) > _EPS:
                 if forward:
@@ -244,6 +277,8 @@ def _or_place(cyc: _Cycle, seg, end, other, c, p, q, gain_out, d: Dist):
         cn = cyc.succ(c) if after else cyc.pred(c)
         if cn in seg or (after and c == p) or (not after and c == q):
             continue
+        if gain_out - (cyc.lb(c, end) + cyc.lb(other, cn) - d(c, cn)) <= _EPS:
+            continue  # even the bounds of the new edges gain nothing
         added = d(c, end) + d(other, cn) - d(c, cn)
         if gain_out - added > _EPS:
             # after c: c end .. other cn; before c: cn other .. end c

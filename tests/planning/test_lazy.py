@@ -55,7 +55,8 @@ def test_distances_equal_the_whole_map_table_when_the_crop_is_the_map():
             assert dist.lower_bound(pa, pb) <= dist.distance(pa, pb) + 1e-12
     n = len(allp)
     assert len(dist) == n * (n - 1) // 2  # one entry per unordered pair, no more
-    assert dist.n_searches == len(dist)  # each pair searched once (cached both ways)
+    assert dist.n_searches + dist.n_sight == len(dist)  # each pair once, cached both ways
+    assert dist.n_searches > 0 and dist.n_sight > 0  # both ways of answering were tested
 
 
 def test_small_crops_give_flyable_paths_never_shorter_than_the_table():
@@ -107,12 +108,16 @@ def test_known_legs_are_used_both_ways_without_a_search():
 # -- merge_cycles --------------------------------------------------------------------------
 
 
-def _instance(seed: int, env: Environment, k: int = 4):
+def _instance(seed: int, env: Environment):
+    """2 to 5 cycles of 1 to 8 random free voxels (random cyclic orders)."""
     rng = np.random.default_rng(seed)
-    sizes = rng.integers(1, 7, size=k)
+    sizes = rng.integers(1, 9, size=int(rng.integers(2, 6)))
     pts = _free_points(env, int(sizes.sum()), rng)
-    cuts = np.cumsum(sizes)[:-1]
-    return [c for c in np.split(pts, cuts)]
+    return np.split(pts, np.cumsum(sizes)[:-1])
+
+
+# On these seeds the swapped roles win some merge (checked below), so both roles are tested.
+SWAP_SEEDS = (3, 6, 10, 13)
 
 
 def _dense_merge(env, cycles, D, index, both_roles):
@@ -131,7 +136,7 @@ def _dense_merge(env, cycles, D, index, both_roles):
     return seq
 
 
-@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("seed", (0, 1, 2) + SWAP_SEEDS)
 @pytest.mark.parametrize("both_roles", [True, False])
 def test_merge_equals_the_dense_merge_on_the_whole_map_table(seed, both_roles):
     env = _walled()
@@ -143,10 +148,22 @@ def test_merge_equals_the_dense_merge_on_the_whole_map_table(seed, both_roles):
     assert order.tolist() == table.dm.points[want].tolist()
 
 
-@pytest.mark.parametrize("seed", range(4))
+def test_the_swapped_roles_win_on_the_swap_seeds():
+    env = _walled()
+    for seed in SWAP_SEEDS:
+        cycles = _instance(seed, env)
+        table = PointTable.build(env, np.concatenate(cycles))
+        both = _dense_merge(env, cycles, table.D, table.index, True)
+        one = _dense_merge(env, cycles, table.D, table.index, False)
+        assert both.tolist() != one.tolist()
+
+
+@pytest.mark.parametrize(
+    "seed", [3, 5, 6] + [pytest.param(s, marks=pytest.mark.slow) for s in (4, 10, 13)]
+)
 def test_merge_equals_the_dense_merge_on_the_same_lazy_distances(seed):
     env = _walled()
-    cycles = _instance(seed + 10, env, k=5)
+    cycles = _instance(seed, env)
     dist = LazyDistances(env, margin=2)
     order = merge_cycles(cycles, _depot(env), dist)
     pts = np.concatenate([[_depot(env)], *cycles])
@@ -158,7 +175,9 @@ def test_merge_equals_the_dense_merge_on_the_same_lazy_distances(seed):
 
 
 def test_pruning_measures_far_fewer_pairs_than_the_dense_merge():
-    env = Environment(np.zeros((3, 40, 60), bool), [0, 2, 4], cell_m=2.0)
+    occ = np.zeros((3, 40, 60), bool)
+    occ[:, 16:20, 5:55] = True  # a full-height block between the two rows of zones
+    env = Environment(occ, [0, 2, 4], cell_m=2.0)
     rng = np.random.default_rng(3)
     cycles = []
     for z in range(6):  # six blobs of 20 points, each cycle ordered by angle
@@ -172,11 +191,15 @@ def test_pruning_measures_far_fewer_pairs_than_the_dense_merge():
     for c in cycles:  # intra-zone legs come from the zones' own tables
         for p, q in zip(c, np.roll(c, -1, axis=0), strict=True):
             dist.add_known(tuple(p), tuple(q), _euclid(env, p, q), np.array([p, q]))
-    merge_cycles(cycles, _depot(env), dist)
+    known = len(dist)
+    order = merge_cycles(cycles, _depot(env), dist)
+    assert sorted(map(tuple, order.tolist())) == sorted(map(tuple, np.concatenate(cycles)))
     sizes = [len(c) for c in cycles]
-    # the dense merge reads every pair (running tour + depot) x (next cycle), both roles
+    # the dense merge reads every pair (running tour + depot) x (next cycle)
     dense = sum((1 + sum(sizes[:n])) * sizes[n] for n in range(len(sizes)))
-    assert dist.n_searches < dense / 4
+    measured = len(dist) - known  # pairs whose distance was asked (searched or in sight)
+    assert measured < dense / 4
+    assert dist.n_searches <= measured
 
 
 # -- reoptimise_order and lazy_tour --------------------------------------------------------
@@ -229,3 +252,15 @@ def test_lazy_tour_validates_round_a_wall():
     tour = lazy_tour(env, order, LazyDistances(env, margin=1), zone="w")
     validate(env, tour, np.zeros(env.shape, bool), alpha_deg=60.0)
     assert (tour.kinds == 2).any()  # it bends round the wall
+
+
+def test_a_crop_without_free_ground_searches_the_whole_map():
+    occ = np.zeros((3, 14, 14), bool)
+    occ[0, 4:, 4:] = True  # no free ground cell near the pair: no depot for a crop
+    occ[:2, 10, 11] = True  # a pillar between them, flown over
+    env = Environment(occ, [0, 2, 4], cell_m=2.0)
+    a, b = (1, 10, 10), (1, 10, 12)
+    dist = LazyDistances(env, margin=1)
+    table = PointTable.build(env, [a, b])
+    assert dist.distance(a, b) == table.D[1, 2] > 2.0  # not the straight segment
+    assert dist.n_searches == 1 and dist.n_sight == 0
