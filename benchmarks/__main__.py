@@ -10,8 +10,9 @@ One run, same inputs, medians over a few repeats, ratios:
    `benchmarks.instances`);
 3. Theta* against scipy's 26-connected Dijkstra on the same grid, and
 4. the compiled sensing kernel against its plain-Python reference, and its rays from
-   per-offset test lists against one walk per ray on the built-in maps
-   (`benchmarks.grid`).
+   per-offset test lists against one walk per ray on the built-in maps, and those lists
+   one viewpoint at a time against 64 at once on the built-in maps, a 100 x 100 tile of
+   A and a generated dense city (`benchmarks.grid`).
 
 Writes ``results/bench/README.md`` (the report) and ``results/bench/bench.json`` (every
 figure, every tour compared), both atomically. The campaign instances are dumped once
@@ -119,7 +120,7 @@ def section_tsp(a) -> dict:
     return rows
 
 
-def section_grid(a) -> tuple[list[dict], list[dict], list[dict]]:
+def section_grid(a) -> tuple[list[dict], list[dict], list[dict], list[dict]]:
     env = _map(a.grid_env)
     print(f"[3] Theta* vs scipy Dijkstra on {env.name} ...", flush=True)
     theta = [grid.thetastar_row(env, 3 if a.quick else a.sources, a.repeats, a.seed)]
@@ -131,7 +132,19 @@ def section_grid(a) -> tuple[list[dict], list[dict], list[dict]]:
         for alpha in (85.0, 60.0):
             print(f"[4] sensing test lists vs walks on {name} at {alpha:g} deg ...", flush=True)
             lists.append(grid.walk_row(_map(name), alpha, a.repeats))
-    return theta, sensing, lists
+    words = []
+    if a.quick:
+        big = [grid.city_map(24)]
+    else:
+        from studies.scale import scaled_map
+
+        big = [_map(n) for n in a.sensing_maps] + [scaled_map(100), grid.city_map(100)]
+    for env in big:
+        for alpha in (85.0, 60.0):
+            print(f"[4] sensing lists one vs 64 viewpoints at once on {env.name} at "
+                  f"{alpha:g} deg ...", flush=True)  # fmt: skip
+            words.append(grid.words_row(env, alpha, a.repeats))
+    return theta, sensing, lists, words
 
 
 def parse(argv=None) -> argparse.Namespace:
@@ -183,7 +196,8 @@ def main(argv=None) -> int:
     if 2 in a.sections:
         data["tsp"] = timed("tsp", section_tsp)
     if 3 in a.sections or 4 in a.sections:
-        data["thetastar"], data["sensing"], data["sensing_lists"] = timed("grid", section_grid)
+        (data["thetastar"], data["sensing"], data["sensing_lists"],
+         data["sensing_words"]) = timed("grid", section_grid)  # fmt: skip
     data["machine"]["load_after"] = list(os.getloadavg())
     try:  # known only once a parallel kernel has run
         data["machine"]["numba_threading_layer"] = numba.threading_layer()

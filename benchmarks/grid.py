@@ -13,7 +13,11 @@ its plain-Python reference (``coverage(..., kernel="python")``) and checks that 
 give the same matrix; then, on the built-in maps (`walk_row`), the compiled kernel's
 rays cast from per-offset test lists against one walk per ray (the former kernel, kept
 as `dicpp.geometry._sensing_kernels._coverage_csr_exact`), every level, same arrays,
-same process, checking that both give the same CSR arrays.
+same process, checking that both give the same CSR arrays; and (`words_row`) the
+lists evaluated one viewpoint at a time (the kernel before the bit-parallel one,
+`_coverage_csr_lists`) against ``coverage_csr`` as `dicpp.geometry.sensing.coverage`
+calls it (64 viewpoints of a row word at once), on the built-in maps, a 100 x 100 tile
+of A (`studies.scale.scaled_map`) and a generated dense city (`city_map`).
 """
 
 from __future__ import annotations
@@ -34,7 +38,10 @@ from dicpp.geometry.sensing import coverage, ground_radius
 from dicpp.geometry.thetastar import theta_star
 from dicpp.world import Environment
 
-__all__ = ["crop", "dijkstra_graph", "sensing_row", "thetastar_row", "walk_row"]
+__all__ = [
+    "city_map", "crop", "dijkstra_graph", "sensing_row", "thetastar_row", "walk_row",
+    "words_row",
+]
 
 
 def dijkstra_graph(env: Environment) -> sp.csr_matrix:
@@ -188,4 +195,81 @@ def walk_row(env: Environment, alpha_deg: float, repeats: int = 3) -> dict:
         "map": env.name, "shape": list(env.occ.shape), "alpha_deg": float(alpha_deg),
         "pairs_seen": int(sum(len(c[1]) for c in lists)),
         "walk_seconds": t_walk, "lists_seconds": t_lists, "equal": bool(equal),
+    }  # fmt: skip
+
+
+def city_map(n: int, seed: int = 0, levels: int = 6) -> Environment:
+    """A dense n x n city: solid blocks of 1 to 5 levels on 30-50 % of the ground, and
+    roofed sheds (an occupied slab over free ground) between them.
+
+    Examples
+    --------
+    >>> env = city_map(40, seed=1)
+    >>> env.occ.shape, 0.25 < env.occ[0].mean() < 0.6, bool((env.occ[2] & ~env.occ[0]).any())
+    ((6, 40, 40), True, True)
+    """
+    rng = np.random.default_rng(seed)
+    occ = np.zeros((levels, n, n), bool)
+    target = rng.uniform(0.3, 0.5)
+    while occ[0].mean() < target:
+        h, w = rng.integers(2, 8, size=2)
+        i, j = rng.integers(0, n - 1, size=2)
+        occ[: int(rng.integers(2, levels)), i : i + h, j : j + w] = True
+    for _ in range(max(1, n * n // 200)):  # sheds: a roof at one level, free below
+        h, w = rng.integers(2, 5, size=2)
+        i, j = rng.integers(0, n - 1, size=2)
+        k = int(rng.integers(1, levels - 1))
+        if not occ[0, i : i + h, j : j + w].any():
+            occ[k, i : i + h, j : j + w] = True
+    occ[:, 0, 0] = False  # the depot
+    return Environment(occ, np.arange(levels, dtype=float), cell_m=2.0, name=f"city{n}")
+
+
+def words_row(env: Environment, alpha_deg: float, repeats: int = 3) -> dict:
+    """Every level's coverage: the lists one viewpoint at a time against 64 at once.
+
+    As `walk_row`: the same arrays, both kernels warmed up, alternating runs in one
+    process, medians over ``repeats`` of all levels together; the same CSR checked.
+
+    Examples
+    --------
+    >>> env = Environment(np.zeros((3, 6, 6), bool), [0, 2, 4], cell_m=2.0)
+    >>> row = words_row(env, 60.0, repeats=1)
+    >>> row["equal"], row["pairs_seen"] > 0
+    (True, True)
+    """
+    grid = voxel_grid(env)
+    ground = np.argwhere(env.free_ground).astype(np.int64)
+    gidx = np.full(env.shape, -1, dtype=np.int64)
+    gidx[ground[:, 0], ground[:, 1]] = np.arange(len(ground))
+    calls = [
+        (np.argwhere(~env.occ[k]).astype(np.int64), float(env.z[k]),
+         ground_radius(env, k, alpha_deg))
+        for k in range(1, env.n_levels)
+    ]  # fmt: skip
+    kernels = {
+        "lists": _sensing_kernels._coverage_csr_lists, "words": _sensing_kernels.coverage_csr
+    }
+
+    def run(fn):
+        return [fn(grid.colmask, grid.zlo, grid.zhi, vp, z, r, gidx) for vp, z, r in calls]
+
+    for fn in kernels.values():
+        fn(grid.colmask, grid.zlo, grid.zhi, calls[0][0][:64], calls[0][1], calls[0][2], gidx)
+    times: dict = {k: [] for k in kernels}
+    out: dict = {}
+    for _ in range(max(1, repeats)):
+        for name, fn in kernels.items():
+            t, out[name] = _median_time(lambda fn=fn: run(fn), 1)
+            times[name].append(t)
+    equal = all(
+        np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) and a[1].dtype == b[1].dtype
+        for a, b in zip(out["lists"], out["words"], strict=True)
+    )
+    return {
+        "map": env.name, "shape": list(env.occ.shape), "alpha_deg": float(alpha_deg),
+        "occupied_ground": float(env.occ[0].mean()),
+        "pairs_seen": int(sum(len(c[1]) for c in out["words"])),
+        "lists_seconds": statistics.median(times["lists"]),
+        "words_seconds": statistics.median(times["words"]), "equal": bool(equal),
     }  # fmt: skip

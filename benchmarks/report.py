@@ -168,7 +168,10 @@ def _tsp(data: dict, repeats: int) -> list[str]:
     return out
 
 
-def _grid(theta: list[dict], sensing: list[dict], lists: list[dict]) -> list[str]:
+def _grid(
+    theta: list[dict], sensing: list[dict], lists: list[dict], words: list[dict] | None = None
+) -> list[str]:
+    words = words or []
     out = [
         "## 3. Theta* against scipy's 26-connected Dijkstra",
         "",
@@ -218,6 +221,22 @@ def _grid(theta: list[dict], sensing: list[dict], lists: list[dict]) -> list[str
             f"| {r['walk_seconds'] / r['lists_seconds']:.1f}x "
             f"| {'yes' if r['equal'] else '**no**'} |"
         )
+    if words:
+        out += [
+            "", "The test lists one viewpoint at a time (the kernel before) against 64 "
+            "viewpoints of a row word at once (`coverage`'s kernel), every level, medians "
+            "of alternating runs in one process:", "",
+            "| map | occupied ground | alpha | pairs seen | one at a time | 64 at once "
+            "| speed-up | same CSR |",
+            "|---|---:|---:|---:|---:|---:|---:|---|",
+        ]  # fmt: skip
+    for r in words:
+        out.append(
+            f"| {r['map']} {'x'.join(map(str, r['shape']))} | {100 * r['occupied_ground']:.0f} % "
+            f"| {r['alpha_deg']:g} deg | {r['pairs_seen']:,} | {_ms(r['lists_seconds'])} "
+            f"| {_ms(r['words_seconds'])} | {r['lists_seconds'] / r['words_seconds']:.1f}x "
+            f"| {'yes' if r['equal'] else '**no**'} |"
+        )
     return out
 
 
@@ -237,7 +256,8 @@ def render(data: dict) -> str:
         # the runs asked for (bench.json keeps the arguments as text); 3 is the default
         out += _tsp(data["tsp"], int(data.get("args", {}).get("repeats", 3)))
     if "thetastar" in data:
-        out += [*_grid(data["thetastar"], data["sensing"], data.get("sensing_lists", [])), ""]
+        out += [*_grid(data["thetastar"], data["sensing"], data.get("sensing_lists", []),
+                       data.get("sensing_words", [])), ""]
     return "\n".join(out)
 
 
