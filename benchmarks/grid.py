@@ -205,7 +205,7 @@ def city_map(n: int, seed: int = 0, levels: int = 6) -> Environment:
     Examples
     --------
     >>> env = city_map(40, seed=1)
-    >>> env.occ.shape, 0.25 < env.occ[0].mean() < 0.6, bool((env.occ[2] & ~env.occ[0]).any())
+    >>> env.occ.shape, bool(0.25 < env.occ[0].mean() < 0.6), bool((env.occ[2] & ~env.occ[0]).any())
     ((6, 40, 40), True, True)
     """
     rng = np.random.default_rng(seed)

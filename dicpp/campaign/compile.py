@@ -27,6 +27,7 @@ import time
 
 import numpy as np
 
+from dicpp.geometry import _sensing_kernels as _sk
 from dicpp.geometry import _theta_kernels as _tk
 from dicpp.geometry.grid import voxel_grid
 from dicpp.planning.configuration import plan_configuration, whole_map_row
@@ -59,6 +60,11 @@ def _plan_every_method(env: Environment) -> None:
     whole_map_row(env, 60.0)
     grid = voxel_grid(env)
     _tk.dijkstra26_from(grid.moves, grid.z, _tk.OFFSETS, 0)
+    # both evaluations of the sensing lists, whichever `coverage` picked on the toy levels
+    gidx = np.where(env.free_ground, np.cumsum(env.free_ground).reshape(env.shape) - 1, -1)
+    vp = np.argwhere(~env.occ[2]).astype(np.int64)
+    for cast in (_sk._coverage_csr_words, _sk._coverage_csr_lists):
+        cast(grid.colmask, grid.zlo, grid.zhi, vp, float(env.z[2]), 3.0, gidx.astype(np.int64))
 
 
 def _solve_every_engine() -> None:

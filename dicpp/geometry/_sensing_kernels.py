@@ -30,6 +30,11 @@ tests check it against the plain-Python twin and against `_coverage_csr_exact`, 
 one-walk-per-ray kernel kept as the definition's compiled form. When the lists of a
 level would exceed `_MAX_TESTS` entries (a very wide disc), `coverage_csr` walks every
 ray instead.
+
+64 viewpoints at once
+---------------------
+`_coverage_csr_words` evaluates each list on the 64 viewpoints of a row word at once,
+with the kernels of `dicpp.geometry._sensing_words` (whose docstring says how).
 """
 
 from __future__ import annotations
@@ -38,6 +43,7 @@ import numpy as np
 from numba import prange
 
 from dicpp._jit import kernel
+from dicpp.geometry import _sensing_words as _sw
 from dicpp.geometry._segment_kernels import _levels_mask, segment_free_from_end
 
 __all__ = ["coverage_csr", "disc_offsets"]
@@ -383,35 +389,18 @@ def coverage_csr(colmask, zlo, zhi, vp, zv, radius, gidx):
     ``vp`` are (n, 2) viewpoint cells at altitude ``zv``; ``gidx[i, j]`` is the
     column index of free ground cell (i, j), or -1. Rays are tested from their offsets'
     test lists (module docstring), 64 viewpoints of a row at once when the call's
-    viewpoints fill their row words (`_use_words`), one viewpoint at a time otherwise;
-    for a handful of viewpoints, or when the lists would be too large, every ray is
-    walked instead. All give the same answer.
+    viewpoints fill their row words (`dicpp.geometry._sensing_words.use_words`), one
+    viewpoint at a time otherwise; for a handful of viewpoints, or when the lists would
+    be too large, every ray is walked instead. All give the same answer.
     """
     offsets = disc_offsets(radius)
     vp = np.ascontiguousarray(vp, dtype=np.int64).reshape(-1, 2)
     small = len(vp) < _MIN_VIEWPOINTS or _max_tests(offsets) > _MAX_TESTS
     if small or np.shape(colmask) != np.shape(gidx):  # the lists index the flat grid
         return _coverage_csr_exact(colmask, zlo, zhi, vp, zv, radius, gidx)
-    if _use_words(vp, np.shape(gidx)[1]):
+    if _sw.use_words(vp, np.shape(gidx)[1], _MIN_WORD_FILL):
         return _coverage_csr_words(colmask, zlo, zhi, vp, zv, radius, gidx)
     return _coverage_csr_lists(colmask, zlo, zhi, vp, zv, radius, gidx)
-
-
-def _use_words(vp: np.ndarray, cols: int) -> bool:
-    """Whether the bit-parallel lists pay: the viewpoints, all distinct, fill on average
-    at least `_MIN_WORD_FILL` bits of the row words they occupy.
-
-    Examples
-    --------
-    >>> row = np.stack([np.zeros(40, np.int64), np.arange(40)], axis=1)
-    >>> _use_words(row, 70), _use_words(row[::8], 70), _use_words(np.repeat(row, 2, 0), 70)
-    (True, False, False)
-    """
-    cell = vp[:, 0] * cols + vp[:, 1]
-    words = vp[:, 0] * ((cols + 63) // 64) + vp[:, 1] // 64
-    if len(np.unique(cell)) != len(vp):  # a repeated viewpoint owns no bit of its own
-        return False
-    return len(vp) >= _MIN_WORD_FILL * len(np.unique(words))
 
 
 def _coverage_csr_lists(colmask, zlo, zhi, vp, zv, radius, gidx):
@@ -447,54 +436,6 @@ def _coverage_csr_exact(colmask, zlo, zhi, vp, zv, radius, gidx):
     return _csr(np.ascontiguousarray(vp, dtype=np.int64), offsets, gidx, cast)
 
 
-# Bit-parallel test lists: one offset's list evaluated on the 64 viewpoints of a row word.
-
-_M1 = np.uint64(0x5555555555555555)
-_M2 = np.uint64(0x3333333333333333)
-_M4 = np.uint64(0x0F0F0F0F0F0F0F0F)
-_H01 = np.uint64(0x0101010101010101)
-
-
-@kernel(inline="always")
-def _popcount(x):
-    x = x - ((x >> np.uint64(1)) & _M1)
-    x = (x & _M2) + ((x >> np.uint64(2)) & _M2)
-    x = (x + (x >> np.uint64(4))) & _M4
-    return np.int64((x * _H01) >> np.uint64(56))
-
-
-@kernel
-def _decode_tests(first, cell, mask, rm, c):
-    # The entries of `_ray_tests(..., rm, zv, c)` as the tested voxel's (row, col) offset
-    # from the viewpoint and the index of its levels mask among the distinct masks
-    # (first appearance order). ``c`` exceeds twice every |column offset| from the ground
-    # cell, so ``cell = ri * c + rj`` decodes uniquely.
-    n = cell.shape[0]
-    erow = np.empty(n, dtype=np.int32)
-    ecol = np.empty(n, dtype=np.int32)
-    emid = np.empty(n, dtype=np.int32)
-    found = [np.uint64(0) for _ in range(0)]
-    for o in range(first.shape[0] - 1):
-        for s in range(first[o], first[o + 1]):
-            x = np.int64(cell[s])
-            ri = (x + c // 2) // c
-            erow[s] = rm[o, 0] + ri
-            ecol[s] = rm[o, 1] + x - ri * c
-            k = -1
-            for q in range(len(found)):
-                if found[q] == mask[s]:
-                    k = q
-                    break
-            if k < 0:
-                k = len(found)
-                found.append(mask[s])
-            emid[s] = k
-    masks = np.empty(len(found), dtype=np.uint64)
-    for q in range(len(found)):
-        masks[q] = found[q]
-    return erow, ecol, emid, masks
-
-
 def _word_tests(zlo, zhi, offsets, zv: float, radius: float):
     """(reach, first, di, dj, erow, ecol, emid, masks): the level's test lists, from the
     viewpoint. Target offset o = (di[o], dj[o]), row-major; its entries at
@@ -504,104 +445,9 @@ def _word_tests(zlo, zhi, offsets, zv: float, radius: float):
     reach = int(np.floor(radius + 1e-9))
     c = 4 * reach + 3
     first, cell, mask = _ray_tests(zlo, zhi, rm, zv, c)
-    erow, ecol, emid, masks = _decode_tests(first, cell, mask, rm, c)
+    erow, ecol, emid, masks = _sw.decode_tests(first, cell, mask, rm, c)
     di, dj = np.ascontiguousarray(rm[:, 0]), np.ascontiguousarray(rm[:, 1])
     return reach, first, di, dj, erow, ecol, emid, masks
-
-
-@kernel(inline="always")
-def _window(plane, row, bp):
-    # Bits bp .. bp + 63 of a packed row.
-    q = bp >> 6
-    r = bp & 63
-    if r == 0:
-        return plane[row, q]
-    return (plane[row, q] >> np.uint64(r)) | (plane[row, q + 1] << np.uint64(64 - r))
-
-
-@kernel(parallel=True)
-def _cast_words(planes, ground, gi, gw, gbits, first, di, dj, erow, ecol, emid, pad, res):
-    # res[g, o]: bit q set when viewpoint (gi[g], 64 gw[g] + q), one of ``gbits[g]``,
-    # sees the ground cell at offset o: free ground there (``ground``), and no entry of
-    # o's list meets an occupied voxel (bit of ``planes[m]``: cm & masks[m] != 0). Rows
-    # are packed with ``pad`` zero columns on the left, so that every tested column of an
-    # in-map ray, and of the out-of-map rays sharing its word, is a bit of the row.
-    rows = ground.shape[0]
-    for g in prange(gi.shape[0]):
-        i = gi[g]
-        j0 = 64 * gw[g] + pad
-        for o in range(first.shape[0] - 1):
-            res[g, o] = 0
-            ti = i + di[o]
-            if ti < 0 or ti >= rows:  # the whole word's targets are off the map
-                continue
-            need = gbits[g] & _window(ground, ti, j0 + dj[o])
-            for s in range(first[o], first[o + 1]):
-                if need == 0:
-                    break
-                need &= ~_window(planes[emid[s]], i + erow[s], j0 + ecol[s])
-            res[g, o] = need
-
-
-@kernel(parallel=True)
-def _word_hits(res, owner, hits):
-    # hits[owner[g, q]]: the set bits q of group g over all offsets.
-    for g in prange(res.shape[0]):
-        c = np.zeros(64, dtype=np.int64)
-        for o in range(res.shape[1]):
-            x = res[g, o]
-            while x:
-                low = x & (~x + np.uint64(1))
-                c[_popcount(low - np.uint64(1))] += 1
-                x ^= low
-        for q in range(64):
-            if owner[g, q] >= 0:
-                hits[owner[g, q]] = c[q]
-
-
-@kernel(parallel=True)
-def _words_to_csr(res, owner, gi, gw, di, dj, gidx, indptr, indices):
-    # Each group's bits, offset by offset in row-major order (so sorted columns when
-    # gidx numbers the ground row-major, as `dicpp.geometry.sensing` does; other
-    # numberings are sorted here), into the rows of their viewpoints.
-    for g in prange(res.shape[0]):
-        pos = np.zeros(64, dtype=np.int64)
-        for q in range(64):
-            if owner[g, q] >= 0:
-                pos[q] = indptr[owner[g, q]]
-        i = gi[g]
-        j0 = 64 * gw[g]
-        for o in range(res.shape[1]):
-            x = res[g, o]
-            while x:
-                low = x & (~x + np.uint64(1))
-                q = _popcount(low - np.uint64(1))
-                indices[pos[q]] = gidx[i + di[o], j0 + q + dj[o]]
-                pos[q] += 1
-                x ^= low
-        for q in range(64):
-            v = owner[g, q]
-            if v >= 0:
-                row = indices[indptr[v] : indptr[v + 1]]
-                for k in range(1, row.shape[0]):
-                    if row[k] < row[k - 1]:
-                        row.sort()
-                        break
-
-
-def _packed(flags: np.ndarray, pad: int) -> np.ndarray:
-    """(..., rows, cols) bool as (..., rows, words) uint64: column c at bit c + pad,
-    with at least ``pad`` + 64 zero bits after the last column.
-
-    Examples
-    --------
-    >>> _packed(np.array([[True, False, True]]), 2).tolist()
-    [[20, 0]]
-    """
-    nbits = 64 * ((2 * pad + flags.shape[-1] + 64 + 63) // 64)
-    p = np.zeros((*flags.shape[:-1], nbits), dtype=bool)
-    p[..., pad : pad + flags.shape[-1]] = flags
-    return np.ascontiguousarray(np.packbits(p, axis=-1, bitorder="little").view("<u8"))
 
 
 _LAST_WORDS: dict = {}
@@ -629,15 +475,15 @@ def _coverage_csr_words(colmask, zlo, zhi, vp, zv, radius, gidx):
         tests = _word_tests(zlo, zhi, offsets, float(zv), float(radius))
         pad = 64 * ((tests[0] + 64) // 64)  # > reach: a ray's columns stay in the row
         masks = tests[-1]
-        planes = _packed((cm[None] & masks[:, None, None]) != 0, pad)
-        last = (key, (*tests[1:-1], pad, planes, _packed(gidx >= 0, pad)))
+        planes = _sw.packed((cm[None] & masks[:, None, None]) != 0, pad)
+        last = (key, (*tests[1:-1], pad, planes, _sw.packed(gidx >= 0, pad)))
         _LAST_WORDS["entry"] = last
     first, di, dj, erow, ecol, emid, pad, planes, ground = last[1]
     ptrs, parts, seen = [np.zeros(1, dtype=np.int64)], [], 0
     step = max(64, _WORD_RESULT_BYTES // (8 * len(di)))  # bounds ``res`` below
     for start in range(0, len(vp), step):
         chunk = vp[start : start + step]
-        ptr, idx = _words_chunk(planes, ground, chunk, first, di, dj, erow, ecol, emid, pad,
+        ptr, idx = _sw.words_chunk(planes, ground, chunk, first, di, dj, erow, ecol, emid, pad,
                                 gidx)  # fmt: skip
         ptrs.append(ptr[1:] + seen)
         parts.append(idx)
@@ -645,24 +491,3 @@ def _coverage_csr_words(colmask, zlo, zhi, vp, zv, radius, gidx):
     if not parts:
         return np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int32)
     return np.concatenate(ptrs), np.concatenate(parts)
-
-
-def _words_chunk(planes, ground, vp, first, di, dj, erow, ecol, emid, pad, gidx):
-    nw = (gidx.shape[1] + 63) // 64
-    groups, vg = np.unique(vp[:, 0] * nw + vp[:, 1] // 64, return_inverse=True)
-    vg = vg.reshape(-1)
-    bit = (vp[:, 1] % 64).astype(np.int64)
-    gbits = np.zeros(len(groups), dtype=np.uint64)
-    np.bitwise_or.at(gbits, vg, np.left_shift(np.uint64(1), bit.astype(np.uint64)))
-    owner = np.full((len(groups), 64), -1, dtype=np.int64)
-    owner[vg, bit] = np.arange(len(vp))
-    gi, gw = groups // nw, groups % nw
-    res = np.empty((len(groups), len(di)), dtype=np.uint64)
-    _cast_words(planes, ground, gi, gw, gbits, first, di, dj, erow, ecol, emid, pad, res)
-    hits = np.zeros(len(vp), dtype=np.int64)
-    _word_hits(res, owner, hits)
-    indptr = np.zeros(len(vp) + 1, dtype=np.int64)
-    np.cumsum(hits, out=indptr[1:])
-    indices = np.empty(indptr[-1], dtype=np.int32)
-    _words_to_csr(res, owner, gi, gw, di, dj, gidx, indptr, indices)
-    return indptr, indices

@@ -14,8 +14,8 @@ One ray is cast per (viewpoint, ground cell) pair within the radius, by the comp
 `dicpp.geometry._sensing_kernels.coverage_csr` or its plain-Python twin of the same
 name in `dicpp.geometry._sensing_reference`, over the environment's shared
 `dicpp.geometry.grid.VoxelGrid`. The compiled kernel walks each disc offset of a level
-once and tests every ray of that offset from the kept list of its walk's tests (same
-answer, bit for bit; see that module).
+once and tests every ray of that offset from the kept list of its walk's tests, on the
+64 viewpoints of a row word at once (same answer, bit for bit; see that module).
 
 Progress: `coverage` casts the rays in chunks of viewpoints (about `_RAYS_PER_CHUNK`
 candidate rays each, every chunk still parallel inside the kernel) and, between two
