@@ -535,3 +535,12 @@ def test_the_line_page_counts_each_band_from_its_rows():
             "| 1 | 0.500 % |") in page
     assert "| 64–100 | 1 | 0 | 0.500 (max 0.500) | 1 | — | 7.000 (max 7.000) | 0 | — |" in page
     assert "| b | 20 | 10.0000 | 1.010 % | 0.020 | 0.200 | 9.9500 |" in page
+
+
+def test_words_row_on_a_city_is_equal_and_the_report_shows_it():
+    env = bench_grid.city_map(24, seed=2)
+    row = bench_grid.words_row(env, 85.0, repeats=1)
+    assert row["equal"] and row["pairs_seen"] > 0 and 0.25 < row["occupied_ground"] < 0.6
+    lines = bench_report._grid([], [], [], [row])
+    assert any(line.startswith(f"| city24 6x24x24 | {100 * row['occupied_ground']:.0f} % | 85 deg")
+               for line in lines)  # fmt: skip
