@@ -30,6 +30,11 @@ tests check it against the plain-Python twin and against `_coverage_csr_exact`, 
 one-walk-per-ray kernel kept as the definition's compiled form. When the lists of a
 level would exceed `_MAX_TESTS` entries (a very wide disc), `coverage_csr` walks every
 ray instead.
+
+64 viewpoints at once
+---------------------
+`_coverage_csr_words` evaluates each list on the 64 viewpoints of a row word at once,
+with the kernels of `dicpp.geometry._sensing_words` (whose docstring says how).
 """
 
 from __future__ import annotations
@@ -38,6 +43,7 @@ import numpy as np
 from numba import prange
 
 from dicpp._jit import kernel
+from dicpp.geometry import _sensing_words as _sw
 from dicpp.geometry._segment_kernels import _levels_mask, segment_free_from_end
 
 __all__ = ["coverage_csr", "disc_offsets"]
@@ -47,6 +53,11 @@ __all__ = ["coverage_csr", "disc_offsets"]
 _MAX_TESTS = 1 << 23
 # Below this many viewpoints in a call, building the lists costs more than it saves.
 _MIN_VIEWPOINTS = 4
+# Viewpoints per occupied row word from which the bit-parallel lists pay (measured on the
+# thesis maps; the work of a word is that of its slowest ray, shared by its viewpoints).
+_MIN_WORD_FILL = 8
+# Bytes of the per-(row word, offset) results of one bit-parallel pass.
+_WORD_RESULT_BYTES = 1 << 26
 
 
 def disc_offsets(radius: float) -> np.ndarray:
@@ -377,14 +388,24 @@ def coverage_csr(colmask, zlo, zhi, vp, zv, radius, gidx):
 
     ``vp`` are (n, 2) viewpoint cells at altitude ``zv``; ``gidx[i, j]`` is the
     column index of free ground cell (i, j), or -1. Rays are tested from their offsets'
-    test lists (module docstring); for a handful of viewpoints, or when the lists would
-    be too large, every ray is walked instead (the same answer).
+    test lists (module docstring), 64 viewpoints of a row at once when the call's
+    viewpoints fill their row words (`dicpp.geometry._sensing_words.use_words`), one
+    viewpoint at a time otherwise; for a handful of viewpoints, or when the lists would
+    be too large, every ray is walked instead. All give the same answer.
     """
     offsets = disc_offsets(radius)
-    vp = np.ascontiguousarray(vp, dtype=np.int64)
+    vp = np.ascontiguousarray(vp, dtype=np.int64).reshape(-1, 2)
     small = len(vp) < _MIN_VIEWPOINTS or _max_tests(offsets) > _MAX_TESTS
     if small or np.shape(colmask) != np.shape(gidx):  # the lists index the flat grid
         return _coverage_csr_exact(colmask, zlo, zhi, vp, zv, radius, gidx)
+    if _sw.use_words(vp, np.shape(gidx)[1], _MIN_WORD_FILL):
+        return _coverage_csr_words(colmask, zlo, zhi, vp, zv, radius, gidx)
+    return _coverage_csr_lists(colmask, zlo, zhi, vp, zv, radius, gidx)
+
+
+def _coverage_csr_lists(colmask, zlo, zhi, vp, zv, radius, gidx):
+    """`coverage_csr` with the test lists evaluated one viewpoint at a time."""
+    offsets = disc_offsets(radius)
     zlo = np.ascontiguousarray(zlo, dtype=np.float64)
     zhi = np.ascontiguousarray(zhi, dtype=np.float64)
     gidx = np.ascontiguousarray(gidx, dtype=np.int64)
@@ -413,3 +434,60 @@ def _coverage_csr_exact(colmask, zlo, zhi, vp, zv, radius, gidx):
         _coverage_flags_exact(colmask, zlo, zhi, vp, float(zv), offsets, gidx, start, flags)
 
     return _csr(np.ascontiguousarray(vp, dtype=np.int64), offsets, gidx, cast)
+
+
+def _word_tests(zlo, zhi, offsets, zv: float, radius: float):
+    """(reach, first, di, dj, erow, ecol, emid, masks): the level's test lists, from the
+    viewpoint. Target offset o = (di[o], dj[o]), row-major; its entries at
+    first[o]:first[o + 1] test voxel (erow, ecol) from the viewpoint at the levels of
+    ``masks[emid]`` (the `_ray_tests` lists, nearest the ground cell first)."""
+    rm, _ = _row_major_disc(offsets)
+    reach = int(np.floor(radius + 1e-9))
+    c = 4 * reach + 3
+    first, cell, mask = _ray_tests(zlo, zhi, rm, zv, c)
+    erow, ecol, emid, masks = _sw.decode_tests(first, cell, mask, rm, c)
+    di, dj = np.ascontiguousarray(rm[:, 0]), np.ascontiguousarray(rm[:, 1])
+    return reach, first, di, dj, erow, ecol, emid, masks
+
+
+_LAST_WORDS: dict = {}
+
+
+def _coverage_csr_words(colmask, zlo, zhi, vp, zv, radius, gidx):
+    """`coverage_csr`'s arrays, each offset's test list evaluated on 64 viewpoints at once.
+
+    The viewpoints of a call are grouped by (row, column // 64); for each group and disc
+    offset, the blocked rays are the OR over the list's entries of one shifted 64-bit
+    load of a packed occupancy plane (the columns whose mask meets the entry's levels),
+    stopped once every candidate of the word is blocked. Each viewpoint must appear at
+    most once (`coverage_csr` checks).
+    """
+    offsets = disc_offsets(radius)
+    zlo = np.ascontiguousarray(zlo, dtype=np.float64)
+    zhi = np.ascontiguousarray(zhi, dtype=np.float64)
+    gidx = np.ascontiguousarray(gidx, dtype=np.int64)
+    cm = np.ascontiguousarray(colmask, dtype=np.uint64)
+    # the lists and packed planes of the level, kept while the chunks of one level come
+    key = (zlo.tobytes(), zhi.tobytes(), float(zv), float(radius), cm.tobytes(),
+           (gidx >= 0).tobytes(), gidx.shape)  # fmt: skip
+    last = _LAST_WORDS.get("entry")  # one read of (key, value): safe across threads
+    if last is None or last[0] != key:
+        tests = _word_tests(zlo, zhi, offsets, float(zv), float(radius))
+        pad = 64 * ((tests[0] + 64) // 64)  # > reach: a ray's columns stay in the row
+        masks = tests[-1]
+        planes = _sw.packed((cm[None] & masks[:, None, None]) != 0, pad)
+        last = (key, (*tests[1:-1], pad, planes, _sw.packed(gidx >= 0, pad)))
+        _LAST_WORDS["entry"] = last
+    first, di, dj, erow, ecol, emid, pad, planes, ground = last[1]
+    ptrs, parts, seen = [np.zeros(1, dtype=np.int64)], [], 0
+    step = max(64, _WORD_RESULT_BYTES // (8 * len(di)))  # bounds ``res`` below
+    for start in range(0, len(vp), step):
+        chunk = vp[start : start + step]
+        ptr, idx = _sw.words_chunk(planes, ground, chunk, first, di, dj, erow, ecol, emid, pad,
+                                gidx)  # fmt: skip
+        ptrs.append(ptr[1:] + seen)
+        parts.append(idx)
+        seen += len(idx)
+    if not parts:
+        return np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int32)
+    return np.concatenate(ptrs), np.concatenate(parts)
