@@ -163,6 +163,14 @@ def test_plan_scalable_validates_on_the_whole_map(small):
     assert r.work["covering_points"] == r.tour.n_points
 
 
+def test_plan_scalable_drops_only_redundant_points(small):
+    env, r = small
+    kept = plan_scalable(env, 60.0, zone_cells=320, drop_redundant=False)
+    validate(env, kept.tour, env.free_ground, alpha_deg=60.0)
+    assert r.work["dropped_points"] > kept.work["dropped_points"]
+    assert r.tour.n_points < kept.tour.n_points
+
+
 def test_plan_scalable_does_not_depend_on_n_jobs(small):
     env, r1 = small
     _same_tour(r1, plan_scalable(env, 60.0, zone_cells=320, n_jobs=2))
@@ -199,9 +207,8 @@ def test_plan_scalable_covers_cells_its_crops_miss(monkeypatch):
     monkeypatch.setattr(plan_mod, "plan_zone", forgetful)
     base = plan_scalable(env, 60.0, zone_cells=36)
     assert base.work["extra_points"] > 0
-    assert base.tour.n_points == base.work["extra_points"] + sum(
-        p.n_points for p in base.zone_plans
-    )
+    planned = sum(p.n_points for p in base.zone_plans) - base.work["dropped_points"]
+    assert base.tour.n_points == base.work["extra_points"] + planned
     validate(env, base.tour, env.free_ground, alpha_deg=60.0)
 
 

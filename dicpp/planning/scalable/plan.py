@@ -123,7 +123,8 @@ class ScalableResult:
     work : dict
         Deterministic counts: "zones", "covering_points" (of the tour),
         "table_points" (summed over every table built), "lazy_searches",
-        "levels_evaluated", "levels_pruned", "extra_points".
+        "levels_evaluated", "levels_pruned", "extra_points", "dropped_points" (zone
+        points left out: chosen by two crops, or redundant).
     peak_table_points : int
     """
 
@@ -174,34 +175,59 @@ def _summary(env: Environment, zone: Zone, res: ZoneResult, margin: int) -> Zone
     )  # fmt: skip
 
 
-def _known_cycles(results, dist) -> list[np.ndarray]:
-    """The zones' cycles with every voxel once, their legs registered with ``dist``.
+def _kept(results, shape, drop_redundant: bool) -> list[np.ndarray]:
+    """Per zone, which of its points the tour keeps.
 
     Crops overlap (the margins), so two zones may choose the same voxel: a later zone
-    drops it (it is visited anyway) and its neighbours' leg is left to the lazy search.
+    drops it (it is visited anyway). With ``drop_redundant``, a point is then dropped
+    when every ground cell it sees is seen by another point kept (points that see the
+    fewest cells are tried first; a zone's cover counts its own cells only, so points
+    near a zone's edge often see what a neighbour's points see too).
     """
-    seen: set[tuple[int, int, int]] = set()
-    cycles = []
+    seen_vox: set[tuple[int, int, int]] = set()
+    keep = []
     for r in results:
         keys = [tuple(int(c) for c in p) for p in r.points]
-        keep = [k not in seen for k in keys]
-        seen.update(keys)
-        m = len(keys)
+        keep.append(np.array([k not in seen_vox for k in keys], dtype=bool))
+        seen_vox.update(keys)
+    if not drop_redundant:
+        return keep
+    count = np.zeros(shape, dtype=np.int32)
+    flat = [[c[:, 0] * shape[1] + c[:, 1] for c in r.seen] for r in results]
+    for z, cells in enumerate(flat):
+        for i, f in enumerate(cells):
+            if keep[z][i]:
+                np.add.at(count.reshape(-1), f, 1)
+    tries = sorted((len(f), z, i) for z, cells in enumerate(flat) for i, f in enumerate(cells))
+    for _, z, i in tries:
+        f = flat[z][i]
+        if keep[z][i] and (count.reshape(-1)[f] >= 2).all():
+            keep[z][i] = False
+            np.subtract.at(count.reshape(-1), f, 1)
+    return keep
+
+
+def _known_cycles(results, keep, dist) -> list[np.ndarray]:
+    """The zones' kept points in cycle order, the legs between kept neighbours known."""
+    cycles = []
+    for r, kept in zip(results, keep, strict=True):
+        m = len(r.points)
         for i in range(m if m > 1 else 0):
             j = (i + 1) % m
-            if keep[i] and keep[j]:
-                dist.add_known(keys[i], keys[j], r.leg_lengths[i], r.legs[i])
-        if any(keep):
-            cycles.append(r.points[np.array(keep)])
-        if not all(keep):
-            logger.info("zone %s: %d points already in another zone", r.name, m - sum(keep))
+            if kept[i] and kept[j]:
+                dist.add_known(r.points[i], r.points[j], r.leg_lengths[i], r.legs[i])
+        if kept.any():
+            cycles.append(r.points[kept])
+        if not kept.all():
+            logger.info("zone %s: %d of %d points dropped", r.name, m - int(kept.sum()), m)
     return cycles
 
 
-def _merge(env, results, dist, alpha, options, secs):
+def _merge(env, results, dist, alpha, options, secs, drop_redundant):
     """Merged, reoptimised order with the clean-up points inserted; fills ``secs``."""
     depot = (0, int(env.depot[0]), int(env.depot[1]))
-    cycles = _known_cycles(results, dist)
+    keep = _kept(results, env.shape, drop_redundant)
+    cycles = _known_cycles(results, keep, dist)
     t0 = time.perf_counter()
     left = np.concatenate([r.uncovered for r in results]).reshape(-1, 2)
     extra, missed = cover_cells(env, left, alpha, seed=options.seed)
@@ -218,7 +244,7 @@ def _merge(env, results, dist, alpha, options, secs):
     order = insert_points(order, extra, depot, dist)
     secs["merge"] = time.perf_counter() - t0
     logger.info("merge: %d zones, %d extra points, %.1f s", len(results), len(extra), secs["merge"])
-    return order, len(extra)
+    return order, len(extra), int(sum((~k).sum() for k in keep))
 
 
 def plan_scalable(
@@ -230,6 +256,7 @@ def plan_scalable(
     n_jobs: int = 1,
     levels: Sequence[int] | None = None,
     margin: int | None = None,
+    drop_redundant: bool = True,
 ) -> ScalableResult:
     """Plan ``env`` at ``alpha_deg`` in the scalable regime (module docstring).
 
@@ -250,6 +277,9 @@ def plan_scalable(
         Cells around a zone's box in its crop (default
         `dicpp.planning.scalable.zone.MARGIN`); doubled for a zone whose points are not
         connected in its crop.
+    drop_redundant : bool
+        Drop, before the merge, zone points whose every seen cell another kept point
+        sees (``_kept``): zone covers do not know what their neighbours see.
 
     Returns
     -------
@@ -283,7 +313,7 @@ def plan_scalable(
     logger.info("%s: %d zones planned in %.1f s", env.name, len(zones), secs["zones"])
     results = [r for r, _ in done]
     dist = LazyDistances(env, margin=LAZY_MARGIN)
-    order, n_extra = _merge(env, results, dist, alpha, options, secs)
+    order, n_extra, n_dropped = _merge(env, results, dist, alpha, options, secs, drop_redundant)
     levels_used = tuple(sorted({int(k) for k in order[:, 0]}))
     tour = lazy_tour(env, order, dist, perception=options.perception, zone="scalable",
                      levels=levels_used, seconds={k: secs[k] for k in TOUR_STAGES})  # fmt: skip
@@ -305,6 +335,7 @@ def plan_scalable(
         "levels_evaluated": len(evaluated),
         "levels_pruned": int(sum(len(r.pruned) for r in results)),
         "extra_points": int(n_extra),
+        "dropped_points": n_dropped,
     }
     return ScalableResult(tour, tuple(zones), plans, secs, work,
                           max((r.table_points for r in results), default=0))  # fmt: skip

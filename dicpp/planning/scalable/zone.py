@@ -139,6 +139,9 @@ class ZoneResult:
     table_points : int
         Points of the largest table built.
     per_level : tuple of LevelPlan
+    seen : tuple of ndarray
+        ``seen[i]``: (s, 2) whole-map ground cells ``points[i]`` sees inside the crop
+        (exact there; it may see more outside), for the redundancy pass of the merge.
     """
 
     name: str
@@ -154,6 +157,7 @@ class ZoneResult:
     seconds: dict[str, float] = field(default_factory=dict)
     table_points: int = 0
     per_level: tuple[LevelPlan, ...] = ()
+    seen: tuple[np.ndarray, ...] = ()
 
     @property
     def pruned(self) -> tuple[int, ...]:
@@ -302,6 +306,17 @@ def _shifted(task: ZoneTask, voxels: np.ndarray) -> np.ndarray:
     return out
 
 
+def _seen(ctx: PlanningContext, points: np.ndarray) -> list[np.ndarray]:
+    """Crop ground cells (s, 2) each of ``points`` sees (from the coverage sets built)."""
+    out = []
+    for k, i, j in points:
+        cov = ctx.coverage(int(k))
+        row = cov.viewpoint_index(ctx.env.shape)[i, j]
+        cells = cov.ground[cov.matrix.indices[cov.matrix.indptr[row] : cov.matrix.indptr[row + 1]]]
+        out.append(cells.astype(np.int32))
+    return out
+
+
 def plan_zone(task: ZoneTask) -> ZoneResult:
     """The zone's best cycle over its candidate levels, on its crop alone (module doc).
 
@@ -356,5 +371,6 @@ def plan_zone(task: ZoneTask) -> ZoneResult:
         uncovered=_shifted(task, left),
         seconds=secs,
         table_points=max((len(p) for p in built), default=0),
+        seen=tuple(_shifted(task, c) for c in _seen(ctx, pts[cyc])),
         per_level=per_level,
     )
