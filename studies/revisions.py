@@ -9,7 +9,8 @@ of this virtual environment, so both run the same libraries on the same machine,
 after the other, ``--repeats`` times interleaved. Each child measures, for its revision:
 
 - the Theta* table kernel (`theta_star_rows`) from ``--sources`` random free voxels to
-  every free voxel, on A, B, C and the 100 x 100 map of `studies/scale.py`;
+  every free voxel, on A, B, C and the 100 x 100 tiled map A
+  (`dicpp.world.generate.scaled_map`);
 - the coverage sets of every level at 85 deg on A and B (`dicpp.geometry.coverage`);
 - the Held–Karp 1-tree (`one_tree`) on a random 500-point matrix.
 
@@ -38,12 +39,19 @@ OUT = ROOT / "results" / "bench"
 
 def _measure(root: str, out: str, sources: int) -> None:
     """The child: import dicpp from ``root``, time its kernels, save what they computed."""
-    # dicpp from the revision's tree; the scaled map from this checkout's studies/ (the
-    # child runs this file as a script), so both revisions plan the same map
+    # dicpp from the revision's tree; the scaled map from this checkout's generator,
+    # loaded by its path (an older revision may not have it), so both revisions plan
+    # the same map
     sys.path.insert(0, root)
-    sys.path.insert(1, str(Path(__file__).resolve().parent))
+    import importlib.util
+
     import numba
-    from scale import scaled_map
+
+    spec = importlib.util.spec_from_file_location(
+        "_this_checkout_generate", ROOT / "dicpp" / "world" / "generate.py")
+    generate = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(generate)
+    scaled_map = generate.scaled_map
 
     from dicpp.geometry import _theta_kernels as tk
     from dicpp.geometry import coverage

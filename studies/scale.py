@@ -43,26 +43,7 @@ GOAL_SECONDS = 120.0
 GOAL_GIB = 8.0
 
 
-def scaled_map(n: int):
-    """An n x n x 6 map from A's two zones, tiled side by side (module docstring)."""
-    from dicpp.world.builtin import load_builtin
-    from dicpp.world.environment import Division, Environment, Zone
-
-    a = load_builtin("A")
-    west = next(z for z in a.division if z.type == 1).mask
-    cols_w = np.flatnonzero(west.any(axis=0))
-    tile_w = a.occ[:, :, cols_w[0] : cols_w[-1] + 1]
-    tile_e = a.occ[:, :, cols_w[-1] + 1 :]
-    half = n // 2
-    occ = np.zeros((a.occ.shape[0], n, n), bool)
-    rows = np.arange(n) % a.occ.shape[1]
-    occ[:, :, :half] = tile_w[:, rows][:, :, np.arange(half) % tile_w.shape[2]]
-    occ[:, :, half:] = tile_e[:, rows][:, :, np.arange(n - half) % tile_e.shape[2]]
-    mask_w = np.zeros((n, n), bool)
-    mask_w[:, :half] = True
-    div = Division((Zone("west", 1, mask_w), Zone("east", 2, ~mask_w)))
-    return Environment(occ, a.heights_m, cell_m=a.cell_m, depot=a.depot, name=f"A{n}",
-                       division=div)
+from dicpp.world.generate import scaled_map  # noqa: E402  (re-exported: one owner)
 
 
 def _child(n: int, fov: float, queue) -> None:
