@@ -6,7 +6,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.dicpp-installed
 
-.PHONY: all setup test test-no-gurobi lint docs bench bench-tsp bench-line maps reproduce reproduce-beyond \
+.PHONY: all setup test test-no-gurobi lint docs bench bench-tsp bench-line bench-scale maps reproduce reproduce-beyond \
 	reproduce-certified reproduce-exact report \
 	clean clean-cache
 
@@ -52,6 +52,14 @@ bench-tsp: $(STAMP)
 # results/bench/tsp_line.md, from the stage cache of make reproduce when it is there.
 bench-line: $(STAMP)
 	$(PY) -m benchmarks.tsp_line --cache results/cache
+
+# The thesis's question at scale: the whole map (faithful, where it is predicted to fit)
+# against the divided plan (plan_scalable, 2 jobs) on tiles of A and generated cities from
+# 60 x 60 to 1000 x 1000 and on a real 1 m surface model, at 60 and 85 deg:
+# results/bench/scale.md, scale.json and scale.png. Several hours on 2 idle cores (the
+# 1000 x 1000 cities dominate); --sizes and --families pick fewer, --keep adds runs.
+bench-scale: $(STAMP)
+	$(PY) studies/scale.py
 
 maps: $(STAMP)
 	$(PY) -m dicpp.world build

@@ -325,8 +325,7 @@ def _bench_page(data: dict) -> str:
 
 
 def _scale_page(data: dict) -> str:
-    fovs = sorted({r["fov"] for r in data["runs"]})
-    return scale._report(data["runs"], fovs, [200, 400], per_pair=scale.table_bytes_per_pair())
+    return scale.render(data, [200, 400])
 
 
 def _agp_gap_page(data: dict) -> str:
@@ -433,9 +432,9 @@ def test_scale_predicts_the_sizes_that_did_not_finish_from_the_power_laws():
     assert p["peak_gib"] == pytest.approx(4.0)
     assert p["table_points"] == pytest.approx(8000.0)
     assert p["pairs_gib"] == pytest.approx(8000.0**2 * 8 / 2**30)  # 0.48 GiB
-    text = scale._report(runs, [60.0], (80, 200, 400), per_pair=8)
-    assert "time ~ cells^1.50, memory ~ cells^0.50" in text
-    assert "N = 80" not in text.split("Predicted")[1]  # it finished: nothing to predict
+    text = scale.render({"runs": runs}, (80, 200, 400), per_pair=8)
+    assert "- A, faithful, 60 deg: time ~ cells^1.50, memory ~ cells^0.50 (2 sizes)" in text
+    assert "N = 80" not in text.split("predicted from those fits")[1]  # it finished
     # N = 200: 8,000 s is 67x the 120 s goal; 2 GiB and 2,000 points (0.03 GiB) fit 8 GiB
     assert ("- N = 200, 60 deg (stopped: still running after 600 s (timeout)): about 8000 s "
             "and 2.0 GiB at peak; a table of about 2000 points, whose per-pair arrays alone "
@@ -483,7 +482,8 @@ def test_scale_keep_rewrites_the_report_from_the_stored_runs(tmp_path, monkeypat
     (tmp_path / "scale.json").write_text(json.dumps({"machine": [2, "Stored CPU"], "runs": old}))
     monkeypatch.setattr(scale, "OUT", tmp_path)
     monkeypatch.setattr(scale, "run_one", lambda *a: pytest.fail("nothing is left to run"))
-    assert scale.main(["--keep", "--sizes", "40", "80", "--fovs", "60"]) == 0
+    assert scale.main(["--keep", "--families", "A", "--regimes", "faithful",
+                       "--sizes", "40", "80", "--fovs", "60"]) == 0
     text = (tmp_path / "scale.md").read_text()
     assert "Machine: Stored CPU, 2 cores." in text and "N = 400, 60 deg (not run)" in text
     runs = json.loads((tmp_path / "scale.json").read_text())["runs"]
@@ -498,20 +498,27 @@ def test_scale_new_runs_name_this_machine_and_skip_sizes_past_a_stopped_one(tmp_
     monkeypatch.setattr(scale, "OUT", tmp_path)
     ran = []
 
-    def fake_run(n, fov, timeout):
-        ran.append((n, fov))
-        return {"n": n, "fov": fov, "seconds": 1.0, "peak_gib": 0.1, "best_cost": 1.0,
-                "table_points": 10}
+    def fake_run(family, n, fov, regime, timeout):
+        ran.append((family, n, fov, regime))
+        return {"family": family, "n": n, "fov": fov, "regime": regime, "seconds": 1.0,
+                "peak_gib": 0.1, "cost": 1.0, "table_points": 10, "rows": n, "cols": n}
 
     monkeypatch.setattr(scale, "run_one", fake_run)
     monkeypatch.setattr("dicpp.campaign.provenance.machine", lambda: (2, "This CPU"))
-    assert scale.main(["--keep", "--sizes", "40", "80", "--fovs", "60", "85"]) == 0
-    assert ran == [(40, 85.0), (80, 85.0)]  # 80 at 60 deg: 40 already stopped
-    assert "skipping N >= 80 at 60 deg: a smaller size stopped" in capsys.readouterr().out
+    assert scale.main(["--keep", "--families", "A", "--sizes", "40", "80",
+                       "--fovs", "60", "85"]) == 0
+    # 80 at 60 deg, faithful: 40 already stopped; the scalable regime runs every size
+    assert ran == [("A", 40, 60.0, "scalable"), ("A", 80, 60.0, "scalable"),
+                   ("A", 40, 85.0, "faithful"), ("A", 40, 85.0, "scalable"),
+                   ("A", 80, 85.0, "faithful"), ("A", 80, 85.0, "scalable")]
     runs = json.loads((tmp_path / "scale.json").read_text())["runs"]
-    assert {(r["n"], r["fov"]): r["machine"] for r in runs} == {
-        (40, 60.0): "Stored CPU, 2 cores", (40, 85.0): "This CPU, 2 cores",
-        (80, 85.0): "This CPU, 2 cores"}
+    skipped = [r for r in runs if "not_run" in r]
+    assert [(r["n"], r["fov"], r["not_run"]) for r in skipped] == [
+        (80, 60.0, "not run: a smaller size stopped")]
+    assert {(r["n"], r["fov"], r["regime"]): r["machine"] for r in runs}[
+        (40, 60.0, "faithful")] == "Stored CPU, 2 cores"
+    assert {r["machine"] for r in runs if (r["n"], r["fov"]) != (40, 60.0)
+            or r["regime"] != "faithful"} == {"This CPU, 2 cores"}
     assert "Machine: Stored CPU, 2 cores; This CPU, 2 cores." in (tmp_path / "scale.md").read_text()
 
 
@@ -535,3 +542,97 @@ def test_the_line_page_counts_each_band_from_its_rows():
             "| 1 | 0.500 % |") in page
     assert "| 64–100 | 1 | 0 | 0.500 (max 0.500) | 1 | — | 7.000 (max 7.000) | 0 | — |" in page
     assert "| b | 20 | 10.0000 | 1.010 % | 0.020 | 0.200 | 9.9500 |" in page
+
+
+def _run(family, n, fov, regime, **kw):
+    return scale.normalise({"family": family, "n": n, "fov": fov, "regime": regime, **kw})
+
+
+def test_scale_stored_runs_of_before_the_families_are_faithful_tiles_of_a():
+    old = {"n": 100, "fov": 85.0, "seconds": 23.6, "peak_gib": 0.29, "best_cost": 711.3,
+           "table_points": 400, "machine": "cpu, 2 cores"}
+    r = scale.normalise(old)
+    assert (r["family"], r["regime"], r["cells"], r["cost"]) == ("A", "faithful", 10000, 711.3)
+    assert "best_cost" not in r and scale.normalise(r) == r
+
+
+def test_scale_runs_the_faithful_pipeline_only_where_it_is_predicted_to_fit():
+    # seconds = 1e-3 cells^1.5: 64 s at N = 40, 512 s at 80; 4,096 s at 160
+    done = _power_law_runs(60.0)
+    decide = scale.faithful_decision
+    assert decide(done[:1], 150, False, budget=900, max_unfitted=150) is None  # no fit yet
+    assert decide(done[:1], 200, False, budget=900, max_unfitted=150).startswith(
+        "not run: fewer than two sizes")
+    # once fitted the prediction decides, even below max_unfitted: 1e-3 * 10,000^1.5 s
+    assert decide(done, 100, False, budget=900, max_unfitted=150) == (
+        "not run: predicted 1000 s, over the 900 s budget")
+    assert decide(done, 90, False, budget=900, max_unfitted=150) is None  # 729 s
+    assert decide(done, 160, False, budget=900, max_unfitted=150) == (
+        "not run: predicted 4096 s, over the 900 s budget")
+    assert decide(done, 90, True, budget=900, max_unfitted=150) == (
+        "not run: a smaller size stopped")
+
+
+def test_scale_targets_pass_miss_and_missing():
+    runs = [
+        _run("city", 400, 60.0, "scalable", seconds=280.0, peak_gib=3.9, cost=1.0),
+        _run("city", 400, 85.0, "scalable", seconds=310.0, peak_gib=1.0, cost=1.0),
+        _run("city", 1000, 85.0, "scalable", stopped="still running after 2400 s (timeout)"),
+        _run("dsm", None, 60.0, "scalable", rows=420, cols=481, seconds=100.0, peak_gib=9.0,
+             cost=1.0),
+        _run("A", 100, 60.0, "faithful", seconds=100.0, peak_gib=1.0, cost=1000.0),
+        _run("A", 100, 60.0, "scalable", seconds=10.0, peak_gib=1.0, cost=1030.0),
+        _run("A", 150, 60.0, "faithful", seconds=400.0, peak_gib=1.0, cost=1000.0),
+        _run("A", 150, 60.0, "scalable", seconds=30.0, peak_gib=1.0, cost=1030.5),
+    ]
+    got = dict(scale.targets(runs))
+    assert got["400 x 400 x 6 city at 60 deg"] == (
+        "pass: 280 s (at most 300 s), 3.90 GiB (at most 4 GiB)")
+    assert got["400 x 400 x 6 city at 85 deg"].startswith("miss: 310 s")
+    assert got["1000 x 1000 x 6 city at 85 deg"] == (
+        "stopped: still running after 2400 s (timeout)")
+    # the DSM's target is its time alone
+    assert got["real DSM (>= 300 x 150 cells) at 60 deg"] == "pass: 100 s (at most 300 s)"
+    # 3.00 % is within 3 %, 3.05 % is not
+    assert got["quality: A 100 x 100 at 60 deg, scalable within 3 % of faithful"] == (
+        "pass: +3.00 %")
+    assert got["quality: A 150 x 150 at 60 deg, scalable within 3 % of faithful"] == (
+        "miss: +3.05 %")
+    small = [_run("dsm", None, 60.0, "scalable", rows=100, cols=481, seconds=1.0,
+                  peak_gib=1.0, cost=1.0)]
+    assert dict(scale.targets(small))["real DSM (>= 300 x 150 cells) at 60 deg"] == "not run"
+
+
+def test_scale_dividing_pays_from_the_first_size_the_scalable_regime_is_faster():
+    runs = [
+        _run("city", 100, 85.0, "faithful", seconds=20.0, peak_gib=1.0, cost=1.0),
+        _run("city", 100, 85.0, "scalable", seconds=25.0, peak_gib=1.0, cost=1.0),
+        _run("city", 150, 85.0, "faithful", seconds=90.0, peak_gib=1.0, cost=1.0),
+        _run("city", 150, 85.0, "scalable", seconds=60.0, peak_gib=1.0, cost=1.0),
+    ]
+    assert scale.dividing_pays(runs, "city", 85.0) == (
+        "from N = 150 (scalable 60 s, faithful 90 s)")
+    assert scale.dividing_pays(runs[:2], "city", 85.0) == "not within the sizes run"
+
+
+def test_scale_page_renders_a_tiny_stored_file(tmp_path):
+    data = {"runs": [
+        _run("A", 100, 60.0, "faithful", seconds=100.0, peak_gib=0.5, cost=1000.0,
+             table_points=2000, zones=2, machine="cpu, 2 cores"),
+        _run("A", 100, 60.0, "scalable", seconds=50.0, peak_gib=0.25, cost=1010.0,
+             table_points=300, zones=4, machine="cpu, 2 cores"),
+        _run("A", 400, 60.0, "faithful", rows=400, cols=400,
+             not_run="not run: predicted 9000 s, over the 900 s budget"),
+    ]}
+    text = scale.render(data, per_pair=8)
+    assert ("| 100 | 10000 | 60 | 100.0 | 0.50 | 1000.0 | 2000 | 50.0 | 0.25 | 1010.0 | 300 "
+            "| 4 | 1.010 | 0.50 |") in text
+    assert "| 400 | 160000 | 60 | not run: predicted 9000 s, over the 900 s budget |" in text
+    assert "- 60 deg: from N = 100 (scalable 50 s, faithful 100 s)" in text
+    assert ("| quality: A 100 x 100 at 60 deg, scalable within 3 % of faithful "
+            "| pass: +1.00 % |") in text
+    assert text.rstrip().endswith("Machine: cpu, 2 cores.")
+    png = scale.chart(data["runs"], tmp_path / "scale.png")
+    again = scale.chart(data["runs"], tmp_path / "again.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert png.read_bytes() == again.read_bytes()  # no date stamp
