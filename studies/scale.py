@@ -536,6 +536,10 @@ def chart(runs: list[dict], path: Path) -> Path:
     return save_figure(fig, path, dpi=100)
 
 
+def _key(r: dict) -> tuple:
+    return (r["family"], r.get("n"), r["fov"], r["regime"])
+
+
 def _earlier_runs() -> list[dict]:
     path = OUT / "scale.json"
     if not path.exists():
@@ -601,6 +605,10 @@ def main(argv=None) -> int:
                             continue
                     timeout = args.timeout if regime == "faithful" else args.scalable_timeout
                     add(run_one(family, n, fov, regime, timeout))
+    if args.keep:
+        # runs another --keep invocation stored meanwhile are kept too (ours win a tie)
+        ours = {_key(r) for r in results}
+        results += [r for r in _earlier_runs() if _key(r) not in ours]
     results.sort(key=lambda r: (FAMILIES.index(r["family"]), r["fov"], r.get("n") or 0,
                                 r["regime"]))
     OUT.mkdir(parents=True, exist_ok=True)
