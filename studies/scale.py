@@ -581,6 +581,18 @@ def main(argv=None) -> int:
         r = normalise({**r, "machine": here})
         print(json.dumps(r), flush=True)
         results.append(r)
+        save()
+
+    def save() -> None:
+        # after every run: a study stopped half-way keeps what it measured
+        if args.keep:
+            # runs another --keep invocation stored meanwhile are kept too (ours win a tie)
+            ours = {_key(r) for r in results}
+            results.extend(r for r in _earlier_runs() if _key(r) not in ours)
+        results.sort(key=lambda r: (FAMILIES.index(r["family"]), r["fov"], r.get("n") or 0,
+                                    r["regime"]))
+        OUT.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(OUT / "scale.json", json.dumps({"runs": results}, indent=2))
 
     for family in args.families:
         fovs = args.dsm_fovs if family == "dsm" else args.fovs
@@ -605,16 +617,9 @@ def main(argv=None) -> int:
                             continue
                     timeout = args.timeout if regime == "faithful" else args.scalable_timeout
                     add(run_one(family, n, fov, regime, timeout))
-    if args.keep:
-        # runs another --keep invocation stored meanwhile are kept too (ours win a tie)
-        ours = {_key(r) for r in results}
-        results += [r for r in _earlier_runs() if _key(r) not in ours]
-    results.sort(key=lambda r: (FAMILIES.index(r["family"]), r["fov"], r.get("n") or 0,
-                                r["regime"]))
-    OUT.mkdir(parents=True, exist_ok=True)
     # the runs first: a failure in the report loses no run, and a report is never newer
     # than the runs it was made from
-    write_text_atomic(OUT / "scale.json", json.dumps({"runs": results}, indent=2))
+    save()
     text = render({"runs": results}, args.predict)
     write_text_atomic(OUT / "scale.md", text)
     chart(results, OUT / "scale.png")
