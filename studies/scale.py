@@ -490,7 +490,8 @@ def render(data: dict, predict=(200, 400), *, per_pair: int | None = None) -> st
               if (g := _growth(runs, family, regime, fov))]
     if growth:
         lines += ["## Growth", "", "Fitted on the sizes that finished:", "", *growth, ""]
-    predicted = [line for family in ("A", "city") for fov in fovs
+    predicted = [line.replace("- N = ", f"- {family}, N = ", 1)
+                 for family in ("A", "city") for fov in fovs
                  for line in _predictions(runs, fov, predict, per_pair=per_pair, family=family)]
     if predicted:
         lines += ["Faithful, predicted from those fits for sizes that did not finish "

@@ -436,10 +436,10 @@ def test_scale_predicts_the_sizes_that_did_not_finish_from_the_power_laws():
     assert "- A, faithful, 60 deg: time ~ cells^1.50, memory ~ cells^0.50 (2 sizes)" in text
     assert "N = 80" not in text.split("predicted from those fits")[1]  # it finished
     # N = 200: 8,000 s is 67x the 120 s goal; 2 GiB and 2,000 points (0.03 GiB) fit 8 GiB
-    assert ("- N = 200, 60 deg (stopped: still running after 600 s (timeout)): about 8000 s "
+    assert ("- A, N = 200, 60 deg (stopped: still running after 600 s (timeout)): about 8000 s "
             "and 2.0 GiB at peak; a table of about 2000 points, whose per-pair arrays alone "
             "(8 bytes a pair) take 0.03 GiB; 67x the time goal") in text
-    assert "- N = 400, 60 deg (not run): about 64000 s" in text
+    assert "- A, N = 400, 60 deg (not run): about 64000 s" in text
     assert text.rstrip().endswith("Machine: cpu, 2 cores.")
 
 
@@ -485,7 +485,7 @@ def test_scale_keep_rewrites_the_report_from_the_stored_runs(tmp_path, monkeypat
     assert scale.main(["--keep", "--families", "A", "--regimes", "faithful",
                        "--sizes", "40", "80", "--fovs", "60"]) == 0
     text = (tmp_path / "scale.md").read_text()
-    assert "Machine: Stored CPU, 2 cores." in text and "N = 400, 60 deg (not run)" in text
+    assert "Machine: Stored CPU, 2 cores." in text and "A, N = 400, 60 deg (not run)" in text
     runs = json.loads((tmp_path / "scale.json").read_text())["runs"]
     assert [r["machine"] for r in runs] == ["Stored CPU, 2 cores"] * 2
 
