@@ -17,6 +17,7 @@ from dicpp.planning.regime import (
 )
 from dicpp.world import Environment
 from dicpp.world.builtin import load_builtin
+from dicpp.world.generate import city
 
 
 def test_forecast_of_an_open_field_by_hand():
@@ -47,17 +48,16 @@ def test_auto_keeps_the_thesis_maps_faithful(name, fov):
     assert choice.forecast.fits() and "fits" in choice.reason
 
 
-def test_auto_goes_scalable_on_a_large_map_and_says_why():
-    occ = np.zeros((6, 400, 400), bool)
-    occ[:3, 10::20, 10::20] = True  # a field of posts
-    env = Environment(occ, [0, 3, 6, 9, 12, 15], cell_m=2.0)
-    choice = choose_regime(env, 60.0)
+@pytest.mark.parametrize("fov", [60.0, 85.0])
+def test_auto_goes_scalable_on_the_400_city_and_says_why(fov):
+    env = city(400, 400, seed=0)  # the scale issue's 400 x 400 x 6 city of roofed blocks
+    choice = choose_regime(env, fov)
     assert choice.regime is Regime.scalable
     f = choice.forecast
     assert f.points > BUDGET_POINTS or f.seconds > BUDGET_SECONDS
     assert "exceeds" in choice.reason and str(f.points) in choice.reason
     # a method the scalable regime does not plan stays faithful, and says so
-    kept = choose_regime(env, 60.0, method=Method.tsp_union)
+    kept = choose_regime(env, fov, method=Method.tsp_union)
     assert kept.regime is Regime.faithful and "no scalable plan" in kept.reason
 
 
