@@ -130,6 +130,9 @@ class LazyDistances:
         self._z = np.asarray(env.z, dtype=np.float64)
         # (a, b) with a <= b -> (length, inner vertices from a to b, (q, 3) int32)
         self._cache: dict[tuple[Voxel, Voxel], tuple[float, np.ndarray | None]] = {}
+        # zone tables (`add_zone`): voxel -> (zone, row); per zone its distances and crop
+        self._zone_of: dict[Voxel, tuple[int, int]] = {}
+        self._zones: list[tuple[np.ndarray, tuple[int, int, int, int]]] = []
 
     def __len__(self) -> int:
         """Number of cached pairs."""
@@ -158,6 +161,30 @@ class LazyDistances:
             raise InputError(f"path: must run from {a} to {b}, got {len(p)} vertices")
         self._store(a, b, float(length), p)
 
+    def add_zone(self, points, table, box: tuple[int, int, int, int]) -> None:
+        """Register a zone's whole Theta* table: its distances are read, not searched.
+
+        ``table[i, j]`` is the distance between ``points[i]`` and ``points[j]`` on the crop
+        ``box`` = (r0, r1, c0, c1) of the whole map; a path asked for later is searched on
+        that same crop, which gives the same length (a voxel already in another zone's
+        table keeps that one).
+        """
+        pts = np.asarray(points, dtype=np.int64).reshape(-1, 3)
+        D = np.asarray(table, dtype=np.float64)
+        if D.shape != (len(pts), len(pts)):
+            raise InputError(f"table: shape {D.shape} is not that of {len(pts)} points")
+        z = len(self._zones)
+        self._zones.append((D, tuple(int(v) for v in box)))
+        for i, p in enumerate(pts):
+            self._zone_of.setdefault(_key(p), (z, i))
+
+    def _zone_pair(self, a: Voxel, b: Voxel) -> tuple[float, tuple[int, int, int, int]] | None:
+        za, zb = self._zone_of.get(a), self._zone_of.get(b)
+        if za is None or zb is None or za[0] != zb[0]:
+            return None
+        D, box = self._zones[za[0]]
+        return float(D[za[1], zb[1]]), box
+
     def _store(self, a: Voxel, b: Voxel, length: float, path: np.ndarray | None) -> None:
         inner = None
         if path is not None and len(path) > 2:
@@ -180,7 +207,12 @@ class LazyDistances:
 
     def distance(self, a: Voxel, b: Voxel) -> float:
         """Length in cell units of the cached (or now searched) path; inf if unconnected."""
-        return self._get(_key(a), _key(b))[0]
+        a, b = _key(a), _key(b)
+        if a != b and ((a, b) if a <= b else (b, a)) not in self._cache:
+            known = self._zone_pair(a, b)
+            if known is not None:
+                return known[0]  # its path is searched on the zone's crop when asked for
+        return self._get(a, b)[0]
 
     def path(self, a: Voxel, b: Voxel) -> np.ndarray:
         """(p, 3) int64 whole-map voxels from a to b (one row when a == b).
@@ -191,6 +223,11 @@ class LazyDistances:
             When the two voxels are not connected.
         """
         a, b = _key(a), _key(b)
+        key = (a, b) if a <= b else (b, a)
+        known = None if a == b or key in self._cache else self._zone_pair(a, b)
+        if known is not None:  # the zone's crop: the same search as its table's
+            length, path = self._search_crop(a, b, *known[1])
+            self._store(a, b, length, path)
         length, inner = self._get(a, b)
         if not np.isfinite(length):
             raise UnreachableCellError(f"voxels {a} and {b} are not connected")

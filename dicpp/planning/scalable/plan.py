@@ -221,6 +221,8 @@ def _known_cycles(results, keep, dist) -> list[np.ndarray]:
                 dist.add_known(r.points[i], r.points[j], r.leg_lengths[i], r.legs[i])
         if kept.any():
             cycles.append(r.points[kept])
+            if r.table.shape == (m, m):  # every pair of the zone, for the local search
+                dist.add_zone(r.points[kept], r.table[np.ix_(kept, kept)], r.box)
         if not kept.all():
             logger.info("zone %s: %d of %d points dropped", r.name, m - int(kept.sum()), m)
     return cycles

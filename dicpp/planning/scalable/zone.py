@@ -142,6 +142,11 @@ class ZoneResult:
     seen : tuple of ndarray
         ``seen[i]``: (s, 2) whole-map ground cells ``points[i]`` sees inside the crop
         (exact there; it may see more outside), for the redundancy pass of the merge.
+    table : ndarray of float, shape (m, m)
+        The zone's Theta* distances between ``points`` (in cycle order), so the merge's
+        local search reads them instead of searching again (`LazyDistances.add_zone`).
+    box : (int, int, int, int)
+        The crop (r0, r1, c0, c1) the table was built on, whole-map rows and columns.
     """
 
     name: str
@@ -158,6 +163,8 @@ class ZoneResult:
     table_points: int = 0
     per_level: tuple[LevelPlan, ...] = ()
     seen: tuple[np.ndarray, ...] = ()
+    table: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    box: tuple[int, int, int, int] = (0, 0, 0, 0)
 
     @property
     def pruned(self) -> tuple[int, ...]:
@@ -373,4 +380,7 @@ def plan_zone(task: ZoneTask) -> ZoneResult:
         table_points=max((len(p) for p in built), default=0),
         seen=tuple(_shifted(task, c) for c in _seen(ctx, pts[cyc])),
         per_level=per_level,
+        table=np.zeros((1, 1)) if dm is None else np.asarray(dm.D)[np.ix_(cyc, cyc)],
+        box=(task.offset[0], task.offset[0] + task.env.shape[0],
+             task.offset[1], task.offset[1] + task.env.shape[1]),
     )
