@@ -65,6 +65,7 @@ from dicpp.geometry._segment_kernels import Z_EPS, segment_free, segment_free_fr
 __all__ = [
     "OFFSETS",
     "move_masks",
+    "move_masks_serial",
     "theta_star_from",
     "dijkstra26_from",
     "theta_star_rows",
@@ -116,6 +117,27 @@ def _line_of_sight(colmask, sat, zlo, zhi, i0, j0, z0, i1, j1, z1):
     return segment_free(colmask, zlo, zhi, i0, j0, z0, i1, j1, z1)
 
 
+@kernel(inline="always")
+def _move_mask_row(colmask, zlo, zhi, free, z, offsets, out, k, i):
+    # Row (k, i) of `move_masks`; both the parallel and the serial kernel run this.
+    nk, nr, nc = free.shape
+    for j in range(nc):
+        if not free[k, i, j]:
+            continue
+        m = np.uint32(0)
+        for n in range(offsets.shape[0]):
+            k2 = k + offsets[n, 0]
+            i2 = i + offsets[n, 1]
+            j2 = j + offsets[n, 2]
+            if k2 < 0 or k2 >= nk or i2 < 0 or i2 >= nr or j2 < 0 or j2 >= nc:
+                continue
+            if not free[k2, i2, j2]:
+                continue
+            if segment_free(colmask, zlo, zhi, i, j, z[k], i2, j2, z[k2]):
+                m |= np.uint32(1) << np.uint32(n)
+        out[k, i, j] = m
+
+
 @kernel(parallel=True)
 def move_masks(colmask, zlo, zhi, free, z, offsets):
     """(K, R, C) uint32: bit n set when the move to neighbour ``offsets[n]`` is free.
@@ -125,23 +147,18 @@ def move_masks(colmask, zlo, zhi, free, z, offsets):
     nk, nr, nc = free.shape
     out = np.zeros((nk, nr, nc), dtype=np.uint32)
     for ki in prange(nk * nr):
-        k = ki // nr
-        i = ki % nr
-        for j in range(nc):
-            if not free[k, i, j]:
-                continue
-            m = np.uint32(0)
-            for n in range(offsets.shape[0]):
-                k2 = k + offsets[n, 0]
-                i2 = i + offsets[n, 1]
-                j2 = j + offsets[n, 2]
-                if k2 < 0 or k2 >= nk or i2 < 0 or i2 >= nr or j2 < 0 or j2 >= nc:
-                    continue
-                if not free[k2, i2, j2]:
-                    continue
-                if segment_free(colmask, zlo, zhi, i, j, z[k], i2, j2, z[k2]):
-                    m |= np.uint32(1) << np.uint32(n)
-            out[k, i, j] = m
+        _move_mask_row(colmask, zlo, zhi, free, z, offsets, out, ki // nr, ki % nr)
+    return out
+
+
+@kernel
+def move_masks_serial(colmask, zlo, zhi, free, z, offsets):
+    """`move_masks` on the calling thread: for small grids, where waking numba's
+    threads costs more than the work (tens of milliseconds on a loaded machine)."""
+    nk, nr, nc = free.shape
+    out = np.zeros((nk, nr, nc), dtype=np.uint32)
+    for ki in range(nk * nr):
+        _move_mask_row(colmask, zlo, zhi, free, z, offsets, out, ki // nr, ki % nr)
     return out
 
 

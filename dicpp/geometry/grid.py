@@ -45,6 +45,9 @@ MAX_LEVELS = 64
 #: ``OFFSETS[n]``.
 OFFSETS = _tk.OFFSETS
 
+# Grids of at most this many voxels get their move masks on the calling thread.
+_SERIAL_VOXELS = 1 << 16
+
 
 def column_masks(occ: np.ndarray) -> np.ndarray:
     """(R, C) uint64 bitmasks of the occupied levels of every column.
@@ -129,7 +132,12 @@ class VoxelGrid:
 
     @cached_property
     def moves(self) -> np.ndarray:
-        masks = _tk.move_masks(self.colmask, self.zlo, self.zhi, self.free, self.z, _tk.OFFSETS)
+        # The same masks either way; a small grid's (a crop of `dicpp.planning.lazy`)
+        # take less time than waking numba's threads, which under load is tens of ms.
+        small = self.free.size <= _SERIAL_VOXELS
+        masks = (_tk.move_masks_serial if small else _tk.move_masks)(
+            self.colmask, self.zlo, self.zhi, self.free, self.z, _tk.OFFSETS
+        )
         return _frozen(masks)
 
 

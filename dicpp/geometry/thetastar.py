@@ -73,6 +73,7 @@ __all__ = [
     "DistanceMatrix",
     "theta_star",
     "distance_matrix",
+    "pair_path",
     "path_length",
 ]
 
@@ -370,6 +371,59 @@ def distance_matrix(
         _ptr=ptr,
         _nodes=nodes,
     )
+
+
+def pair_path(env: Environment, a, b) -> tuple[float, np.ndarray | None]:
+    """``distance_matrix(env, [a, b])``'s distance and path of the pair, on one thread.
+
+    The same bits as ``dm.D[0, 1]`` and ``dm.path(0, 1)`` of that two-point table
+    (``symmetrize="min"``): the straight segment when it is free, else the shorter of the
+    two goal-directed searches a -> b and b -> a (a's on a tie), made by the same
+    compiled search; only numba's parallel start-up, which for two points costs more
+    than the searches (tens of ms under load), is left out.
+
+    Returns ``(length, path)``: cell units, inf when a and b (free voxels (k, i, j);
+    `~dicpp.errors.InputError` otherwise) are not connected; (p, 3) int64 voxels from a
+    to b (one row when a == b), None when not connected.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dicpp.world import Environment
+    >>> occ = np.zeros((2, 5, 5), bool); occ[:, 2, 2] = True
+    >>> env = Environment(occ, [0, 2], cell_m=2.0)
+    >>> length, path = pair_path(env, (1, 2, 0), (1, 2, 4))
+    >>> round(length, 4), path.tolist()
+    (4.4721, [[1, 2, 0], [1, 1, 2], [1, 2, 4]])
+    """
+    pts = _checked_points(env, [a, b])
+    grid = voxel_grid(env)
+    (ka, ia, ja), (kb, ib, jb) = pts.tolist()
+    z = grid.z
+    if _tk._line_of_sight(grid.colmask, grid.sat, grid.zlo, grid.zhi,
+                          ia, ja, z[ka], ib, jb, z[kb]):  # fmt: skip
+        # distance_matrix's euclidean_matrix entry and DistanceMatrix.path's segment
+        length = float(_tk._dist(ka, ia, ja, kb, ib, jb, z))
+        return length, (pts[:1] if (ka, ia, ja) == (kb, ib, jb) else pts).copy()
+    flat = np.ravel_multi_index(tuple(pts.T), grid.shape).astype(np.int64)
+    n = grid.moves.size
+    dist, parents = [], []
+    for s in (0, 1):  # theta_star_rows' two rows, each with the other point as its goal
+        g, parent = np.empty(n, dtype=np.float64), np.empty(n, dtype=np.int32)
+        _tk._theta_search(grid.colmask, grid.sat, grid.zlo, grid.zhi, grid.moves, grid.z,
+                          _tk.OFFSETS, int(flat[s]), g, parent, flat[1 - s : 2 - s])  # fmt: skip
+        dist.append(float(g[flat[1 - s]]))
+        parents.append(parent)
+    kept_a = dist[0] <= dist[1]  # _symmetrized: a tie goes to the lower-indexed source
+    length = min(dist[0], dist[1])
+    if not np.isfinite(length):
+        return length, None
+    src = 0 if kept_a else 1
+    chain = [int(flat[1 - src])]
+    while parents[src][chain[-1]] >= 0:
+        chain.append(int(parents[src][chain[-1]]))
+    poly = _polyline(np.asarray(chain, dtype=np.int64), grid.shape)  # from src to the other
+    return length, (poly if kept_a else poly[::-1].copy())
 
 
 def _checked_points(env: Environment, points) -> np.ndarray:

@@ -4,7 +4,7 @@ The scalable regime plans each zone of a big map on its own cropped voxels and t
 has to join k zone cycles into one tour. `dicpp.planning.merge` does that on one dense
 `~dicpp.planning.tour.PointTable` over every point, which a 1000 x 1000 map cannot
 afford. Here the distances between whole-map voxels come from `LazyDistances`, which
-runs a two-point Theta* search (`dicpp.geometry.thetastar.distance_matrix`) on a crop
+runs a two-point Theta* search (`dicpp.geometry.thetastar.pair_path`) on a crop
 of the map around the pair only when a distance is asked for, and caches it:
 
 - `merge_cycles` is thesis Merge 2 (`dicpp.planning.merge._insertion`, candidate for
@@ -43,7 +43,7 @@ import numpy as np
 
 from dicpp.errors import InputError, UnreachableCellError
 from dicpp.geometry.grid import voxel_grid
-from dicpp.geometry.thetastar import distance_matrix
+from dicpp.geometry.thetastar import pair_path
 from dicpp.planning import _tour_kernels as _tk
 from dicpp.planning._lazy_search import best_insertion, descend, lower_bounds, min_change_bound
 from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour
@@ -66,8 +66,9 @@ def _key(v) -> Voxel:
 class LazyDistances:
     """Theta* distances and paths between whole-map voxels, computed on demand and cached.
 
-    An unknown pair ``(a, b)`` is searched by `dicpp.geometry.thetastar.distance_matrix`
-    (``symmetrize="min"``, as the faithful table) on the crop of the map to the bounding
+    An unknown pair ``(a, b)`` is searched by `dicpp.geometry.thetastar.pair_path` (the
+    pair of ``distance_matrix(crop, [a, b])``, ``symmetrize="min"`` as the faithful
+    table, bit for bit, without its parallel start-up) on the crop of the map to the bounding
     box of a and b grown by ``margin`` cells on every side (clipped to the map). When the
     pair is not connected inside the crop the margin doubles until the crop is the whole
     map; a pair still unconnected has distance inf and `path` raises
@@ -249,10 +250,9 @@ class LazyDistances:
             off = np.array([0, r0, c0], dtype=np.int64)
         else:  # no free ground in the crop (rare): search the whole map instead
             env, off = self.env, np.zeros(3, dtype=np.int64)
-        dm = distance_matrix(env, np.array([a, b], dtype=np.int64) - off)
+        length, path = pair_path(env, np.array(a) - off, np.array(b) - off)
         self.n_searches += 1
-        length = float(dm.D[0, 1])
-        path = dm.path(0, 1) + off if np.isfinite(length) else None
+        path = path + off if path is not None else None
         self.seconds += time.perf_counter() - t0
         return length, path
 
@@ -323,7 +323,7 @@ def merge_cycles(
     order = sorted(range(len(rows)), key=lambda n: near[n])  # stable: ties keep input order
 
     def d(u: int, v: int) -> float:
-        return dist.distance(keys[u], keys[v])
+        return dist._get(keys[u], keys[v])[0]  # keys are normalised already
 
     seq, edges = np.zeros(0, np.int64), np.zeros(1)  # the depot alone: edge (d, d)
     t0 = last = time.perf_counter()
@@ -420,7 +420,7 @@ def reoptimise_order(
     keys = [_key(p) for p in pts]
 
     def d(u: int, v: int) -> float:
-        return dist.distance(keys[u], keys[v])
+        return dist._get(keys[u], keys[v])[0]  # keys are normalised already
 
     def length(t: np.ndarray) -> float:
         c = np.concatenate([t, t[:1]])
