@@ -7,6 +7,7 @@ Euclidean lower bound of every distance) and ``d(u, v)``, the exact distance ask
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from collections.abc import Callable
 
@@ -21,6 +22,8 @@ Dist = Callable[[int, int], float]
 _SLACK = 1.0 - 1e-12
 # Bytes of the float arrays of one chunk of candidates.
 _CHUNK_BYTES = 48 << 20
+# Candidates up to which `min_change_bound` scans every one.
+_DENSE_PAIRS = 1 << 16
 # A move must gain more than this (cell units) to be applied.
 _EPS = 1e-9
 
@@ -53,18 +56,77 @@ def _lb_delta(xyz, e, ext_edges, b, poly_edges, rows: np.ndarray) -> np.ndarray:
 
 
 def lower_bounds(xyz: np.ndarray) -> Dist:
-    """``bound(u, v)``: the scaled Euclidean lower bound of the distance of nodes u, v."""
+    """``bound(u, v)``: the scaled Euclidean lower bound of the distance of nodes u, v.
+
+    On Python floats: the descent asks it for every move it scans, and a (1, 1) numpy
+    pass costs ten times as much. The sum runs in `_norms`'s order; either way it is a
+    bound by `_SLACK`, and a bound only decides which exact distances are asked.
+    """
+    rows = np.asarray(xyz, dtype=np.float64).tolist()
 
     def bound(u: int, v: int) -> float:
-        return float(_norms(xyz[[u]], xyz[[v]])[0, 0])
+        p, q = rows[u], rows[v]
+        dx, dy, dz = p[0] - q[0], p[1] - q[1], p[2] - q[2]
+        return math.sqrt(dx * dx + dy * dy + dz * dz) * _SLACK
 
     return bound
 
 
 def min_change_bound(a, ext_edges, b, poly_edges, xyz) -> float:
-    """The smallest change bound over every Merge 2 candidate (as `best_insertion`'s)."""
+    """The smallest change bound over every Merge 2 candidate (as `best_insertion`'s).
+
+    Equal to `_dense_min_change_bound`, without its (len(a) + 1) x len(b) pass when that
+    is large (the swapped roles of a merge: a cycle external, the long running tour its
+    polygon). A candidate joins both polygon ends of its edge j to external points, so
+    one whose bound is at most a candidate's bound ``m0`` has an end within
+    ``m0 + ext_i + poly_j`` of ``e_i``: a KD-tree ball per external edge finds every such
+    candidate among the short polygon edges, the few long ones are scanned whole, and
+    each candidate is computed with `_lb_delta`'s operations (the same bits).
+    """
     if len(b) == 0:
         return 0.0
+    e = np.concatenate([[0], a, [0]]).astype(np.int64)
+    m, n_rows = len(b), len(e) - 1
+    if n_rows * m <= _DENSE_PAIRS:
+        return _dense_min_change_bound(a, ext_edges, b, poly_edges, xyz)
+    rows = np.arange(n_rows)
+    tree = cKDTree(xyz[b])
+    _, near = tree.query(xyz[e[:-1]])
+    m0 = float(min(_lb_pairs(xyz, e, ext_edges, b, poly_edges, rows, near).min(),
+                   _lb_pairs(xyz, e, ext_edges, b, poly_edges, rows, (near + 1) % m).min()))
+    cut = float(np.partition(poly_edges, int(0.98 * (m - 1)))[int(0.98 * (m - 1))])
+    long_j = np.flatnonzero(poly_edges > cut)
+    r_all, j_all = [rows], [near]
+    if len(long_j):
+        r_all.append(np.repeat(rows, len(long_j)))
+        j_all.append(np.tile(long_j, n_rows))
+    reach = (m0 + ext_edges + cut) * (1.0 + 1e-9) + 1e-6
+    for i, found in enumerate(tree.query_ball_point(xyz[e[:-1]], np.maximum(reach, 0.0) / _SLACK)):
+        if found:
+            p = np.asarray(found, dtype=np.int64)
+            j = np.unique(np.concatenate([p, (p + 1) % m]))  # b_j = p, or b_j-1 = p
+            r_all.append(np.full(len(j), i))
+            j_all.append(j)
+    low = _lb_pairs(xyz, e, ext_edges, b, poly_edges, np.concatenate(r_all), np.concatenate(j_all))
+    return min(m0, float(low.min()))
+
+
+def _lb_pairs(xyz, e, ext_edges, b, poly_edges, r, j) -> np.ndarray:
+    """`_lb_delta` of the candidates (r[n], j[n]), the smaller strategy, elementwise."""
+    jp = (j - 1) % len(b)
+
+    def norm(p, q):  # `_norms`, elementwise
+        diff = xyz[p] - xyz[q]
+        return np.sqrt((diff * diff).sum(axis=1)) * _SLACK
+
+    removed = ext_edges[r] + poly_edges[j]
+    s1 = norm(e[r], b[j]) + norm(e[r + 1], b[jp])
+    s2 = norm(e[r], b[jp]) + norm(e[r + 1], b[j])
+    return np.minimum(s1 - removed, s2 - removed)
+
+
+def _dense_min_change_bound(a, ext_edges, b, poly_edges, xyz) -> float:
+    """`min_change_bound` over every candidate, in chunks of `_CHUNK_BYTES`."""
     e = np.concatenate([[0], a, [0]]).astype(np.int64)
     step = max(1, _CHUNK_BYTES // (8 * 8 * len(b)))
     low = np.inf

@@ -264,3 +264,27 @@ def test_a_crop_without_free_ground_searches_the_whole_map():
     table = PointTable.build(env, [a, b])
     assert dist.distance(a, b) == table.D[1, 2] > 2.0  # not the straight segment
     assert dist.n_searches == 1 and dist.n_sight == 0
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_min_change_bound_equals_the_dense_pass_on_long_polygons(seed):
+    """The KD-tree pass finds the dense minimum bit for bit (a cycle external, a tour polygon)."""
+    from dicpp.planning._lazy_search import _DENSE_PAIRS, _dense_min_change_bound, min_change_bound
+
+    rng = np.random.default_rng(seed)
+    n_ext, n_poly = 40 + 20 * seed, 3000
+    assert (n_ext + 1) * n_poly > _DENSE_PAIRS  # the pruned branch runs
+    xyz = np.column_stack([rng.uniform(0, 500, (1 + n_ext + n_poly, 2)),
+                           rng.choice([0.0, 2.0, 5.0], 1 + n_ext + n_poly)])  # fmt: skip
+    a = np.arange(1, 1 + n_ext)
+    b = np.arange(1 + n_ext, 1 + n_ext + n_poly)
+    if seed % 2:  # a cluster: the cycle is local, as a zone's
+        xyz[a, :2] = rng.uniform(200, 240, (n_ext, 2))
+    e = np.concatenate([[0], a, [0]])
+    # edge lengths at least Euclidean (as Theta* lengths are), some much longer
+    ext = np.linalg.norm(xyz[e[1:]] - xyz[e[:-1]], axis=1) * rng.uniform(1, 1.3, len(e) - 1)
+    poly = np.linalg.norm(xyz[b] - xyz[np.roll(b, 1)], axis=1) * rng.uniform(1, 3, n_poly)
+    poly += rng.uniform(0.0, 400.0, n_poly)  # detours: the best candidate may be far off
+    low = min_change_bound(a, ext, b, poly, xyz)
+    dense = _dense_min_change_bound(a, ext, b, poly, xyz)
+    assert low == dense
