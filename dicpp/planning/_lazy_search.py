@@ -59,13 +59,15 @@ def lower_bounds(xyz: np.ndarray) -> Dist:
     """``bound(u, v)``: the scaled Euclidean lower bound of the distance of nodes u, v.
 
     On Python floats: the descent asks it for every move it scans, and a (1, 1) numpy
-    pass costs ten times as much. The sum runs in `_norms`'s order; either way it is a
-    bound by `_SLACK`, and a bound only decides which exact distances are asked.
+    pass costs ten times as much (two rows are converted per call: a merge asks three
+    bounds of a long tour, so converting the whole array would cost more). The sum runs
+    in `_norms`'s order; either way it is a bound by `_SLACK`, and a bound only decides
+    which exact distances are asked.
     """
-    rows = np.asarray(xyz, dtype=np.float64).tolist()
+    xyz = np.asarray(xyz, dtype=np.float64)
 
     def bound(u: int, v: int) -> float:
-        p, q = rows[u], rows[v]
+        p, q = xyz[u].tolist(), xyz[v].tolist()
         dx, dy, dz = p[0] - q[0], p[1] - q[1], p[2] - q[2]
         return math.sqrt(dx * dx + dy * dy + dz * dz) * _SLACK
 
