@@ -350,3 +350,47 @@ def _or_place(cyc: _Cycle, seg, end, other, c, p, q, gain_out, d: Dist):
             cyc.move(list(seg), c, after, flip)
             return (p, q, c, cn)
     return None
+
+
+# -- one Merge 2 of the running tour and a cycle (`dicpp.planning.lazy.merge_cycles`) ----
+
+
+def merge_pair(seq, edges, cyc, xyz, d, both_roles: bool):
+    """Merge 2 of the running sequence (external) and a cycle (internal), dense-exact.
+
+    ``edges`` are the running tour's edge lengths from the depot back to it; the result
+    is the new sequence and its edges.
+    """
+    if len(cyc) == 0:
+        return seq, edges
+    m = len(cyc)
+    poly = np.array([d(int(cyc[j - 1]), int(cyc[j])) for j in range(m)])  # j = 0 closes
+    new, new_edges = best_insertion(seq, edges, cyc, poly, xyz, d)
+    cost = float(new_edges.sum())
+    if both_roles and not _swap_cannot_win(seq, edges, cyc, poly, xyz, cost):
+        ext2 = np.concatenate([[d(0, int(cyc[0]))], poly[1:], [d(int(cyc[-1]), 0)]])
+        closing = [d(int(seq[-1]), int(seq[0]))] if len(seq) else []
+        poly2 = np.concatenate([closing, edges[1:-1]]) if len(seq) else np.zeros(0)
+        new2, edges2 = best_insertion(cyc, ext2, seq, poly2, xyz, d)
+        # the dense cost sums the same edge lengths in the same (flight) order
+        if float(edges2.sum()) < cost:
+            new, new_edges = new2, edges2
+    return new, new_edges
+
+
+def _swap_cannot_win(seq, edges, cyc, poly, xyz, cost: float) -> bool:
+    """Whether the swapped roles' Euclidean bound already shows a cost >= ``cost``.
+
+    With the cycle external its two depot edges are new (far from the depot they are
+    the costliest searches of the merge) and so is the running tour's closing edge.
+    Every candidate's length is a sum of edges, each >= its bound, so the cheapest sum
+    of bounds is a lower bound of the swapped cost, and no exact distance is needed
+    unless it comes within rounding of ``cost``.
+    """
+    if len(seq) == 0:
+        return False  # the first merge: both roles are cheap, compare them exactly
+    bound = lower_bounds(xyz)
+    ext2 = np.concatenate([[bound(0, int(cyc[0]))], poly[1:], [bound(int(cyc[-1]), 0)]])
+    poly2 = np.concatenate([[bound(int(seq[-1]), int(seq[0]))], edges[1:-1]])
+    low = float(ext2.sum()) + float(poly2.sum()) + min_change_bound(cyc, ext2, seq, poly2, xyz)
+    return low > cost + 1e-9 * max(1.0, abs(cost))

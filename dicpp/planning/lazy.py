@@ -45,7 +45,7 @@ from dicpp.errors import InputError, UnreachableCellError
 from dicpp.geometry.grid import voxel_grid
 from dicpp.geometry.thetastar import pair_path
 from dicpp.planning import _tour_kernels as _tk
-from dicpp.planning._lazy_search import best_insertion, descend, lower_bounds, min_change_bound
+from dicpp.planning._lazy_search import descend, merge_pair
 from dicpp.planning.tour import KIND_COVER, KIND_DEPOT, KIND_VIA, Tour
 from dicpp.world.environment import Environment
 
@@ -365,54 +365,13 @@ def merge_cycles(
     seq, edges = np.zeros(0, np.int64), np.zeros(1)  # the depot alone: edge (d, d)
     t0 = last = time.perf_counter()
     for done, n in enumerate(order, start=1):
-        seq, edges = _merge_pair(seq, edges, rows[n], xyz, d, both_roles)
+        seq, edges = merge_pair(seq, edges, rows[n], xyz, d, both_roles)
         now = time.perf_counter()
         if done % 10 == 0 or now - last > _LOG_SECONDS or done == len(order):
             logger.info("merged %d of %d cycles (%d points), %d Theta* searches, %.1f s",
                         done, len(order), len(seq), dist.n_searches, now - t0)  # fmt: skip
             last = now
     return pts[seq].astype(np.int64).reshape(-1, 3)
-
-
-def _merge_pair(seq, edges, cyc, xyz, d, both_roles: bool):
-    """Merge 2 of the running sequence (external) and a cycle (internal), dense-exact.
-
-    ``edges`` are the running tour's edge lengths from the depot back to it; the result
-    is the new sequence and its edges.
-    """
-    if len(cyc) == 0:
-        return seq, edges
-    m = len(cyc)
-    poly = np.array([d(int(cyc[j - 1]), int(cyc[j])) for j in range(m)])  # j = 0 closes
-    new, new_edges = best_insertion(seq, edges, cyc, poly, xyz, d)
-    cost = float(new_edges.sum())
-    if both_roles and not _swap_cannot_win(seq, edges, cyc, poly, xyz, cost):
-        ext2 = np.concatenate([[d(0, int(cyc[0]))], poly[1:], [d(int(cyc[-1]), 0)]])
-        closing = [d(int(seq[-1]), int(seq[0]))] if len(seq) else []
-        poly2 = np.concatenate([closing, edges[1:-1]]) if len(seq) else np.zeros(0)
-        new2, edges2 = best_insertion(cyc, ext2, seq, poly2, xyz, d)
-        # the dense cost sums the same edge lengths in the same (flight) order
-        if float(edges2.sum()) < cost:
-            new, new_edges = new2, edges2
-    return new, new_edges
-
-
-def _swap_cannot_win(seq, edges, cyc, poly, xyz, cost: float) -> bool:
-    """Whether the swapped roles' Euclidean bound already shows a cost >= ``cost``.
-
-    With the cycle external its two depot edges are new (far from the depot they are
-    the costliest searches of the merge) and so is the running tour's closing edge.
-    Every candidate's length is a sum of edges, each >= its bound, so the cheapest sum
-    of bounds is a lower bound of the swapped cost, and no exact distance is needed
-    unless it comes within rounding of ``cost``.
-    """
-    if len(seq) == 0:
-        return False  # the first merge: both roles are cheap, compare them exactly
-    bound = lower_bounds(xyz)
-    ext2 = np.concatenate([[bound(0, int(cyc[0]))], poly[1:], [bound(int(cyc[-1]), 0)]])
-    poly2 = np.concatenate([[bound(int(seq[-1]), int(seq[0]))], edges[1:-1]])
-    low = float(ext2.sum()) + float(poly2.sum()) + min_change_bound(cyc, ext2, seq, poly2, xyz)
-    return low > cost + 1e-9 * max(1.0, abs(cost))
 
 
 def reoptimise_order(

@@ -244,3 +244,25 @@ def test_plan_scalable_on_the_thesis_maps(name):
     r = plan_scalable(env, 60.0)
     validate(env, r.tour, env.free_ground, alpha_deg=60.0)
     assert isinstance(env.division, Division)
+
+
+def test_a_pocket_the_crop_cuts_off_is_no_candidate_and_its_cells_go_to_the_clean_up():
+    # a courtyard walled on three sides inside the crop and open to the east beyond it:
+    # inside the crop it is a separate free component, so no covering point may stand
+    # there (its pair with the others would need a larger crop); the whole-map tour
+    # still sees its cells
+    from dicpp.planning.scalable.zone import connected_voxels
+
+    occ = np.zeros((3, 10, 14), bool)
+    occ[:, 2:8, 2] = True  # west wall
+    occ[:, 2, 2:9] = True  # north wall
+    occ[:, 7, 2:9] = True  # south wall
+    occ[:, 3:7, 8] = True  # east wall, but for the gap beyond the zone's crop
+    occ[:, 4, 8] = False
+    env = Environment(occ, [0, 2, 4], cell_m=2.0)
+    reach = connected_voxels(env)
+    assert reach[:, 4, 5].all() and reach[:, 0, 0].all()  # open to the east here
+    crop = connected_voxels(Environment(occ[:, :, :8], [0, 2, 4], cell_m=2.0))
+    assert not crop[:, 4, 5].any() and crop[:, 0, 0].all()  # cut off inside the crop
+    res = plan_scalable(env, 60.0, zone_cells=40)
+    validate(env, res.tour, env.free_ground, alpha_deg=60.0)

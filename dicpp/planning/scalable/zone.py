@@ -44,7 +44,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import ndimage
 
+from dicpp.geometry.sensing import Coverage
 from dicpp.geometry.thetastar import distance_matrix
 from dicpp.planning.artgallery import art_gallery
 from dicpp.planning.context import PlanningContext, subseed
@@ -233,22 +235,55 @@ def cycle_bound(env: Environment, points: np.ndarray, perception: float) -> floa
     return float(held_karp_bound(euclid_matrix(env, points)).value) + perception * n
 
 
+def connected_voxels(env: Environment) -> np.ndarray:
+    """(K, R, C) bool: the largest face-connected set of free voxels of ``env``.
+
+    Two voxels joined by face moves are joined by a Theta* path (its moves include the
+    six axis moves), so covering points chosen in this set are all connected inside the
+    crop: no pair needs a larger crop. A pocket the crop cuts off (a courtyard reached
+    round its walls outside the crop) is left out; the cells only it sees go to the
+    clean-up, which works on the whole map.
+
+    Examples
+    --------
+    >>> occ = np.zeros((2, 1, 5), bool); occ[:, 0, 2] = True     # a wall cuts the row
+    >>> connected_voxels(Environment(occ, [0, 2], cell_m=2.0))[1, 0].tolist()
+    [True, True, False, False, False]
+    """
+    labels, n = ndimage.label(~env.occ)  # the default structure: face neighbours
+    if n <= 1:
+        return labels > 0
+    sizes = np.bincount(labels.ravel())[1:]
+    return labels == 1 + int(np.argmax(sizes))  # ties: the first label, so it repeats
+
+
+def _reachable_only(cov: Coverage, reach: np.ndarray) -> Coverage:
+    """``cov`` with only the viewpoints inside ``reach`` (the same object when all are)."""
+    keep = reach[cov.level][cov.viewpoints[:, 0], cov.viewpoints[:, 1]]
+    if keep.all():
+        return cov
+    return Coverage(cov.level, cov.alpha_deg, cov.radius, cov.viewpoints[keep], cov.ground,
+                    cov.matrix[keep])  # fmt: skip
+
+
 def covering_points(
     task: ZoneTask, ctx: PlanningContext, h: int
 ) -> tuple[np.ndarray, np.ndarray, dict]:
     """Covering points (crop voxels) of level ``h``, the cells left, and stage seconds.
 
     SingleHeight (type 1) or TwoHeights at (h, K) (type 2), with candidates anywhere
-    in the crop and the zone's cells as targets.
+    in the crop's connected free space (`connected_voxels`) and the zone's cells as
+    targets.
     """
     opt = task.options
     whole = np.ones(task.env.shape, dtype=bool)
     secs = {"sensing": 0.0, "art_gallery": 0.0}
     agp = {"method": opt.agp, "node_limit": opt.agp_node_limit}
+    reach = connected_voxels(task.env)
 
     def run(level, targets, seed):
         t0 = time.perf_counter()
-        cov = ctx.coverage(level)
+        cov = _reachable_only(ctx.coverage(level), reach)
         t1 = time.perf_counter()
         res = art_gallery(cov, whole, targets=targets, seed=seed, **agp)
         secs["sensing"] += t1 - t0
