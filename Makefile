@@ -59,6 +59,7 @@ bench-line: $(STAMP)
 # results/bench/scale.md, scale.json and scale.png. Several hours on 2 idle cores (the
 # 1000 x 1000 cities dominate); --sizes and --families pick fewer, --keep adds runs.
 bench-scale: $(STAMP)
+	$(PY) studies/scale_thesis.py
 	$(PY) studies/scale.py
 
 maps: $(STAMP)
