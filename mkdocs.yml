@@ -92,6 +92,7 @@ nav:
       - Art Gallery covers: results/beyond/agp_gap.md
       - Benchmark: results/bench/README.md
       - Scale: results/bench/scale.md
+      - Scale, the thesis maps: results/bench/scale_thesis.md
       - Revisions: results/bench/revisions.md
       - The raw rows: results/raw/README.md
   - API reference:
