@@ -266,3 +266,22 @@ def test_a_pocket_the_crop_cuts_off_is_no_candidate_and_its_cells_go_to_the_clea
     assert not crop[:, 4, 5].any() and crop[:, 0, 0].all()  # cut off inside the crop
     res = plan_scalable(env, 60.0, zone_cells=40)
     validate(env, res.tour, env.free_ground, alpha_deg=60.0)
+
+
+def test_a_voxel_two_crops_chose_keeps_what_both_copies_saw():
+    # the defect: a voxel chosen by zones X and Y is kept once (X's copy), but X's crop
+    # does not hold cell c, which only that voxel sees; the redundancy pass then dropped
+    # X's copy (every cell *X's* copy sees, another point sees too) and c went unseen
+    # (a 600 x 600 city at 60 deg failed its whole-map validation this way)
+    from types import SimpleNamespace
+
+    from dicpp.planning.scalable.plan import _kept
+
+    v, w = [5, 1, 1], [5, 1, 3]
+    a, c = [1, 2], [3, 4]  # a: seen by v and w; c: by v alone, outside X's crop
+    x = SimpleNamespace(points=np.array([v]), seen=(np.array([a]),))
+    y = SimpleNamespace(points=np.array([v, w]), seen=(np.array([c]), np.array([a])))
+    keep = _kept([x, y], (6, 6), drop_redundant=True)
+    kept = [tuple(p) for r, k in zip([x, y], keep, strict=True) for p in r.points[k]]
+    assert kept == [tuple(v)]  # v answers for a and c; w, seeing only a, is redundant
+    assert _kept([x, y], (6, 6), drop_redundant=False)[1].tolist() == [False, True]

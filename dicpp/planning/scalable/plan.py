@@ -187,16 +187,25 @@ def _kept(results, shape, drop_redundant: bool) -> list[np.ndarray]:
     fewest cells are tried first; a zone's cover counts its own cells only, so points
     near a zone's edge often see what a neighbour's points see too).
     """
-    seen_vox: set[tuple[int, int, int]] = set()
+    first: dict[tuple[int, int, int], tuple[int, int]] = {}
     keep = []
-    for r in results:
+    for z, r in enumerate(results):
         keys = [tuple(int(c) for c in p) for p in r.points]
-        keep.append(np.array([k not in seen_vox for k in keys], dtype=bool))
-        seen_vox.update(keys)
+        keep.append(np.array([k not in first for k in keys], dtype=bool))
+        for i, k in enumerate(keys):
+            first.setdefault(k, (z, i))
     if not drop_redundant:
         return keep
     count = np.zeros(shape, dtype=np.int32)
     flat = [[c[:, 0] * shape[1] + c[:, 1] for c in r.seen] for r in results]
+    # the copy kept answers for what every copy saw: each saw only its own crop, and a
+    # cell outside the kept copy's crop must still count it (else it could be dropped
+    # as redundant while it is that cell's only viewpoint)
+    for z, r in enumerate(results):
+        for i, p in enumerate(r.points):
+            z0, i0 = first[tuple(int(c) for c in p)]
+            if (z0, i0) != (z, i):
+                flat[z0][i0] = np.union1d(flat[z0][i0], flat[z][i])
     for z, cells in enumerate(flat):
         for i, f in enumerate(cells):
             if keep[z][i]:
