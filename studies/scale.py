@@ -364,7 +364,7 @@ def targets(runs: list[dict]) -> list[tuple[str, str]]:
     out = []
     for name, family, n, fov, seconds, gib in TARGETS:
         r = _find(runs, family, n, fov, "scalable")
-        if r is not None and family == "dsm" and min(r["rows"], r["cols"]) < 150:
+        if r is not None and family == "dsm" and "rows" in r and min(r["rows"], r["cols"]) < 150:
             r = None  # too small to count
         if r is None or not _done(r):
             out.append((name, _state(r)))
@@ -434,7 +434,9 @@ def _family_table(runs: list[dict], family: str) -> list[str]:
         f = _find(runs, family, n or None, fov, "faithful")
         s = _find(runs, family, n or None, fov, "scalable")
         any_r = f or s
-        label = str(n) if n else f"{any_r['rows']} x {any_r['cols']}"
+        # a run stopped before it reported its map (the surface model) has no size
+        shape = (any_r.get("rows"), any_r.get("cols"))
+        label = str(n) if n else (f"{shape[0]} x {shape[1]}" if shape[0] else "(not reported)")
         cells = any_r.get("cells")
         ratio = time_ratio = ""
         if f is not None and s is not None and _done(f) and _done(s) and f["cost"]:

@@ -645,3 +645,13 @@ def test_scale_page_renders_a_tiny_stored_file(tmp_path):
     again = scale.chart(data["runs"], tmp_path / "again.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert png.read_bytes() == again.read_bytes()  # no date stamp
+
+
+def test_scale_page_renders_a_surface_model_run_stopped_before_it_reported_its_size():
+    # the defect: the page's table read rows and cols of every run, and a run stopped at
+    # its timeout has none, so the whole report failed after the runs were stored
+    stopped = {"family": "dsm", "regime": "scalable", "n": None, "fov": 60.0,
+               "stopped": "still running after 330 s (timeout)", "seconds": 330.0,
+               "machine": "cpu, 2 cores"}
+    text = scale.render({"runs": [stopped]}, (), per_pair=18)
+    assert "(not reported)" in text and "still running after 330 s" in text
