@@ -34,7 +34,7 @@ ray instead.
 64 viewpoints at once
 ---------------------
 `_coverage_csr_words` evaluates each list on the 64 viewpoints of a row word at once,
-with the kernels of `dicpp.geometry._sensing_words` (whose docstring says how).
+with the kernels of `dicpp.geometry._sensing_words_kernels` (whose docstring says how).
 """
 
 from __future__ import annotations
@@ -42,8 +42,8 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
+import dicpp.geometry._sensing_words_kernels as _sw
 from dicpp._jit import kernel
-from dicpp.geometry import _sensing_words as _sw
 from dicpp.geometry._segment_kernels import _levels_mask, segment_free_from_end
 
 __all__ = ["coverage_csr", "disc_offsets"]
@@ -389,7 +389,7 @@ def coverage_csr(colmask, zlo, zhi, vp, zv, radius, gidx):
     ``vp`` are (n, 2) viewpoint cells at altitude ``zv``; ``gidx[i, j]`` is the
     column index of free ground cell (i, j), or -1. Rays are tested from their offsets'
     test lists (module docstring), 64 viewpoints of a row at once when the call's
-    viewpoints fill their row words (`dicpp.geometry._sensing_words.use_words`), one
+    viewpoints fill their row words (`dicpp.geometry._sensing_words_kernels.use_words`), one
     viewpoint at a time otherwise; for a handful of viewpoints, or when the lists would
     be too large, every ray is walked instead. All give the same answer.
     """

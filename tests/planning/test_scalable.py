@@ -10,7 +10,7 @@ import pytest
 from dicpp.geometry.sensing import coverage
 from dicpp.geometry.thetastar import distance_matrix
 from dicpp.planning.context import PlanningContext
-from dicpp.planning.scalable import divide, plan_scalable, plan_zone, zone_task
+from dicpp.planning.scalable import divide_bounded, plan_scalable, plan_zone, zone_task
 from dicpp.planning.scalable.cleanup import cover_cells
 from dicpp.planning.scalable.divide import zone_box
 from dicpp.planning.scalable.zone import covering_points, euclid_matrix
@@ -44,7 +44,7 @@ def _roofed_toy() -> Environment:
 @pytest.mark.parametrize("limit", [1, 30, 100, 144, 10_000])
 def test_divide_tiles_the_map_with_bounded_boxes(limit):
     env = _roofed_toy()
-    d = divide(env, limit)
+    d = divide_bounded(env, limit)
     count = sum(z.mask.astype(int) for z in d)
     assert (count == 1).all()  # every cell (so every free ground cell) exactly once
     over = overhang_columns(env.occ)
@@ -62,13 +62,13 @@ def test_divide_gives_obstacle_only_pieces_to_a_neighbour():
     occ = np.zeros((2, 8, 8), bool)
     occ[0, :4, :4] = True  # the north-west quadrant has no ground to cover
     env = Environment(occ, [0, 2], depot=(7, 7))
-    d = divide(env, 16)
+    d = divide_bounded(env, 16)
     assert len(d) == 3 and (sum(z.mask.astype(int) for z in d) == 1).all()
 
 
 def test_divide_keeps_a_small_enough_division():
     env = load_builtin("A")
-    d = divide(env, env.shape[0] * env.shape[1])
+    d = divide_bounded(env, env.shape[0] * env.shape[1])
     assert [(z.name, z.type) for z in d] == [(z.name, z.type) for z in env.division]
     for mine, theirs in zip(d, env.division, strict=True):
         assert (mine.mask == theirs.mask).all()
@@ -76,7 +76,7 @@ def test_divide_keeps_a_small_enough_division():
 
 def test_divide_splits_each_zone_of_a_division():
     env = load_builtin("A")
-    d = divide(env, 600)
+    d = divide_bounded(env, 600)
     names = {z.name.split(".")[0] for z in d}
     assert names == {z.name for z in env.division}
     for z in d:  # a piece lies inside the zone it came from
@@ -115,7 +115,7 @@ def test_height_pruning_is_exact(window):
 
 def test_zone_cycle_legs_lie_on_the_map():
     env = load_builtin("A")
-    zone = next(iter(divide(env, 600)))
+    zone = next(iter(divide_bounded(env, 600)))
     r = plan_zone(zone_task(env, zone, 60.0, levels=(2, 3)))
     assert len(r.uncovered) == 0
     for leg, a in zip(r.legs, r.points, strict=True):

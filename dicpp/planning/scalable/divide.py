@@ -1,7 +1,7 @@
 """Zones of bounded size for the scalable regime: the map's division, split until small.
 
 A zone is planned on its own voxels (`dicpp.planning.scalable.zone`): its Theta* table
-and coverage sets grow with its bounding box, not with the map. `divide` keeps the
+and coverage sets grow with its bounding box, not with the map. `divide_bounded` keeps the
 map's own division when every zone is small enough and otherwise halves the longer
 side of every too-large zone's bounding box (a quadtree on boxes) until each piece's
 box holds at most ``zone_cells`` cells.
@@ -20,7 +20,7 @@ Examples
 >>> import numpy as np
 >>> from dicpp.world import Environment
 >>> env = Environment(np.zeros((3, 8, 8), bool), [0, 2, 4], cell_m=2.0)
->>> d = divide(env, 16)
+>>> d = divide_bounded(env, 16)
 >>> len(d), sorted(z.n_cells for z in d)
 (4, [16, 16, 16, 16])
 """
@@ -34,7 +34,7 @@ from dicpp._validators import check_int
 from dicpp.errors import PlanInputError
 from dicpp.world.environment import Division, Environment, Zone, overhang_columns
 
-__all__ = ["ZONE_CELLS", "divide", "zone_box"]
+__all__ = ["ZONE_CELLS", "divide_bounded", "zone_box"]
 
 #: Default bound on a zone's box, in cells. Measured (results/bench/scale.md): a 50x50
 #: tile of A plans its whole grid (every level's table) in about 12 s at 60 deg with a
@@ -86,7 +86,7 @@ def _split(
     return out
 
 
-def divide(env: Environment, zone_cells: int = ZONE_CELLS) -> Division:
+def divide_bounded(env: Environment, zone_cells: int = ZONE_CELLS) -> Division:
     """Zones whose free-ground boxes hold at most ``zone_cells`` cells, tiling the map.
 
     Parameters
@@ -108,7 +108,7 @@ def divide(env: Environment, zone_cells: int = ZONE_CELLS) -> Division:
     >>> import numpy as np
     >>> from dicpp.world import Environment
     >>> occ = np.zeros((2, 4, 6), bool); occ[0, :, 3:] = True   # the east is a block
-    >>> [(z.name, z.n_cells) for z in divide(Environment(occ, [0, 2]), 8)]
+    >>> [(z.name, z.n_cells) for z in divide_bounded(Environment(occ, [0, 2]), 8)]
     [('map.0', 12), ('map.1', 12)]
     """
     limit = check_int(zone_cells, 1, "zone_cells", PlanInputError)

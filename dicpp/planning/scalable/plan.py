@@ -3,7 +3,7 @@
 What it computes, and how it differs from the faithful pipeline
 (`dicpp.planning.configuration.plan_configuration`):
 
-1. `dicpp.planning.scalable.divide.divide` cuts the map into zones of bounded box.
+1. `dicpp.planning.scalable.divide.divide_bounded` cuts the map into zones of bounded box.
 2. Each zone is planned alone on its crop (`dicpp.planning.scalable.zone.plan_zone`):
    its covering points see its own cells only, its height is chosen by Held-Karp
    bounds before any table is built, and its Theta* table spans its points only.
@@ -48,7 +48,7 @@ from dicpp.errors import PlanInputError, UnreachableCellError
 from dicpp.planning.lazy import LazyDistances, lazy_tour, merge_cycles, reoptimise_order
 from dicpp.planning.options import PlanOptions
 from dicpp.planning.scalable.cleanup import cover_cells, insert_points
-from dicpp.planning.scalable.divide import ZONE_CELLS, divide, zone_box
+from dicpp.planning.scalable.divide import ZONE_CELLS, divide_bounded, zone_box
 from dicpp.planning.scalable.redundant import redundant_points
 from dicpp.planning.scalable.zone import MARGIN, ZoneResult, plan_zone, zone_task
 from dicpp.planning.tour import Tour, validate
@@ -323,7 +323,7 @@ def plan_scalable(
     for v in lv:
         if not 1 <= v < env.n_levels:
             raise PlanInputError(f"levels: {v} is not a flight level (1 .. {env.n_levels - 1})")
-    zones = divide(env, cells).zones
+    zones = divide_bounded(env, cells).zones
     logger.info("%s: %d zones of at most %d cells", env.name, len(zones), cells)
     t0 = time.perf_counter()
     done = _run_zones(env, zones, alpha, lv, options, m, n_jobs)
