@@ -57,7 +57,7 @@ def test_each_subcommand_lists_its_options(capsys, sub, options):
 def test_plan_help_lists_every_group_and_key(tmp_path):
     out = _run(["plan", "--help"], tmp_path)
     assert out.returncode == 0, out.stderr
-    merges = "merge: 1, 1+opt, 2, 2+opt, lawnmower, tsp_union, whole_map"
+    merges = "merge: 1, 1+opt, 2, 2+opt, lawnmower, survey_hybrid, tsp_union, whole_map"
     for line in ("env: A, B, C, custom", "fov: 60, 85", merges,
                  "agp: exact, greedy, reduced",
                  "alpha_deg: 85.0", "results_dir: results", "seed: 0"):

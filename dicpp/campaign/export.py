@@ -65,8 +65,8 @@ class ExportResult:
 
 def _label(r) -> str:
     """The grid label of a row (a named tuple or a Series)."""
-    sweep = str(r.method) == Method.lawnmower
-    return cell_label(int(r.single_level), int(r.two_level), sweep=sweep)
+    sweep, hybrid = str(r.method) == Method.lawnmower, str(r.method) == Method.survey_hybrid
+    return cell_label(int(r.single_level), int(r.two_level), sweep=sweep, hybrid=hybrid)
 
 
 def _select(rows: pd.DataFrame, row: str | None, job_dir: Path) -> pd.Series:

@@ -169,7 +169,8 @@ class JobOutcome:
         else:
             row = self.rows[self.rows["row_key"] == best[0]].iloc[0]
             cell = cell_label(int(row["single_level"]), int(row["two_level"]), self.K,
-                              sweep=str(row["method"]) == Method.lawnmower)  # fmt: skip
+                              sweep=str(row["method"]) == Method.lawnmower,
+                              hybrid=str(row["method"]) == Method.survey_hybrid)  # fmt: skip
             if int(row["n_zones"]) > 2:  # a division searched for: its zones' levels
                 cell = f"levels {row['zone_levels']} of {row['division']}"
             where = f"best {best[1]:.2f} at {cell}"
@@ -244,7 +245,8 @@ def _done_record(cfg: JobConfig, chash: str, ehash: str) -> dict:
 
 def _check_selection(cfg: JobConfig, env: Environment, plan_env: Environment) -> None:
     """The levels and the pruning the job asks for exist for its method and map."""
-    h, lawn, auto = cfg.heights, cfg.merge.method is Method.lawnmower, auto_division(cfg)
+    h, auto = cfg.heights, auto_division(cfg)
+    lawn = cfg.merge.method in (Method.lawnmower, Method.survey_hybrid)
     # the levels of the map the method flies (a survey grid's has a clear level added)
     n_levels = plan_env.n_levels
     for name in ("single", "two", "K"):
@@ -252,7 +254,7 @@ def _check_selection(cfg: JobConfig, env: Environment, plan_env: Environment) ->
         if v is not None:
             check_level(v, n_levels, f"heights.{name} (map {env.name!r})", ConfigError)
     if h.prune and (lawn or auto):
-        what = "merge=lawnmower (a survey grid has no bound to prune by)" if lawn else (
+        what = f"merge={cfg.merge.method} (a survey grid has no bound to prune by)" if lawn else (
             "a division searched for (its search prunes its own grids)")
         raise ConfigError(f"heights.prune: not with {what}")
     if auto and (h.single, h.two) != (None, None):

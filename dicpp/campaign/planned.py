@@ -2,8 +2,9 @@
 
 `plan_job` picks the planner of the job's method and options -- the merges of zone
 tours over the stage cache (`dicpp.planning.configuration`), the whole-map baseline,
-the search pruned by bounds (``heights.prune``, `dicpp.planning.pruning`) or the survey
-grid (`dicpp.planning.lawnmower`) -- and returns the planned map and one
+the search pruned by bounds (``heights.prune``, `dicpp.planning.pruning`), the survey
+grid (`dicpp.planning.lawnmower`) or the survey grid completed to full coverage by the
+Art Gallery (`dicpp.planning.hybrid`) -- and returns the planned map and one
 `dicpp.campaign.rows.Cell` per (single level, two-heights pair) with the stage seconds;
 `validate_cells` checks every cell's tour against the occupancy grid.
 `dicpp.campaign.job` runs these steps between its checks and its writes.
@@ -42,6 +43,7 @@ from dicpp.errors import ConfigError, DicppError, MapFormatError
 from dicpp.planning.configuration import ConfigurationResult, plan_configuration
 from dicpp.planning.context import PlanningContext
 from dicpp.planning.division import DivisionSearch, HeightSearch, search_division
+from dicpp.planning.hybrid import plan_survey_hybrids
 from dicpp.planning.lawnmower import plan_sweep
 from dicpp.planning.options import Method, PlanOptions, Regime, Stage
 from dicpp.planning.pruning import (
@@ -209,6 +211,33 @@ def _lawnmower(job: JobSpec, stages: StageCache) -> Planned:
                   coverage=p.coverage if p.feasible else None) for p in plans]  # fmt: skip
     seconds = {s.value: sum(p.seconds.get(s.value, 0.0) for p in plans) for s in Stage}
     return Planned(env, cells, seconds)
+
+
+def _survey_hybrid(job: JobSpec, stages: StageCache) -> Planned:
+    """Survey lines at each of the map's own levels plus Art Gallery over what they miss.
+
+    `dicpp.planning.hybrid`: one cell per survey level h, like the whole-map baseline's
+    (``single_level`` -1, ``two_level`` h), its two parts as the cell's plans (the
+    row's ``n_points_zone1`` the survey photos, ``n_points_zone2`` the Art Gallery
+    points) and one zone (``zone_levels`` h, division ``none``). The coverage sets come
+    from the stage cache; the rest is computed now.
+    """
+    two = job.cfg.heights.two
+    levels = None if two is None else [int(two)]
+    ctx = stages.context(job.env, job.alpha)
+    plans = plan_survey_hybrids(job.env, job.alpha, levels=levels, options=job.options, ctx=ctx)
+    stages.cold.update(s.value for s in Stage if s is not Stage.sensing)  # never cached
+    cells = [Cell(WHOLE_MAP, h, p.tour, (p.survey, p.agp), True, zone_levels=(h,),
+                  division="none") for h, p in plans.items()]  # fmt: skip
+    seconds = {s.value: 0.0 for s in Stage}
+    used = sorted({k for p in plans.values() if p.tour is not None for k in p.tour.levels}
+                  | set(plans))
+    seconds[Stage.sensing.value] = float(sum(ctx.coverage_seconds.get(k, 0.0) for k in used))
+    for p in plans.values():
+        for s in (Stage.art_gallery, Stage.tsp, Stage.merge):
+            seconds[s.value] += float(p.seconds.get(s.value, 0.0))
+    seconds[Stage.theta_star.value] = float(ctx.theta_seconds)
+    return Planned(job.env, cells, seconds)
 
 
 def _axis_levels(res: ConfigurationResult, axis: int) -> list[int]:
@@ -410,6 +439,8 @@ def plan_job(job: JobSpec, stages: StageCache) -> Planned:
     logger.debug("job %s: configuration hash %s, folder %s", job.name, job.chash, job.out_dir)
     if job.method is Method.lawnmower:
         return _lawnmower(job, stages)
+    if job.method is Method.survey_hybrid:
+        return _survey_hybrid(job, stages)
     if job.method.merges and auto_division(job.cfg):
         return _auto(job, stages)
     return _merges(job, stages) if job.method.merges else _whole_map(job, stages)

@@ -48,8 +48,9 @@ from dicpp.planning.zones import ZonePlan
 from dicpp.world.environment import Environment
 
 __all__ = [
-    "CLOCK_NOTE", "SWEEP_LABEL", "TOP_COMBINATIONS", "WHOLE_MAP", "Cell", "RowMaker",
-    "axis_roles", "cell_label", "combination_table", "grid_table", "pruned_cells", "row_label",
+    "CLOCK_NOTE", "HYBRID_LABEL", "SWEEP_LABEL", "TOP_COMBINATIONS", "WHOLE_MAP", "Cell",
+    "RowMaker", "axis_roles", "cell_label", "combination_table", "grid_table", "pruned_cells",
+    "row_label",
 ]  # fmt: skip
 
 #: The ``single_level`` of the whole-map baseline's rows (it has no type-1 zone).
@@ -135,6 +136,9 @@ def axis_roles(types: Sequence[int]) -> tuple[int, int]:
 
 #: The grid's row label of the survey sweep (`Method.lawnmower`), whose columns are levels.
 SWEEP_LABEL = "survey grid"
+#: The grid's row label of the survey completed by the Art Gallery (`Method.survey_hybrid`),
+#: whose columns are the pairs (h, K): survey and Art Gallery at h, Art Gallery at K.
+HYBRID_LABEL = "survey + AGP"
 
 
 def row_label(single: int) -> str:
@@ -142,14 +146,22 @@ def row_label(single: int) -> str:
     return "whole map" if int(single) < 0 else single_label(single)
 
 
-def cell_label(single: int, two: int, K: int = 1, *, sweep: bool = False) -> str:
+def cell_label(
+    single: int, two: int, K: int = 1, *, sweep: bool = False, hybrid: bool = False
+) -> str:
     """Where a cell is in the grid: ``Single h4 x h1,5``, ``whole map h1``.
 
-    ``sweep``: a survey-sweep row, whose ``two`` is its one level (``survey grid h6``).
+    ``sweep``: a survey-sweep row, whose ``two`` is its one level (``survey grid h6``);
+    ``hybrid``: a row of the survey completed by the Art Gallery (``survey + AGP h1,5``).
+
+    >>> cell_label(-1, 6, sweep=True), cell_label(-1, 5, hybrid=True)
+    ('survey grid h6', 'survey + AGP h1,5')
     """
     if sweep:
         return f"{SWEEP_LABEL} h{int(two)}"
     pair = pair_label(two, K)
+    if hybrid:
+        return f"{HYBRID_LABEL} {pair}"
     return f"whole map {pair}" if int(single) < 0 else f"{single_label(single)} x {pair}"
 
 
@@ -350,9 +362,11 @@ def grid_table(
     """
     if "n_zones" in rows and len(rows) and int(rows["n_zones"].max()) > 2:
         return combination_table(rows, title)
+    methods = rows["method"] if "method" in rows else pd.Series([], dtype=object)
     if sweep is None:
-        methods = rows["method"] if "method" in rows else pd.Series([], dtype=object)
         sweep = len(methods) > 0 and bool((methods == Method.lawnmower).all())
+    hybrid = len(methods) > 0 and bool((methods == Method.survey_hybrid).all())
+    label = (lambda s: HYBRID_LABEL) if hybrid else row_label
     singles = sorted(int(v) for v in rows["single_level"].unique())
     twos = sorted(int(v) for v in rows["two_level"].unique())
     cells: dict[tuple[int, int], float] = {}
@@ -369,7 +383,7 @@ def grid_table(
             notes[key] = "ERR"
     grid = ThesisGrid.from_cells(
         title, singles, twos, cells,
-        row_label=(lambda s: SWEEP_LABEL) if sweep else row_label,
+        row_label=(lambda s: SWEEP_LABEL) if sweep else label,
         col_label=(lambda t: f"h{int(t)}") if sweep else (lambda t: pair_label(t, K)),
         notes=notes,
     )  # fmt: skip

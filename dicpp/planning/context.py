@@ -22,6 +22,9 @@ the points SingleHeight chooses at ``h``); its completion at ``K`` uses
 covering points and, when the TSPs are proven optimal, the same tours; an unproven
 TSP (a heuristic stopped by its clock) may differ between runs.
 
+(The module passes 500 lines: one class owns every cache of a configuration, so that
+each is computed once and its keys are spelled in one place.)
+
 Examples
 --------
 >>> import numpy as np
@@ -337,13 +340,78 @@ class PlanningContext:
             self._sets[key] = cs
         return cs
 
+    def targeted_set(
+        self,
+        zone: Zone,
+        targets: np.ndarray,
+        level: int,
+        K: int,
+        *,
+        step: str,
+        seed: int = 0,
+        agp: AgpMethod | str = AgpMethod.greedy,
+        agp_node_limit: int = AGP_NODE_LIMIT,
+    ) -> CoveringSet:
+        """TwoHeights' covering points of ``zone`` for the ground cells ``targets`` only.
+
+        Art Gallery at ``level`` over the free ground cells of the zone that are True in
+        ``targets``, then at ``K`` over what ``level`` leaves uncovered (Algorithm 4 with
+        a given target set): what a planner that has covered the rest some other way
+        asks for (`dicpp.planning.hybrid`: the cells a survey grid misses). ``step``
+        names the planner: it is the covering set's ``algorithm`` and enters the
+        sub-seeds (``subseed(seed, step, zone, level)``, then ``step + "_k"``) and the
+        cache keys, with the CRC-32 of ``targets``. No target cell gives no point.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dicpp.world import Environment
+        >>> env = Environment(np.zeros((3, 4, 4), bool), [0, 2, 4], cell_m=2.0)
+        >>> ctx = PlanningContext(env, 60.0)
+        >>> few = np.zeros((4, 4), bool); few[3, 3] = True
+        >>> cs = ctx.targeted_set(env.whole_zone(), few, 2, 1, step="demo")
+        >>> cs.algorithm, len(cs.points), len(cs.uncovered)
+        ('demo', 1, 0)
+        """
+        h = self.check_level(level)
+        k = self.check_level(K, "K")
+        seed = check_int(seed, 0, "seed", PlanInputError)
+        how = AgpMethod(str(check_choice(agp, tuple(AgpMethod), "agp", PlanInputError)))
+        limit = check_int(agp_node_limit, 1, "agp_node_limit", PlanInputError)
+        mask = np.asarray(targets, dtype=bool)
+        if mask.shape != self.env.shape:
+            raise PlanInputError(f"targets: mask is {mask.shape}, map is {self.env.shape}")
+        cover = (how.value, limit if how is AgpMethod.exact else None)
+        tkey = (str(step), zlib.crc32(np.packbits(mask).tobytes()))
+        key = (zone_key(zone), h, k, seed, cover, tkey)
+        cs = self._sets.get(key)
+        if cs is None:
+            cs = self._covering_set(zone, h, k, seed, cover, targets=mask, step=str(step))
+            self._sets[key] = cs
+        return cs
+
     def _covering_set(
-        self, zone: Zone, h: int, k: int | None, seed: int, cover: tuple = ("greedy", None)
+        self, zone: Zone, h: int, k: int | None, seed: int, cover: tuple = ("greedy", None),
+        *, targets: np.ndarray | None = None, step: str = "art_gallery",
     ) -> CoveringSet:
         agp = (cover[0], cover[1] or 1)
-        first, t_first = self._art_gallery(
-            zone, h, None, subseed(seed, "art_gallery", zone.name, h), "all", agp
-        )
+        if targets is not None:  # `targeted_set`: its own seeds and keys, none of the thesis's
+            tkey = (step, zlib.crc32(np.packbits(targets).tobytes()))
+            wanted = targets & zone.mask & self.env.free_ground
+            if not wanted.any():  # nothing to cover: no Art Gallery call, no point
+                return CoveringSet(
+                    zone=zone, algorithm=step, level=h, K=int(k), levels=tuple(sorted({h, k})),
+                    points=np.zeros((0, 3), np.int64), uncovered=np.zeros((0, 2), np.int64),
+                    seconds={"sensing": 0.0, "art_gallery": 0.0}, agp=cover[0], optimal=True,
+                )  # fmt: skip
+            first, t_first = self._art_gallery(
+                zone, h, wanted, subseed(seed, step, zone.name, h), tkey, agp
+            )
+        else:
+            tkey = "all"
+            first, t_first = self._art_gallery(
+                zone, h, None, subseed(seed, "art_gallery", zone.name, h), "all", agp
+            )
         calls = [first]
         points = [first.viewpoints]
         ag_seconds = t_first
@@ -352,14 +420,15 @@ class PlanningContext:
         if k is None:
             algorithm, kk, levels = "single_height", 0, (h,)
         else:
-            algorithm, kk, levels = "two_heights", k, tuple(sorted({h, k}))
+            algorithm = "two_heights" if targets is None else step
+            kk, levels = k, tuple(sorted({h, k}))
             if k != h and len(first.uncovered):
                 # Algorithm 4: U = F(0) \ C(S), covered at K.
                 left = np.zeros(self.env.shape, dtype=bool)
                 left[first.uncovered[:, 0], first.uncovered[:, 1]] = True
+                left_key = ("left", h) if targets is None else ("left", h, tkey)
                 second, t_second = self._art_gallery(
-                    zone, k, left, subseed(seed, "art_gallery_k", zone.name, h, k), ("left", h),
-                    agp,
+                    zone, k, left, subseed(seed, f"{step}_k", zone.name, h, k), left_key, agp,
                 )  # fmt: skip
                 calls.append(second)
                 points.append(second.viewpoints)

@@ -2,8 +2,9 @@
 
 `PlanOptions` is the one value that travels from a job's configuration through the
 planners to the stage cache's keys, instead of five loose keyword arguments.
-`Method` names the four ways a job plans a map (the thesis's three merges of zone
-tours and the undivided baseline); `Stage` names the pipeline's timed stages, in
+`Method` names the ways a job plans a map (the thesis's three merges of zone tours
+and the undivided baseline, and beyond the thesis the re-optimised merges, the survey
+grid and the survey grid completed to full coverage); `Stage` names the pipeline's timed stages, in
 order (the ``sec_<stage>`` columns of the result rows). Both are `StrEnum`s, so a
 member equals its plain string and is stored as one.
 
@@ -38,11 +39,14 @@ class Method(StrEnum):
     merge1_opt = "merge1_opt"  # Merge 1, then a local search on the merged tour
     merge2_opt = "merge2_opt"  # Merge 2, then a local search on the merged tour
     lawnmower = "lawnmower"  # the survey grid of ground-station tools, judged by the same sensing
+    # the survey grid at the map's own levels, completed by Art Gallery + TSP over the cells
+    # it misses (Galceran et al.'s hybrid, `dicpp.planning.hybrid`): full coverage
+    survey_hybrid = "survey_hybrid"
 
     @property
     def merges(self) -> bool:
         """True for the methods that join zone tours (the thesis's three and their ``_opt``)."""
-        return self not in (Method.whole_map, Method.lawnmower)
+        return self not in (Method.whole_map, Method.lawnmower, Method.survey_hybrid)
 
     @property
     def reoptimised(self) -> bool:

@@ -56,8 +56,8 @@ from dicpp.tsp import solve_tsp
 from dicpp.world.environment import Environment, Zone
 
 __all__ = [
-    "ZonePlan", "agp_kwargs", "check_divided", "covering_sets", "single_height", "two_heights",
-    "whole_map",
+    "ZonePlan", "agp_kwargs", "check_divided", "covering_sets", "order_covering_set",
+    "single_height", "two_heights", "whole_map",
 ]  # fmt: skip
 
 logger = logging.getLogger(__name__)
@@ -203,6 +203,16 @@ def _ordered_plan(ctx: PlanningContext, cs: CoveringSet, options: PlanOptions) -
         seconds=dict(seconds),
         algorithm=cs.algorithm,
     )
+
+
+def order_covering_set(ctx: PlanningContext, cs: CoveringSet, options: PlanOptions) -> ZonePlan:
+    """The plan of a covering set made elsewhere: Theta* and the TSP, or why there is none.
+
+    What every zone plan does after its Art Gallery step (infeasible when ``cs`` leaves
+    cells uncovered or a point is cut off from the depot), for a planner that chose
+    its own covering set (`dicpp.planning.hybrid`); not cached in ``ctx.plans``.
+    """
+    return _uncovered_plan(cs) if len(cs.uncovered) else _ordered_plan(ctx, cs, options)
 
 
 def _plan(ctx: PlanningContext, cs: CoveringSet, options: PlanOptions) -> ZonePlan:

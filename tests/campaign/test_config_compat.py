@@ -20,6 +20,10 @@ of those cases to today's and holds the records of the campaign added with the c
 (``thesis_certified``); it was written by running this module with ``--issue23``, which
 checks that every such case composes to the recorded configuration but for the method.
 
+Issue 25 added ``merge=survey_hybrid`` (a new `Method` value) to the beyond_merges
+campaign: its six jobs are new names and hashes, none of the records moved;
+``data/issue25_added.json`` holds them (run this module with ``--issue25``).
+
 The stored results' ``done.json`` files and rows carry those hashes and live in folders
 of those names: a job whose name or hash moved would be recomputed (or, worse, two
 configurations would share a folder). The cases are every campaign of conf/campaign
@@ -51,6 +55,7 @@ from dicpp.cli.hydra_app import register_configs
 ROOT = Path(__file__).resolve().parents[2]
 FIXTURE = Path(__file__).parent / "data" / "job_names_hashes.json"
 ISSUE23 = FIXTURE.parent / "issue23_hashes.json"
+ISSUE25 = FIXTURE.parent / "issue25_added.json"
 
 #: The Makefile's reproduce-exact lines narrow a campaign's sweep from the command line.
 MAKE_NARROWED = [
@@ -213,8 +218,9 @@ def stored() -> dict:
     schema = [[c, {**w, "config_hash": moved.get(w["config_hash"], w["config_hash"])}
                if not any(d.startswith("tsp.method=") for d in c) else w]
               for c, w in old["schema"]]  # fmt: skip
+    later = json.loads(ISSUE25.read_text(encoding="utf-8"))["added"]  # already today's
     return {"composed": [[c, _today(w, moved)] for c, w in old["composed"]]
-            + [[c, _with_added(w)] for c, w in new["added"]],
+            + [[c, _with_added(w)] for c, w in new["added"]] + later,
             "schema": schema}
 
 
@@ -267,6 +273,24 @@ def test_every_campaign_job_of_conf_is_in_the_fixture(conf_dir, stored):
     assert not missing, missing[:5]
 
 
+def test_the_survey_hybrid_is_a_new_name_and_hash_beside_the_stored_ones(conf_dir, stored):
+    # Method.survey_hybrid (after the records) names its own folder and hash; like the
+    # whole map it has no type-1 zone, so heights.single adds nothing to the name
+    got = composed(["merge=survey_hybrid", "heights.single=3"])
+    assert got["job_name"] == got["hydra_job_name"] == "B-fov85-survey_hybrid"
+    assert composed(["merge=survey_hybrid", "heights.two=2"])["job_name"] == (
+        "B-fov85-survey_hybrid-t2")
+    old = [r for c, r in stored["composed"] if not any("survey_hybrid" in o for o in c)]
+    assert got["job_name"] not in {r["job_name"] for r in old}
+    assert got["config_hash"] not in {r["config_hash"] for r in old}
+    # the beyond campaign runs it (recorded in data/issue25_added.json) beside the stored
+    # jobs, whose names and hashes the tests above hold
+    added = json.loads(ISSUE25.read_text(encoding="utf-8"))["added"]
+    assert len(added) == 6 and all("merge=survey_hybrid" in c for c, _ in added)
+    assert {r["job_name"] for _, r in added} == {
+        f"{e}-fov{a}-survey_hybrid" for e in "ABC" for a in (60, 85)}
+
+
 def issue23_cases(conf: Path) -> dict:
     """The hashes moved by the new default TSP method, checked, and the added campaign's."""
     old = _recorded()
@@ -290,24 +314,37 @@ def issue23_cases(conf: Path) -> dict:
     return {"moved": moved, "added": added}
 
 
+def issue25_cases(conf: Path) -> dict:
+    """The campaign jobs added by issue 25 (``merge=survey_hybrid`` in beyond_merges)."""
+    known = {tuple(c) for c, _ in _recorded()["composed"]}
+    known |= {tuple(c) for c, _ in json.loads(ISSUE23.read_text(encoding="utf-8"))["added"]}
+    return {"added": [[j, composed(j)] for j in campaign_jobs(conf) if tuple(j) not in known]}
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description="write the names-and-hashes fixture")
     p.add_argument("--conf", type=Path, default=ROOT / "conf")
     p.add_argument("--out", type=Path, default=FIXTURE)
     p.add_argument("--issue23", action="store_true",
                    help="write data/issue23_hashes.json (to --out) instead")
+    p.add_argument("--issue25", action="store_true",
+                   help="write data/issue25_added.json (to --out) instead")
     a = p.parse_args()
     os.environ.pop("DICPP_CACHE", None)
     register_configs()
     with initialize_config_dir(config_dir=str(a.conf.resolve()), version_base="1.3"):
-        data = issue23_cases(a.conf) if a.issue23 else all_cases(a.conf)
+        data = (issue23_cases(a.conf) if a.issue23 else issue25_cases(a.conf) if a.issue25
+                else all_cases(a.conf))
     a.out.parent.mkdir(parents=True, exist_ok=True)
     a.out.write_text(json.dumps(data, indent=0, sort_keys=True) + "\n", encoding="utf-8")
     if a.issue23:
         print(f"{a.out}: {len(data['moved'])} hashes moved, {len(data['added'])} cases added")
+    elif a.issue25:
+        print(f"{a.out}: {len(data['added'])} cases added")
     else:
         print(f"{a.out}: {len(data['composed'])} composed, {len(data['schema'])} schema cases")
 
 
 if __name__ == "__main__":
     main()
+

@@ -165,6 +165,6 @@ def test_schema_columns_and_vocabulary_errors(tmp_path, make_row):
     with pytest.raises(ResultsFileError, match=r"is not one of " + statuses):
         write_rows([{**row, "status": "done"}], tmp_path / "rows.parquet")
     listed = (r"\['merge1', 'merge2', 'tsp_union', 'whole_map', 'merge1_opt', 'merge2_opt', "
-              r"'lawnmower'\]$")
+              r"'lawnmower', 'survey_hybrid'\]$")
     with pytest.raises(ResultsFileError, match=r"method 'merge3' is not one of " + listed):
         write_rows([{**row, "method": "merge3"}], tmp_path / "rows.parquet")
