@@ -16,7 +16,9 @@ methods and the whole-map baseline:
    both regimes, and the TSP seconds against the number of points;
 5. the survey grid a ground-station tool draws (``merge=lawnmower``): its length,
    flight time and the share of the ground it sees, next to dicpp's full-coverage
-   tours;
+   tours; and the survey completed to full coverage (``merge=survey_hybrid``: survey
+   lines at the map's own levels plus Art Gallery and TSP over what they miss), the
+   baseline at equal coverage;
 6. the division searched for (``env.division=auto``, `dicpp.report.division`) against
    the hand-drawn one and the undivided map.
 
@@ -37,7 +39,7 @@ import pandas as pd
 from dicpp._atomic import write_text_atomic
 from dicpp.campaign.config import job_name
 from dicpp.io.results import RowStatus
-from dicpp.planning.grid import fmt_cost
+from dicpp.planning.grid import fmt_cost, pair_label
 from dicpp.planning.options import Method
 from dicpp.report.charts import save_figure
 from dicpp.report.data import METHOD_LABELS, alpha_label, configurations, fmt_seconds, job_best
@@ -62,6 +64,7 @@ LABELS = {
     Method.merge2_opt: "Merge 2+opt",
     Method.tsp_union: "TSP over the union",
     Method.lawnmower: "Survey grid",
+    Method.survey_hybrid: "Survey + AGP (equal coverage)",
 }
 
 
@@ -137,7 +140,8 @@ _OPT_METHODS = (Method.whole_map, Method.merge1, Method.merge1_opt, Method.merge
 
 
 def _source(inputs: BeyondInputs, method: Method) -> Stored | None:
-    return inputs.beyond if method.reoptimised or method is Method.lawnmower else inputs.thesis
+    beyond = method.reoptimised or method in (Method.lawnmower, Method.survey_hybrid)
+    return inputs.beyond if beyond else inputs.thesis
 
 
 def _reopt_section(inputs: BeyondInputs) -> list[str]:
@@ -368,7 +372,43 @@ def _lawn_section(inputs: BeyondInputs) -> list[str]:
     if blocked:
         out += ["Levels where the sweep would hit an obstacle (no row): "
                 + "; ".join(blocked) + ".", ""]
-    return out
+    return [*out, *_hybrid_lines(inputs)]
+
+
+def _hybrid_lines(inputs: BeyondInputs) -> list[str]:
+    """The survey + AGP (equal coverage) table: each map and FOV's best level."""
+    rows = []
+    for env, a in _cfgs(inputs):
+        hy = _job_rows(inputs.beyond, job_name(env, a, Method.survey_hybrid))
+        best = job_best(hy)
+        if best is None:
+            continue
+        whole = job_best(_job_rows(inputs.thesis, job_name(env, a, Method.whole_map)))
+        ratio = math.nan if whole is None else float(best["cost"]) / float(whole["cost"])
+        n_ok = int(hy["ok"].sum())
+        rows.append([env, alpha_label(a), pair_label(int(best["two_level"])),
+                     fmt_cost(float(best["cost"])), _flight(best["flight_s"]),
+                     str(int(best["n_points_zone1"])), str(int(best["n_points_zone2"])),
+                     _pct(100.0 * float(best["coverage"])), _cost(whole),
+                     "—" if not math.isfinite(ratio) else f"{ratio:.3f}",
+                     f"{n_ok} of {len(hy)}"])  # fmt: skip
+    head = ["### Survey + AGP (equal coverage, `merge=survey_hybrid`)", ""]
+    if not rows:
+        return [*head, "Not run: no `merge=survey_hybrid` job in the beyond campaign.", ""]
+    return [
+        *head,
+        "The hybrid of Galceran et al. (the thesis's bibliography): the same survey lines "
+        "at a level of the map itself (every flight level h planned, the best kept; photos "
+        "inside obstacles dropped, legs flown along Theta* paths), then the Art Gallery "
+        "over the ground cells they miss (at h, then at K = 1 for what h leaves) with the "
+        "TSP over those points, the two cycles joined by Merge 2 into one tour that sees "
+        "every cell (validated like every tour). Against dicpp's whole-map tour at the "
+        "same coverage; ratio = survey + AGP / whole map:",
+        "",
+        *_table(["Env", "α", "Levels", "Cost", "Flight (s)", "Survey photos", "AGP points",
+                 "Ground seen", "dicpp whole map", "Ratio", "Levels ok"], rows,
+                "lll" + "r" * 8),
+    ]
 
 
 def _flight(seconds) -> str:

@@ -59,7 +59,7 @@ def page(tmp_path_factory):
     out = {}
     for m in THESIS:
         out[("thesis", m)] = _run(root, "thesis", m)
-    for m in ("merge1_opt", "merge2_opt", "lawnmower"):
+    for m in ("merge1_opt", "merge2_opt", "lawnmower", "survey_hybrid"):
         out[("beyond", m)] = _run(root, "beyond", m)
     for m in THESIS:
         out[("pruned", m)] = _run(root, "beyond", m, heights=HeightsConfig(prune=True))
@@ -182,6 +182,23 @@ def test_survey_grid_rows_show_the_recounted_coverage(page):
         assert float(row[3]) == pytest.approx(float(r.cost), abs=5e-5)
         assert row[5] == str(int(r.n_points))
         assert row[6] == f"{100 * float(r.coverage):.1f} %"
+
+
+def test_survey_with_art_gallery_is_compared_at_equal_coverage(page):
+    sec = _section(page["text"], 5)
+    assert "### Survey + AGP (equal coverage, `merge=survey_hybrid`)" in sec
+    hy = page["jobs"][("beyond", "survey_hybrid")].rows
+    ok = hy[hy["status"] == "ok"]
+    assert len(ok) == len(hy) and (ok["coverage"] == 1.0).all()  # every level sees all
+    best = ok.loc[ok["cost"].idxmin()]
+    row = _table_row(sec.split("### Survey + AGP")[1], "tiny", "85°")
+    assert float(row[3]) == pytest.approx(float(best["cost"]), abs=5e-5)
+    assert row[5:8] == [str(int(best["n_points_zone1"])), str(int(best["n_points_zone2"])),
+                        "100.0 %"]
+    whole = _best(page["jobs"][("thesis", "whole_map")])
+    assert float(row[8]) == pytest.approx(whole, abs=5e-5)
+    assert float(row[9]) == pytest.approx(float(best["cost"]) / whole, abs=5e-4)
+    assert row[10] == f"{len(ok)} of {len(hy)}"
 
 
 def test_stage_seconds_come_from_done_json(page):
