@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.dicpp-installed
 
 .PHONY: all setup test test-no-gurobi lint docs bench bench-tsp bench-line bench-scale maps reproduce reproduce-beyond \
-	reproduce-certified reproduce-exact report \
+	bench-cell-size reproduce-certified reproduce-exact report \
 	clean clean-cache
 
 all: test
@@ -61,6 +61,12 @@ bench-line: $(STAMP)
 bench-scale: $(STAMP)
 	$(PY) studies/scale_thesis.py
 	$(PY) studies/scale.py
+
+# Cell-size sensitivity (issue 25): A, B, C at 60 and 85 deg with cells of 1, 2 and 3 m
+# (same grids, heights in metres kept), the faithful whole map and Merge 2, and the
+# thesis's height finding per size: results/bench/cell_size.md. MEASURED_TIME on 2 shared cores.
+bench-cell-size: $(STAMP)
+	$(PY) studies/cell_size.py
 
 maps: $(STAMP)
 	$(PY) -m dicpp.world build
