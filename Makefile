@@ -64,7 +64,9 @@ bench-scale: $(STAMP)
 
 # Cell-size sensitivity (issue 25): A, B, C at 60 and 85 deg with cells of 1, 2 and 3 m
 # (same grids, heights in metres kept), the faithful whole map and Merge 2, and the
-# thesis's height finding per size: results/bench/cell_size.md. MEASURED_TIME on 2 shared cores.
+# thesis's height finding per size: results/bench/cell_size.md. Measured: 17.5 min wall
+# on 2 cores shared with other jobs (7 min of CPU); the 3 m runs at 60 deg are the slowest
+# (3-4 min each: smaller footprints, more points), every 1 m run under a minute.
 bench-cell-size: $(STAMP)
 	$(PY) studies/cell_size.py
 

@@ -93,6 +93,7 @@ nav:
       - Benchmark: results/bench/README.md
       - Scale: results/bench/scale.md
       - Scale, the thesis maps: results/bench/scale_thesis.md
+      - Cell size: results/bench/cell_size.md
       - Revisions: results/bench/revisions.md
       - The raw rows: results/raw/README.md
   - API reference:

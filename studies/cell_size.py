@@ -143,9 +143,20 @@ def render(data: dict) -> str:
         at85 = [e for e in f.evidence if "85°" in e]
         held = sum(e.startswith("✓") for e in at85)
         lines.append(f"  At 85° alone: {held} of {len(at85)}.")
+    found = [(c, f) for c in sizes if (f := finding5(runs, c)) is not None]
+    at85 = {c: [e.startswith("✓") for e in f.evidence if "85°" in e] for c, f in found}
+    holds = [c for c, ok in at85.items() if ok and all(ok)]
+    lines += ["", "The thesis's 85° finding (the best heights low or middle on every map) "
+              + ("holds with a cell of " + ", ".join(f"{c:g} m" for c in holds)
+                 if holds else "holds with none of the cell sizes studied") + "; on "
+              + ", ".join(f"{sum(ok)} of {len(ok)} maps at {c:g} m" for c, ok in at85.items())
+              + "."]
     skipped = data.get("skipped") or []
     if skipped:
         lines += ["", "Not run: " + "; ".join(skipped) + "."]
+    if "wall_seconds" in data:
+        lines += ["", f"The study took {data['wall_seconds'] / 60:.1f} minutes of wall time "
+                  f"({data['cpu_seconds'] / 60:.1f} of CPU in its process)."]
     lines += [
         "",
         "The downsampling rule (`dicpp.world.downsampling`, the map folders' "
@@ -153,7 +164,8 @@ def render(data: dict) -> str:
         "map's cell is the source's `cell_m` × f (docs/maps.md); the built-in maps are "
         "not downsampled, their 2 m is the assumption this page varies.",
         "",
-        f"Machine: {data['machine']}; load average before the run {data['load']}.",
+        f"Machine: {data['machine']}; load average (1, 5, 15 min) {data['load']} the run "
+        f"(other jobs shared the cores: the seconds are this run's, the costs the code's).",
     ]
     return "\n".join(lines) + "\n"
 
@@ -170,10 +182,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--skip", nargs="*", default=[],
                     help="size:fov pairs not run (e.g. 1:60), named on the page")
     ap.add_argument("--no-write", action="store_true", help="print only (timing a run)")
+    ap.add_argument("--render", action="store_true",
+                    help="rewrite the page from the stored cell_size.json, planning nothing")
     args = ap.parse_args(argv)
+    if args.render:
+        data = json.loads((OUT / "cell_size.json").read_text(encoding="utf-8"))
+        write_text_atomic(OUT / "cell_size.md", render(data))
+        return 0
     skip = {tuple(float(v) for v in s.split(":")) for s in args.skip}
     cores, cpu = machine()
     load = " / ".join(f"{v:.2f}" for v in os.getloadavg())
+    t0, c0 = time.perf_counter(), time.process_time()
     runs = []
     for c in args.sizes:
         for env_name in args.envs:
@@ -184,7 +203,10 @@ def main(argv: list[str] | None = None) -> int:
                 print(json.dumps(runs[-1]), flush=True)
     skipped = [f"{c:g} m at {f:g}° (see the Makefile comment: too slow here)"
                for c, f in sorted(skip)]
-    data = {"machine": f"{cpu}, {cores} cores", "load": load, "runs": runs, "skipped": skipped}
+    after = " / ".join(f"{v:.2f}" for v in os.getloadavg())
+    data = {"machine": f"{cpu}, {cores} cores", "load": f"{load} before, {after} after",
+            "runs": runs, "skipped": skipped, "wall_seconds": time.perf_counter() - t0,
+            "cpu_seconds": time.process_time() - c0}  # fmt: skip
     text = render(data)
     if not args.no_write:
         OUT.mkdir(parents=True, exist_ok=True)

@@ -377,7 +377,7 @@ def _lawn_section(inputs: BeyondInputs) -> list[str]:
 
 def _hybrid_lines(inputs: BeyondInputs) -> list[str]:
     """The survey + AGP (equal coverage) table: each map and FOV's best level."""
-    rows = []
+    rows, ratios = [], []
     for env, a in _cfgs(inputs):
         hy = _job_rows(inputs.beyond, job_name(env, a, Method.survey_hybrid))
         best = job_best(hy)
@@ -386,6 +386,8 @@ def _hybrid_lines(inputs: BeyondInputs) -> list[str]:
         whole = job_best(_job_rows(inputs.thesis, job_name(env, a, Method.whole_map)))
         ratio = math.nan if whole is None else float(best["cost"]) / float(whole["cost"])
         n_ok = int(hy["ok"].sum())
+        if math.isfinite(ratio):
+            ratios.append(ratio)
         rows.append([env, alpha_label(a), pair_label(int(best["two_level"])),
                      fmt_cost(float(best["cost"])), _flight(best["flight_s"]),
                      str(int(best["n_points_zone1"])), str(int(best["n_points_zone2"])),
@@ -408,7 +410,18 @@ def _hybrid_lines(inputs: BeyondInputs) -> list[str]:
         *_table(["Env", "α", "Levels", "Cost", "Flight (s)", "Survey photos", "AGP points",
                  "Ground seen", "dicpp whole map", "Ratio", "Levels ok"], rows,
                 "lll" + "r" * 8),
+        *_ratio_words(ratios),
     ]
+
+
+def _ratio_words(ratios: list[float]) -> list[str]:
+    """One sentence on the ratios of the survey + AGP table (nothing when there are none)."""
+    if not ratios:
+        return []
+    above = sum(r > 1.0 for r in ratios)
+    return [f"At equal coverage the survey + AGP tour costs {min(ratios):.2f} to "
+            f"{max(ratios):.2f} times dicpp's whole-map tour, more on {above} of "
+            f"{len(ratios)} map × FOV pairs.", ""]
 
 
 def _flight(seconds) -> str:

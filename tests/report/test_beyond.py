@@ -199,6 +199,9 @@ def test_survey_with_art_gallery_is_compared_at_equal_coverage(page):
     assert float(row[8]) == pytest.approx(whole, abs=5e-5)
     assert float(row[9]) == pytest.approx(float(best["cost"]) / whole, abs=5e-4)
     assert row[10] == f"{len(ok)} of {len(hy)}"
+    ratio = float(best["cost"]) / whole
+    assert (f"costs {ratio:.2f} to {ratio:.2f} times dicpp's whole-map tour, more on "
+            f"{int(ratio > 1)} of 1 map × FOV pairs.") in sec
 
 
 def test_stage_seconds_come_from_done_json(page):
