@@ -51,3 +51,17 @@ def test_finding_5_of_the_stored_runs_is_the_reports_rule():
     assert cell_size.finding5([run(60.0, 5, 4), run(85.0, 3, 1)], 2.0).verdict == "holds"
     assert cell_size.finding5([run(60.0, 5, 4)], 1.0) is None  # no run of that size
     assert math.isclose(cell_size.SIZES[1], 2.0)
+
+
+def test_the_page_says_which_cell_size_reproduces_the_85_deg_finding():
+    def run(cell, fov, single, two):
+        return {"env": "A", "fov": fov, "cell_m": cell, "levels": 5, "seconds": 1.0,
+                "radius_top": 1.0, "merge2": {"cost": 10.0, "cost_m": 10.0 * cell,
+                                              "single_level": single, "two_level": two,
+                                              "n_points": 3}}  # fmt: skip
+
+    runs = [run(1.0, 60.0, 5, 5), run(1.0, 85.0, 2, 3), run(3.0, 60.0, 5, 5),
+            run(3.0, 85.0, 5, 4)]  # fmt: skip
+    page = cell_size.render({"machine": "m", "load": "0", "runs": runs})
+    assert "holds with a cell of 1 m; on 1 of 1 maps at 1 m, 0 of 1 maps at 3 m." in page
+    assert "| 3 m | A | 85° | 1.0 | — | — | Single h5 × h1,4 | 30.0 | 1.0 |" in page
