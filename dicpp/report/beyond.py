@@ -44,6 +44,7 @@ from dicpp.report.data import METHOD_LABELS, alpha_label, configurations, fmt_se
 from dicpp.report.division import division_section
 from dicpp.report.exact import fit_line, fit_power, gap_counts, tsp_chart, tsp_points
 from dicpp.report.findings import Finding, check_findings
+from dicpp.report.links import ANOMALIES_ANCHOR, EVIDENCE_PAGE
 from dicpp.report.stored import Stored, job_times
 from dicpp.report.tables import summary_frame
 from dicpp.tsp import TspSettings
@@ -327,6 +328,8 @@ def _exact_section(inputs: BeyondInputs, findings: Callable[[Stored], list[Findi
         *(f"- {line}" for line in fits),
         "",
     ]
+    out += ["The thesis's claim that the TSP's time grows linearly, against these fits: "
+            f"[{EVIDENCE_PAGE}]({EVIDENCE_PAGE}#{ANOMALIES_ANCHOR}).", ""]
     if chart:
         out += [f"![TSP seconds against points]({chart})", ""]
     return out

@@ -9,6 +9,8 @@ each file atomically, into ``out_dir`` (default ``results_dir/report``)::
     README.md                      what was run, machine, how long, links, findings
     comparison.md                  the thesis's numbers next to ours, the six findings
     regime.md                      the default TSP regime against tsp=certified, cell by cell
+    evidence.md                    does dividing pay: verdicts with intervals, fair
+                                   baselines, the thesis's anomalies (dicpp.report.evidence)
     tables/<env>_fov<a>.md|.tex    thesis Tables 5.2-5.7 layout, one per env x FOV
     tables/summary_<method>.md|.tex  thesis Tables 5.8-5.10 layout, one per method
     charts/time_<env>.png|.pdf     computational time, FOVs side by side
@@ -58,6 +60,8 @@ from dicpp.report.data import (
     config_tag,
     method_label,
 )
+from dicpp.report.evidence import PAGE as EVIDENCE_PAGE
+from dicpp.report.evidence import EvidenceInputs, evidence_markdown
 from dicpp.report.findings import Finding, check_findings
 from dicpp.report.readme import render_readme, run_metadata
 from dicpp.report.regime import regime_markdown
@@ -239,6 +243,9 @@ def write_report(
     beyond_dir: str | os.PathLike | None = None,
     exact_dir: str | os.PathLike | None = None,
     certified_dir: str | os.PathLike | None = None,
+    seeds_dir: str | os.PathLike | None = None,
+    family_dir: str | os.PathLike | None = None,
+    timing_dir: str | os.PathLike | None = None,
 ) -> Report:
     """Write the report of the results below ``results_dir`` (module docstring).
 
@@ -260,6 +267,10 @@ def write_report(
     certified_dir : path-like, optional
         The ``thesis_certified`` campaign's folder: ``regime.md`` compares it with these
         results cell by cell (`dicpp.report.regime`).
+    seeds_dir, family_dir, timing_dir : path-like, optional
+        The evidence campaigns' folders (``seeds``, ``family``, ``timing``):
+        ``evidence.md`` gives its verdicts on them (`dicpp.report.evidence`); the page
+        is written without them too, naming what is missing.
 
     Returns
     -------
@@ -298,6 +309,12 @@ def write_report(
             stored.rows, read_stored(certified_dir).rows))
     elif (out / "regime.md").is_file():
         os.unlink(out / "regime.md")  # an earlier run's page: its campaign is gone
+    evidence = EvidenceInputs(
+        stored, _read_optional(beyond_dir), _read_optional(exact_dir),
+        *(None if d is None else read_stored(d, all_seeds=True)
+          for d in (seeds_dir, family_dir, timing_dir)))
+    files["evidence"] = [out / EVIDENCE_PAGE]
+    write_text_atomic(files["evidence"][0], evidence_markdown(evidence, thesis))
     files["readme"] = [_write_readme(stored, out, files, summaries_md, findings, thesis, notes)]
     _clean_stale(out, {p.resolve() for ps in files.values() for p in ps})
     return Report(out, files, summary, findings, notes, levels)
@@ -307,7 +324,8 @@ def write_report(
 #: `write_report`: the thesis campaign, and, when they are there, the campaigns beyond it
 #: and the exact-TSP regime.
 RAW_CAMPAIGNS = {"results_dir": "thesis", "beyond_dir": "beyond", "exact_dir": "thesis_exact",
-                 "certified_dir": "thesis_certified"}
+                 "certified_dir": "thesis_certified", "seeds_dir": "seeds",
+                 "family_dir": "family", "timing_dir": "timing"}
 
 
 def write_raw_report(raw_dir: str | os.PathLike, out_dir: str | os.PathLike, **options

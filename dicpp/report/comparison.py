@@ -21,6 +21,7 @@ from dicpp.planning.grid import fmt_cost
 from dicpp.planning.options import MERGES
 from dicpp.report.data import METHOD_LABELS, alpha_label, fmt_seconds, heights_label
 from dicpp.report.findings import Finding
+from dicpp.report.links import ANOMALIES_ANCHOR, EVIDENCE_PAGE
 from dicpp.report.tables import ConfigTable, markdown_table
 from dicpp.report.thesis import ThesisData, load_thesis
 
@@ -234,6 +235,9 @@ def comparison_markdown(
             "both are kept as printed in the data file, and the findings on the thesis's "
             "numbers use the grids for costs and heights.", ""]
     out += [f"- {line}" for line in th.inconsistencies()] or ["- none"]
+    out += ["", "Every anomaly of the thesis (these, Table 5.10 against its whole map, the B 60° "
+            "text, the linear-time claim, censored runs) and how the report handles it: "
+            f"[{EVIDENCE_PAGE}]({EVIDENCE_PAGE}#{ANOMALIES_ANCHOR})."]
     out += ["", "## Published results not available as numbers", ""]
     out += [f"- {m['what']}: {m['why']}" for m in th.missing]
     return "\n".join(out) + "\n"

@@ -105,8 +105,12 @@ def computational_time(df: pd.DataFrame) -> pd.Series:
     return df[list(STAGE_COLUMNS)].astype(float).fillna(0.0).sum(axis=1)
 
 
-def prepare(df: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
+def prepare(df: pd.DataFrame, *, all_seeds: bool = False) -> tuple[pd.DataFrame, list[str]]:
     """Check the columns, keep one seed and one row per row key, add ``ct`` and ``ok``.
+
+    ``all_seeds``: keep the rows of every seed (the evidence page's campaigns
+    ``seeds``, whose row keys repeat across seeds, are told apart by job); the
+    thesis's tables show one seed.
 
     Returns
     -------
@@ -126,12 +130,13 @@ def prepare(df: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
         raise ReportInputError(f"result rows: missing column {missing[0]!r}")
     notes: list[str] = []
     out = df.copy()
-    dup = out["row_key"].duplicated(keep="last")
+    key = [out["row_key"], out["job"]] if all_seeds and "job" in out else [out["row_key"]]
+    dup = pd.concat(key, axis=1).duplicated(keep="last")
     if dup.any():
         notes.append(f"{int(dup.sum())} rows repeat a row key of a later file; the later kept")
         out = out[~dup]
     seeds = sorted(int(s) for s in out["seed"].unique())
-    if len(seeds) > 1:
+    if len(seeds) > 1 and not all_seeds:
         notes.append(f"rows of seeds {seeds}; the report shows seed {seeds[0]} only")
         out = out[out["seed"] == seeds[0]]
     out = out.reset_index(drop=True)

@@ -10,6 +10,10 @@ ways to treat the map's division, each with Merge 2 and the TSP over the union:
   of it (the job folder's ``division_map/``, `dicpp.campaign.folder.DIVISION_FILES`);
 * **none**: the whole-map baseline (the thesis campaign's ``whole_map`` job).
 
+A division that only shaves off a strip is named as such (`is_strip`, `STRIP_RULE`):
+the greedy cover reacts to one column leaving its target set, which is not a benefit
+of dividing. The goal's count is given with and without such divisions.
+
 A cost is the job's best ``ok`` row (`dicpp.report.data.job_best`); a time is the
 job's whole computation, every stage once (the sum of its ``done.json`` stage
 seconds): for an automatic job the whole search (scoring every candidate, planning
@@ -47,12 +51,39 @@ from dicpp.report.stored import Stored
 from dicpp.world.environment import Environment
 from dicpp.world.figure import ZONE_COLOURS
 
-__all__ = ["DIVISION_CONFIGS", "DivisionCell", "division_figure", "division_section", "verdict"]
+__all__ = ["DIVISION_CONFIGS", "STRIP_RULE", "STRIP_SHARE", "STRIP_WIDTH", "DivisionCell",
+           "division_figure", "division_section", "is_strip", "verdict"]
 
 #: The maps and FOVs of the section.
 DIVISION_CONFIGS = tuple((e, a) for e in ("A", "B", "C") for a in (60.0, 85.0))
 _METHODS = (Method.merge2, Method.tsp_union)
 FIG_SIZE, FIG_DPI = (5.0, 4.0), 80
+#: A zone at most this many cells across, or holding less than this share of the map's
+#: cells, is a strip (`is_strip`).
+STRIP_WIDTH, STRIP_SHARE = 3, 0.05
+#: The rule in words (the report pages print it).
+STRIP_RULE = (f"A searched division whose smallest zone is at most {STRIP_WIDTH} cells "
+              f"across (the narrower side of its bounding box) or holds less than "
+              f"{STRIP_SHARE:.0%} of the map's cells only shaves off a strip, and is labelled "
+              "**strip**.")
+
+
+def is_strip(masks: Sequence[np.ndarray]) -> bool:
+    """Is a division (one boolean mask per zone, all of the map's shape) a strip? (`STRIP_RULE`)
+
+    >>> m = np.zeros((60, 70), bool); m[:, :1] = True
+    >>> is_strip([m, ~m]), is_strip([m | (np.arange(70) < 35), ~(m | (np.arange(70) < 35))])
+    (True, False)
+    """
+    total = sum(int(np.count_nonzero(m)) for m in masks)
+    for m in masks:
+        rows, cols = np.flatnonzero(m.any(axis=1)), np.flatnonzero(m.any(axis=0))
+        if not len(rows):
+            continue
+        across = min(rows[-1] - rows[0] + 1, cols[-1] - cols[0] + 1)
+        if across <= STRIP_WIDTH or np.count_nonzero(m) < STRIP_SHARE * total:
+            return True
+    return False
 
 
 class DivisionCell:
@@ -86,6 +117,16 @@ class DivisionCell:
         st = (stored.jobs.get(key) or {}).get("stage_seconds") or {}
         self.seconds = float(sum(float(v) for v in st.values())) if st else math.nan
         self.job_dir = stored.job_dir(*key)
+
+    @property
+    def strip(self) -> bool | None:
+        """Is the stored division a strip (`is_strip`)? None when it is not stored."""
+        if self.job_dir is None:
+            return None
+        stored = JobFolder(self.job_dir).division()
+        if stored is None:
+            return None
+        return is_strip([z.mask for z in stored[0].division])
 
     @property
     def found(self) -> bool:
@@ -171,6 +212,8 @@ def _table(cells: dict, configs: Sequence[tuple[str, float]]) -> list[str]:
         c = cells[env, alpha]
         auto = c["auto", Method.merge2]
         found = f"{auto.division} ({auto.n_zones} zones, h {auto.levels})" if auto.found else "—"
+        if auto.found and auto.strip:
+            found += ": **strip**"
         vals = [c["drawn", Method.merge2], auto, c["drawn", Method.tsp_union],
                 c["auto", Method.tsp_union], c["none"]]  # fmt: skip
         lines.append(f"| {env} | {alpha_label(alpha)} | "
@@ -218,13 +261,18 @@ def division_section(thesis: Stored, beyond: Stored | None, out_dir: str | Path,
         a, w = c["auto", Method.merge2], c["none"]
         line = verdict(env, alpha, auto=(a.cost, a.seconds), whole=(w.cost, w.seconds))
         lines.append(f"- {line}")
-    held = sum(
-        cells[k]["auto", Method.merge2].found and cells[k]["none"].found
-        and cells[k]["auto", Method.merge2].cost < cells[k]["none"].cost
-        and cells[k]["auto", Method.merge2].seconds < cells[k]["none"].seconds
-        for k in configs
-    )
-    lines += ["", f"The goal holds on {held} of the {len(configs)} map x FOV pairs.", ""]
+    def holds(k) -> bool:
+        a, w = cells[k]["auto", Method.merge2], cells[k]["none"]
+        return bool(a.found and w.found and a.cost < w.cost and a.seconds < w.seconds)
+
+    strips = [k for k in configs if cells[k]["auto", Method.merge2].strip]
+    rest = [k for k in configs if k not in strips]
+    held = sum(holds(k) for k in configs)
+    lines += ["", f"The goal holds on {held} of the {len(configs)} map x FOV pairs. "
+              f"{STRIP_RULE} Strips: {len(strips)} of {len(configs)}"
+              + (f" ({', '.join(f'{e} {alpha_label(a)}' for e, a in strips)})" if strips else "")
+              + f"; without them the goal holds on {sum(holds(k) for k in rest)} of "
+              f"{len(rest)}.", ""]
     for env, alpha in configs:
         fig = _figure(cells[env, alpha]["auto", Method.merge2], env, alpha, out_dir)
         if fig is not None:

@@ -4,17 +4,28 @@
 env, alpha_deg, method, cost, single_level, two_level, seconds, n_points (the
 minimum-cost tour of that method; `dicpp.report.tables.summary_frame` for our
 results, `dicpp.report.thesis.ThesisData.findings_frame` for the thesis's), and
-returns one `Finding` per claim. A claim is a set of comparisons; its verdict is
-"holds" when every comparison agrees with it, "fails" when none does, "partly
-(k of n)" otherwise, and "not testable" when the data has none (a method or a
-second FOV missing, times not published, or the number of flight levels not
-given).
+returns one `Finding` per claim. A claim is a set of comparisons, each agreeing,
+contradicting or (claim 3) a tie; its verdict is "holds" when every comparison
+agrees with it, "fails" when every one contradicts it, "tie" when every one is a
+tie, "partly (k of n)" or "partly (k of n, t ties)" otherwise, and "not testable"
+when the data has none (a method or a second FOV missing, times not published, or
+the number of flight levels not given).
 
 The comparisons:
 
 1. per environment x FOV: best Merge 2 cost <= best Merge 1 cost;
 2. per environment x FOV: Merge 1's time < Merge 2's time;
-3. per environment x FOV and merge: the merge's time < the whole-map time;
+3. per environment x FOV: the divided map's time < the whole-map time. The divided
+   map is the Merge 2 job (Merge 1's when there is no Merge 2): the two merges share
+   every stage but the few milliseconds of merging (claim 2), so comparing both with
+   the whole map would count one comparison twice. With work counts in both jobs
+   (``table_work``, `dicpp.report.stored.job_work`) they decide, and times are only
+   printed: the division is faster when it does less of every kind of work the whole
+   map does (each counter's ratio below 1; a counter the whole map never does, the
+   merge's evaluations, is not judged), slower when more of every kind, else a tie.
+   Without them the table times decide, and when the jobs' repeated timings
+   (``table_seconds_lo`` / ``_hi``, campaign ``timing``) overlap the difference is
+   inside the spread: a tie;
 4. per environment and method, narrowest vs widest FOV: the wider one has fewer
    covering points (when known) and takes less time;
 5. per environment, merge and FOV: with the narrowest FOV (60 deg in the thesis)
@@ -63,9 +74,10 @@ import pandas as pd
 
 from dicpp.planning.grid import fmt_cost, pair_label, single_label
 from dicpp.planning.options import Method
+from dicpp.report.bootstrap import envelope, time_side
 from dicpp.report.data import METHOD_LABELS, METHOD_ORDER, alpha_label, fmt_seconds
 
-__all__ = ["CLAIMS", "Finding", "check_findings", "verdict"]
+__all__ = ["CLAIMS", "Finding", "check_findings", "verdict", "work_comparison"]
 
 CLAIMS: tuple[str, ...] = (
     "Merge 2 costs no more than Merge 1 for every environment x FOV",
@@ -106,26 +118,32 @@ class Finding:
         return f"{self.number}. {self.claim}: **{self.verdict}**." + (f" {ev}" if ev else "")
 
 
-def verdict(results: list[bool]) -> str:
-    """Verdict of a list of comparisons (module docstring).
+def verdict(results: list[bool | None]) -> str:
+    """Verdict of a list of comparisons: True agrees, False contradicts, None is a tie.
 
     Examples
     --------
     >>> verdict([True, True]), verdict([False]), verdict([True, False, False]), verdict([])
     ('holds', 'fails', 'partly (1 of 3)', 'not testable')
+    >>> verdict([True, None, False]), verdict([None, None])
+    ('partly (1 of 3, 1 tie)', 'tie')
     """
     if not results:
         return "not testable"
-    k = sum(bool(r) for r in results)
-    if k == len(results):
+    n = len(results)
+    k = sum(r is True or (r is not None and bool(r)) for r in results)
+    ties = sum(r is None for r in results)
+    if k == n:
         return "holds"
-    if k == 0:
+    if ties == n:
+        return "tie"
+    if k == 0 and ties == 0:
         return "fails"
-    return f"partly ({k} of {len(results)})"
+    return f"partly ({k} of {n}" + (f", {ties} tie{'s' if ties > 1 else ''})" if ties else ")")
 
 
-def _mark(ok: bool) -> str:
-    return "✓" if ok else "✗"
+def _mark(ok: bool | None) -> str:
+    return "=" if ok is None else "✓" if ok else "✗"
 
 
 def _finite(v) -> bool:
@@ -189,19 +207,64 @@ def _f2(idx) -> Finding:
     return _finding(2, res, "no environment x FOV has times of both merges")
 
 
+def work_comparison(divided: dict[str, int], whole: dict[str, int]) -> bool | None:
+    """Does the division do less work (True), more (False) or neither (None)? (claim 3)
+
+    Every counter the whole map does (a positive count) is judged by its ratio; the
+    division is faster when every ratio is below 1, slower when every one is above.
+
+    >>> work_comparison({"work_tsp_moves": 5, "work_merge_evaluations": 9},
+    ...                 {"work_tsp_moves": 8, "work_merge_evaluations": 0})
+    True
+    >>> work_comparison({"work_a": 5, "work_b": 9}, {"work_a": 8, "work_b": 3}) is None
+    True
+    """
+    ratios = [(divided.get(c, 0) / v,) * 2 for c, v in whole.items() if v > 0]
+    side = time_side(envelope(ratios))
+    return {"faster": True, "slower": False}.get(side)
+
+
+def _work(row: dict) -> dict[str, int]:
+    w = row.get("table_work")
+    return w if isinstance(w, dict) else {}
+
+
+def _spread(row: dict) -> tuple[float, float]:
+    lo, hi = row.get("table_seconds_lo", math.nan), row.get("table_seconds_hi", math.nan)
+    if _finite(lo) and _finite(hi):
+        return float(lo), float(hi)
+    return _t(row), _t(row)
+
+
+def _f3_one(r: dict, w: dict) -> tuple[bool | None, str]:
+    """Claim 3 on one environment x FOV: the divided job ``r`` against the whole map ``w``."""
+    times = f"{fmt_seconds(_t(r))} s vs whole map {fmt_seconds(_t(w))} s"
+    wr, ww = _work(r), _work(w)
+    if wr and ww:
+        return work_comparison(wr, ww), f"{times}; judged on work counts"
+    (rlo, rhi), (wlo, whi) = _spread(r), _spread(w)
+    if rhi < wlo:
+        return True, times
+    if rlo > whi:
+        return False, times
+    if rlo == rhi and wlo == whi:  # one timing each, equal
+        return None, times
+    return None, f"{times} (inside the repeats' spread: {fmt_seconds(rlo)}–" \
+                 f"{fmt_seconds(rhi)} s vs {fmt_seconds(wlo)}–{fmt_seconds(whi)} s)"
+
+
 def _f3(idx) -> Finding:
     res = []
     for env, a in _configs(idx):
         w = idx.get((env, a, Method.whole_map))
         if not (w and _finite(_t(w))):
             continue
-        for m in _MERGES:
+        for m in (Method.merge2, Method.merge1):
             r = idx.get((env, a, m))
             if r and _finite(_t(r)):
-                res.append((_t(r) < _t(w),
-                            f"{env} {alpha_label(a)}: {METHOD_LABELS[m]} "
-                            f"{fmt_seconds(_t(r))} s vs whole map "
-                            f"{fmt_seconds(_t(w))} s"))
+                ok, text = _f3_one(r, w)
+                res.append((ok, f"{env} {alpha_label(a)}: divided ({METHOD_LABELS[m]}) {text}"))
+                break
     return _finding(3, res, "no whole-map time next to a merge time (the thesis publishes "
                             "no whole-map time)")
 

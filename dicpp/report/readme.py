@@ -246,6 +246,18 @@ def _regime_section(out_dir: Path, files: dict[str, list[Path]]) -> list[str]:
             f"{_link(pages[0], out_dir)}.", ""]
 
 
+def _evidence_section(out_dir: Path, files: dict[str, list[Path]]) -> list[str]:
+    """The link to the evidence page (nothing when it was not written)."""
+    pages = files.get("evidence", [])
+    if not pages:
+        return []
+    return ["## Does dividing pay? The evidence", "",
+            "One verdict per environment x FOV (pays, does not pay, tie) with 95 % intervals "
+            "over seeds and maps, the division search against a whole map given the same "
+            "compute, strip divisions, and the thesis's anomalies in one place: "
+            f"{_link(pages[0], out_dir)}.", ""]
+
+
 def _notes_section(notes: list[str], errors: list[str], limit: int = 20) -> list[str]:
     """The notes and the first ``limit`` rows with status error (nothing when neither)."""
     if not (notes or errors):
@@ -294,5 +306,6 @@ def render_readme(
     lines += _comparison_section(out_dir, files, findings_md)
     lines += _beyond_section(out_dir, files)
     lines += _regime_section(out_dir, files)
+    lines += _evidence_section(out_dir, files)
     lines += _notes_section(notes, errors)
     return "\n".join(lines)

@@ -26,10 +26,12 @@ no result rows (rows.parquet) of a finished job below it
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from dicpp.campaign import store
@@ -39,7 +41,8 @@ from dicpp.planning.options import Stage
 from dicpp.report.data import prepare
 from dicpp.world.environment import Environment
 
-__all__ = ["Stored", "flight_levels", "job_times", "read_stored"]
+__all__ = ["WORK_PREFIX", "Stored", "TableTime", "flight_levels", "job_times", "job_work",
+           "read_stored", "table_time"]
 
 JobKey = tuple[str, str]  # (campaign, job)
 
@@ -89,8 +92,10 @@ class Stored:
         return read_map(job_dir, name)
 
 
-def read_stored(results_dir: str | os.PathLike) -> Stored:
+def read_stored(results_dir: str | os.PathLike, *, all_seeds: bool = False) -> Stored:
     """Read the finished jobs below ``results_dir`` (module docstring).
+
+    ``all_seeds``: keep every seed's rows (`dicpp.report.data.prepare`).
 
     Raises
     ------
@@ -106,7 +111,7 @@ def read_stored(results_dir: str | os.PathLike) -> Stored:
         why = f" ({_skipped_note(results_dir, skipped)})" if skipped else ""
         raise ReportInputError(f"{results_dir}: no result rows (rows.parquet) of a finished "
                                f"job below it{why}")
-    rows, notes = prepare(raw)
+    rows, notes = prepare(raw, all_seeds=all_seeds)
     if skipped:
         notes.insert(0, _skipped_note(results_dir, skipped))
     dirs = _job_dirs(results_dir)
@@ -155,31 +160,120 @@ def _done_records(df: pd.DataFrame, dirs: dict[JobKey, Path]) -> dict[JobKey, di
     return out
 
 
-def job_times(summary: pd.DataFrame, stored: Stored) -> dict[str, list[float]]:
-    """``table_seconds`` and ``merge_seconds`` of the job of every summary row.
+@dataclass(frozen=True)
+class TableTime:
+    """A job's table time (every stage once) and the spread of its repeated timings.
 
-    Table time: the sum of the job's ``stage_seconds`` (nan without ``done.json``).
-    Merge time: its ``stage_seconds["merge"]``, else the sum of ``sec_merge`` over the
-    job's rows (the merge stage is computed once per row). Both nan for a summary row
-    without a feasible tour.
+    Attributes
+    ----------
+    seconds : float
+        The median over the repeats of the summed stage seconds, or the one timing
+        (nan without ``done.json`` stage seconds).
+    lo, hi : float
+        The smallest and largest repeat (both ``seconds`` with one timing).
+    repeats : int
+        Number of timings (0: none).
+    """
+
+    seconds: float
+    lo: float
+    hi: float
+    repeats: int
+
+
+def table_time(done: dict | None) -> TableTime:
+    """The `TableTime` of a job's ``done.json`` record.
+
+    With ``stage_seconds_repeats`` ({stage: [s1, s2, ...]}, campaign ``timing``) the
+    job's time of repeat i is the sum over stages of their i-th timing; the median of
+    those and their range are returned. Otherwise the sum of ``stage_seconds``.
+
+    >>> t = table_time({"stage_seconds_repeats": {"tsp": [1.0, 3.0, 2.0], "merge": [1, 1, 1]}})
+    >>> (t.seconds, t.lo, t.hi, t.repeats)
+    (3.0, 2.0, 4.0, 3)
+    >>> table_time({"stage_seconds": {"tsp": 1.5, "merge": 0.5}}).seconds
+    2.0
+    """
+    done = done or {}
+    reps = done.get("stage_seconds_repeats") or {}
+    lengths = {len(v) for v in reps.values() if isinstance(v, list | tuple)}
+    if reps and len(lengths) == 1 and lengths != {0}:
+        n = lengths.pop()
+        per = [sum(float(v[i]) for v in reps.values()) for i in range(n)]
+        return TableTime(float(np.median(per)), min(per), max(per), n)
+    st = done.get("stage_seconds") or {}
+    if not st:
+        return TableTime(math.nan, math.nan, math.nan, 0)
+    s = float(sum(float(v) for v in st.values()))
+    return TableTime(s, s, s, 1)
+
+
+#: The prefix of the result rows' work-count columns, ``work_<stage>_<what>``.
+WORK_PREFIX = "work_"
+
+
+def job_work(done: dict | None, rows: pd.DataFrame | None = None) -> dict[str, int]:
+    """A job's work counts by column name ``work_<stage>_<what>`` ({} when it has none).
+
+    From ``done.json`` ``stage_work`` ({stage: {what: int}}, the job's totals, every
+    stage once) when it has them, else the sum over the job's rows of their
+    ``work_*`` columns that hold a value (rows of an older run have none: <NA>).
+
+    >>> job_work({"stage_work": {"tsp": {"moves": 5}, "merge": {"evaluations": 2}}})
+    {'work_merge_evaluations': 2, 'work_tsp_moves': 5}
+    >>> job_work({}, pd.DataFrame({"work_tsp_moves": pd.array([None, None], dtype="Int64")}))
+    {}
+    """
+    sw = (done or {}).get("stage_work") or {}
+    out: dict[str, int] = {}
+    for stage, counts in sw.items():
+        for what, v in (counts or {}).items():
+            if v is not None:
+                out[f"{WORK_PREFIX}{stage}_{what}"] = int(v)
+    if out or rows is None:
+        return dict(sorted(out.items()))
+    for c in sorted(c for c in rows.columns if str(c).startswith(WORK_PREFIX)):
+        v = pd.to_numeric(rows[c], errors="coerce").dropna()
+        if len(v):
+            out[str(c)] = int(v.sum())
+    return out
+
+
+def job_times(summary: pd.DataFrame, stored: Stored) -> dict[str, list]:
+    """``table_seconds`` (its ``_lo``, ``_hi``), ``merge_seconds`` and ``table_work`` of the
+    job of every summary row.
+
+    Table time: `table_time` of the job's ``done.json`` (the median of its repeats
+    when it has them, with ``table_seconds_lo`` / ``_hi`` their range; nan without
+    ``done.json``). Merge time: its ``stage_seconds["merge"]``, else the sum of
+    ``sec_merge`` over the job's rows (the merge stage is computed once per row).
+    Table work: `job_work` of the job (a dict, {} without work counts). Times nan and
+    work {} for a summary row without a feasible tour.
     """
     df = stored.rows
-    table, merge = [], []
+    table, lo, hi, merge, work = [], [], [], [], []
     for r in summary.itertuples(index=False):
         if not r.row_key:
-            table.append(float("nan"))
-            merge.append(float("nan"))
+            for col in (table, lo, hi, merge):
+                col.append(float("nan"))
+            work.append({})
             continue
         row = stored.row(r.row_key)
         key = (str(row["campaign"]), str(row["job"]))
-        st = (stored.jobs.get(key) or {}).get("stage_seconds") or {}
-        table.append(sum(float(v) for v in st.values()) if st else float("nan"))
+        done = stored.jobs.get(key) or {}
+        st = done.get("stage_seconds") or {}
+        tt = table_time(done)
+        table.append(tt.seconds)
+        lo.append(tt.lo)
+        hi.append(tt.hi)
+        mine = df[(df["campaign"].astype(str) == key[0]) & (df["job"].astype(str) == key[1])]
+        work.append(job_work(done, mine))
         if Stage.merge in st:
             merge.append(float(st[Stage.merge]))
         else:
-            mine = df[(df["campaign"].astype(str) == key[0]) & (df["job"].astype(str) == key[1])]
             merge.append(float(mine["sec_merge"].astype(float).fillna(0.0).sum()))
-    return {"table_seconds": table, "merge_seconds": merge}
+    return {"table_seconds": table, "table_seconds_lo": lo, "table_seconds_hi": hi,
+            "merge_seconds": merge, "table_work": work}
 
 
 def flight_levels(df: pd.DataFrame) -> dict[str, int]:

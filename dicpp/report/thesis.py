@@ -76,8 +76,11 @@ class ThesisData:
         """Best tour per (env, alpha, method) in the columns `dicpp.report.findings` reads.
 
         Columns: env, alpha_deg, method, cost, single_level, two_level, seconds,
-        n_points (-1: not published).
+        n_points (-1: not published). A time that looks misprinted (`misprinted_times`)
+        is nan: it is left out of every finding, as of the speed count (one owner of the
+        anomaly: `dicpp.report.evidence.anomalies`).
         """
+        misprinted = self.misprinted_times()
         rows = []
         for (env, alpha), t in sorted(self.grids.items()):
             for m, a in t.blocks.items():
@@ -86,9 +89,10 @@ class ThesisData:
                 s = self.summaries[(self.summaries["env"] == env)
                                    & (self.summaries["alpha_deg"] == alpha)
                                    & (self.summaries["method"] == m)]
+                known = len(s) and (str(m), env, float(alpha)) not in misprinted
                 rows.append(dict(env=env, alpha_deg=alpha, method=m, cost=float(a[i, j]),
                                  single_level=int(single), two_level=int(t.two_levels[j]),
-                                 seconds=float(s["seconds"].iloc[0]) if len(s) else math.nan,
+                                 seconds=float(s["seconds"].iloc[0]) if known else math.nan,
                                  n_points=-1))
         tsp = self.summaries[self.summaries["method"] == Method.tsp_union]
         for r in tsp.itertuples(index=False):

@@ -69,7 +69,15 @@ def test_section_puts_the_three_side_by_side(stored, tmp_path):
     assert cells[2:7] == want
     auto = outs["auto", "merge2"]
     best = auto.rows.loc[auto.rows[auto.rows.status == "ok"].cost.idxmin()]
-    assert cells[7] == f"{best.division} ({best.n_zones} zones, h {best.zone_levels})"
+    found = f"{best.division} ({best.n_zones} zones, h {best.zone_levels})"
+    # a straight cut "cut row|col N" of the 12 x 16 map: its smaller side is min(N, size - N)
+    # rows or columns across, a strip at 3 or fewer (or under 5 % of the cells)
+    kind, at = best.division.split()[1:3]
+    size = {"row": 12, "col": 16}[kind]
+    small = min(int(at), size - int(at))
+    strip = small <= 3 or small * (192 // size) < 0.05 * 192
+    assert cells[7] == found + (": **strip**" if strip else "")
+    assert f"Strips: {int(strip)} of 1" in text
     # the verdict follows from the numbers of the rows
     whole = outs["manual", "whole_map"]
     ca, cw = float(best.cost), float(whole.rows[whole.rows.status == "ok"].cost.min())

@@ -35,12 +35,14 @@ def test_finding_verdicts_on_hand_made_data():
     assert f[5].verdict == "holds"
     assert "✓ A 60°: Merge 2 9.0000 vs Merge 1 10.0000" in f[0].line()
 
-    s = summary(_cfg_rows("A", 60.0, 10.0, 11.0, t1=3.0, tw=2.5, tsp=10.0)
+    s = summary(_cfg_rows("A", 60.0, 10.0, 11.0, t1=3.0, t2=2.6, tw=2.5, tsp=10.0)
                 + _cfg_rows("B", 60.0, 12.0, 11.0, tsp=11.0))
     f = check_findings(s)
     assert f[0].verdict == "partly (1 of 2)"
     assert f[1].verdict == "partly (1 of 2)"
-    assert f[2].verdict == "partly (3 of 4)"  # A: merge1 3 s > 2.5 s; the other three faster
+    # A: Merge 2 2.6 s > 2.5 s; B: 2 s < 3 s. Merge 1's own time is not a comparison:
+    # it shares every stage with Merge 2 but the merge (claim 2).
+    assert f[2].verdict == "partly (1 of 2)"
     assert f[5].verdict == "fails"            # 10 = merge1; 11 = merge2: not strictly less
     assert "✗ A 60°: Merge 2 11.0000 vs Merge 1 10.0000" in f[0].line()
 
@@ -111,3 +113,42 @@ def test_finding2_compares_the_merge_stage_in_milliseconds():
     # Without merge seconds (the thesis's data) the other times are compared.
     no_merge = pd.DataFrame(rows).drop(columns="merge_seconds")
     assert check_findings(no_merge)[1].verdict == "fails"
+
+
+def _f3_rows(**extra) -> pd.DataFrame:
+    base = {"env": "A", "alpha_deg": 60.0, "single_level": 5, "two_level": 4, "n_points": 7,
+            "cost": 10.0, "seconds": 1.0}
+    return pd.DataFrame([{**base, "method": m, **{k: v[i] for k, v in extra.items()}}
+                         for i, m in enumerate(("merge2", "whole_map"))])
+
+
+def test_finding3_a_time_inside_the_repeats_spread_is_a_tie():
+    # medians 10 s against 11 s, but the repeats overlap (9-12 s against 10.5-13 s)
+    f = check_findings(_f3_rows(table_seconds=[10.0, 11.0], table_seconds_lo=[9.0, 10.5],
+                                table_seconds_hi=[12.0, 13.0]))[2]
+    assert f.verdict == "tie"
+    assert f.evidence[0].startswith("= A 60°") and "spread" in f.evidence[0]
+    # the same medians with tight repeats: the division is faster
+    f = check_findings(_f3_rows(table_seconds=[10.0, 11.0], table_seconds_lo=[9.9, 10.9],
+                                table_seconds_hi=[10.1, 11.1]))[2]
+    assert f.verdict == "holds"
+
+
+def test_finding3_is_judged_on_work_counts_when_both_jobs_have_them():
+    # seconds say the division is faster; its work counts say it does more Theta* work
+    work = [{"work_theta_star_expansions": 120, "work_tsp_moves": 5,
+             "work_merge_evaluations": 40},
+            {"work_theta_star_expansions": 100, "work_tsp_moves": 50,
+             "work_merge_evaluations": 0}]
+    f = check_findings(_f3_rows(table_seconds=[1.0, 9.0], table_work=work))[2]
+    assert f.verdict == "tie" and "work counts" in f.evidence[0]  # 1.2 and 0.1: mixed
+    work[0]["work_theta_star_expansions"] = 90  # now less of every kind the whole map does
+    assert check_findings(_f3_rows(table_seconds=[9.0, 1.0], table_work=work))[2].verdict \
+        == "holds"
+    work[0].update(work_theta_star_expansions=130, work_tsp_moves=60)
+    assert check_findings(_f3_rows(table_seconds=[1.0, 9.0], table_work=work))[2].verdict \
+        == "fails"
+    # one job without work counts (an old run): the seconds decide
+    work[1] = {}
+    assert check_findings(_f3_rows(table_seconds=[1.0, 9.0], table_work=work))[2].verdict \
+        == "holds"

@@ -55,8 +55,14 @@ def test_thesis_findings_use_its_five_levels():
     frame = th.findings_frame()
     assert [f.verdict for f in th.findings()] == [
         f.verdict for f in check_findings(frame, levels=5)]
-    # Claim 2 on the thesis's per-tour times, counted here from Tables 5.8 and 5.9.
+    # Claim 2 on the thesis's per-tour times, counted here from Tables 5.8 and 5.9, without
+    # the misprinted time (Merge 2, C 85 deg: it equals a cost), which no finding uses.
     s = th.summaries
     t = {(r.env, r.alpha_deg, r.method): r.seconds for r in s.itertuples(index=False)}
-    k = [t[(e, a, "merge1")] < t[(e, a, "merge2")] for e, a, m in t if m == "merge1"]
+    k = [t[(e, a, "merge1")] < t[(e, a, "merge2")] for e, a, m in t
+         if m == "merge1" and (e, a) != ("C", 85.0)]
+    assert len(k) == 5
     assert th.findings()[1].verdict == ("holds" if all(k) else f"partly ({sum(k)} of {len(k)})")
+    assert len(th.findings()[1].evidence) == 5
+    assert not any("C 85°" in e for e in th.findings()[1].evidence)
+    assert not any("C Merge 2" in e for e in th.findings()[3].evidence)  # claim 4 too

@@ -1,0 +1,531 @@
+"""The report's evidence page: does dividing pay, with intervals; fair baselines; anomalies.
+
+`evidence_markdown` answers the thesis's question, "does dividing the map pay?",
+once per environment x FOV and regime, from the stored rows only:
+
+* **divided** is the Merge 2 job; Merge 1 shares every stage with it but the few
+  milliseconds of merging (finding 2), so it is not a separate comparison. **Whole
+  map** is the ``whole_map`` job of the same settings.
+* A job's **cost** is its best ``ok`` tour (`dicpp.report.data.job_best`), its
+  **time** its table time (`dicpp.report.stored.table_time`: every stage once, the
+  median of its repeats when it has them) and its **work** its counts
+  ``work_<stage>_<what>`` (`dicpp.report.stored.job_work`; rows of an older run
+  have none, and the page says "no work counts").
+* A **unit** is a pair of jobs planned both ways: a seed (campaign ``seeds``: A, B, C
+  x 60/85 deg x seeds 0..9), a generated map (campaign ``family``, maps F00..F29,
+  one verdict per FOV over all maps), or the one run of a campaign of one seed
+  (``thesis``, ``thesis_exact``, the pruned jobs of ``beyond``: n = 1, no interval).
+* The **ratios** are divided over whole map (ratio of sums over the units) with a 95 %
+  paired percentile bootstrap interval (`dicpp.report.bootstrap.ratio_interval`).
+  The time axis of the verdict is the work when every unit has work counts (the
+  envelope of the counters' intervals, `dicpp.report.bootstrap.envelope`; a counter
+  the whole map never does, such as the merge's evaluations, is not judged), else
+  the seconds. Campaign ``timing`` (the thesis's jobs timed 3 times) gives the time
+  axis as the range of the ratio over the repeats' spread: a difference inside the
+  spread is a tie.
+* The **verdict** is `dicpp.report.bootstrap.verdict`: "pays", "does not pay", "tie".
+
+Then the fair baselines (a division that only shaves off a strip, and the division
+search against a whole map given the same compute: best of k seeds) and the thesis's
+anomalies, each handled here once (`anomalies`); the other pages link to this one.
+A campaign that is not stored is named with the command that writes it.
+
+Examples
+--------
+>>> print(fmt_ratio(0.9123, (0.9, 0.93), 10))
+0.912 [0.900, 0.930]
+>>> print(fmt_ratio(0.9123, (0.9123, 0.9123), 1))
+0.912 (n = 1)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from dicpp.campaign.config import job_name
+from dicpp.planning.options import Method
+from dicpp.report.bootstrap import (
+    LEVEL,
+    N_RESAMPLES,
+    SEED,
+    TIE_TOLERANCE,
+    cost_side,
+    envelope,
+    ratio_interval,
+    time_side,
+    verdict,
+)
+from dicpp.report.data import alpha_label, fmt_seconds, job_best
+from dicpp.report.division import STRIP_RULE
+from dicpp.report.exact import fit_power, tsp_points
+from dicpp.report.links import ANOMALIES_ANCHOR, ANOMALIES_TITLE, EVIDENCE_PAGE
+from dicpp.report.stored import Stored, TableTime, job_work, table_time
+from dicpp.report.thesis import ThesisData
+
+__all__ = ["ANOMALIES_ANCHOR", "EVIDENCE_CAMPAIGNS", "PAGE", "REPRODUCE", "Comparison",
+           "EvidenceInputs", "Job", "anomalies", "best_of_k", "compare", "evidence_markdown",
+           "fmt_ratio", "frame", "jobs_of"]
+
+#: The page's file name in the report folder (`dicpp.report.links`).
+PAGE = EVIDENCE_PAGE
+#: The campaigns of the page beyond the thesis's own (``results/raw/<name>``).
+EVIDENCE_CAMPAIGNS = ("seeds", "family", "timing")
+#: The command that writes them.
+REPRODUCE = "make reproduce-evidence"
+_DIV, _WHOLE = Method.merge2, Method.whole_map
+#: The tie tolerance as the page prints it ("1 %").
+_TOL = f"{TIE_TOLERANCE * 100:g} %"
+
+
+@dataclass(frozen=True)
+class Job:
+    """One stored job as the page reads it (module docstring)."""
+
+    campaign: str
+    job: str
+    env: str
+    alpha_deg: float
+    method: str
+    seed: int
+    cost: float
+    time: TableTime
+    work: dict[str, int] = field(default_factory=dict)
+
+
+def jobs_of(stored: Stored | None) -> list[Job]:
+    """Every job of ``stored`` with its best cost, table time and work counts."""
+    if stored is None or stored.rows.empty:
+        return []
+    out = []
+    for (campaign, job), rows in stored.rows.groupby(["campaign", "job"], sort=True):
+        first = rows.iloc[0]
+        best = job_best(rows)
+        done = stored.jobs.get((str(campaign), str(job)))
+        out.append(Job(str(campaign), str(job), str(first["env"]), float(first["alpha_deg"]),
+                       str(first["method"]), int(first["seed"]),
+                       math.nan if best is None else float(best["cost"]),
+                       table_time(done), job_work(done, rows)))
+    return out
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Divided against whole map on one environment x FOV of one regime.
+
+    Attributes
+    ----------
+    env : str
+        The environment, or "family" (one verdict over the generated maps).
+    alpha_deg : float
+    n : int
+        Paired units.
+    cost, time : (float, (float, float))
+        Ratio (divided / whole map) and its interval.
+    work : dict of str to (float, (float, float))
+        Ratio and interval of every work counter the whole map does ({}: no work counts).
+    time_axis : str
+        "work", "seconds" or "repeats" (what the verdict's time axis is).
+    verdict : str
+    """
+
+    env: str
+    alpha_deg: float
+    n: int
+    cost: tuple[float, tuple[float, float]]
+    time: tuple[float, tuple[float, float]]
+    work: dict[str, tuple[float, tuple[float, float]]]
+    time_axis: str
+    verdict: str
+
+    @property
+    def time_interval(self) -> tuple[float, float]:
+        """The interval the verdict's time axis is judged on."""
+        if self.time_axis == "work":
+            return envelope([ci for _, ci in self.work.values()])
+        return self.time[1]
+
+
+def _ratio(d: Sequence[float], w: Sequence[float]) -> tuple[float, tuple[float, float]]:
+    sd, sw = float(np.sum(d)), float(np.sum(w))
+    r = sd / sw if sw > 0 else math.nan
+    return r, ratio_interval(d, w)
+
+
+def compare(pairs: Sequence[tuple[Job, Job]], env: str, alpha: float, *,
+            repeats: bool = False) -> Comparison | None:  # fmt: skip
+    """The `Comparison` of paired (divided, whole-map) jobs; None without a usable pair.
+
+    ``repeats``: the time axis is the ratio over the repeats' spread (campaign
+    ``timing``, one pair): from the fastest divided over the slowest whole map to the
+    slowest over the fastest.
+
+    >>> t = TableTime(2.0, 2.0, 2.0, 1)
+    >>> d = [Job("s", f"d{i}", "A", 60.0, "merge2", i, c, t) for i, c in enumerate((9, 10))]
+    >>> w = [Job("s", f"w{i}", "A", 60.0, "whole_map", i, 10.0, TableTime(4.0, 4.0, 4.0, 1))
+    ...      for i in range(2)]
+    >>> c = compare(list(zip(d, w)), "A", 60.0)
+    >>> c.n, round(c.cost[0], 3), c.time[0], c.time_axis, c.verdict
+    (2, 0.95, 0.5, 'seconds', 'pays')
+    """
+    ok = [(d, w) for d, w in pairs if all(math.isfinite(x) for x in
+                                          (d.cost, w.cost, d.time.seconds, w.time.seconds))]
+    if not ok:
+        return None
+    cost = _ratio([d.cost for d, _ in ok], [w.cost for _, w in ok])
+    time = _ratio([d.time.seconds for d, _ in ok], [w.time.seconds for _, w in ok])
+    work: dict[str, tuple[float, tuple[float, float]]] = {}
+    if all(d.work and w.work for d, w in ok):
+        for c in sorted(set().union(*(w.work for _, w in ok))):
+            whole = [w.work.get(c, 0) for _, w in ok]
+            if sum(whole) > 0:
+                work[c] = _ratio([d.work.get(c, 0) for d, _ in ok], whole)
+    axis = "work" if work else "seconds"
+    if repeats and len(ok) == 1 and not work:
+        d, w = ok[0]
+        if w.time.lo > 0 and d.time.repeats > 1 and w.time.repeats > 1:
+            time = (time[0], (d.time.lo / w.time.hi, d.time.hi / w.time.lo))
+            axis = "repeats"
+    c = Comparison(env, alpha, len(ok), cost, time, work, axis, "")
+    return Comparison(env, alpha, len(ok), cost, time, work, axis,
+                      verdict(cost[1], c.time_interval))
+
+
+def fmt_ratio(r: float, ci: tuple[float, float], n: int) -> str:
+    """``0.912 [0.900, 0.930]``, or ``0.912 (n = 1)`` without an interval."""
+    if not math.isfinite(r):
+        return "—"
+    if n <= 1:
+        return f"{r:.3f} (n = 1)"
+    return f"{r:.3f} [{ci[0]:.3f}, {ci[1]:.3f}]"
+
+
+# -- the regimes ----------------------------------------------------------------------
+
+
+def _pairs_by(jobs: list[Job], key) -> dict[tuple, list[tuple[Job, Job]]]:
+    """(divided, whole) pairs grouped by ``key(job)`` -> (config, unit)."""
+    div = {key(j): j for j in jobs if j.method == _DIV}
+    whole = {key(j): j for j in jobs if j.method == _WHOLE}
+    out: dict[tuple, list[tuple[Job, Job]]] = {}
+    for k in sorted(set(div) & set(whole)):
+        cfg, _unit = k
+        out.setdefault(cfg, []).append((div[k], whole[k]))
+    return out
+
+
+def _by_seed(j: Job):
+    return ((j.env, j.alpha_deg), j.seed)
+
+
+def _by_map(j: Job):
+    return (("family", j.alpha_deg), j.env)
+
+
+def _comparisons(jobs: list[Job], key, *, repeats: bool = False) -> list[Comparison]:
+    out = []
+    for (env, alpha), pairs in _pairs_by(jobs, key).items():
+        c = compare(pairs, env, alpha, repeats=repeats)
+        if c is not None:
+            out.append(c)
+    return out
+
+
+def _pruned_jobs(beyond: Stored | None) -> list[Job]:
+    """The beyond campaign's pruned Merge 2 and whole-map jobs (named ``-pruned``)."""
+    names = {job_name(e, a, m, prune=True) for e in ("A", "B", "C") for a in (60.0, 85.0)
+             for m in (_DIV, _WHOLE)}
+    return [j for j in jobs_of(beyond) if j.job in names]
+
+
+def _cell(c: Comparison) -> list[str]:
+    work = ("no work counts" if not c.work else
+            f"{fmt_ratio(*envelope_point(c), c.n)} over {len(c.work)} counters")
+    return [c.env, alpha_label(c.alpha_deg), str(c.n), fmt_ratio(*c.cost, c.n),
+            fmt_ratio(*c.time, c.n), work, c.time_axis, f"**{c.verdict}**"]
+
+
+def envelope_point(c: Comparison) -> tuple[float, tuple[float, float]]:
+    """The work counters' ratios as one: the largest ratio and the envelope interval."""
+    return max(r for r, _ in c.work.values()), envelope([ci for _, ci in c.work.values()])
+
+
+def _verdict_table(cs: list[Comparison]) -> list[str]:
+    head = ["Env", "FOV", "n", "Cost ratio", "Time ratio (s)", "Work ratio (largest)",
+            "Time judged on", "Verdict"]
+    return ["| " + " | ".join(head) + " |", "|---|---|---:|---:|---:|---:|---|---|",
+            *("| " + " | ".join(_cell(c)) + " |" for c in cs), ""]
+
+
+def _sentence(what: str, cs: list[Comparison]) -> str:
+    """What a regime's verdicts say, in words, from the numbers."""
+    counts = {v: [f"{c.env} {alpha_label(c.alpha_deg)}" for c in cs if c.verdict == v]
+              for v in ("pays", "does not pay", "tie")}
+    parts = [f"{v} on {len(names)} of {len(cs)} ({', '.join(names)})"
+             for v, names in counts.items() if names]
+    cheaper = sum(cost_side(c.cost[1]) == "cheaper" for c in cs)
+    dearer = sum(cost_side(c.cost[1]) == "dearer" for c in cs)
+    faster = sum(time_side(c.time_interval) == "faster" for c in cs)
+    slower = sum(time_side(c.time_interval) == "slower" for c in cs)
+    return (f"{what}: dividing {'; '.join(parts)}. The divided tour is cheaper beyond the "
+            f"{_TOL} tolerance on {cheaper} and dearer on {dearer}; it is "
+            f"faster on {faster} and slower on {slower} (time axis as in the table).")
+
+
+@dataclass(frozen=True, eq=False)
+class EvidenceInputs:
+    """The stored campaigns of the page (None: not stored)."""
+
+    thesis: Stored
+    beyond: Stored | None = None
+    exact: Stored | None = None
+    seeds: Stored | None = None
+    family: Stored | None = None
+    timing: Stored | None = None
+
+
+def _regimes(inp: EvidenceInputs) -> list[tuple[str, str, list[Comparison] | None]]:
+    """(title, how it was made, comparisons or None when the campaign is missing)."""
+    def of(stored, key, **kw):
+        return None if stored is None else _comparisons(jobs_of(stored), key, **kw)
+
+    return [
+        ("Default TSP regime over seeds", "campaign `seeds`: seeds 0..9 on A, B, C",
+         of(inp.seeds, _by_seed)),
+        ("Default TSP regime over maps", "campaign `family`: the generated maps, one "
+         "verdict per FOV over all of them", of(inp.family, _by_map)),
+        ("Default TSP regime, repeated timings", "campaign `timing`: seed 0, each job "
+         "timed 3 times", of(inp.timing, _by_seed, repeats=True)),
+        ("Default TSP regime, one run", "campaign `thesis`: seed 0", of(inp.thesis, _by_seed)),
+        ("Exact TSP regime, one run", "campaign `thesis_exact`: seed 0",
+         of(inp.exact, _by_seed)),
+        ("Pruned search, one run", "campaign `beyond`, `heights.prune=true` jobs: seed 0",
+         None if inp.beyond is None else _comparisons(_pruned_jobs(inp.beyond), _by_seed)),
+    ]
+
+
+def _rules() -> list[str]:
+    return [
+        "Divided is the Merge 2 job; Merge 1 shares every stage with it but the few "
+        "milliseconds of merging (finding 2), so it is not a separate comparison. Ratios "
+        "are divided over whole map, summed over the paired units (the same seed or map "
+        "planned both ways): cost is the job's best tour, time its table time (every stage "
+        "once), work its counts `work_<stage>_<what>`. Intervals: "
+        f"{LEVEL * 100:g} % paired percentile bootstrap over the units (every resample when "
+        f"there are at most 5 units, else {N_RESAMPLES} drawn with seed {SEED}). "
+        "Verdict: **pays** when the cost interval lies at or below "
+        f"{1 + TIE_TOLERANCE:g} (cheaper, or dearer by at most {_TOL}) and the "
+        "time interval below 1; **does not pay** when the cost interval lies above "
+        f"{1 + TIE_TOLERANCE:g} or the time interval above 1; **tie** otherwise. A cost "
+        f"within {_TOL} is a tie, not a win: that much is a different "
+        "tie-break of the greedy cover. The time axis is the work when every unit has "
+        "work counts (every counter the whole map does must be below 1; the merge's "
+        "evaluations, which the whole map never does, are in the seconds), else the "
+        "seconds; with repeated timings the ratio's range over the repeats, so that a "
+        "difference inside the spread is a tie. n = 1: one run, no interval; its verdict "
+        "is of that run only.",
+        "",
+    ]
+
+
+def _verdict_section(inp: EvidenceInputs) -> list[str]:
+    out = ["## Does dividing pay? One verdict per environment x FOV", "", *_rules()]
+    missing = []
+    for title, how, cs in _regimes(inp):
+        out += [f"### {title}", "", f"From {how}.", ""]
+        if cs is None:
+            name = how.split("`")[1]
+            missing.append(name)
+            out += [f"Not stored: no `{name}` campaign in the raw rows.", ""]
+            continue
+        if not cs:
+            out += ["No environment x FOV has both a Merge 2 and a whole-map job.", ""]
+            continue
+        out += [*_verdict_table(cs), _sentence(title, cs), ""]
+    if any(m in EVIDENCE_CAMPAIGNS for m in missing):
+        todo = [m for m in missing if m in EVIDENCE_CAMPAIGNS]
+        out += [f"Missing campaigns: {', '.join(todo)}; `{REPRODUCE}` runs and publishes "
+                "them.", ""]
+    return out
+
+
+# -- fair baselines ---------------------------------------------------------------------
+
+
+def best_of_k(whole: list[Job], seconds: float) -> tuple[int, float, float] | None:
+    """The whole map given ``seconds`` of compute: (k, best cost of seeds 0..k-1, their
+    seconds), k the fewest seeds whose summed table times reach ``seconds`` (all seeds,
+    short of it, when they never do); None without whole-map jobs.
+
+    >>> t = [TableTime(s, s, s, 1) for s in (3.0, 4.0, 5.0)]
+    >>> jobs = [Job("s", f"w{i}", "A", 60.0, "whole_map", i, c, t[i])
+    ...         for i, c in enumerate((10.0, 8.0, 7.0))]
+    >>> best_of_k(jobs, 6.0)
+    (2, 8.0, 7.0)
+    """
+    ok = sorted((j for j in whole if math.isfinite(j.cost) and math.isfinite(j.time.seconds)),
+                key=lambda j: j.seed)
+    if not ok:
+        return None
+    total, best = 0.0, math.inf
+    for k, j in enumerate(ok, 1):
+        total += j.time.seconds
+        best = min(best, j.cost)
+        if total >= seconds:
+            return k, best, total
+    return len(ok), best, total
+
+
+def _same_compute_section(inp: EvidenceInputs) -> list[str]:
+    out = ["## The division search against a whole map given the same compute", "",
+           "The automatic division (`env.division=auto`, campaign `beyond`) scores many "
+           "candidate divisions and plans the best; the whole map is planned once. Here "
+           "the whole map gets as much compute: the best of its first k seeds (campaign "
+           "`seeds`), k the fewest whose summed table seconds reach the search's.", ""]
+    if inp.seeds is None or inp.beyond is None:
+        miss = [n for n, s in (("seeds", inp.seeds), ("beyond", inp.beyond)) if s is None]
+        return [*out, f"Not measured: no {' or '.join(f'`{m}`' for m in miss)} campaign "
+                f"in the raw rows (`{REPRODUCE}` writes the seeds campaign).", ""]
+    seeds, auto = jobs_of(inp.seeds), {j.job: j for j in jobs_of(inp.beyond)}
+    rows = ["| Env | FOV | Search cost | Search (s) | k | Best of k whole map | k seeds (s) "
+            "| Cost ratio | |", "|---|---|---:|---:|---:|---:|---:|---:|---|"]
+    for env, a in sorted({(j.env, j.alpha_deg) for j in seeds}):
+        s = auto.get(job_name(env, a, _DIV, division="auto"))
+        whole = [j for j in seeds if (j.env, j.alpha_deg, j.method) == (env, a, _WHOLE)]
+        b = best_of_k(whole, s.time.seconds) if s is not None else None
+        if s is None or b is None or not math.isfinite(s.cost):
+            continue
+        k, cost, secs = b
+        r = s.cost / cost
+        rows.append(f"| {env} | {alpha_label(a)} | {s.cost:.2f} | {fmt_seconds(s.time.seconds)}"
+                    f" | {k} | {cost:.2f} | {fmt_seconds(secs)} | {r:.3f} | "
+                    f"{cost_side((r, r))} |")
+    return [*out, *rows, ""]
+
+
+# -- anomalies --------------------------------------------------------------------------
+
+
+def _union_vs_whole(th: ThesisData) -> str:
+    s = th.summaries[th.summaries["method"] == Method.tsp_union]
+    ratios = []
+    for r in s.itertuples(index=False):
+        g = th.grids.get((r.env, r.alpha_deg))
+        if g is not None:
+            ratios.append(float(np.nanmin(g.blocks[Method.whole_map])) / float(r.cost))
+    if not ratios:
+        return "Table 5.10 has no entry next to a whole-map grid."
+    return (f"Table 5.10's TSP over the union costs {min(ratios):.1f} to {max(ratios):.1f} "
+            f"times less than the thesis's own whole-map optimum (Tables 5.2-5.7) on the "
+            f"{len(ratios)} environments x FOV. Both are tours through points that cover the "
+            "whole map, under one cost model; a tour over a different cover may be somewhat "
+            "shorter, not by that factor. **Handled:** kept as printed (Table 5.10 next to "
+            "ours on the comparison page, finding 6 on the thesis's numbers) and never "
+            "compared with a whole-map cost.")
+
+
+def _b60_text(th: ThesisData) -> str:
+    g = th.grids.get(("B", 60.0))
+    if g is None:
+        return "Table 5.4 (B, 60°) is not in the data file."
+    whole = float(np.nanmin(g.blocks[Method.whole_map]))
+    m2 = float(np.nanmin(g.blocks[Method.merge2]))
+    m1 = float(np.nanmin(g.blocks[Method.merge1]))
+    side = cost_side((m2 / whole, m2 / whole))
+    tie = (f"; within the {_TOL} tie tolerance, so on this page's rule the two cost the same"
+           if side == "same cost" else "")
+    return (f"Section 5.3.2 says that on B at 60° the merges' costs are worse than the CPP "
+            f"over the entire map; its Table {th.table_ref[('B', 60.0)]} has Merge 2 at "
+            f"{m2:.4f}, {abs(whole - m2) / whole * 100:.1f} % "
+            f"{'below' if m2 < whole else 'above'} the whole map's {whole:.4f}{tie} (Merge 1: "
+            f"{m1:.4f}, {abs(m1 - whole) / whole * 100:.1f} % "
+            f"{'above' if m1 > whole else 'below'}). **Handled:** the tables are the thesis's "
+            "data (findings, comparison); the text is not used.")
+
+
+def _linear_claim(inp: EvidenceInputs) -> str:
+    fits = []
+    for label, s in (("default regime", inp.thesis), ("exact regime", inp.exact)):
+        if s is None:
+            continue
+        p = tsp_points(s.rows)
+        f = fit_power(p["n_points"], p["sec_tsp"])
+        if f is not None:
+            fits.append(f"n^{f[0]:.2f} ({label}, {len(p)} whole-map tours)")
+    found = "; ".join(fits) if fits else "no fit (too few whole-map tours)"
+    return ("Section 5.3.5 says that the TSP's computational time grows linearly with the "
+            f"number of covering points. The fitted growth of our whole-map TSP seconds: "
+            f"{found} (`beyond.md` section 4 draws it). **Handled:** the claim is not used; "
+            "an exponent above 1 contradicts it.")
+
+
+def _misprint(th: ThesisData) -> str:
+    bad = sorted(th.misprinted_times())
+    if not bad:
+        return "No summary time looks misprinted."
+    which = ", ".join(f"{m} {e} {alpha_label(a)}" for m, e, a in bad)
+    lines = [ln for ln in th.inconsistencies() if "equals a cost" in ln]
+    return (f"The time of {which} equals a cost of one of the thesis's grids ("
+            f"{'; '.join(lines)}). **Handled:** left out of the speed count (comparison "
+            "page, †) and of every finding on the thesis's numbers "
+            "(`ThesisData.findings_frame` gives it no time).")
+
+
+def _censored(inp: EvidenceInputs) -> str:
+    notes = [n for s in (inp.thesis, inp.beyond, inp.exact, inp.seeds, inp.family, inp.timing)
+             if s is not None for n in s.notes if "unfinished job folders" in n]
+    if inp.exact is not None:
+        have = set(inp.exact.rows["job"].astype(str))
+        want = {job_name(e, a, m, tsp_method="exact") for e, a in
+                sorted({(str(e), float(a)) for e, a in
+                        inp.thesis.rows[["env", "alpha_deg"]].itertuples(index=False)})
+                for m in (Method.merge1, _DIV, _WHOLE)}
+        lost = sorted(want - have)
+        if lost:
+            notes.append(f"thesis_exact jobs without finished rows: {', '.join(lost)}; "
+                         "each took at least the campaign's time budget")
+    body = "; ".join(notes) if notes else "none in the stored campaigns"
+    return (f"A run stopped before it finished is censored: its time is at least what it ran, "
+            f"its cost unknown. Censored runs: {body}. **Handled:** listed here with that lower "
+            "bound, never dropped: a verdict or finding that needs the job says not measured.")
+
+
+def anomalies(inp: EvidenceInputs, th: ThesisData) -> list[str]:
+    """The thesis's anomalies section, each with how the report handles it (one owner)."""
+    return [f"## {ANOMALIES_TITLE}", "",
+            "Each is handled one way everywhere; the other pages link here.", "",
+            f"1. **Table 5.10 against the whole map.** {_union_vs_whole(th)}",
+            f"2. **B 60° text against Table 5.4.** {_b60_text(th)}",
+            f"3. **The linear-time claim.** {_linear_claim(inp)}",
+            f"4. **The misprinted time.** {_misprint(th)}",
+            f"5. **Censored runs.** {_censored(inp)}", ""]
+
+
+def strip_lines() -> list[str]:
+    """The pointer to the division page's strip rule (`dicpp.report.division`)."""
+    return ["## A division that only shaves off a strip", "",
+            f"{STRIP_RULE} The automatic divisions are labelled so on `beyond.md` section 6, "
+            "and its goal count is given with and without them.", ""]
+
+
+def evidence_markdown(inp: EvidenceInputs, thesis: ThesisData) -> str:
+    """The whole evidence page (module docstring)."""
+    out = ["# Research-grade evidence: does dividing pay?", "",
+           "Built from the stored rows only; no figure on this page is typed by hand.", ""]
+    out += _verdict_section(inp)
+    out += strip_lines()
+    out += _same_compute_section(inp)
+    out += anomalies(inp, thesis)
+    return "\n".join(out) + "\n"
+
+
+def frame(cs: list[Comparison]) -> pd.DataFrame:
+    """The comparisons as a table (one row each), for tests and notebooks."""
+    return pd.DataFrame([{"env": c.env, "alpha_deg": c.alpha_deg, "n": c.n,
+                          "cost": c.cost[0], "cost_lo": c.cost[1][0], "cost_hi": c.cost[1][1],
+                          "time": c.time[0], "time_lo": c.time[1][0], "time_hi": c.time[1][1],
+                          "time_axis": c.time_axis, "verdict": c.verdict} for c in cs])

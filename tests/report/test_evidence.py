@@ -1,0 +1,189 @@
+"""The evidence page: the bootstrap against exact enumeration, the verdict rules on
+hand-made jobs, the strip rule on hand-made divisions, the page on the committed rows."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from dicpp.report.bootstrap import ratio_interval, resample_indices, verdict
+from dicpp.report.division import is_strip
+from dicpp.report.evidence import (
+    EvidenceInputs,
+    Job,
+    best_of_k,
+    compare,
+    evidence_markdown,
+)
+from dicpp.report.stored import TableTime, job_work, read_stored, table_time
+from dicpp.report.thesis import load_thesis
+
+RAW = Path(__file__).resolve().parents[2] / "results" / "raw"
+
+
+def _multinomial_quantiles(d, w, q):
+    """The exact bootstrap distribution by counts: each composition c of n with weight
+    n! / prod(c_i!), its ratio sum(c d) / sum(c w); quantiles of the weighted list."""
+    n = len(d)
+    values = []
+    for c in itertools.product(range(n + 1), repeat=n):
+        if sum(c) != n:
+            continue
+        weight = math.factorial(n) // math.prod(math.factorial(k) for k in c)
+        r = sum(ci * di for ci, di in zip(c, d)) / sum(ci * wi for ci, wi in zip(c, w))
+        values += [r] * weight
+    assert len(values) == n ** n
+    return np.quantile(values, q)
+
+
+def test_the_bootstrap_enumerates_every_resample_exactly():
+    d, w = [9.0, 10.5, 8.0, 12.0], [10.0, 10.0, 9.0, 11.0]
+    assert resample_indices(4).shape == (256, 4)
+    lo, hi = ratio_interval(d, w)
+    want = _multinomial_quantiles(d, w, [0.025, 0.975])
+    assert (lo, hi) == pytest.approx(tuple(want), abs=1e-12)
+    # the drawn bootstrap (forced) is deterministic and close to the exact one
+    drawn = ratio_interval(d, w, exhaustive=False)
+    assert drawn == ratio_interval(d, w, exhaustive=False)
+    assert drawn == pytest.approx((lo, hi), abs=0.01)
+
+
+def test_the_bootstrap_of_two_units_by_hand():
+    # resamples (0,0) 2/4, (0,1) 4/4, (1,0) 4/4, (1,1) 6/4: linear quantiles at
+    # positions 0.075 and 2.925 of [0.5, 1, 1, 1.5]
+    assert ratio_interval([1.0, 3.0], [2.0, 2.0]) == pytest.approx((0.5375, 1.4625))
+    # one unit: the point; equal ratios: the point
+    assert ratio_interval([3.0], [4.0]) == (0.75, 0.75)
+    assert ratio_interval([1.0] * 12, [2.0] * 12) == (0.5, 0.5)
+
+
+def test_verdict_rules():
+    assert verdict((0.90, 1.01), (0.5, 0.99)) == "pays"       # dearer by at most 1 %: same
+    assert verdict((0.90, 1.02), (0.5, 0.99)) == "tie"        # the cost might be 2 % more
+    assert verdict((1.011, 1.2), (0.1, 0.2)) == "does not pay"  # dearer beyond 1 %
+    assert verdict((0.8, 0.9), (1.01, 1.2)) == "does not pay"   # certainly slower
+    assert verdict((0.8, 0.9), (0.9, 1.1)) == "tie"             # time interval across 1
+    assert verdict((math.nan, math.nan), (0.5, 0.6)) == "tie"
+
+
+def _t(s, lo=None, hi=None, n=1):
+    return TableTime(s, s if lo is None else lo, s if hi is None else hi, n)
+
+
+def _pairs(costs, times, *, work=None, env="A"):
+    """(divided, whole) jobs per seed from [(divided, whole)] costs and times."""
+    out = []
+    for i, ((cd, cw), (td, tw)) in enumerate(zip(costs, times)):
+        wd, ww = (work[i] if work else ({}, {}))
+        out.append((Job("seeds", f"d{i}", env, 60.0, "merge2", i, cd, _t(td), wd),
+                    Job("seeds", f"w{i}", env, 60.0, "whole_map", i, cw, _t(tw), ww)))
+    return out
+
+
+def test_compare_pays_does_not_pay_and_ties_on_hand_made_seeds():
+    faster = [(1.0, 2.0)] * 6
+    pays = compare(_pairs([(99.5, 100.0)] * 3 + [(100.5, 100.0)] * 3, faster), "A", 60.0)
+    assert (pays.n, pays.verdict, pays.time_axis) == (6, "pays", "seconds")
+    assert pays.cost[0] == pytest.approx(1.0)
+    dearer = compare(_pairs([(110.0, 100.0), (105.0, 100.0)] * 3, faster), "A", 60.0)
+    assert dearer.verdict == "does not pay" and dearer.cost[1][0] > 1.01
+    # half the seeds 20 % cheaper, half 20 % dearer: the interval spans the tolerance
+    mixed = compare(_pairs([(80.0, 100.0), (120.0, 100.0)] * 3, faster), "A", 60.0)
+    assert mixed.verdict == "tie" and mixed.cost[1][0] < 0.99 < 1.01 < mixed.cost[1][1]
+
+
+def test_compare_judges_time_on_work_counts_when_every_unit_has_them():
+    work = [({"work_tsp_moves": 5, "work_merge_evaluations": 9}, {"work_tsp_moves": 10})] * 4
+    # seconds say slower, work says faster: work decides
+    c = compare(_pairs([(9.0, 10.0)] * 4, [(3.0, 2.0)] * 4, work=work), "A", 60.0)
+    assert c.time_axis == "work" and list(c.work) == ["work_tsp_moves"]
+    assert c.work["work_tsp_moves"][0] == 0.5 and c.verdict == "pays"
+    # one unit without counts (an old run): the seconds decide
+    work = [*work[:3], ({}, {})]
+    c = compare(_pairs([(9.0, 10.0)] * 4, [(3.0, 2.0)] * 4, work=work), "A", 60.0)
+    assert c.time_axis == "seconds" and c.work == {} and c.verdict == "does not pay"
+
+
+def test_repeated_timings_inside_their_spread_are_a_tie():
+    d = Job("timing", "d", "A", 60.0, "merge2", 0, 90.0, _t(10.0, 9.0, 12.0, 3))
+    w = Job("timing", "w", "A", 60.0, "whole_map", 0, 100.0, _t(11.0, 10.5, 13.0, 3))
+    c = compare([(d, w)], "A", 60.0, repeats=True)
+    assert c.time_axis == "repeats" and c.time[1] == pytest.approx((9 / 13, 12 / 10.5))
+    assert c.verdict == "tie"
+    tight = Job("timing", "d", "A", 60.0, "merge2", 0, 90.0, _t(10.0, 9.9, 10.1, 3))
+    assert compare([(tight, w)], "A", 60.0, repeats=True).verdict == "pays"
+
+
+def test_table_time_and_work_from_done_records():
+    t = table_time({"stage_seconds_repeats": {"a": [1.0, 5.0, 2.0], "b": [1.0, 1.0, 2.0]}})
+    assert (t.seconds, t.lo, t.hi, t.repeats) == (4.0, 2.0, 6.0, 3)  # sums 2, 6, 4
+    assert math.isnan(table_time(None).seconds)
+    rows = pd.DataFrame({"work_tsp_moves": pd.array([3, None, 4], dtype="Int64"),
+                         "work_merge_evaluations": pd.array([None] * 3, dtype="Int64")})
+    assert job_work({}, rows) == {"work_tsp_moves": 7}
+    assert job_work({"stage_work": {"tsp": {"moves": 1}}}, rows) == {"work_tsp_moves": 1}
+
+
+def test_best_of_k_gives_the_whole_map_the_search_compute():
+    jobs = [Job("seeds", f"w{i}", "A", 60.0, "whole_map", i, c, _t(s))
+            for i, (c, s) in enumerate(((10.0, 3.0), (9.0, 3.0), (7.0, 3.0), (8.0, 3.0)))]
+    assert best_of_k(jobs, 3.0) == (1, 10.0, 3.0)
+    assert best_of_k(jobs, 7.0) == (3, 7.0, 9.0)
+    assert best_of_k(jobs, 100.0) == (4, 7.0, 12.0)  # short of it: every seed
+    assert best_of_k([], 1.0) is None
+
+
+def _cut(shape, col):
+    m = np.zeros(shape, bool)
+    m[:, :col] = True
+    return [m, ~m]
+
+
+def test_the_strip_rule_on_hand_made_divisions():
+    assert is_strip(_cut((60, 70), 1))         # cut at column 1
+    assert is_strip(_cut((63, 71), 68))        # cut at column 68 of 71: 3 columns
+    assert not is_strip(_cut((63, 71), 67))    # 4 columns, 5.6 % of the cells
+    assert not is_strip(_cut((60, 70), 35))
+    # a 10 x 10 corner of a 60 x 70 map: wide, but 2.4 % of the cells
+    m = np.zeros((60, 70), bool)
+    m[:10, :10] = True
+    assert is_strip([m, ~m])
+
+
+@pytest.fixture(scope="module")
+def committed():
+    if not (RAW / "thesis").is_dir():
+        pytest.skip("no committed raw rows")
+    return EvidenceInputs(read_stored(RAW / "thesis"),
+                          read_stored(RAW / "beyond") if (RAW / "beyond").is_dir() else None)
+
+
+def test_the_page_on_the_committed_rows_names_the_missing_campaigns(committed):
+    page = evidence_markdown(committed, load_thesis())
+    for name in ("seeds", "family", "timing"):
+        assert f"Not stored: no `{name}` campaign in the raw rows." in page
+    assert "Missing campaigns: seeds, family, timing; `make reproduce-evidence`" in page
+    # the one-run verdicts: one row per environment x FOV of the thesis campaign
+    table = page.split("### Default TSP regime, one run")[1].split("###")[0]
+    rows = [ln for ln in table.splitlines() if ln.startswith("| ") and "(n = 1)" in ln]
+    assert len(rows) == 6 and all("no work counts" in r for r in rows)
+    # the anomalies, each once
+    for title in ("Table 5.10 against the whole map", "B 60° text against Table 5.4",
+                  "The linear-time claim", "The misprinted time", "Censored runs"):
+        assert page.count(f"**{title}.**") == 1
+
+
+def test_the_one_run_cost_ratio_is_the_stored_costs(committed):
+    page = evidence_markdown(committed, load_thesis())
+    rows = committed.thesis.rows
+    ok = rows[rows["ok"]]
+    best = ok.groupby(["env", "alpha_deg", "method"])["cost"].min()
+    want = best["A", 60.0, "merge2"] / best["A", 60.0, "whole_map"]
+    line = next(ln for ln in page.split("### Default TSP regime, one run")[1].splitlines()
+                if ln.startswith("| A | 60° |"))
+    assert f"{want:.3f} (n = 1)" in line
