@@ -89,6 +89,7 @@ nav:
       - The report: results/report/README.md
       - Comparison with the thesis: results/report/comparison.md
       - Beyond the thesis (report): results/report/beyond.md
+      - Does dividing pay (evidence): results/report/evidence.md
       - Art Gallery covers: results/beyond/agp_gap.md
       - Benchmark: results/bench/README.md
       - Scale: results/bench/scale.md

@@ -52,7 +52,7 @@ from dicpp.world.environment import Environment
 from dicpp.world.figure import ZONE_COLOURS
 
 __all__ = ["DIVISION_CONFIGS", "STRIP_RULE", "STRIP_SHARE", "STRIP_WIDTH", "DivisionCell",
-           "division_figure", "division_section", "is_strip", "verdict"]
+           "division_figure", "division_section", "is_strip", "strip_reason", "verdict"]
 
 #: The maps and FOVs of the section.
 DIVISION_CONFIGS = tuple((e, a) for e in ("A", "B", "C") for a in (60.0, 85.0))
@@ -64,8 +64,30 @@ STRIP_WIDTH, STRIP_SHARE = 3, 0.05
 #: The rule in words (the report pages print it).
 STRIP_RULE = (f"A searched division whose smallest zone is at most {STRIP_WIDTH} cells "
               f"across (the narrower side of its bounding box) or holds less than "
-              f"{STRIP_SHARE:.0%} of the map's cells only shaves off a strip, and is labelled "
-              "**strip**.")
+              f"{STRIP_SHARE * 100:g} % of the map's cells only shaves off a strip, and is "
+              "labelled **strip**.")
+
+
+def strip_reason(masks: Sequence[np.ndarray], names: Sequence[str] | None = None) -> str:
+    """Why a division (one boolean mask per zone) is a strip, "" when it is not (`STRIP_RULE`).
+
+    >>> m = np.zeros((60, 70), bool); m[:, :1] = True
+    >>> strip_reason([m, ~m], ["west", "east"])
+    'west: 1 cell across'
+    """
+    total = sum(int(np.count_nonzero(m)) for m in masks)
+    names = list(names) if names is not None else [f"zone {k + 1}" for k in range(len(masks))]
+    for name, m in zip(names, masks, strict=True):
+        rows, cols = np.flatnonzero(m.any(axis=1)), np.flatnonzero(m.any(axis=0))
+        if not len(rows):
+            continue
+        across = int(min(rows[-1] - rows[0] + 1, cols[-1] - cols[0] + 1))
+        if across <= STRIP_WIDTH:
+            return f"{name}: {across} cell{'s' if across > 1 else ''} across"
+        share = np.count_nonzero(m) / total
+        if share < STRIP_SHARE:
+            return f"{name}: {share * 100:.1f} % of the cells"
+    return ""
 
 
 def is_strip(masks: Sequence[np.ndarray]) -> bool:
@@ -75,15 +97,7 @@ def is_strip(masks: Sequence[np.ndarray]) -> bool:
     >>> is_strip([m, ~m]), is_strip([m | (np.arange(70) < 35), ~(m | (np.arange(70) < 35))])
     (True, False)
     """
-    total = sum(int(np.count_nonzero(m)) for m in masks)
-    for m in masks:
-        rows, cols = np.flatnonzero(m.any(axis=1)), np.flatnonzero(m.any(axis=0))
-        if not len(rows):
-            continue
-        across = min(rows[-1] - rows[0] + 1, cols[-1] - cols[0] + 1)
-        if across <= STRIP_WIDTH or np.count_nonzero(m) < STRIP_SHARE * total:
-            return True
-    return False
+    return bool(strip_reason(masks))
 
 
 class DivisionCell:
@@ -119,14 +133,16 @@ class DivisionCell:
         self.job_dir = stored.job_dir(*key)
 
     @property
-    def strip(self) -> bool | None:
-        """Is the stored division a strip (`is_strip`)? None when it is not stored."""
+    def strip(self) -> str:
+        """Why the stored division is a strip (`strip_reason`); "" when it is not, or is
+        not stored."""
         if self.job_dir is None:
-            return None
+            return ""
         stored = JobFolder(self.job_dir).division()
         if stored is None:
-            return None
-        return is_strip([z.mask for z in stored[0].division])
+            return ""
+        zones = list(stored[0].division)
+        return strip_reason([z.mask for z in zones], [z.name for z in zones])
 
     @property
     def found(self) -> bool:
@@ -213,7 +229,7 @@ def _table(cells: dict, configs: Sequence[tuple[str, float]]) -> list[str]:
         auto = c["auto", Method.merge2]
         found = f"{auto.division} ({auto.n_zones} zones, h {auto.levels})" if auto.found else "—"
         if auto.found and auto.strip:
-            found += ": **strip**"
+            found += f": **strip** ({auto.strip})"
         vals = [c["drawn", Method.merge2], auto, c["drawn", Method.tsp_union],
                 c["auto", Method.tsp_union], c["none"]]  # fmt: skip
         lines.append(f"| {env} | {alpha_label(alpha)} | "

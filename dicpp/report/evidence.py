@@ -27,7 +27,7 @@ once per environment x FOV and regime, from the stored rows only:
 
 Then the fair baselines (a division that only shaves off a strip, and the division
 search against a whole map given the same compute: best of k seeds) and the thesis's
-anomalies, each handled here once (`anomalies`); the other pages link to this one.
+anomalies, each handled once (`dicpp.report.anomalies`); the other pages link here.
 A campaign that is not stored is named with the command that writes it.
 
 Examples
@@ -49,6 +49,7 @@ import pandas as pd
 
 from dicpp.campaign.config import job_name
 from dicpp.planning.options import Method
+from dicpp.report.anomalies import AnomalyInputs, anomalies
 from dicpp.report.bootstrap import (
     LEVEL,
     N_RESAMPLES,
@@ -62,13 +63,12 @@ from dicpp.report.bootstrap import (
 )
 from dicpp.report.data import alpha_label, fmt_seconds, job_best
 from dicpp.report.division import STRIP_RULE
-from dicpp.report.exact import fit_power, tsp_points
-from dicpp.report.links import ANOMALIES_ANCHOR, ANOMALIES_TITLE, EVIDENCE_PAGE
+from dicpp.report.links import ANOMALIES_ANCHOR, EVIDENCE_PAGE
 from dicpp.report.stored import Stored, TableTime, job_work, table_time
 from dicpp.report.thesis import ThesisData
 
 __all__ = ["ANOMALIES_ANCHOR", "EVIDENCE_CAMPAIGNS", "PAGE", "REPRODUCE", "Comparison",
-           "EvidenceInputs", "Job", "anomalies", "best_of_k", "compare", "evidence_markdown",
+           "EvidenceInputs", "Job", "best_of_k", "compare", "evidence_markdown",
            "fmt_ratio", "frame", "jobs_of"]
 
 #: The page's file name in the report folder (`dicpp.report.links`).
@@ -407,104 +407,6 @@ def _same_compute_section(inp: EvidenceInputs) -> list[str]:
     return [*out, *rows, ""]
 
 
-# -- anomalies --------------------------------------------------------------------------
-
-
-def _union_vs_whole(th: ThesisData) -> str:
-    s = th.summaries[th.summaries["method"] == Method.tsp_union]
-    ratios = []
-    for r in s.itertuples(index=False):
-        g = th.grids.get((r.env, r.alpha_deg))
-        if g is not None:
-            ratios.append(float(np.nanmin(g.blocks[Method.whole_map])) / float(r.cost))
-    if not ratios:
-        return "Table 5.10 has no entry next to a whole-map grid."
-    return (f"Table 5.10's TSP over the union costs {min(ratios):.1f} to {max(ratios):.1f} "
-            f"times less than the thesis's own whole-map optimum (Tables 5.2-5.7) on the "
-            f"{len(ratios)} environments x FOV. Both are tours through points that cover the "
-            "whole map, under one cost model; a tour over a different cover may be somewhat "
-            "shorter, not by that factor. **Handled:** kept as printed (Table 5.10 next to "
-            "ours on the comparison page, finding 6 on the thesis's numbers) and never "
-            "compared with a whole-map cost.")
-
-
-def _b60_text(th: ThesisData) -> str:
-    g = th.grids.get(("B", 60.0))
-    if g is None:
-        return "Table 5.4 (B, 60°) is not in the data file."
-    whole = float(np.nanmin(g.blocks[Method.whole_map]))
-    m2 = float(np.nanmin(g.blocks[Method.merge2]))
-    m1 = float(np.nanmin(g.blocks[Method.merge1]))
-    side = cost_side((m2 / whole, m2 / whole))
-    tie = (f"; within the {_TOL} tie tolerance, so on this page's rule the two cost the same"
-           if side == "same cost" else "")
-    return (f"Section 5.3.2 says that on B at 60° the merges' costs are worse than the CPP "
-            f"over the entire map; its Table {th.table_ref[('B', 60.0)]} has Merge 2 at "
-            f"{m2:.4f}, {abs(whole - m2) / whole * 100:.1f} % "
-            f"{'below' if m2 < whole else 'above'} the whole map's {whole:.4f}{tie} (Merge 1: "
-            f"{m1:.4f}, {abs(m1 - whole) / whole * 100:.1f} % "
-            f"{'above' if m1 > whole else 'below'}). **Handled:** the tables are the thesis's "
-            "data (findings, comparison); the text is not used.")
-
-
-def _linear_claim(inp: EvidenceInputs) -> str:
-    fits = []
-    for label, s in (("default regime", inp.thesis), ("exact regime", inp.exact)):
-        if s is None:
-            continue
-        p = tsp_points(s.rows)
-        f = fit_power(p["n_points"], p["sec_tsp"])
-        if f is not None:
-            fits.append(f"n^{f[0]:.2f} ({label}, {len(p)} whole-map tours)")
-    found = "; ".join(fits) if fits else "no fit (too few whole-map tours)"
-    return ("Section 5.3.5 says that the TSP's computational time grows linearly with the "
-            f"number of covering points. The fitted growth of our whole-map TSP seconds: "
-            f"{found} (`beyond.md` section 4 draws it). **Handled:** the claim is not used; "
-            "an exponent above 1 contradicts it.")
-
-
-def _misprint(th: ThesisData) -> str:
-    bad = sorted(th.misprinted_times())
-    if not bad:
-        return "No summary time looks misprinted."
-    which = ", ".join(f"{m} {e} {alpha_label(a)}" for m, e, a in bad)
-    lines = [ln for ln in th.inconsistencies() if "equals a cost" in ln]
-    return (f"The time of {which} equals a cost of one of the thesis's grids ("
-            f"{'; '.join(lines)}). **Handled:** left out of the speed count (comparison "
-            "page, †) and of every finding on the thesis's numbers "
-            "(`ThesisData.findings_frame` gives it no time).")
-
-
-def _censored(inp: EvidenceInputs) -> str:
-    notes = [n for s in (inp.thesis, inp.beyond, inp.exact, inp.seeds, inp.family, inp.timing)
-             if s is not None for n in s.notes if "unfinished job folders" in n]
-    if inp.exact is not None:
-        have = set(inp.exact.rows["job"].astype(str))
-        want = {job_name(e, a, m, tsp_method="exact") for e, a in
-                sorted({(str(e), float(a)) for e, a in
-                        inp.thesis.rows[["env", "alpha_deg"]].itertuples(index=False)})
-                for m in (Method.merge1, _DIV, _WHOLE)}
-        lost = sorted(want - have)
-        if lost:
-            notes.append(f"thesis_exact jobs without finished rows: {', '.join(lost)}; "
-                         "each took at least the campaign's time budget")
-    body = "; ".join(notes) if notes else "none in the stored campaigns"
-    return (f"A run stopped before it finished is censored: its time is at least what it ran, "
-            f"its cost unknown. Censored runs: {body}. **Handled:** listed here with that lower "
-            "bound, never dropped: a verdict or finding that needs the job says not measured.")
-
-
-def anomalies(inp: EvidenceInputs, th: ThesisData) -> list[str]:
-    """The thesis's anomalies section, each with how the report handles it (one owner)."""
-    return [f"## {ANOMALIES_TITLE}", "",
-            "Each is handled one way everywhere; the other pages link here.", "",
-            f"1. **Table 5.10 against the whole map.** {_union_vs_whole(th)}",
-            f"2. **B 60° text against Table 5.4.** {_b60_text(th)}",
-            f"3. **The linear-time claim.** {_linear_claim(inp)}",
-            f"4. **The misprinted time.** {_misprint(th)}",
-            f"5. **Censored runs.** {_censored(inp)}", ""]
-
-
 def strip_lines() -> list[str]:
     """The pointer to the division page's strip rule (`dicpp.report.division`)."""
     return ["## A division that only shaves off a strip", "",
@@ -519,7 +421,8 @@ def evidence_markdown(inp: EvidenceInputs, thesis: ThesisData) -> str:
     out += _verdict_section(inp)
     out += strip_lines()
     out += _same_compute_section(inp)
-    out += anomalies(inp, thesis)
+    out += anomalies(AnomalyInputs(inp.thesis, inp.exact, [
+        s for s in (inp.beyond, inp.seeds, inp.family, inp.timing) if s is not None]), thesis)
     return "\n".join(out) + "\n"
 
 

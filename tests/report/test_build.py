@@ -26,7 +26,8 @@ from tests.report.report_helpers import ALPHAS, DPI, METHODS, TOUR_DPI
 
 def test_every_expected_file_is_written(stored):
     out = stored["out"]
-    want = {"README.md", "comparison.md", "charts/time_tiny.png", "charts/time_tiny.pdf"}
+    want = {"README.md", "comparison.md", "evidence.md", "charts/time_tiny.png",
+            "charts/time_tiny.pdf"}
     for a in ALPHAS:
         want |= {f"tables/tiny_fov{a:g}.md", f"tables/tiny_fov{a:g}.tex"}
         want |= {f"tours/tiny_fov{a:g}_{m}.png" for m in METHODS}

@@ -76,7 +76,7 @@ def test_section_puts_the_three_side_by_side(stored, tmp_path):
     size = {"row": 12, "col": 16}[kind]
     small = min(int(at), size - int(at))
     strip = small <= 3 or small * (192 // size) < 0.05 * 192
-    assert cells[7] == found + (": **strip**" if strip else "")
+    assert cells[7].startswith(found + (": **strip** (" if strip else ""))
     assert f"Strips: {int(strip)} of 1" in text
     # the verdict follows from the numbers of the rows
     whole = outs["manual", "whole_map"]

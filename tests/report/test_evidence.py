@@ -35,7 +35,8 @@ def _multinomial_quantiles(d, w, q):
         if sum(c) != n:
             continue
         weight = math.factorial(n) // math.prod(math.factorial(k) for k in c)
-        r = sum(ci * di for ci, di in zip(c, d)) / sum(ci * wi for ci, wi in zip(c, w))
+        r = (sum(ci * di for ci, di in zip(c, d, strict=True))
+             / sum(ci * wi for ci, wi in zip(c, w, strict=True)))
         values += [r] * weight
     assert len(values) == n ** n
     return np.quantile(values, q)
@@ -78,7 +79,7 @@ def _t(s, lo=None, hi=None, n=1):
 def _pairs(costs, times, *, work=None, env="A"):
     """(divided, whole) jobs per seed from [(divided, whole)] costs and times."""
     out = []
-    for i, ((cd, cw), (td, tw)) in enumerate(zip(costs, times)):
+    for i, ((cd, cw), (td, tw)) in enumerate(zip(costs, times, strict=True)):
         wd, ww = (work[i] if work else ({}, {}))
         out.append((Job("seeds", f"d{i}", env, 60.0, "merge2", i, cd, _t(td), wd),
                     Job("seeds", f"w{i}", env, 60.0, "whole_map", i, cw, _t(tw), ww)))
