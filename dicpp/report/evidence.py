@@ -69,7 +69,7 @@ from dicpp.report.thesis import ThesisData
 
 __all__ = ["ANOMALIES_ANCHOR", "EVIDENCE_CAMPAIGNS", "PAGE", "REPRODUCE", "Comparison",
            "EvidenceInputs", "Job", "best_of_k", "compare", "evidence_markdown",
-           "fmt_ratio", "frame", "jobs_of"]
+           "fmt_ratio", "frame", "jobs_of", "summary_lines"]
 
 #: The page's file name in the report folder (`dicpp.report.links`).
 PAGE = EVIDENCE_PAGE
@@ -332,10 +332,42 @@ def _rules() -> list[str]:
     ]
 
 
+def _range(values: list[float]) -> str:
+    lo, hi = min(values), max(values)
+    return f"{lo:.3f}" if f"{lo:.3f}" == f"{hi:.3f}" else f"{lo:.3f} to {hi:.3f}"
+
+
+def summary_lines(regimes: list[tuple[str, str, list[Comparison] | None]]) -> list[str]:
+    """What the evidence shows, in words: the regimes with intervals first, then the runs
+    of one seed, each with its verdict counts and the range of its ratios."""
+    stored = [(t, cs) for t, _, cs in regimes if cs]
+    if not stored:
+        return ["No campaign holds both a Merge 2 and a whole-map job: there is no evidence "
+                "either way.", ""]
+    with_ci = [(t, cs) for t, cs in stored if any(c.n > 1 or c.time_axis == "repeats"
+                                                   for c in cs)]
+    out = []
+    for t, cs in stored:
+        counts = {v: sum(c.verdict == v for c in cs) for v in ("pays", "does not pay", "tie")}
+        said = ", ".join(f"{v} on {k}" for v, k in counts.items() if k)
+        units = sorted({c.n for c in cs})
+        n = f"n = {units[0]}" if len(units) == 1 else f"n = {units[0]} to {units[-1]}"
+        out.append(f"- {t} ({n}, {len(cs)} environment x FOV): dividing {said} of {len(cs)}; "
+                   f"cost ratio {_range([c.cost[0] for c in cs])}, time ratio "
+                   f"{_range([c.time[0] for c in cs])}.")
+    lead = ("With intervals: " + "; ".join(t for t, _ in with_ci) + "." if with_ci else
+            "Only runs of one seed are stored: their verdicts have no interval and say what "
+            "one run did, not what dividing does in general; the campaigns over seeds, maps "
+            f"and repeated timings (`{REPRODUCE}`) give the intervals.")
+    return ["### What the evidence shows", "", lead, "", *out, ""]
+
+
 def _verdict_section(inp: EvidenceInputs) -> list[str]:
-    out = ["## Does dividing pay? One verdict per environment x FOV", "", *_rules()]
+    regimes = _regimes(inp)
+    out = ["## Does dividing pay? One verdict per environment x FOV", "", *_rules(),
+           *summary_lines(regimes)]
     missing = []
-    for title, how, cs in _regimes(inp):
+    for title, how, cs in regimes:
         out += [f"### {title}", "", f"From {how}.", ""]
         if cs is None:
             name = how.split("`")[1]

@@ -20,7 +20,7 @@ from dicpp.report.evidence import (
     compare,
     evidence_markdown,
 )
-from dicpp.report.stored import TableTime, job_work, read_stored, table_time
+from dicpp.report.stored import Stored, TableTime, job_work, read_stored, table_time
 from dicpp.report.thesis import load_thesis
 
 RAW = Path(__file__).resolve().parents[2] / "results" / "raw"
@@ -188,3 +188,57 @@ def test_the_one_run_cost_ratio_is_the_stored_costs(committed):
     line = next(ln for ln in page.split("### Default TSP regime, one run")[1].splitlines()
                 if ln.startswith("| A | 60° |"))
     assert f"{want:.3f} (n = 1)" in line
+
+
+def _stored(campaign, jobs) -> Stored:
+    """A stored campaign of one row per job: (env, alpha, method, seed, cost, done record)."""
+    rows, done = [], {}
+    for env, a, m, seed, cost, rec in jobs:
+        name = f"{env}-fov{a:g}-{m}-seed{seed}"
+        rows.append(dict(campaign=campaign, job=name, env=env, alpha_deg=a, method=m,
+                         seed=seed, cost=cost, ok=True))
+        done[(campaign, name)] = rec
+    return Stored(Path(campaign), pd.DataFrame(rows), {}, done)
+
+
+def test_the_page_over_seeds_and_maps_gives_intervals():
+    rng = np.random.default_rng(7)
+    seeds = []
+    for seed in range(10):  # A 60: divided 5 % dearer on every seed, never faster
+        noise = float(rng.uniform(-3, 3))
+        seeds += [("A", 60.0, "merge2", seed, 105.0 + noise, {"stage_seconds": {"tsp": 2.0}}),
+                  ("A", 60.0, "whole_map", seed, 100.0, {"stage_seconds": {"tsp": 2.5}})]
+    family = []
+    for k in range(30):  # at 85 deg: half the maps 8 % cheaper, half 8 % dearer, faster
+        cd = 92.0 if k % 2 else 108.0
+        family += [(f"F{k:02d}", 85.0, "merge2", 0, cd, {"stage_seconds": {"tsp": 1.0}}),
+                   (f"F{k:02d}", 85.0, "whole_map", 0, 100.0, {"stage_seconds": {"tsp": 2.0}})]
+    thesis = read_stored(RAW / "thesis") if (RAW / "thesis").is_dir() else None
+    if thesis is None:
+        pytest.skip("no committed raw rows")
+    inp = EvidenceInputs(thesis, seeds=_stored("seeds", seeds), family=_stored("family", family))
+    page = evidence_markdown(inp, load_thesis())
+    over_seeds = page.split("### Default TSP regime over seeds")[1].split("###")[0]
+    row = next(ln for ln in over_seeds.splitlines() if ln.startswith("| A | 60° | 10 |"))
+    lo, hi = (float(x) for x in row.split("|")[4].split("[")[1].rstrip("] ").split(","))
+    assert 1.01 < lo < hi < 1.08 and row.endswith("**does not pay** |")  # certainly dearer
+    over_maps = page.split("### Default TSP regime over maps")[1].split("###")[0]
+    row = next(ln for ln in over_maps.splitlines() if ln.startswith("| family | 85° | 30 |"))
+    # half the time, but the cost may be 1-3 % more: a tie
+    lo, hi = (float(x) for x in row.split("|")[4].split("[")[1].rstrip("] ").split(","))
+    assert lo < 1.0 < 1.01 < hi and "| 0.500 " in row and row.endswith("**tie** |")
+    assert "With intervals: Default TSP regime over seeds; Default TSP regime over maps" in page
+    assert "Missing campaigns: timing;" in page
+
+
+def test_prepare_keeps_every_seed_for_the_evidence_campaigns():
+    from dicpp.report.data import STAGE_COLUMNS, prepare
+
+    base = dict(row_key="A|60|merge2|5|4|0", env="A", alpha_deg=60.0, method="merge2",
+                single_level=5, two_level=4, cost=1.0, feasible=True, status="ok",
+                n_points=3, **dict.fromkeys(STAGE_COLUMNS, 0.0))
+    df = pd.DataFrame([{**base, "seed": s, "job": f"A-fov60-merge2-seed{s}"} for s in (0, 1)])
+    one, notes = prepare(df)
+    assert len(one) == 1  # a repeated row key: the later row kept
+    both, notes = prepare(df, all_seeds=True)
+    assert list(both["seed"]) == [0, 1] and notes == []
