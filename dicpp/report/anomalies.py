@@ -18,6 +18,7 @@ True
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -25,10 +26,10 @@ import numpy as np
 from dicpp.campaign.config import job_name
 from dicpp.planning.options import Method
 from dicpp.report.bootstrap import TIE_TOLERANCE, cost_side
-from dicpp.report.data import alpha_label
+from dicpp.report.data import alpha_label, fmt_seconds
 from dicpp.report.exact import fit_power, tsp_points
 from dicpp.report.links import ANOMALIES_TITLE
-from dicpp.report.stored import Stored
+from dicpp.report.stored import Stored, censored_seconds
 from dicpp.report.thesis import ThesisData
 
 __all__ = ["AnomalyInputs", "anomalies"]
@@ -114,8 +115,14 @@ def _misprint(th: ThesisData) -> str:
 
 
 def _censored(inp: AnomalyInputs) -> str:
-    notes = [n for s in (inp.thesis, inp.exact, *inp.others)
-             if s is not None for n in s.notes if "unfinished job folders" in n]
+    notes = []
+    for s in (inp.thesis, inp.exact, *inp.others):
+        for d in (s.unfinished if s is not None else []):
+            low = censored_seconds(d)
+            bound = (f"at least {fmt_seconds(low)} s" if math.isfinite(low)
+                     else "no seconds recorded")
+            notes.append(f"{s.results_dir.name}/{d.relative_to(s.results_dir).as_posix()} "
+                         f"({bound})")
     if inp.exact is not None:
         have = set(inp.exact.rows["job"].astype(str))
         want = {job_name(e, a, m, tsp_method="exact") for e, a in
@@ -124,8 +131,8 @@ def _censored(inp: AnomalyInputs) -> str:
                 for m in (Method.merge1, _DIV, _WHOLE)}
         lost = sorted(want - have)
         if lost:
-            notes.append(f"thesis_exact jobs without finished rows: {', '.join(lost)}; "
-                         "each took at least the campaign's time budget")
+            notes.append(f"thesis_exact jobs without finished rows: {', '.join(lost)} (not "
+                         "run, or stopped before they finished; no seconds recorded)")
     body = "; ".join(notes) if notes else "none in the stored campaigns"
     return (f"A run stopped before it finished is censored: its time is at least what it ran, "
             f"its cost unknown. Censored runs: {body}. **Handled:** listed here with that lower "

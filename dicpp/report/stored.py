@@ -36,13 +36,13 @@ import pandas as pd
 
 from dicpp.campaign import store
 from dicpp.campaign.folder import JobFolder, read_map
-from dicpp.errors import ReportInputError
+from dicpp.errors import DicppError, ReportInputError
 from dicpp.planning.options import Stage
 from dicpp.report.data import prepare
 from dicpp.world.environment import Environment
 
-__all__ = ["WORK_PREFIX", "Stored", "TableTime", "flight_levels", "job_times", "job_work",
-           "read_stored", "table_time"]
+__all__ = ["WORK_PREFIX", "Stored", "TableTime", "censored_seconds", "flight_levels",
+           "job_times", "job_work", "read_stored", "table_time"]
 
 JobKey = tuple[str, str]  # (campaign, job)
 
@@ -62,6 +62,9 @@ class Stored:
         The parsed ``done.json`` of each (campaign, job) of the rows that has one.
     notes : list of str
         What was skipped or dropped, for the README.
+    unfinished : list of Path
+        The job folders below it that did not finish (censored runs: the evidence
+        page lists them with a lower bound, `censored_seconds`).
     """
 
     results_dir: Path
@@ -69,6 +72,7 @@ class Stored:
     dirs: dict[JobKey, Path]
     jobs: dict[JobKey, dict]
     notes: list[str] = field(default_factory=list)
+    unfinished: list[Path] = field(default_factory=list)
 
     def job_dir(self, campaign: str, job: str) -> Path | None:
         """The folder of a job, or None."""
@@ -115,7 +119,31 @@ def read_stored(results_dir: str | os.PathLike, *, all_seeds: bool = False) -> S
     if skipped:
         notes.insert(0, _skipped_note(results_dir, skipped))
     dirs = _job_dirs(results_dir)
-    return Stored(results_dir, rows, dirs, _done_records(rows, dirs), notes)
+    return Stored(results_dir, rows, dirs, _done_records(rows, dirs), notes, skipped)
+
+
+def censored_seconds(job_dir: str | os.PathLike) -> float:
+    """A lower bound of an unfinished job's seconds: what it recorded before it stopped.
+
+    The stage seconds of a ``done.json`` whose status is not done (a job that failed or
+    was stopped after writing it), else the summed ``sec_total`` of any rows it left;
+    nan when it recorded neither (its time is then known only to exceed 0).
+
+    >>> import tempfile
+    >>> censored_seconds(tempfile.mkdtemp())
+    nan
+    """
+    folder = JobFolder(Path(job_dir))
+    st = (folder.read_done() or {}).get("stage_seconds") or {}
+    if st:
+        return float(sum(float(v) for v in st.values()))
+    try:
+        rows = folder.rows()
+    except (DicppError, OSError, ValueError):
+        return math.nan
+    if "sec_total" not in rows or rows.empty:
+        return math.nan
+    return float(rows["sec_total"].astype(float).fillna(0.0).sum())
 
 
 def _unfinished(results_dir: Path) -> list[Path]:

@@ -242,3 +242,24 @@ def test_prepare_keeps_every_seed_for_the_evidence_campaigns():
     assert len(one) == 1  # a repeated row key: the later row kept
     both, notes = prepare(df, all_seeds=True)
     assert list(both["seed"]) == [0, 1] and notes == []
+
+
+def test_a_censored_run_is_listed_with_its_lower_bound(tmp_path):
+    import shutil
+
+    from dicpp.report.anomalies import AnomalyInputs, anomalies
+
+    src = RAW / "thesis" / "A-fov85-merge2"
+    if not src.is_dir():
+        pytest.skip("no committed raw rows")
+    camp = tmp_path / "thesis"
+    shutil.copytree(src, camp / "A-fov85-merge2")
+    shutil.copytree(src, camp / "A-fov85-whole_map")
+    (camp / "A-fov85-whole_map" / "done.json").unlink()  # stopped before it finished
+    stored = read_stored(camp)
+    assert [d.name for d in stored.unfinished] == ["A-fov85-whole_map"]
+    low = pd.read_parquet(camp / "A-fov85-whole_map" / "rows.parquet")["sec_total"].sum()
+    text = "\n".join(anomalies(AnomalyInputs(stored), load_thesis()))
+    line = next(ln for ln in text.splitlines() if ln.startswith("5. **Censored runs.**"))
+    want = f"{low:.3f}" if low < 10 else f"{low:.1f}"
+    assert f"thesis/A-fov85-whole_map (at least {want} s)" in line
