@@ -20,9 +20,9 @@ once per environment x FOV and regime, from the stored rows only:
   The time axis of the verdict is the work when every unit has work counts (the
   envelope of the counters' intervals, `dicpp.report.bootstrap.envelope`; a counter
   the whole map never does, such as the merge's evaluations, is not judged), else
-  the seconds. Campaign ``timing`` (the thesis's jobs timed 3 times) gives the time
-  axis as the range of the ratio over the repeats' spread: a difference inside the
-  spread is a tie.
+  the seconds. Campaign ``timing`` (the thesis's jobs timed 3 times) judges the
+  seconds, as the range of the ratio over the repeats' spread: a difference inside
+  the spread is a tie.
 * The **verdict** is `dicpp.report.bootstrap.verdict`: "pays", "does not pay", "tie".
 
 Then the fair baselines (a division that only shaves off a strip, and the division
@@ -161,8 +161,8 @@ def compare(pairs: Sequence[tuple[Job, Job]], env: str, alpha: float, *,
     """The `Comparison` of paired (divided, whole-map) jobs; None without a usable pair.
 
     ``repeats``: the time axis is the ratio over the repeats' spread (campaign
-    ``timing``, one pair): from the fastest divided over the slowest whole map to the
-    slowest over the fastest.
+    ``timing``, one pair, both jobs timed more than once), work counts or not: from the
+    fastest divided over the slowest whole map to the slowest over the fastest.
 
     >>> t = TableTime(2.0, 2.0, 2.0, 1)
     >>> d = [Job("s", f"d{i}", "A", 60.0, "merge2", i, c, t) for i, c in enumerate((9, 10))]
@@ -185,7 +185,9 @@ def compare(pairs: Sequence[tuple[Job, Job]], env: str, alpha: float, *,
             if sum(whole) > 0:
                 work[c] = _ratio([d.work.get(c, 0) for d, _ in ok], whole)
     axis = "work" if work else "seconds"
-    if repeats and len(ok) == 1 and not work:
+    if repeats and len(ok) == 1:
+        # the timing campaign is there for its spread: it judges the seconds even when
+        # the jobs have work counts (those are judged over seeds and maps)
         d, w = ok[0]
         if w.time.lo > 0 and d.time.repeats > 1 and w.time.repeats > 1:
             time = (time[0], (d.time.lo / w.time.hi, d.time.hi / w.time.lo))
@@ -245,8 +247,11 @@ def _pruned_jobs(beyond: Stored | None) -> list[Job]:
 def _cell(c: Comparison) -> list[str]:
     work = ("no work counts" if not c.work else
             f"{fmt_ratio(*envelope_point(c), c.n)} over {len(c.work)} counters")
-    return [c.env, alpha_label(c.alpha_deg), str(c.n), fmt_ratio(*c.cost, c.n),
-            fmt_ratio(*c.time, c.n), work, c.time_axis, f"**{c.verdict}**"]
+    # the repeats' range is an interval of one pair (n = 1)
+    time = (fmt_ratio(*c.time, 2) + " over the repeats" if c.time_axis == "repeats"
+            else fmt_ratio(*c.time, c.n))
+    return [c.env, alpha_label(c.alpha_deg), str(c.n), fmt_ratio(*c.cost, c.n), time, work,
+            c.time_axis, f"**{c.verdict}**"]
 
 
 def envelope_point(c: Comparison) -> tuple[float, tuple[float, float]]:
@@ -325,9 +330,9 @@ def _rules() -> list[str]:
         "tie-break of the greedy cover. The time axis is the work when every unit has "
         "work counts (every counter the whole map does must be below 1; the merge's "
         "evaluations, which the whole map never does, are in the seconds), else the "
-        "seconds; with repeated timings the ratio's range over the repeats, so that a "
-        "difference inside the spread is a tie. n = 1: one run, no interval; its verdict "
-        "is of that run only.",
+        "seconds; the timing campaign judges the seconds by the ratio's range over the "
+        "repeats, so that a difference inside the spread is a tie. n = 1: one run, no "
+        "interval; its verdict is of that run only.",
         "",
     ]
 

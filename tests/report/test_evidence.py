@@ -263,3 +263,22 @@ def test_a_censored_run_is_listed_with_its_lower_bound(tmp_path):
     line = next(ln for ln in text.splitlines() if ln.startswith("5. **Censored runs.**"))
     want = f"{low:.3f}" if low < 10 else f"{low:.1f}"
     assert f"thesis/A-fov85-whole_map (at least {want} s)" in line
+
+
+def test_the_timing_campaign_judges_seconds_even_with_work_counts():
+    work = {"work_tsp_moves": 1}
+    d = Job("timing", "d", "A", 60.0, "merge2", 0, 90.0, _t(10.0, 9.0, 12.0, 3), work)
+    w = Job("timing", "w", "A", 60.0, "whole_map", 0, 100.0, _t(11.0, 10.5, 13.0, 3),
+            {"work_tsp_moves": 5})
+    c = compare([(d, w)], "A", 60.0, repeats=True)
+    assert c.time_axis == "repeats" and c.verdict == "tie"   # inside the spread
+    assert compare([(d, w)], "A", 60.0).time_axis == "work"  # elsewhere work decides
+
+
+def test_the_timing_table_prints_the_spread():
+    from dicpp.report.evidence import _cell
+
+    d = Job("timing", "d", "A", 60.0, "merge2", 0, 90.0, _t(10.0, 9.0, 12.0, 3))
+    w = Job("timing", "w", "A", 60.0, "whole_map", 0, 100.0, _t(10.0, 10.0, 12.0, 3))
+    cells = _cell(compare([(d, w)], "A", 60.0, repeats=True))
+    assert cells[4] == "1.000 [0.750, 1.200] over the repeats" and cells[-1] == "**tie**"
