@@ -12,7 +12,9 @@ only (no pyplot state), so it needs no display.
 Modules: `data` (method order and labels, computational time, best rows), `stored`
 (what a campaign stored: finished jobs, their rows, `done.json` and maps), `tables`, `charts`,
 `tours`, `thesis` (the published numbers, ``thesis_tables.yaml``), `findings`,
-`comparison`, `readme`, `build`.
+`comparison`, `readme`, `build`; the evidence page: `bootstrap` (paired intervals and
+the verdict rules), `evidence` (does dividing pay, fair baselines), `anomalies` (the
+thesis's, one owner), `links` (where pages point to each other).
 
 Examples
 --------
