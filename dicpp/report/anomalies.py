@@ -25,7 +25,7 @@ import numpy as np
 
 from dicpp.campaign.config import job_name
 from dicpp.planning.options import Method
-from dicpp.report.bootstrap import TIE_TOLERANCE, cost_side
+from dicpp.report.bootstrap import TIE_TOLERANCE, cost_side, exponent_interval
 from dicpp.report.data import alpha_label, fmt_seconds
 from dicpp.report.exact import fit_power, tsp_points
 from dicpp.report.links import ANOMALIES_TITLE
@@ -87,19 +87,34 @@ def _b60_text(th: ThesisData) -> str:
 
 
 def _linear_claim(inp: AnomalyInputs) -> str:
-    fits = []
+    fits, verdicts = [], []
     for label, s in (("default regime", inp.thesis), ("exact regime", inp.exact)):
         if s is None:
             continue
         p = tsp_points(s.rows)
         f = fit_power(p["n_points"], p["sec_tsp"])
-        if f is not None:
-            fits.append(f"n^{f[0]:.2f} ({label}, {len(p)} whole-map tours)")
-    found = "; ".join(fits) if fits else "no fit (too few whole-map tours)"
+        if f is None:
+            continue
+        lo, hi = exponent_interval(p["n_points"], p["sec_tsp"])
+        fits.append(f"n^{f[0]:.2f}, 95 % interval of the exponent [{lo:.2f}, {hi:.2f}] "
+                    f"({label}, {len(p)} whole-map tours)")
+        if lo > 1.0:
+            verdicts.append(f"the {label} contradicts it (the interval lies above 1)")
+        elif hi < 1.0:
+            verdicts.append(f"the {label} grows slower than linearly")
+        else:
+            verdicts.append(f"the {label} does not contradict it (1 is inside the interval)")
+    if not fits:
+        return ("Section 5.3.5 says that the TSP's computational time grows linearly with the "
+                "number of covering points; no regime has enough whole-map tours to fit.")
+    exact = ("" if inp.exact is not None else " The thesis solved every TSP exactly; the "
+             "exact regime (campaign `thesis_exact`, `make reproduce-exact`) is the one its "
+             "claim is about, and it is not stored.")
     return ("Section 5.3.5 says that the TSP's computational time grows linearly with the "
-            f"number of covering points. The fitted growth of our whole-map TSP seconds: "
-            f"{found} (`beyond.md` section 4 draws it). **Handled:** the claim is not used; "
-            "an exponent above 1 contradicts it.")
+            f"number of covering points. The fitted growth of our whole-map TSP seconds "
+            f"(`seconds = c · n^k`, `beyond.md` section 4 draws it): {'; '.join(fits)}: "
+            f"{'; '.join(verdicts)}.{exact} **Handled:** the claim is used by no finding; "
+            "the fits are the report's statement on growth.")
 
 
 def _misprint(th: ThesisData) -> str:

@@ -46,7 +46,8 @@ import numpy as np
 from dicpp.errors import InputError
 
 __all__ = ["EXHAUSTIVE_LIMIT", "LEVEL", "N_RESAMPLES", "SEED", "TIE_TOLERANCE", "cost_side",
-           "envelope", "ratio_interval", "resample_indices", "time_side", "verdict"]
+           "envelope", "exponent_interval", "ratio_interval", "resample_indices", "time_side",
+           "verdict"]
 
 #: Relative cost difference within which two tours cost the same (1 %).
 TIE_TOLERANCE = 0.01
@@ -118,6 +119,35 @@ def ratio_interval(divided: Sequence[float], whole: Sequence[float], *, level: f
     r = num[keep] / den[keep]
     tail = (1.0 - level) / 2
     lo, hi = np.quantile(r, [tail, 1.0 - tail])
+    return (float(lo), float(hi))
+
+
+def exponent_interval(n: Sequence[float], seconds: Sequence[float], *, level: float = LEVEL,
+                      n_resamples: int = N_RESAMPLES, seed: int = SEED
+                      ) -> tuple[float, float]:  # fmt: skip
+    """Percentile interval of the exponent k of ``seconds = c * n ** k`` over the points.
+
+    Resamples the (n, seconds) points with replacement (`resample_indices`) and fits
+    each on a log-log scale by least squares; a resample with fewer than two distinct
+    sizes has no fit and is left out. Points with a non-positive value are dropped.
+
+    >>> lo, hi = exponent_interval([10, 20, 40, 80], [1.0, 4.0, 16.0, 64.0])
+    >>> round(lo, 9), round(hi, 9)
+    (2.0, 2.0)
+    """
+    x, y = np.asarray(n, dtype=float), np.asarray(seconds, dtype=float)
+    keep = (x > 0) & (y > 0) & np.isfinite(x) & np.isfinite(y)
+    lx, ly = np.log(x[keep]), np.log(y[keep])
+    if len(np.unique(lx)) < 2:
+        return (float("nan"), float("nan"))
+    idx = resample_indices(lx.size, n_resamples=n_resamples, seed=seed)
+    bx, by = lx[idx], ly[idx]
+    mx, my = bx.mean(axis=1, keepdims=True), by.mean(axis=1, keepdims=True)
+    sxx = ((bx - mx) ** 2).sum(axis=1)
+    ok = sxx > 1e-12
+    k = ((bx - mx) * (by - my)).sum(axis=1)[ok] / sxx[ok]
+    tail = (1.0 - level) / 2
+    lo, hi = np.quantile(k, [tail, 1.0 - tail])
     return (float(lo), float(hi))
 
 

@@ -282,3 +282,27 @@ def test_the_timing_table_prints_the_spread():
     w = Job("timing", "w", "A", 60.0, "whole_map", 0, 100.0, _t(10.0, 10.0, 12.0, 3))
     cells = _cell(compare([(d, w)], "A", 60.0, repeats=True))
     assert cells[4] == "1.000 [0.750, 1.200] over the repeats" and cells[-1] == "**tie**"
+
+
+def _tsp_stored(n_points, seconds) -> Stored:
+    rows = pd.DataFrame({"method": "whole_map", "ok": True, "n_points": n_points,
+                         "sec_tsp": seconds, "tsp_optimal": True, "alpha_deg": 60.0,
+                         "job": "x", "env": "A"})
+    return Stored(Path("exact"), rows, {}, {})
+
+
+def test_the_linear_claim_is_judged_by_the_exponents_interval():
+    from dicpp.report.anomalies import AnomalyInputs, _linear_claim
+    from dicpp.report.bootstrap import exponent_interval
+
+    n = np.array([20, 30, 40, 60, 80, 100, 120, 150], float)
+    wobble = np.array([1.1, 0.9, 1.05, 0.95, 1.1, 0.9, 1.0, 1.05])
+    steep = 1e-4 * n ** 2.6 * wobble
+    lo, hi = exponent_interval(n, steep)
+    k = np.polyfit(np.log(n), np.log(steep), 1)[0]
+    assert 1.0 < lo < k < hi
+    linear = 0.01 * n * wobble
+    text = _linear_claim(AnomalyInputs(_tsp_stored(n, linear), _tsp_stored(n, steep)))
+    assert "the default regime does not contradict it" in text
+    assert "the exact regime contradicts it (the interval lies above 1)" in text
+    assert f"n^{k:.2f}" in text and "is not stored" not in text
