@@ -40,9 +40,13 @@ TIME_DEFINITION = (
     "tour's time is mostly its share of stages every method shares (sensing, Theta*). "
     "Finding 2 (Merge 1 faster than Merge 2) compares the two jobs' merge stage "
     "(`stage_seconds[\"merge\"]`) only: they share every other stage through the cache, "
-    "so their table times differ by that stage alone. **Flight time** (summary tables) is "
-    "the tour's estimated time in the air (`flight_s`, `dicpp.planning.flight`: vertical "
-    "takeoff and landing, 5 m/s horizontally, 3 m/s up, 1.5 m/s down, 1 s per photo)."
+    "so their table times differ by that stage alone. Finding 3 (dividing is faster) "
+    "compares the divided map (the Merge 2 job) with the whole map once per environment "
+    "x FOV: on the jobs' work counts when both have them, else on table times, a "
+    "difference inside the spread of repeated timings being a tie. **Flight time** "
+    "(summary tables) is the tour's estimated time in the air (`flight_s`, "
+    "`dicpp.planning.flight`: vertical takeoff and landing, 5 m/s horizontally, 3 m/s "
+    "up, 1.5 m/s down, 1 s per photo)."
 )
 
 
