@@ -40,9 +40,13 @@ TIME_DEFINITION = (
     "tour's time is mostly its share of stages every method shares (sensing, Theta*). "
     "Finding 2 (Merge 1 faster than Merge 2) compares the two jobs' merge stage "
     "(`stage_seconds[\"merge\"]`) only: they share every other stage through the cache, "
-    "so their table times differ by that stage alone. **Flight time** (summary tables) is "
-    "the tour's estimated time in the air (`flight_s`, `dicpp.planning.flight`: vertical "
-    "takeoff and landing, 5 m/s horizontally, 3 m/s up, 1.5 m/s down, 1 s per photo)."
+    "so their table times differ by that stage alone. Finding 3 (dividing is faster) "
+    "compares the divided map (the Merge 2 job) with the whole map once per environment "
+    "x FOV: on the jobs' work counts when both have them, else on table times, a "
+    "difference inside the spread of repeated timings being a tie. **Flight time** "
+    "(summary tables) is the tour's estimated time in the air (`flight_s`, "
+    "`dicpp.planning.flight`: vertical takeoff and landing, 5 m/s horizontally, 3 m/s "
+    "up, 1.5 m/s down, 1 s per photo)."
 )
 
 
@@ -246,6 +250,18 @@ def _regime_section(out_dir: Path, files: dict[str, list[Path]]) -> list[str]:
             f"{_link(pages[0], out_dir)}.", ""]
 
 
+def _evidence_section(out_dir: Path, files: dict[str, list[Path]]) -> list[str]:
+    """The link to the evidence page (nothing when it was not written)."""
+    pages = files.get("evidence", [])
+    if not pages:
+        return []
+    return ["## Does dividing pay? The evidence", "",
+            "One verdict per environment x FOV (pays, does not pay, tie) with 95 % intervals "
+            "over seeds and maps, the division search against a whole map given the same "
+            "compute, strip divisions, and the thesis's anomalies in one place: "
+            f"{_link(pages[0], out_dir)}.", ""]
+
+
 def _notes_section(notes: list[str], errors: list[str], limit: int = 20) -> list[str]:
     """The notes and the first ``limit`` rows with status error (nothing when neither)."""
     if not (notes or errors):
@@ -294,5 +310,6 @@ def render_readme(
     lines += _comparison_section(out_dir, files, findings_md)
     lines += _beyond_section(out_dir, files)
     lines += _regime_section(out_dir, files)
+    lines += _evidence_section(out_dir, files)
     lines += _notes_section(notes, errors)
     return "\n".join(lines)
