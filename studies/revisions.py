@@ -71,7 +71,7 @@ def _measure(root: str, out: str, sources: int) -> None:
         args = (grid.colmask, grid.sat, grid.zlo, grid.zhi, grid.moves, grid.z, tk.OFFSETS)
         tk.theta_star_rows(*args, src[:2], free, need[:2])
         t0 = time.perf_counter()
-        dist, parents = tk.theta_star_rows(*args, src, free, need)
+        dist, parents, _ = tk.theta_star_rows(*args, src, free, need)
         seconds[f"theta_star {name}"] = time.perf_counter() - t0
         saved[f"theta_d {name}"], saved[f"theta_p {name}"] = dist, parents
     for name, env in maps[:2]:

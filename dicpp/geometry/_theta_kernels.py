@@ -49,6 +49,15 @@ same answers as `segment_free`), where a blocked cell usually is; and each voxel
 remembers the last parent that could not see it, whose test would fail again. Neither
 changes an answer, only how fast it comes. Heap ties are broken by the flat index, so
 the expansion order, and the result, is fully determined by the grid and the source.
+
+Work counts
+-----------
+A search counts its *expansions* (vertices popped from the queue, a re-opened vertex
+once per pop) and its *line-of-sight tests* (parent-to-neighbour tests actually made:
+not those skipped because path 2 cannot improve the neighbour, nor those answered by
+the last parent that could not see it). Both follow from the grid, the source and the
+goals alone, so they are the same on every machine and thread count; the twin
+`dicpp.geometry._theta_reference.theta_star_counted` counts the same two things.
 """
 
 from __future__ import annotations
@@ -67,6 +76,7 @@ __all__ = [
     "move_masks",
     "move_masks_serial",
     "theta_star_from",
+    "theta_star_counted",
     "dijkstra26_from",
     "theta_star_rows",
     "dijkstra26_rows",
@@ -248,7 +258,9 @@ def _goals_settled(hk, size, g, goals, bound):
 
 
 @kernel
-def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent, goals):
+def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent, goals, work):
+    # ``work`` (int64, 2): the search adds its expansions and line-of-sight tests to it
+    # (module docstring, "Work counts"); locals in the loop, written once at the end.
     nk, nr, nc = moves.shape
     mv = moves.reshape(-1)
     n = mv.shape[0]
@@ -261,6 +273,8 @@ def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent, 
     blocked_from = np.full(n, -1, dtype=np.int32)
     bound = np.inf
     pops = 0
+    n_exp = 0
+    n_los = 0
     while size > 0:
         # With goals, stop once no open vertex can improve them (module docstring).
         pops += 1
@@ -269,6 +283,7 @@ def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent, 
             if stop:
                 break
         s, size = _pop(hv, hk, pos, size)
+        n_exp += 1
         gs = g[s]
         ks = s // rc
         i_s = (s % rc) // nc
@@ -298,6 +313,7 @@ def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent, 
                 zp = z[kp]
                 zt = z[kt]
                 if blocked_from[t] != p:
+                    n_los += 1
                     if _box_free(sat, zlo, zhi, ip, jp, zp, it, jt, zt) or segment_free_from_end(
                         colmask, zlo, zhi, ip, jp, zp, it, jt, zt
                     ):
@@ -311,6 +327,8 @@ def _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source, g, parent, 
                 g[t] = cand
                 parent[t] = s
                 size = _push_or_decrease(hv, hk, pos, size, t, cand)
+    work[0] += n_exp
+    work[1] += n_los
     _chain_lengths(g, parent, nr, nc, z, source, goals)
 
 
@@ -350,12 +368,21 @@ def theta_star_from(colmask, sat, zlo, zhi, moves, z, offsets, source_flat):
     ``g`` is float64 (inf where unreachable), ``parent`` int32 flat indices
     (-1 for the source and unreached voxels).
     """
+    g, parent, _ = theta_star_counted(colmask, sat, zlo, zhi, moves, z, offsets, source_flat)
+    return g, parent
+
+
+@kernel
+def theta_star_counted(colmask, sat, zlo, zhi, moves, z, offsets, source_flat):
+    """`theta_star_from` and its work: (g, parent, work), ``work`` = int64
+    [expansions, line-of-sight tests] (module docstring, "Work counts")."""
     n = moves.size
     g = np.empty(n, dtype=np.float64)
     parent = np.empty(n, dtype=np.int32)
+    work = np.zeros(2, dtype=np.int64)
     _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, source_flat, g, parent,
-                  np.zeros(0, dtype=np.int64))
-    return g, parent
+                  np.zeros(0, dtype=np.int64), work)
+    return g, parent, work
 
 
 @kernel
@@ -377,14 +404,16 @@ def theta_star_rows(colmask, sat, zlo, zhi, moves, z, offsets, sources, targets,
     docstring), so the other entries of the row (and ``parents`` beyond the needed
     chains) are upper bounds only. A row with no needed target is not searched (inf).
 
-    Returns ``D`` (len(sources), len(targets)) float64 and ``parents``
-    (len(sources), n_voxels) int32.
+    Returns ``D`` (len(sources), len(targets)) float64, ``parents``
+    (len(sources), n_voxels) int32 and ``work`` (len(sources), 2) int64, each row's
+    [expansions, line-of-sight tests] (zero for a row not searched).
     """
     n = moves.size
     m = sources.shape[0]
     nt = targets.shape[0]
     dist = np.full((m, nt), np.inf, dtype=np.float64)
     parents = np.full((m, n), -1, dtype=np.int32)
+    work = np.zeros((m, 2), dtype=np.int64)
     for a in prange(m):
         k = 0
         for b in range(nt):
@@ -400,10 +429,10 @@ def theta_star_rows(colmask, sat, zlo, zhi, moves, z, offsets, sources, targets,
                 k += 1
         g = np.empty(n, dtype=np.float64)
         _theta_search(colmask, sat, zlo, zhi, moves, z, offsets, sources[a], g, parents[a],
-                      goals)
+                      goals, work[a])
         for b in range(nt):
             dist[a, b] = g[targets[b]]
-    return dist, parents
+    return dist, parents, work
 
 
 @kernel(parallel=True)

@@ -11,7 +11,15 @@ sharing no code with them:
   module), and ``g`` finally set to the length of the parent chain; every line of
   sight is the exact segment test (``sat`` is accepted for the same signature and
   not used);
-* `dijkstra26_from` is textbook Dijkstra over the free moves.
+* `dijkstra26_from` is textbook Dijkstra over the free moves;
+* `theta_star_counted` adds the kernel's work counts, from their definition (the
+  kernel module's "Work counts"): pops that are not stale, and the parent-to-neighbour
+  tests the kernel makes, i.e. those where path 2 would improve the neighbour and the
+  parent is not the last one found not to see it (the twin's answers stay its own
+  memoised exact tests; only the counting follows the kernel's memo). Like the kernel
+  it offers neither path when path 2 cannot improve the neighbour (path 1 is never
+  shorter): in exact arithmetic that changes nothing, and in floats it keeps the two
+  searches' choices, hence their counts, the same at collinear ties.
 
 Heap ties go to the lower flat index, as in the kernels. Slow; for small grids.
 """
@@ -25,7 +33,7 @@ import numpy as np
 
 from dicpp.geometry._segment_reference import segment_free
 
-__all__ = ["move_masks", "theta_star_from", "dijkstra26_from"]
+__all__ = ["move_masks", "theta_star_from", "theta_star_counted", "dijkstra26_from"]
 
 
 def _dist(a, b, z) -> float:
@@ -145,26 +153,58 @@ def theta_star_from(colmask, sat, zlo, zhi, moves, z, offsets, source_flat):
     >>> g.tolist(), parent.tolist()        # from (1, 0, 0) down, along the ground, up
     ([1.0, 2.0, 3.0, 0.0, inf, 4.0], [3, 0, 0, -1, -1, 2])
     """
+    g, parent, _ = theta_star_counted(colmask, sat, zlo, zhi, moves, z, offsets, source_flat)
+    return g, parent
+
+
+def theta_star_counted(colmask, sat, zlo, zhi, moves, z, offsets, source_flat):
+    """Reference of `dicpp.geometry._theta_kernels.theta_star_counted`: (g, parent, work).
+
+    ``work`` is int64 [expansions, line-of-sight tests].
+
+    Examples
+    --------
+    >>> from dicpp.geometry._theta_kernels import OFFSETS
+    >>> free = np.ones((1, 1, 2), bool)
+    >>> moves = move_masks(np.zeros((1, 2), np.uint64), [0], [.5], free, [0.0], OFFSETS)
+    >>> theta_star_counted(None, None, [0], [.5], moves, [0.0], OFFSETS, 0)[2].tolist()
+    [2, 0]
+    """
     grid = _Moves(colmask, zlo, zhi, moves, z, offsets)
     source = _source(grid, source_flat)
     g = {source: 0.0}
     parent = {source: None}
+    blocked_from: dict = {}  # the kernel's memo, for counting its tests only
+    expansions = tests = 0
     heap = [(0.0, grid.flat(source), source)]
     while heap:
         gs, _, s = heapq.heappop(heap)
         if gs > g[s]:
             continue  # a stale entry: s was improved after this push
+        expansions += 1
         p = parent[s]
         for t in grid.neighbours(s):
-            if p is not None and grid.sees(p, t):
-                cand, par = g[p] + grid.dist(p, t), p  # path 2
-            else:
-                cand, par = gs + grid.dist(s, t), s  # path 1
+            if p is not None:
+                cand = g[p] + grid.dist(p, t)  # path 2
+                if cand >= g.get(t, math.inf):
+                    # neither path improves t (path 1 is never shorter than path 2);
+                    # skipped as the kernel does, which keeps float ties the same
+                    continue
+                if blocked_from.get(t) != p:
+                    tests += 1
+                if grid.sees(p, t):
+                    g[t] = cand
+                    parent[t] = p
+                    heapq.heappush(heap, (cand, grid.flat(t), t))
+                    continue
+                blocked_from[t] = p
+            cand = gs + grid.dist(s, t)  # path 1
             if cand < g.get(t, math.inf):
                 g[t] = cand
-                parent[t] = par
+                parent[t] = s
                 heapq.heappush(heap, (cand, grid.flat(t), t))
-    return _flat(grid, _chain_lengths(grid, parent), parent)
+    g_out, parent_out = _flat(grid, _chain_lengths(grid, parent), parent)
+    return g_out, parent_out, np.array([expansions, tests], dtype=np.int64)
 
 
 def dijkstra26_from(moves, z, offsets, source_flat):

@@ -56,7 +56,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
@@ -261,6 +261,10 @@ class DistanceMatrix:
         kept and ``path(b, a)`` comes from the search started at b).
     seconds : float
         Wall-clock time of the searches and path extraction.
+    work : dict of str to int
+        What the searches did, the same on every machine: ``"expansions"`` and
+        ``"los_tests"`` summed over the searches (`dicpp.geometry._theta_kernels`,
+        "Work counts"); the sight matrix's pair tests are not counted.
 
     Examples
     --------
@@ -280,6 +284,7 @@ class DistanceMatrix:
     _shape: tuple[int, int, int]
     _ptr: np.ndarray
     _nodes: np.ndarray
+    work: dict[str, int] = field(default_factory=dict)
 
     def path(self, a: int, b: int) -> np.ndarray:
         """(p, 3) int voxels (k, i, j) from ``points[a]`` to ``points[b]``.
@@ -355,7 +360,7 @@ def distance_matrix(
     grid = voxel_grid(env)
     flat = np.ravel_multi_index(tuple(pts.T), grid.shape).astype(np.int64)
     sight = _tk.sight_matrix(grid.colmask, grid.sat, grid.zlo, grid.zhi, grid.z, pts)
-    directed, counts, nodes = _directed_rows(grid, flat, sight)
+    directed, counts, nodes, work = _directed_rows(grid, flat, sight)
     dist, kept = _symmetrized(directed, symmetrize)
     ptr = _chain_index(counts)
     seconds = time.perf_counter() - t0
@@ -370,6 +375,7 @@ def distance_matrix(
         _shape=grid.shape,
         _ptr=ptr,
         _nodes=nodes,
+        work=work,
     )
 
 
@@ -411,7 +417,8 @@ def pair_path(env: Environment, a, b) -> tuple[float, np.ndarray | None]:
     for s in (0, 1):  # theta_star_rows' two rows, each with the other point as its goal
         g, parent = np.empty(n, dtype=np.float64), np.empty(n, dtype=np.int32)
         _tk._theta_search(grid.colmask, grid.sat, grid.zlo, grid.zhi, grid.moves, grid.z,
-                          _tk.OFFSETS, int(flat[s]), g, parent, flat[1 - s : 2 - s])  # fmt: skip
+                          _tk.OFFSETS, int(flat[s]), g, parent, flat[1 - s : 2 - s],
+                          np.zeros(2, dtype=np.int64))  # fmt: skip
         dist.append(float(g[flat[1 - s]]))
         parents.append(parent)
     kept_a = dist[0] <= dist[1]  # _symmetrized: a tie goes to the lower-indexed source
@@ -440,8 +447,8 @@ def _checked_points(env: Environment, points) -> np.ndarray:
 
 def _directed_rows(
     grid: VoxelGrid, flat: np.ndarray, sight: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Directed distances (n, n), row a from the search at a, and the chains it needs.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, int]]:
+    """Directed distances (n, n), row a from the search at a, the chains it needs, the work.
 
     Pairs in sight of each other get their straight segment (no path is shorter); a
     source searches only when some point is hidden from it, and only until those
@@ -452,6 +459,7 @@ def _directed_rows(
     need = ~sight
     directed = _tk.euclidean_matrix(grid.z, _unravel(flat, grid.shape))
     counts = np.zeros((n, n), dtype=np.int32)
+    work = np.zeros(2, dtype=np.int64)
     node_parts = []
     searched = np.flatnonzero(need.any(axis=1))
     progress = Progress(logger, f"Theta* table of {n} points", max(len(searched), 1),
@@ -459,17 +467,18 @@ def _directed_rows(
     chunk = _chunk(grid.moves.size)
     for start in range(0, len(searched), chunk):
         rows = searched[start : start + chunk]
-        dist, parents = _tk.theta_star_rows(
+        dist, parents, row_work = _tk.theta_star_rows(
             grid.colmask, grid.sat, grid.zlo, grid.zhi, grid.moves, grid.z, _tk.OFFSETS,
             flat[rows], flat, need[rows],
         )
+        work += row_work.sum(axis=0)
         directed[rows] = np.where(need[rows], dist, directed[rows])
         cnt, nodes = _tk.path_chains(parents, flat, need[rows] & np.isfinite(dist))
         counts[rows] = cnt
         node_parts.append(nodes)
         progress.step(start + len(rows))
     nodes = np.concatenate(node_parts) if node_parts else np.zeros(0, np.int32)
-    return directed, counts, nodes
+    return directed, counts, nodes, {"expansions": int(work[0]), "los_tests": int(work[1])}
 
 
 def _unravel(flat: np.ndarray, shape: tuple[int, int, int]) -> np.ndarray:

@@ -109,8 +109,8 @@ def test_goal_lengths_are_their_chains_summed_from_the_source():
     targets = rng.choice(free, 40, replace=False)
     need = rng.random((6, 40)) < 0.3
     need[0] = False  # a row with no goal is not searched
-    dist, parents = tk.theta_star_rows(grid.colmask, grid.sat, grid.zlo, grid.zhi, grid.moves,
-                                       grid.z, tk.OFFSETS, sources, targets, need)  # fmt: skip
+    dist, parents, _ = tk.theta_star_rows(grid.colmask, grid.sat, grid.zlo, grid.zhi, grid.moves,
+                                          grid.z, tk.OFFSETS, sources, targets, need)  # fmt: skip
     assert np.isinf(dist[0]).all()
     z = [float(v) for v in env.z]
     checked = 0
