@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dicpp.geometry import _theta_reference as twin
 from dicpp.geometry import _theta_kernels as tk
+from dicpp.geometry import _theta_reference as twin
 from dicpp.geometry.grid import column_masks, level_tables, voxel_grid
 from dicpp.geometry.thetastar import distance_matrix
 from dicpp.world import Environment
