@@ -60,6 +60,7 @@ __all__ = [
     "coverage",
     "coverage_levels",
     "ground_radius",
+    "ray_counts",
     "unseen_ground_cells",
     "validate_visibility",
 ]
@@ -186,6 +187,36 @@ def coverage(
     data = np.ones(len(indices), dtype=bool)
     matrix = sp.csr_matrix((data, indices, indptr), shape=(len(viewpoints), len(ground)))
     return Coverage(level, float(alpha_deg), radius, viewpoints, ground, matrix)
+
+
+def ray_counts(env: Environment, cov: Coverage) -> np.ndarray:
+    """(n,) int64: rays `coverage` casts from each viewpoint of ``cov``, one per row.
+
+    A ray is one segment test (viewpoint, free ground cell within the radius): the
+    pairs the definition tests (`dicpp.geometry._sensing_reference` calls its segment
+    test exactly once for each), whichever kernel computed the sets. Counted here from
+    the inputs alone, so the count is the same on every machine, for every kernel, and
+    for sets read from a cache: the number of free ground cells in the viewpoint's
+    disc ``di^2 + dj^2 <= r^2 + 1e-9``, clipped to the map.
+
+    Examples
+    --------
+    >>> from dicpp.world import Environment
+    >>> env = Environment(np.zeros((2, 5, 5), bool), [0, 2], cell_m=2.0)
+    >>> counts = ray_counts(env, coverage(env, 1, 45.0))   # r = 1: a plus of 5 cells
+    >>> int(counts[12]), int(counts[0]), int(counts.sum())  # centre, corner, all
+    (5, 3, 105)
+    """
+    from scipy.ndimage import correlate  # only here: the sets themselves do not need it
+
+    r = float(cov.radius)
+    reach = int(np.floor(r + 1e-9))
+    d = np.arange(-reach, reach + 1)
+    disc = ((d[:, None] ** 2 + d[None, :] ** 2) <= r * r + 1e-9).astype(np.int64)
+    ground = np.zeros(env.shape, dtype=np.int64)
+    ground[cov.ground[:, 0], cov.ground[:, 1]] = 1
+    near = correlate(ground, disc, mode="constant", cval=0)
+    return near[cov.viewpoints[:, 0], cov.viewpoints[:, 1]].astype(np.int64)
 
 
 def coverage_levels(env: Environment, alpha_deg: float) -> dict[int, Coverage]:

@@ -19,10 +19,12 @@ __all__ = ["greedy"]
 def greedy(indptr, indices, n_cols, tgt, cand, priority):
     """Compiled greedy: transpose the target entries, then choose and decrement.
 
-    Returns (chosen, gains, still-uncovered target mask); the twin of
+    Returns (chosen, gains, still-uncovered target mask, gain updates); the twin of
     `dicpp.planning._artgallery_reference.greedy`. Only entries in target columns are
     transposed, so a call on a few leftover targets (TwoHeights at K) costs little
-    beyond one pass.
+    beyond one pass. The gain updates count the decrements of candidates' gains (one
+    per (candidate, target) entry of each newly covered target): the kernel's work,
+    the same on every machine.
     """
     n = indptr.size - 1
     gain = np.zeros(n, np.int64)
@@ -46,6 +48,7 @@ def greedy(indptr, indices, n_cols, tgt, cand, priority):
     chosen = np.empty(n_cols, np.int64)
     gains = np.empty(n_cols, np.int64)
     k = 0
+    updates = 0
     while True:
         best = -1
         for v in range(n):
@@ -64,6 +67,7 @@ def greedy(indptr, indices, n_cols, tgt, cand, priority):
             if unc[e]:
                 unc[e] = False
                 g += 1
+                updates += cptr[e + 1] - cptr[e]
                 for q in range(cptr[e], cptr[e + 1]):
                     gain[crow[q]] -= 1
         if g == 0:
@@ -72,4 +76,4 @@ def greedy(indptr, indices, n_cols, tgt, cand, priority):
         chosen[k] = best
         gains[k] = g
         k += 1
-    return chosen[:k].copy(), gains[:k].copy(), unc
+    return chosen[:k].copy(), gains[:k].copy(), unc, updates

@@ -33,23 +33,26 @@ def greedy(
     tgt: np.ndarray,
     cand: np.ndarray,
     priority: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Reference of `dicpp.planning._artgallery_kernels.greedy`, vectorised with numpy.
 
     Gain and priority are packed into one integer key ``gain * n + (n - 1 - priority)``
-    so that one argmax applies the tie rule.
+    so that one argmax applies the tie rule. The last result is the kernel's count of
+    gain updates: the (row, target) entries of the targets each choice newly covers.
 
     Examples
     --------
     >>> m = sp.csr_matrix(np.array([[1, 1, 0], [0, 1, 1], [0, 0, 1]], bool))
     >>> tgt, cand = np.ones(3, bool), np.ones(3, bool)
-    >>> chosen, gains, unc = greedy(m.indptr, m.indices, 3, tgt, cand, np.array([2, 1, 0]))
+    >>> chosen, gains, unc, upd = greedy(m.indptr, m.indices, 3, tgt, cand, np.array([2, 1, 0]))
     >>> chosen.tolist(), gains.tolist(), unc.tolist()    # rows 0 and 1 tie: priority 1 wins
     ([1, 0], [2, 1], [False, False, False])
+    >>> upd        # row 1 covers columns 1, 2 (2 + 2 entries), then row 0 column 0 (1)
+    5
     """
     n = indptr.size - 1
     if n == 0:
-        return np.empty(0, np.int64), np.empty(0, np.int64), tgt.copy()
+        return np.empty(0, np.int64), np.empty(0, np.int64), tgt.copy(), 0
     csr = sp.csr_matrix((np.ones(indices.size, bool), indices, indptr), shape=(n, n_cols))
     csc = csr.tocsc()
     hits = np.concatenate(([0], np.cumsum(tgt[indices], dtype=np.int64)))
@@ -59,6 +62,7 @@ def greedy(
     unc = tgt.copy()
     chosen: list[int] = []
     gains: list[int] = []
+    updates = 0
     while True:
         v = int(np.argmax(key))
         if key[v] < n:  # best gain is 0
@@ -68,6 +72,7 @@ def greedy(
         unc[new] = False
         hit_rows = _gather_ranges(csc.indptr, csc.indices, new)
         key -= np.bincount(hit_rows, minlength=n).astype(np.int64) * n
+        updates += int(hit_rows.size)
         chosen.append(v)
         gains.append(int(new.size))
-    return np.asarray(chosen, np.int64), np.asarray(gains, np.int64), unc
+    return np.asarray(chosen, np.int64), np.asarray(gains, np.int64), unc, updates

@@ -83,6 +83,11 @@ class SetCoverResult:
         "(start kept)" when it found nothing smaller than the reduced cover).
     status : str
         How the exact solve ended ("" for the other methods).
+    gain_updates : int
+        Gain decrements made by the greedy kernel, summed over its calls (``reduced``
+        and ``exact`` call it again on the chosen sets): the same on every machine.
+    nodes : int
+        Branch-and-bound nodes of the exact solve (0 for the other methods).
     """
 
     chosen: np.ndarray
@@ -94,6 +99,8 @@ class SetCoverResult:
     optimal: bool = False
     solver: str = "greedy"
     status: str = ""
+    gain_updates: int = 0
+    nodes: int = 0
 
     def __len__(self) -> int:
         return int(self.chosen.size)
@@ -119,7 +126,7 @@ class ArtGalleryResult:
     covered : ndarray of bool, shape (R, C)
         Target ground cells covered by the chosen viewpoints. Cells outside the
         targets are False even when a chosen viewpoint sees them.
-    method, bound, optimal, solver, status
+    method, bound, optimal, solver, status, gain_updates, nodes
         As in `SetCoverResult`.
     """
 
@@ -134,6 +141,8 @@ class ArtGalleryResult:
     optimal: bool = False
     solver: str = "greedy"
     status: str = ""
+    gain_updates: int = 0
+    nodes: int = 0
 
     def __len__(self) -> int:
         return int(self.indices.size)
@@ -224,7 +233,7 @@ def _priority(n: int, seed: int) -> np.ndarray:
 
 
 def _greedy(csr, tgt, cand, priority, **fields) -> SetCoverResult:
-    chosen, gains, unc = _artgallery_kernels.greedy(
+    chosen, gains, unc, updates = _artgallery_kernels.greedy(
         csr.indptr,
         csr.indices,
         csr.shape[1],
@@ -237,6 +246,7 @@ def _greedy(csr, tgt, cand, priority, **fields) -> SetCoverResult:
         gains=gains,
         covered=tgt & ~unc,
         uncovered=np.flatnonzero(unc).astype(np.int64),
+        gain_updates=int(updates),
         **fields,
     )
 
@@ -302,9 +312,11 @@ def set_cover(
         return first
     chosen = improve_cover(csr, tgt, cand, first.chosen, priority)
     extra = {"method": how.value, "solver": how.value}
+    nodes = 0
     if how is AgpMethod.exact:
         res = solve_cover(csr, tgt, cand, chosen, priority, node_limit=limit, seed=seed)
         chosen = res.chosen
+        nodes = res.nodes
         extra.update(bound=res.bound, solver=res.solver, status=res.status)
     keep = np.zeros(n, dtype=bool)
     keep[chosen] = True
@@ -312,7 +324,8 @@ def set_cover(
     if out.uncovered.size != first.uncovered.size:
         # Unreachable while the improvements keep covers; guards the claim above.
         raise RuntimeError("set_cover: an improved cover lost coverage")
-    return dataclasses.replace(out, optimal=out.bound >= len(out))
+    return dataclasses.replace(out, optimal=out.bound >= len(out), nodes=int(nodes),
+                               gain_updates=first.gain_updates + out.gain_updates)  # fmt: skip
 
 
 def _cells_mask(cells: np.ndarray, mask: np.ndarray, name: str) -> np.ndarray:
@@ -427,4 +440,6 @@ def art_gallery(
         optimal=res.optimal,
         solver=res.solver,
         status=res.status,
+        gain_updates=res.gain_updates,
+        nodes=res.nodes,
     )

@@ -26,11 +26,15 @@ TWINS = [_artgallery_kernels, _artgallery_reference]
 
 
 def brute_greedy(dense, targets, candidates, seed):
-    """Greedy with the documented tie rule, recomputing every gain at every step."""
+    """Greedy with the documented tie rule, recomputing every gain at every step.
+
+    Also returns the gain updates the kernel counts: a target covered by a choice
+    lowers the gain of every row that sees it, one update each.
+    """
     n, m = dense.shape
     priority = np.random.default_rng(seed).permutation(n)
     uncovered = {e for e in range(m) if targets[e]}
-    chosen, gains = [], []
+    chosen, gains, updates = [], [], 0
     while True:
         best, best_gain = None, 0
         for v in range(n):
@@ -43,8 +47,10 @@ def brute_greedy(dense, targets, candidates, seed):
             break
         chosen.append(best)
         gains.append(best_gain)
-        uncovered -= {e for e in range(m) if dense[best, e]}
-    return chosen, gains, sorted(uncovered)
+        newly = {e for e in range(m) if dense[best, e]} & uncovered
+        updates += sum(int(dense[:, e].sum()) for e in newly)
+        uncovered -= newly
+    return chosen, gains, sorted(uncovered), updates
 
 
 def exact_optimum(dense, targets, candidates):
@@ -81,7 +87,7 @@ def test_greedy_equals_brute_force_greedy(case):
     dense, tgt, cand = random_instance(rng, n, m, rng.uniform(0.05, 0.6), masked=case % 2 == 1)
     seed = int(rng.integers(0, 2**31))
     res = greedy_set_cover(sp.csr_matrix(dense), tgt, cand, seed=seed)
-    chosen, gains, unc = brute_greedy(dense, tgt, cand, seed)
+    chosen, gains, unc, _ = brute_greedy(dense, tgt, cand, seed)
     assert res.chosen.tolist() == chosen
     assert res.gains.tolist() == gains
     assert res.uncovered.tolist() == unc
@@ -147,11 +153,12 @@ def test_twins_equal_brute_force_greedy(twin, case):
     seed = int(rng.integers(0, 2**31))
     csr = sp.csr_matrix(dense)
     pri = np.random.default_rng(seed).permutation(n).astype(np.int64)
-    chosen, gains, unc = twin.greedy(csr.indptr, csr.indices, m, tgt, cand, pri)
-    want_chosen, want_gains, want_unc = brute_greedy(dense, tgt, cand, seed)
+    chosen, gains, unc, updates = twin.greedy(csr.indptr, csr.indices, m, tgt, cand, pri)
+    want_chosen, want_gains, want_unc, want_updates = brute_greedy(dense, tgt, cand, seed)
     assert chosen.tolist() == want_chosen
     assert gains.tolist() == want_gains
     assert np.flatnonzero(unc).tolist() == want_unc
+    assert updates == want_updates
 
 
 def test_kernel_agrees_with_its_twin_on_larger_instances():
