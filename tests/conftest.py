@@ -20,6 +20,7 @@ import pytest
 import yaml
 from PIL import Image
 
+from dicpp.io.results import WORK_COLUMNS
 from dicpp.planning.tour import KIND_VIA, PointTable, tour_from_sequence
 from tests.maps import walls_env
 
@@ -117,6 +118,7 @@ def _make_row(key: str, *, ok: bool = True, job: str = "j") -> dict:
         "sec_tsp": 3.0,
         "sec_merge": 0.0625,
         "sec_total": 4.9375,
+        **{c: n + 1 for n, c in enumerate(WORK_COLUMNS)},
         "cold_stages": "sensing,tsp",
         "tsp_solver": "highs",
         "tsp_gap": 0.0,

@@ -41,10 +41,14 @@ stale result.)
 
 An entry stores the seconds its computation took (the stage seconds inside the
 plans are those of the cold computation), so a job that reads it reports the same
-times as the job that made it. `StageCache.cold` collects the stages computed in
-this process. Two processes asking for the same entry take a file lock (the
-`filelock` library: ``flock`` on POSIX, ``msvcrt`` on Windows), so the second waits
-and reads the first one's entry instead of computing it again.
+times as the job that made it; the plans' work counts (``work``) are stored with them,
+so a cached stage restores the counts of its computation (a coverage entry needs none:
+its rays are counted from the sets, `dicpp.geometry.sensing.ray_counts`). Every key
+holds `CACHE_FORMAT`, bumped when what an entry holds changes shape.
+`StageCache.cold` collects the stages computed in this process. Two processes asking
+for the same entry take a file lock (the `filelock` library: ``flock`` on POSIX,
+``msvcrt`` on Windows), so the second waits and reads the first one's entry instead of
+computing it again.
 
 An entry is used only when it reads back whole and holds what its stage returns:
 joblib writes each entry to a temporary file and renames it, so a killed run leaves
@@ -197,6 +201,10 @@ def gurobi_used(tsp_method: TspMethod | str, agp: AgpMethod | str = AgpMethod.gr
         str(agp) == AgpMethod.exact)
     return solvers and gurobi_available()
 
+
+#: The layout of what an entry holds, part of every key: 2 since the plans carry their
+#: work counts (``work`` dicts), so an entry written before is never read as one without.
+CACHE_FORMAT = 2
 
 #: What the cached stages run: the layers below the campaign, as whole folders (the
 #: solvers' lifecycle in _solvers/ included), the top-level modules they share, and this
@@ -385,7 +393,8 @@ class StageCache:
 
     @staticmethod
     def _base(env: Environment, alpha_deg: float) -> dict:
-        return {"env": env_hash(env), "alpha_deg": float(alpha_deg), "code": code_hash()}
+        return {"env": env_hash(env), "alpha_deg": float(alpha_deg), "code": code_hash(),
+                "format": CACHE_FORMAT}  # fmt: skip
 
     def coverage(self, env: Environment, alpha_deg: float, level: int) -> tuple[Coverage, float]:
         """Coverage sets of ``level`` and the seconds their computation took."""

@@ -132,6 +132,11 @@ class JobOutcome:
     stage_seconds : dict of str to float
         Seconds per stage of the configuration (each computation once), as recorded
         when it was computed.
+    stage_work : dict of str to dict of str to int
+        Work counts per stage, parallel to ``stage_seconds`` (each computation once;
+        `dicpp.planning.options.WORK`): the same on every machine and for cached
+        stages. Empty for the steps that do not count (survey sweep, division search,
+        scalable regime).
     K : int
         TwoHeights' fixed level of the job (for the pair labels).
     """
@@ -147,6 +152,7 @@ class JobOutcome:
     cold_stages: tuple[str, ...] = ()
     stage_seconds: dict[str, float] = field(default_factory=dict)
     K: int = 1
+    stage_work: dict[str, dict[str, int]] = field(default_factory=dict)
 
     @property
     def best(self) -> tuple[str, float] | None:
@@ -323,6 +329,7 @@ def _skipped(job: JobSpec, done: dict, t_wall: float) -> JobOutcome:
         job=job.name, status=JobStatus.skipped, out_dir=job.out_dir, rows=rows, tours={},
         table=grid_table(rows, job.title, K), paths=job.paths,
         seconds=time.perf_counter() - t_wall, stage_seconds=done.get("stage_seconds", {}), K=K,
+        stage_work=done.get("stage_work", {}),
     )  # fmt: skip
 
 
@@ -381,6 +388,7 @@ def _mark_done(job: JobSpec, outcome: JobOutcome) -> None:
         "counts": outcome.counts(),
         "cold_stages": list(outcome.cold_stages),
         "stage_seconds": outcome.stage_seconds,
+        "stage_work": outcome.stage_work,
         "wall_seconds": outcome.seconds,
         "finished": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
     }
@@ -461,7 +469,7 @@ def _run_locked(job: JobSpec, t_wall: float, cache_dir, force) -> JobOutcome:
         job=job.name, status=JobStatus.done, out_dir=job.out_dir, rows=rows,
         tours=dict(maker.tours), table=table, paths=job.paths,
         seconds=time.perf_counter() - t_wall, cold_stages=cold,
-        stage_seconds=planned.stage_seconds, K=job.options.K,
+        stage_seconds=planned.stage_seconds, K=job.options.K, stage_work=planned.stage_work,
     )  # fmt: skip
     _mark_done(job, outcome)
     return outcome

@@ -27,7 +27,7 @@ import json
 import logging
 import math
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import joblib
@@ -130,6 +130,9 @@ class Planned:
     stage_seconds: dict[str, float]
     # the step's own files, written into the job folder with the rows (None: none)
     write_files: Callable[[Path], None] | None = None
+    # work counts per stage, each computation once (`PlanningContext.stage_work`); empty
+    # for the steps that do not count them (survey sweep, division search, scalable)
+    stage_work: dict[str, dict[str, int]] = field(default_factory=dict)
 
 
 def auto_division(cfg: JobConfig) -> bool:
@@ -155,7 +158,7 @@ def _whole_map(job: JobSpec, stages: StageCache) -> Planned:
         p = base.plans[lv]
         cells.append(Cell(WHOLE_MAP, lv, p.tour if p.feasible else None, (p,), merged=False))
     seconds = {s.value: float(base.seconds.get(s.value, 0.0)) for s in Stage if s != Stage.merge}
-    return Planned(job.env, cells, seconds)
+    return Planned(job.env, cells, seconds, stage_work=base.work)
 
 
 def _merges(job: JobSpec, stages: StageCache) -> Planned:
@@ -178,7 +181,8 @@ def _merges(job: JobSpec, stages: StageCache) -> Planned:
         for s in singles
         for t in twos
     ]
-    return Planned(ctx.env, cells, {s.value: float(res.seconds.get(s.value, 0.0)) for s in Stage})
+    seconds = {s.value: float(res.seconds.get(s.value, 0.0)) for s in Stage}
+    return Planned(ctx.env, cells, seconds, stage_work=res.work)
 
 
 def _pruned(job: JobSpec, stages: StageCache, levels, keys) -> Planned:
@@ -196,7 +200,7 @@ def _pruned(job: JobSpec, stages: StageCache, levels, keys) -> Planned:
     seconds = {s.value: float(res.seconds[s.value]) for s in used}
     seconds[BOUND_KEY] = float(res.seconds[BOUND_KEY])
     cells = pruned_cells(res, list(res.pairs) if whole else keys, merged=not whole)
-    return Planned(ctx.env, cells, seconds)
+    return Planned(ctx.env, cells, seconds, stage_work=res.work)
 
 
 def _lawnmower(job: JobSpec, stages: StageCache) -> Planned:

@@ -41,7 +41,7 @@ from dicpp.campaign.provenance import code_version, machine
 from dicpp.io.results import RowStatus
 from dicpp.planning.flight import tour_flight_time
 from dicpp.planning.grid import ThesisGrid, pair_label, single_label
-from dicpp.planning.options import Method, Stage
+from dicpp.planning.options import WORK_KEYS, Method, Stage, add_work
 from dicpp.planning.pruning import PairOutcome, PairStatus, PrunedResult
 from dicpp.planning.tour import Tour
 from dicpp.planning.zones import ZonePlan
@@ -165,6 +165,20 @@ def _summed_seconds(plans: Sequence[ZonePlan]) -> dict[str, float]:
     return seconds
 
 
+def work_columns(work: dict) -> dict:
+    """The ``work_*`` columns of a row from its work dict (`dicpp.planning.options.WORK_KEYS`).
+
+    An empty dict (a planner that counts nothing: the scalable regime, the survey sweep)
+    gives <NA> everywhere; otherwise a key absent is a stage that did no work (0).
+
+    >>> work_columns({"tsp_moves": 7})["work_tsp_moves"], work_columns({})["work_tsp_moves"]
+    (7, <NA>)
+    """
+    if not work:
+        return {f"work_{k}": pd.NA for k in WORK_KEYS}
+    return {f"work_{k}": int(work.get(k, 0)) for k in WORK_KEYS}
+
+
 class RowMaker:
     """Builds the result rows of one job, cell by cell.
 
@@ -265,12 +279,15 @@ class RowMaker:
         }
         if cell.pruned is not None:
             seconds = dict(cell.pruned.seconds)
+            work = dict(cell.pruned.work)
             row.update(self._pruned(cell.pruned))
         elif cell.tour is None:
             seconds = _summed_seconds(cell.plans)
+            work = add_work(*(p.work for p in cell.plans))
             row.update(self._infeasible(cell.plans))
         else:
             seconds = dict(cell.tour.seconds)
+            work = dict(cell.tour.work)
             row.update(self._planned(cell.tour, error))
             if error is None and cell.coverage is not None:
                 row["coverage"] = float(cell.coverage)  # the sweep's recounted share
@@ -279,6 +296,7 @@ class RowMaker:
         st = _stage_dict(seconds)
         row.update({f"sec_{s}": v for s, v in st.items()})
         row["sec_total"] = float(sum(st.values()))
+        row.update(work_columns(work))
         self.rows.append(row)
 
     @staticmethod

@@ -1,10 +1,11 @@
 """Schema-checked tables: plain row values coerced to a fixed schema, and their Parquet files.
 
 A schema maps each column name to one of the pandas dtypes ``str``, ``int64``,
-``float64`` and ``bool``, in column order. `frame` checks every row and value in
-Python before pandas sees them, so an error names the row and the value rather than
-a pandas message; `read_parquet` checks a file's columns and restores the dtypes.
-`dicpp.io.results` defines the two tables (result rows and waypoints) on top.
+``float64``, ``bool`` and the nullable ``Int64`` (an integer or <NA>), in column
+order. `frame` checks every row and value in Python before pandas sees them, so an
+error names the row and the value rather than a pandas message; `read_parquet` checks
+a file's columns and restores the dtypes. `dicpp.io.results` defines the two tables
+(result rows and waypoints) on top.
 
 Examples
 --------
@@ -44,6 +45,8 @@ def _coerce_column(values: list, name: str, dtype: str, what: str) -> pd.Series:
             ) from None
     if dtype == "str":
         return pd.Series(out, dtype="str", name=name)
+    if dtype == "Int64":
+        return pd.Series(pd.array(out, dtype="Int64"), name=name)
     return pd.Series(np.array(out, dtype=dtype), name=name)
 
 
@@ -67,6 +70,10 @@ def _coerce_value(v, dtype: str):
         if isinstance(v, bool | np.bool_) or v is None:
             raise TypeError
         return float(v)
+    if dtype == "Int64":
+        if v is None or v is pd.NA:
+            return pd.NA  # a count not known
+        return _coerce_value(v, "int64")
     raise AssertionError(dtype)
 
 
@@ -119,8 +126,20 @@ def column_mismatch(columns: Iterable[str], expected: tuple[str, ...]) -> str:
     return f"unknown column {extra[0]!r}" if extra else "columns out of order"
 
 
-def read_parquet(path: str | os.PathLike, schema: dict[str, str], what: str) -> pd.DataFrame:
+def _dtype(dt: str):
+    if dt == "str":
+        return pd.Series([], dtype="str").dtype
+    return pd.Int64Dtype() if dt == "Int64" else np.dtype(dt)
+
+
+def read_parquet(
+    path: str | os.PathLike, schema: dict[str, str], what: str, later: tuple[str, ...] = ()
+) -> pd.DataFrame:
     """A Parquet table with exactly the columns of ``schema``, cast to its dtypes.
+
+    ``later`` names ``Int64`` columns added to the schema after files were written: a
+    file that lacks exactly those (every one of them, and nothing else) is read with
+    them filled with <NA>, in their schema places.
 
     Raises
     ------
@@ -135,11 +154,16 @@ def read_parquet(path: str | os.PathLike, schema: dict[str, str], what: str) -> 
         raise ResultsFileError(f"{path}: no such file") from None
     except (OSError, ValueError) as e:
         raise ResultsFileError(f"{path}: cannot read {what} Parquet: {e}") from None
+    older = tuple(c for c in schema if c not in later)
+    if later and tuple(df.columns) == older:  # written before the ``later`` columns
+        for c in later:
+            df[c] = pd.array([pd.NA] * len(df), dtype="Int64")
+        df = df[list(schema)]
     detail = column_mismatch(df.columns, tuple(schema))
     if detail:
         raise ResultsFileError(f"{path}: not a {what} table ({detail})")
     for c, dt in schema.items():
-        want = pd.Series([], dtype="str").dtype if dt == "str" else np.dtype(dt)
+        want = _dtype(dt)
         if df[c].dtype != want:
             try:
                 df[c] = df[c].astype(want)

@@ -42,7 +42,7 @@ import pandas as pd
 from dicpp.errors import ResultsFileError
 from dicpp.io import _tables
 from dicpp.io.waypoints import KIND_NAMES, waypoint_rows
-from dicpp.planning.options import Method, Stage
+from dicpp.planning.options import WORK_KEYS, Method, Stage
 from dicpp.planning.tour import Tour
 from dicpp.world.environment import Environment
 
@@ -53,6 +53,7 @@ __all__ = [
     "WAYPOINTS_FILE",
     "ROW_SCHEMA",
     "ROW_COLUMNS",
+    "WORK_COLUMNS",
     "WAYPOINT_SCHEMA",
     "WAYPOINT_COLUMNS",
     "JobStatus",
@@ -86,7 +87,10 @@ DONE_FILE = "done.json"
 # thesis's divisions), ``zone_levels`` the level h of each zone in the division's zone
 # order, comma-separated ("5,4,2"; a whole-map row's one level), and ``division`` names
 # the division: "manual" (the map's own), "none" (undivided) or the name of the
-# candidate an automatic search chose (`dicpp.world.division_candidates`).
+# candidate an automatic search chose (`dicpp.world.division_candidates`). The
+# ``work_<stage>_<what>`` columns are deterministic work counts beside the seconds
+# (`dicpp.planning.options.WORK_KEYS`; <NA> where a planner does not count them, or in
+# rows written before they existed).
 ROW_SCHEMA: dict[str, str] = {
     "row_key": "str",
     "campaign": "str",
@@ -110,6 +114,7 @@ ROW_SCHEMA: dict[str, str] = {
     "division": "str",
     **{f"sec_{stage}": "float64" for stage in Stage},
     "sec_total": "float64",
+    **{f"work_{key}": "Int64" for key in WORK_KEYS},
     "cold_stages": "str",
     "tsp_solver": "str",
     "tsp_gap": "float64",
@@ -124,6 +129,10 @@ ROW_SCHEMA: dict[str, str] = {
     "message": "str",
 }
 ROW_COLUMNS: tuple[str, ...] = tuple(ROW_SCHEMA)
+
+#: The work-count columns (nullable Int64, after the seconds): files written before they
+#: existed lack exactly these and are read with <NA> in them (`read_rows`).
+WORK_COLUMNS: tuple[str, ...] = tuple(f"work_{key}" for key in WORK_KEYS)
 
 
 class RowStatus(StrEnum):
@@ -190,7 +199,7 @@ def rows_frame(rows: Iterable[Mapping]) -> pd.DataFrame:
 
     Examples
     --------
-    >>> plain = {"str": "", "float64": 0.5, "int64": 1, "bool": True}
+    >>> plain = {"str": "", "float64": 0.5, "int64": 1, "bool": True, "Int64": 3}
     >>> row = {c: plain[dt] for c, dt in ROW_SCHEMA.items()} | {"method": "merge1", "status": "ok"}
     >>> rows_frame([row])[["method", "cost", "seed", "feasible"]].values.tolist()
     [['merge1', 0.5, 1, True]]
@@ -230,7 +239,7 @@ def write_rows(rows: Iterable[Mapping] | pd.DataFrame, path: str | os.PathLike) 
     Examples
     --------
     >>> import tempfile, pathlib
-    >>> plain = {"str": "", "float64": 0.5, "int64": 1, "bool": True}
+    >>> plain = {"str": "", "float64": 0.5, "int64": 1, "bool": True, "Int64": 3}
     >>> row = {c: plain[dt] for c, dt in ROW_SCHEMA.items()} | {"method": "merge1", "status": "ok"}
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "rows.parquet"
     >>> write_rows([row], path)
@@ -259,7 +268,7 @@ def read_rows(path: str | os.PathLike) -> pd.DataFrame:
     >>> len(df), str(df["cost"].dtype), str(df["feasible"].dtype)
     (0, 'float64', 'bool')
     """
-    return _tables.read_parquet(path, ROW_SCHEMA, "result rows")
+    return _tables.read_parquet(path, ROW_SCHEMA, "result rows", later=WORK_COLUMNS)
 
 
 # -- waypoints --------------------------------------------------------------------------

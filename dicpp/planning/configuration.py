@@ -62,7 +62,14 @@ from dicpp.errors import PlanInputError
 from dicpp.planning import merge as _merge
 from dicpp.planning.context import CoveringSet, PlanningContext
 from dicpp.planning.grid import ThesisGrid, pair_label, single_label
-from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, Stage, merge_method
+from dicpp.planning.options import (
+    DEFAULT_OPTIONS,
+    Method,
+    PlanOptions,
+    Stage,
+    add_work,
+    merge_method,
+)
 from dicpp.planning.reopt import reoptimise
 from dicpp.planning.tour import PointTable, Tour
 from dicpp.planning.zones import (
@@ -128,6 +135,10 @@ class ConfigurationResult:
         shared context already held some of the work).
     table : PointTable
         The Theta* table of every tour.
+    work : dict of str to dict of str to int
+        Work counts per stage, each computation once, as ``seconds``
+        (`dicpp.planning.context.PlanningContext.stage_work`; tsp_union's solves under
+        "tsp", the merges' evaluations under "merge").
     """
 
     env_name: str
@@ -144,6 +155,7 @@ class ConfigurationResult:
     best: tuple[tuple[int, ...], float] | None
     seconds: dict[str, float] = field(default_factory=dict)
     table: PointTable | None = None
+    work: dict[str, dict[str, int]] = field(default_factory=dict)
 
     def options(self, axis: int) -> tuple:
         """Labels of ``axis``: levels for a type-1 zone, (h, K) pairs for a type-2 zone."""
@@ -197,6 +209,8 @@ class BaselineRow:
     best : ((int, int), float) or None
     seconds : dict of str to float
         As in `ConfigurationResult` (no "merge").
+    work : dict of str to dict of str to int
+        As in `ConfigurationResult`.
     """
 
     pairs: tuple[tuple[int, int], ...]
@@ -204,6 +218,7 @@ class BaselineRow:
     plans: dict[int, ZonePlan]
     best: tuple[tuple[int, int], float] | None
     seconds: dict[str, float] = field(default_factory=dict)
+    work: dict[str, dict[str, int]] = field(default_factory=dict)
 
     def grid(self) -> ThesisGrid:
         """The row as a one-row `dicpp.planning.grid.ThesisGrid`, the best pair marked."""
@@ -330,6 +345,7 @@ def _merge_all(zt: ZoneTours, merge: Method, options: PlanOptions):
     costs = np.full((len(lvls),) * len(zt.zones), np.nan)
     tours: dict[tuple[int, ...], Tour] = {}
     merge_s = 0.0
+    merge_work: list[dict] = []
     for idx in itertools.product(range(len(lvls)), repeat=len(zt.zones)):
         key = tuple(lvls[i] for i in idx)
         parts = [zt.plans[z.name][lv] for z, lv in zip(zt.zones, key, strict=True)]
@@ -338,9 +354,20 @@ def _merge_all(zt: ZoneTours, merge: Method, options: PlanOptions):
         t0 = time.perf_counter()
         merged = merge_tours([p.tour for p in parts], table, merge, options)
         merge_s += time.perf_counter() - t0
+        merge_work.append(merged_work(merged, parts))
         tours[key] = merged
         costs[idx] = merged.cost
-    return costs, tours, merge_s
+    return costs, tours, merge_s, add_work(*merge_work)
+
+
+def merged_work(merged: Tour, parts) -> dict[str, int]:
+    """What the merge of ``parts`` (zone plans) itself did: its evaluations and, for the
+    TSP over the union, that solve's ``tsp_*`` work (the merged tour's less the parts')."""
+    out = {"merge_evaluations": int(merged.work.get("merge_evaluations", 0))}
+    for k, v in merged.work.items():
+        if k.startswith("tsp_"):
+            out[k] = int(v) - sum(int(p.work.get(k, 0)) for p in parts)
+    return out
 
 
 def _best(costs: np.ndarray, lvls: Sequence[int]) -> tuple[tuple[int, ...], float] | None:
@@ -398,7 +425,7 @@ def plan_configuration(
     method = merge_method(merge)
     options = PlanOptions.check(options)
     zt = plan_zone_tours(env, alpha_deg, levels=levels, options=options, ctx=ctx)
-    costs, tours, merge_s = _merge_all(zt, method, options)
+    costs, tours, merge_s, merge_work = _merge_all(zt, method, options)
     best = _best(costs, zt.levels)
     logger.info(
         "%s %g deg %s: %d merged tours, best %s", env.name, zt.ctx.alpha_deg, method, len(tours),
@@ -407,6 +434,7 @@ def plan_configuration(
     all_plans = [p for zp in zt.plans.values() for p in zp.values()]
     seconds = zt.ctx.stage_seconds(zt.sets, all_plans)
     seconds[Stage.merge.value] = merge_s
+    work = zt.ctx.stage_work(zt.sets, all_plans, extra=merge_work)
     return ConfigurationResult(
         env_name=env.name,
         alpha_deg=float(alpha_deg),
@@ -422,6 +450,7 @@ def plan_configuration(
         best=best,
         seconds=_with_totals(seconds, t_wall),
         table=zt.ctx.table,
+        work=work,
     )
 
 
@@ -473,4 +502,5 @@ def whole_map_row(
         plans=plans,
         best=best,
         seconds=_with_totals(ctx.stage_seconds(sets, list(plans.values())), t_wall),
+        work=ctx.stage_work(sets, list(plans.values())),
     )

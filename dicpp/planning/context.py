@@ -39,16 +39,16 @@ import logging
 import time
 import zlib
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dicpp._validators import check_alpha, check_choice, check_int, check_level
 from dicpp.errors import PlanInputError
-from dicpp.geometry.sensing import Coverage, coverage
+from dicpp.geometry.sensing import Coverage, coverage, ray_counts
 from dicpp.planning.artgallery import ArtGalleryResult, art_gallery
-from dicpp.planning.options import AGP_NODE_LIMIT, AgpMethod, Stage
+from dicpp.planning.options import AGP_NODE_LIMIT, AgpMethod, Stage, add_work, stage_work
 from dicpp.planning.tour import PointTable
 from dicpp.world.environment import Environment, Zone
 
@@ -104,6 +104,9 @@ class CoveringSet:
     optimal : bool
         True when every set cover behind the points is proven minimal (``exact``
         within its node limit); False for ``greedy`` and ``reduced``.
+    work : dict of str to int
+        "sensing_rays" (the rays cast from the zone's viewpoints, see `PlanningContext`),
+        "art_gallery_gain_updates" and "art_gallery_nodes" of the set covers behind it.
     """
 
     zone: Zone
@@ -116,6 +119,7 @@ class CoveringSet:
     seconds: dict[str, float]
     agp: str = AgpMethod.greedy.value
     optimal: bool = False
+    work: dict[str, int] = field(default_factory=dict)
 
 
 class PlanningContext:
@@ -149,6 +153,20 @@ class PlanningContext:
       (a call reused by several tours is charged to each of them).
     * ``theta_star``: (points of the tour + 1) x the table's mean seconds per row.
     * ``tsp``: the tour's own TSP solve.
+
+    Work counts charged to one tour (``work``, `dicpp.planning.options.WORK_KEYS`),
+    integers that are the same on every machine and for stages read from a cache:
+
+    * ``sensing_rays``: for each level the tour uses, the rays (segment tests,
+      `dicpp.geometry.sensing.ray_counts`) cast from the level's viewpoints inside the
+      zone: the integer counterpart of the seconds' share, so complementary zones add
+      up to the level's rays exactly and a whole-map tour is charged them all.
+    * ``art_gallery_gain_updates`` / ``art_gallery_nodes``: those of the set covers
+      the tour's points come from (`dicpp.planning.artgallery.SetCoverResult`).
+    * ``theta_star_expansions`` / ``theta_star_los_tests``: the whole table's searches
+      (every plan of a configuration shares it; merged tours take it once,
+      `dicpp.planning.options.SHARED_WORK`).
+    * ``tsp_*``: the tour's own TSP solve (`dicpp.tsp.TspResult.work`).
 
     Parameters
     ----------
@@ -188,6 +206,8 @@ class PlanningContext:
         self.coverage_source = coverage_source
         self._coverage: dict[int, Coverage] = {}
         self.coverage_seconds: dict[int, float] = {}
+        # rays cast from each viewpoint of a level (`ray_counts`), computed on first use
+        self._rays: dict[int, np.ndarray] = {}
         self._ag: dict[tuple, tuple[ArtGalleryResult, float]] = {}
         self._sets: dict[tuple, CoveringSet] = {}
         self.plans: dict[tuple, ZonePlan] = {}
@@ -207,6 +227,7 @@ class PlanningContext:
         other = PlanningContext(self.env, self.alpha_deg)
         other._coverage = self._coverage
         other.coverage_seconds = self.coverage_seconds
+        other._rays = self._rays
         return other
 
     # -- sensing ---------------------------------------------------------------
@@ -289,6 +310,17 @@ class PlanningContext:
         inside = int(zone.mask[cov.viewpoints[:, 0], cov.viewpoints[:, 1]].sum())
         return self.coverage_seconds[int(level)] * inside / n
 
+    def sensing_rays(self, zone: Zone | None, level: int) -> int:
+        """Rays of ``level``'s coverage cast from viewpoints inside ``zone`` (None: all)."""
+        cov = self.coverage(level)
+        k = int(level)
+        rays = self._rays.get(k)
+        if rays is None:
+            rays = self._rays[k] = ray_counts(self.env, cov)
+        if zone is None:
+            return int(rays.sum())
+        return int(rays[zone.mask[cov.viewpoints[:, 0], cov.viewpoints[:, 1]]].sum())
+
     # -- Art Gallery -----------------------------------------------------------
     def _art_gallery(self, zone: Zone, level: int, targets, seed: int, key, agp: tuple) -> tuple:
         # ``agp`` is (method, node limit): part of the key, as it changes the points.
@@ -348,6 +380,7 @@ class PlanningContext:
         points = [first.viewpoints]
         ag_seconds = t_first
         sensing = self.sensing_seconds(zone, h)
+        rays = self.sensing_rays(zone, h)
         uncovered = first.uncovered
         if k is None:
             algorithm, kk, levels = "single_height", 0, (h,)
@@ -365,6 +398,7 @@ class PlanningContext:
                 points.append(second.viewpoints)
                 ag_seconds += t_second
                 sensing += self.sensing_seconds(zone, k)
+                rays += self.sensing_rays(zone, k)
                 uncovered = second.uncovered
         return CoveringSet(
             zone=zone,
@@ -377,6 +411,11 @@ class PlanningContext:
             seconds={"sensing": sensing, "art_gallery": ag_seconds},
             agp=cover[0],
             optimal=all(c.optimal for c in calls),
+            work={
+                "sensing_rays": rays,
+                "art_gallery_gain_updates": sum(int(c.gain_updates) for c in calls),
+                "art_gallery_nodes": sum(int(c.nodes) for c in calls),
+            },
         )
 
     # -- Theta* ----------------------------------------------------------------
@@ -427,6 +466,22 @@ class PlanningContext:
             Stage.theta_star.value: float(self.table.seconds) if self.table is not None else 0.0,
             Stage.tsp.value: float(sum(p.seconds.get("tsp", 0.0) for p in plans)),
         }
+
+    def stage_work(
+        self, sets: Sequence[CoveringSet], plans: Sequence[ZonePlan], extra: dict | None = None
+    ) -> dict[str, dict[str, int]]:
+        """Work counts per stage of the plans of ``sets``, each computation once, as
+        `stage_seconds`: every used level's rays, the sets' covers, the table, the
+        plans' TSPs; ``extra`` (flat work keys) adds the merges' own work."""
+        used = sorted({k for cs in sets for k in cs.levels})
+        flat = add_work(
+            {"sensing_rays": sum(self.sensing_rays(None, k) for k in used)},
+            *({k: v for k, v in cs.work.items() if k.startswith("art_gallery")} for cs in sets),
+            self.table.work if self.table is not None else {},
+            *({k: v for k, v in p.work.items() if k.startswith("tsp")} for p in plans),
+            extra or {},
+        )
+        return stage_work(flat)
 
     def row_seconds(self) -> float:
         """Mean Theta* seconds per row of the current table (0 before any build)."""

@@ -16,6 +16,10 @@ Bookkeeping shared by every merged `~dicpp.planning.tour.Tour`:
 - ``seconds`` is the key-wise sum of the parts' ``seconds`` plus ``"merge"``, the
   wall time of the merge call itself (`tsp_union` puts its solve under ``"tsp"``
   and only the rest under ``"merge"``);
+- ``work`` is the parts' work (`dicpp.planning.options.add_work`: summed, the shared
+  Theta* table's counts once) plus ``"merge_evaluations"``, the candidate joins the merge
+  evaluated (Merge 1: its 2 orders; Merge 2: the ``(n + 1) x m x 2`` insertions of each
+  role tried; the TSP over the union: none, its solve's work goes under ``tsp_*``);
 - ``tsp_solver`` is ``"+".join`` of the parts' non-empty solver names, ``tsp_gap``
   the largest gap of the parts, ``tsp_clock`` whether any part's TSP was stopped by
   its clock, and ``tsp_optimal`` whether every part was proven
@@ -47,7 +51,7 @@ from dataclasses import replace
 import numpy as np
 
 from dicpp.errors import MergeInputError
-from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, merge_method
+from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, add_work, merge_method
 from dicpp.planning.reopt import reoptimise
 from dicpp.planning.tour import PointTable, Tour, tour_from_sequence
 from dicpp.tsp import solve_tsp
@@ -98,9 +102,11 @@ def _build(
     t0: float,
     *,
     solve=None,
+    evaluations: int = 0,
 ) -> Tour:
     """The merged `Tour` of rows ``seq``, with the bookkeeping of the module docstring."""
     seconds = _sum_seconds(parts)
+    work = add_work(*(t.work for t in parts), {"merge_evaluations": int(evaluations)})
     if solve is None:
         solver = "+".join(t.tsp_solver for t in parts if t.tsp_solver)
         gap = max((float(t.tsp_gap) for t in parts), default=0.0)
@@ -111,6 +117,7 @@ def _build(
         solver, gap, optimal, solve_s = solve.solver, solve.gap, solve.optimal, solve.seconds
         clock = solve.stopped_by_clock
         seconds["tsp"] = seconds.get("tsp", 0.0) + solve_s
+        work = add_work(work, {f"tsp_{k}": v for k, v in solve.work.items()})
     levels = sorted({int(k) for t in parts for k in t.levels})
     tour = tour_from_sequence(
         table,
@@ -123,6 +130,7 @@ def _build(
         tsp_gap=gap,
         tsp_optimal=optimal,
         tsp_clock=clock,
+        work=work,
     )
     # timed after the polyline is built, so "merge" includes it
     seconds["merge"] = seconds.get("merge", 0.0) + (time.perf_counter() - t0 - solve_s)
@@ -185,7 +193,7 @@ def merge1(t1: Tour, t2: Tour, table: PointTable) -> Tour:
     a, b = _check_parts(table, (t1, t2), ("t1", "t2"))
     ab, ba = np.concatenate([a, b]), np.concatenate([b, a])
     seq = ba if table.cycle_length(ba) < table.cycle_length(ab) else ab
-    return _build(table, seq, (t1, t2), t0)
+    return _build(table, seq, (t1, t2), t0, evaluations=2)
 
 
 # -- Merge 2 ---------------------------------------------------------------------------
@@ -212,6 +220,11 @@ def _insertion(D: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray,
         seq = np.concatenate([a[:i], path, a[i:]])
     s_ = np.concatenate([[0], seq, [0]])
     return seq.astype(np.int64), float(D[s_[:-1], s_[1:]].sum())
+
+
+def _insertions(n_ext: int, n_int: int) -> int:
+    """Candidates `_insertion` evaluates: every external edge x polygon edge x strategy."""
+    return (n_ext + 1) * n_int * 2
 
 
 def merge2(t_ext: Tour, t_int: Tour, table: PointTable, *, both_roles: bool = True) -> Tour:
@@ -285,11 +298,13 @@ def merge2(t_ext: Tour, t_int: Tour, table: PointTable, *, both_roles: bool = Tr
     a, b = _check_parts(table, (t_ext, t_int), ("t_ext", "t_int"))
     D = table.D
     seq, cost = _insertion(D, a, b)
+    evaluations = _insertions(len(a), len(b))
     if both_roles:
         seq2, cost2 = _insertion(D, b, a)
+        evaluations += _insertions(len(b), len(a))
         if cost2 < cost:
             seq = seq2
-    return _build(table, seq, (t_ext, t_int), t0)
+    return _build(table, seq, (t_ext, t_int), t0, evaluations=evaluations)
 
 
 # -- TSP over the union ----------------------------------------------------------------

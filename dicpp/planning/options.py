@@ -110,6 +110,51 @@ class Stage(StrEnum):
     merge = "merge"
 
 
+#: The deterministic work counts of each stage, beside its seconds: the same on every
+#: machine, under load, for any worker count, and for a stage read from the cache (it
+#: restores the counts of its computation). Keys of the ``work`` dicts are
+#: ``<stage>_<what>`` (`WORK_KEYS`); the result rows' columns add ``work_``.
+WORK = {
+    Stage.sensing: ("rays",),
+    Stage.art_gallery: ("gain_updates", "nodes"),
+    Stage.theta_star: ("expansions", "los_tests"),
+    Stage.tsp: ("moves", "lp_iterations", "mip_nodes"),
+    Stage.merge: ("evaluations",),
+}
+
+#: Every work key, in stage order: ``sensing_rays`` .. ``merge_evaluations``.
+WORK_KEYS = tuple(f"{s.value}_{w}" for s, whats in WORK.items() for w in whats)
+
+#: The work keys taken once, not summed, when tours are joined: the zone plans of one
+#: configuration share one Theta* table, so each carries the whole table's counts.
+SHARED_WORK = tuple(f"{Stage.theta_star.value}_{w}" for w in WORK[Stage.theta_star])
+
+
+def add_work(*parts: dict) -> dict[str, int]:
+    """Key-wise sum of work dicts, `SHARED_WORK` keys taken once (their largest value).
+
+    >>> add_work({"tsp_moves": 2, "theta_star_expansions": 9},
+    ...          {"tsp_moves": 3, "theta_star_expansions": 9})
+    {'tsp_moves': 5, 'theta_star_expansions': 9}
+    """
+    out: dict[str, int] = {}
+    for part in parts:
+        for k, v in part.items():
+            v = int(v)
+            out[k] = max(out.get(k, 0), v) if k in SHARED_WORK else out.get(k, 0) + v
+    return out
+
+
+def stage_work(work: dict) -> dict[str, dict[str, int]]:
+    """A flat work dict regrouped by stage, as ``done.json``'s ``stage_work`` holds it.
+
+    >>> stage_work({"sensing_rays": 4})["sensing"], stage_work({})["merge"]
+    ({'rays': 4}, {'evaluations': 0})
+    """
+    return {s.value: {w: int(work.get(f"{s.value}_{w}", 0)) for w in whats}
+            for s, whats in WORK.items()}  # fmt: skip
+
+
 #: The exact set cover's branch-and-bound node limit when none is given: the one
 #: place it is written (`PlanOptions`, the job schema, the Art Gallery functions and
 #: the planning context all take it from here).
@@ -217,6 +262,11 @@ DEFAULT_OPTIONS = PlanOptions()
 
 __all__ = [
     "AGP_NODE_LIMIT",
+    "SHARED_WORK",
+    "WORK",
+    "WORK_KEYS",
+    "add_work",
+    "stage_work",
     "ALL_MERGES",
     "AgpMethod",
     "DEFAULT_OPTIONS",

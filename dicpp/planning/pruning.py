@@ -82,9 +82,17 @@ from enum import StrEnum
 import numpy as np
 
 from dicpp.errors import PlanInputError
-from dicpp.planning.configuration import merge_tours
+from dicpp.planning.configuration import merge_tours, merged_work
 from dicpp.planning.context import CoveringSet, PlanningContext
-from dicpp.planning.options import DEFAULT_OPTIONS, Method, PlanOptions, Stage, merge_method
+from dicpp.planning.options import (
+    DEFAULT_OPTIONS,
+    WORK,
+    Method,
+    PlanOptions,
+    Stage,
+    add_work,
+    merge_method,
+)
 from dicpp.planning.tour import PointTable, Tour
 from dicpp.planning.zones import (
     ZonePlan,
@@ -151,6 +159,10 @@ class PairOutcome:
         A pruned cell's share of the shared stages (its covering sets' sensing and Art
         Gallery seconds, its points' share of the Theta* table) and its bound's
         seconds under "tsp"; empty for the other cells (their tour or plans carry them).
+    work : dict of str to int
+        A pruned cell's work counts, as ``seconds``: its covering sets' rays and covers,
+        the shared table's searches, and no TSP or merge work (its bound's subgradient
+        steps are ``bound_iterations``); empty for the other cells.
     """
 
     key: tuple[int, ...]
@@ -163,6 +175,7 @@ class PairOutcome:
     tour: Tour | None = None
     plans: tuple[ZonePlan, ...] = ()
     seconds: dict[str, float] = field(default_factory=dict)
+    work: dict[str, int] = field(default_factory=dict)
 
     @property
     def cost(self) -> float:
@@ -201,6 +214,8 @@ class PrunedResult:
         As `ConfigurationResult.seconds`, over the covering sets, the table and the zone
         plans the search used, plus "bound" (every bound computed).
     table : PointTable or None
+    work : dict of str to dict of str to int
+        Work counts per stage, as `ConfigurationResult.work` over what the search used.
     """
 
     method: Method
@@ -213,6 +228,7 @@ class PrunedResult:
     n_solved: int
     seconds: dict[str, float]
     table: PointTable | None = None
+    work: dict[str, dict[str, int]] = field(default_factory=dict)
 
     def counts(self) -> dict[str, int]:
         """Number of cells per `PairStatus`."""
@@ -344,9 +360,11 @@ class _Search:
     def pruned(self, key, bound: float, it: int, dt: float, sets) -> PairOutcome:
         seconds = self.share(sets)
         seconds[Stage.tsp.value] = dt
+        none = {f"{s.value}_{w}": 0 for s in (Stage.tsp, Stage.merge) for w in WORK[s]}
+        work = add_work(*(cs.work for cs in sets), self.table.work, none)
         return PairOutcome(key, PairStatus.pruned, bound, it, dt, compared=self.best_cost,
                            n_points=tuple(len(cs.points) for cs in sets),
-                           seconds=seconds)  # fmt: skip
+                           seconds=seconds, work=work)  # fmt: skip
 
 
 def _run(search: _Search, cells: dict[tuple[int, ...], tuple[CoveringSet, ...]]):
@@ -398,8 +416,11 @@ def _result(method, zones, lvls, K, search, cells, ctx, plans_before, t_wall) ->
     seconds["wall"] = time.perf_counter() - t_wall
     n_solved = sum(1 for k, p in ctx.plans.items() if k not in plans_before and p.feasible)
     best = None if search.best_key is None else (search.best_key, float(search.best_cost))
+    merges = [merged_work(o.tour, o.plans) for o in pairs.values()
+              if o.tour is not None and method.merges]  # fmt: skip
+    work = ctx.stage_work(sets, list(used.values()), extra=add_work(*merges))
     res = PrunedResult(method, tuple(z.name for z in zones), lvls, K, pairs, order, best,
-                       n_solved, seconds, ctx.table)  # fmt: skip
+                       n_solved, seconds, ctx.table, work)  # fmt: skip
     c = res.counts()
     logger.info(
         "%s %g deg %s pruned search: %d planned, %d pruned, %d infeasible, %d zone TSPs, best %s",

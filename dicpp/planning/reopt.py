@@ -114,4 +114,5 @@ def reoptimise(
             tsp_clock=tour.tsp_clock,
         )  # fmt: skip
     seconds["merge"] = seconds.get("merge", 0.0) + (time.perf_counter() - t0)
-    return replace(out, seconds=seconds)
+    # its local search's moves are not counted: the work is the base merge's
+    return replace(out, seconds=seconds, work=dict(tour.work))

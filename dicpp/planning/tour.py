@@ -82,6 +82,10 @@ class Tour:
     seconds : dict of str to float
         Time of each stage that produced the tour: "sensing", "art_gallery",
         "theta_star", "tsp", "merge" (absent stages are 0).
+    work : dict of str to int
+        Deterministic work counts of the same stages, keyed as
+        `dicpp.planning.options.WORK_KEYS` (charged as `dicpp.planning.context`
+        describes); a key absent is a count not known.
     tsp_solver : str
         Engine that produced the order (see `dicpp.tsp.TspResult.solver`); for a
         merged tour, the engines of the parts.
@@ -106,6 +110,7 @@ class Tour:
     tsp_gap: float = 0.0
     tsp_optimal: bool = False
     tsp_clock: bool = False
+    work: dict[str, int] = field(default_factory=dict)
 
     @property
     def n_points(self) -> int:
@@ -163,6 +168,11 @@ class PointTable:
     def seconds(self) -> float:
         return self.dm.seconds
 
+    @property
+    def work(self) -> dict[str, int]:
+        """The Theta* searches' work counts (`DistanceMatrix.work`), as work keys."""
+        return {f"theta_star_{k}": int(v) for k, v in self.dm.work.items()}
+
     def __len__(self) -> int:
         return len(self.index)
 
@@ -211,6 +221,7 @@ def tour_from_sequence(
     tsp_gap: float = 0.0,
     tsp_optimal: bool = False,
     tsp_clock: bool = False,
+    work: dict[str, int] | None = None,
 ) -> Tour:
     """The `Tour` visiting the table rows ``seq`` (depot excluded) in that order."""
     seq = np.asarray(seq, dtype=np.int64).reshape(-1)
@@ -230,6 +241,7 @@ def tour_from_sequence(
         tsp_gap=float(tsp_gap),
         tsp_optimal=bool(tsp_optimal),
         tsp_clock=bool(tsp_clock),
+        work=dict(work or {}),
     )
 
 

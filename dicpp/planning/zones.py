@@ -82,6 +82,8 @@ class ZonePlan:
         Free ground cells of the zone left uncovered (0 when feasible).
     seconds : dict of str to float
         Stage times (see `PlanningContext`); the tour's own ``seconds`` when feasible.
+    work : dict of str to int
+        Stage work counts, as ``seconds`` (`dicpp.planning.options.WORK_KEYS`).
     algorithm : str
         "single_height" or "two_heights".
     uncovered : ndarray of int64, shape (n_uncovered, 2)
@@ -97,6 +99,7 @@ class ZonePlan:
     seconds: dict[str, float] = field(default_factory=dict)
     algorithm: str = ""
     uncovered: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), np.int64))
+    work: dict[str, int] = field(default_factory=dict)
 
     @property
     def cost(self) -> float:
@@ -153,6 +156,7 @@ def _uncovered_plan(cs: CoveringSet) -> ZonePlan:
         seconds=dict(cs.seconds),
         algorithm=cs.algorithm,
         uncovered=cs.uncovered,
+        work=dict(cs.work),
     )
 
 
@@ -165,6 +169,7 @@ def _ordered_plan(ctx: PlanningContext, cs: CoveringSet, options: PlanOptions) -
     D = table.D[np.ix_(sub, sub)]
     seconds = dict(cs.seconds)
     seconds["theta_star"] = (len(rows) + 1) * ctx.row_seconds()
+    work = {**cs.work, **table.work}  # the whole table's searches (`SHARED_WORK`)
     if not np.isfinite(D).all():
         # Row 0 is the depot: its first infinite entry is a point the depot cannot reach.
         cut = np.flatnonzero(~np.isfinite(D[0]))
@@ -178,10 +183,12 @@ def _ordered_plan(ctx: PlanningContext, cs: CoveringSet, options: PlanOptions) -
             f"{name!r} is not connected to the depot",
             seconds=seconds,
             algorithm=cs.algorithm,
+            work=work,
         )
     seed = subseed(options.seed, "tsp", cs.algorithm, name, cs.level, cs.K)
     res = solve_tsp(D, **options.tsp_kwargs(seed=seed))
     seconds["tsp"] = res.seconds
+    work.update({f"tsp_{k}": int(v) for k, v in res.work.items()})
     order = np.asarray(res.order, dtype=np.int64)
     tour = tour_from_sequence(
         table,
@@ -194,6 +201,7 @@ def _ordered_plan(ctx: PlanningContext, cs: CoveringSet, options: PlanOptions) -
         tsp_gap=res.gap,
         tsp_optimal=res.optimal,
         tsp_clock=res.stopped_by_clock,
+        work=work,
     )
     return ZonePlan(
         feasible=True,
@@ -202,6 +210,7 @@ def _ordered_plan(ctx: PlanningContext, cs: CoveringSet, options: PlanOptions) -
         levels=cs.levels,
         seconds=dict(seconds),
         algorithm=cs.algorithm,
+        work=dict(work),
     )
 
 

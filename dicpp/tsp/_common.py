@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 
 import numpy as np
@@ -52,6 +52,14 @@ class TspResult:
         depends on machine load and is not reproducible. Always False without a
         ``time_limit`` (and for the ``fast_tsp`` heuristic, which stops on its own clock,
         True).
+    work : dict of str to int
+        What the solve did, the same on every machine (unless the clock stopped it):
+        ``"moves"``, the kicks of the iterated local search (each one perturbation
+        repaired by local search, then kept or undone; 0 for brute force, n <= 3 and
+        ``fast_tsp``); ``"lp_iterations"``, the simplex iterations of every HiGHS or
+        Gurobi model solved (``simplex_iteration_count`` / ``IterCount``, each on one
+        thread); ``"mip_nodes"``, their branch-and-bound nodes (``mip_node_count`` /
+        ``NodeCount``); 0 where no exact engine ran.
     """
 
     order: np.ndarray
@@ -63,6 +71,7 @@ class TspResult:
     status: str
     seconds: float
     stopped_by_clock: bool = False
+    work: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -74,6 +83,8 @@ class Outcome:
     optimal: bool
     status: str
     stopped_by_clock: bool = False
+    lp_iterations: int = 0  # simplex iterations of the engine's models (TspResult.work)
+    mip_nodes: int = 0  # their branch-and-bound nodes
 
 
 class HeuristicEngine(StrEnum):

@@ -85,12 +85,14 @@ def _solve(gp, model, A, start, edges, limits: TspSettings, deadline, lower_boun
 
     model.optimize(lazy)
     status = model.Status
+    work = {"lp_iterations": int(model.IterCount), "mip_nodes": int(model.NodeCount)}
     if model.SolCount == 0:
-        return Outcome(None, lower_bound, False, f"gurobi: no solution (status {status})")
+        return Outcome(None, lower_bound, False, f"gurobi: no solution (status {status})",
+                       **work)
     xs = np.asarray(model.getAttr("X", xvars))
     order = cycle_from_edges(n, iu, ju, xs)
     if order is None:
-        return Outcome(None, lower_bound, False, "gurobi: incumbent is not a tour")
+        return Outcome(None, lower_bound, False, "gurobi: incumbent is not a tour", **work)
     bound = float(model.ObjBound)
     cost = tour_cost(A, order)
     lb = max(lower_bound, bound if math.isfinite(bound) else 0.0)
@@ -101,7 +103,7 @@ def _solve(gp, model, A, start, edges, limits: TspSettings, deadline, lower_boun
                                 f"{limits.gurobi_work_limit:g})"}
     word = "optimal" if optimal else words.get(status, f"status {status}")
     lb = cost if optimal else min(lb, cost)
-    return Outcome(order, lb, optimal, f"gurobi: {word}", clock)
+    return Outcome(order, lb, optimal, f"gurobi: {word}", clock, **work)
 
 
 def _words(refusal: Refusal, n: int, nvars: int) -> str:

@@ -152,6 +152,14 @@ class _Search:
     known: set = field(default_factory=set)
     cuts: list = field(default_factory=list)
     clock: bool = False
+    lp_iterations: int = 0
+    mip_nodes: int = 0
+
+    def count(self, h) -> None:
+        """Add the work of the run ``h`` just made (unset counts are negative: none)."""
+        info = h.getInfo()
+        self.lp_iterations += max(int(info.simplex_iteration_count), 0)
+        self.mip_nodes += max(int(info.mip_node_count), 0)
 
     @property
     def n(self) -> int:
@@ -186,7 +194,8 @@ class _Search:
         if self.clock:
             status += " (stopped by the clock)"
         lb = self.ub if optimal else min(self.lb, self.ub)
-        return Outcome(self.best, lb, optimal, status, self.clock)
+        return Outcome(self.best, lb, optimal, status, self.clock, self.lp_iterations,
+                       self.mip_nodes)
 
 
 def solve_highs(
@@ -253,6 +262,7 @@ def _subtour_lp(s: _Search):
         if not s.arm_clock(h):
             return h, None, s.done("time limit in the subtour LP")
         h.run()
+        s.count(h)
         st = h.getModelStatus()
         if st == highspy.HighsModelStatus.kTimeLimit:
             s.clock = True
@@ -328,6 +338,7 @@ def _mip_rounds(s: _Search, kept: np.ndarray, fixed: np.ndarray, sub_map: np.nda
         start_x[sub_map[s.best, np.roll(s.best, -1)]] = 1.0
         h.setSolution(kept.size, np.arange(kept.size, dtype=np.int32), start_x)
         h.run()
+        s.count(h)
         st = h.getModelStatus()
         new = _absorb_solutions(s, h, kiu, kju)
         if s.target is not None:  # a shorter tour needs a lower bound for the same gap

@@ -34,7 +34,13 @@ _FIRST_SHARE = 0.25
 _CLOCK = "stopped by the clock (time_limit): not reproducible"
 
 
-def _result(A, order, lb, optimal, solver, status, t0, clock=False) -> TspResult:
+def _work(moves: int = 0, *outs) -> dict[str, int]:
+    """`TspResult.work`: the ILS kicks and the exact engines' (``outs``) LP and MIP work."""
+    return {"moves": int(moves), "lp_iterations": sum(int(o.lp_iterations) for o in outs),
+            "mip_nodes": sum(int(o.mip_nodes) for o in outs)}  # fmt: skip
+
+
+def _result(A, order, lb, optimal, solver, status, t0, clock=False, work=None) -> TspResult:
     order = canonical(order) if len(order) else np.asarray(order, dtype=np.int64)
     cost = tour_cost(A, order)
     tol = OPT_TOL * max(abs(cost), 1.0)
@@ -55,6 +61,7 @@ def _result(A, order, lb, optimal, solver, status, t0, clock=False) -> TspResult
         status=status,
         seconds=time.perf_counter() - t0,
         stopped_by_clock=bool(clock),
+        work=work if work is not None else _work(),
     )
 
 
@@ -160,17 +167,19 @@ def solve_tsp(
     heur, lb = _heuristic_and_bound(A, first, s, seed, deadline, method)
     order, engine, clock = heur.order, heur.engine, heur.stopped_by_clock
     kicks = f"{heur.kicks} kicks" if engine == "ils" else engine
+    work = _work(heur.kicks)
     if heur.cost - lb <= OPT_TOL * max(heur.cost, 1.0):
         status = f"optimal (Held-Karp bound meets the {engine} tour, {kicks})"
-        return _result(A, order, lb, True, engine, status, t0, clock)
+        return _result(A, order, lb, True, engine, status, t0, clock, work)
     heur_status = f"heuristic {engine} ({kicks}), certified by the Held-Karp bound"
     if method == "heuristic":
-        return _result(A, order, lb, False, engine, heur_status, t0, clock)
+        return _result(A, order, lb, False, engine, heur_status, t0, clock, work)
     if method == "local" and n > s.local_exact_n:
         status = f"{heur_status}; exact skipped: n = {n} > settings.local_exact_n = " \
                  f"{s.local_exact_n}"
-        return _result(A, order, lb, False, engine, status, t0, clock)
-    return _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, t0)
+        return _result(A, order, lb, False, engine, status, t0, clock, work)
+    return _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, t0,
+                  heur.kicks)
 
 
 def _kicks(n: int, s: TspSettings, method: str) -> int:
@@ -200,30 +209,34 @@ def _heuristic_and_bound(A, first, s: TspSettings, seed: int, deadline, method: 
     return dataclasses.replace(h2, kicks=h1.kicks + h2.kicks), lb
 
 
-def _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, t0):
+def _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, t0, kicks=0):
     """The exact stage of ``solve_tsp`` (gurobi, then highs), from the heuristic tour."""
     n = A.shape[0]
     notes: list[str] = []
+    ran: list = []  # the engines' outcomes, for the work counts
     if method in ("local", "certified", "gurobi", "exact"):
         out = _gurobi.solve_gurobi(A, order, settings=s, deadline=deadline, lower_bound=lb,
                                    seed=seed)
+        ran.append(out)
         if out.order is not None and method == "exact" and not out.optimal:
             # the exact regime wants the proof: HiGHS goes on from Gurobi's tour and bound
             order, lb = out.order, max(lb, out.lower_bound)
         elif out.order is not None:
             solver = "gurobi" if not _same_tour(out.order, order) else engine
             return _result(A, out.order, out.lower_bound, out.optimal, solver, out.status, t0,
-                           clock or out.stopped_by_clock)
+                           clock or out.stopped_by_clock, _work(kicks, *ran))
         notes.append(out.status)
         if method == "gurobi":
             return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0,
-                           clock)
+                           clock, _work(kicks, *ran))
     if not highs_available():
         notes.append("highs unavailable: highspy not importable")
-        return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0, clock)
+        return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0, clock,
+                       _work(kicks, *ran))
     if method == "certified" and n > s.lp_max_n:
         notes.append(f"highs skipped: n = {n} > settings.lp_max_n = {s.lp_max_n}")
-        return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0, clock)
+        return _result(A, order, lb, False, engine, "; ".join([*notes, heur_status]), t0, clock,
+                       _work(kicks, *ran))
     target = None
     if method == "exact":
         s = dataclasses.replace(s, mip_rounds=s.exact_mip_rounds,
@@ -238,7 +251,8 @@ def _exact(A, order, lb, engine, heur_status, method, s, seed, deadline, clock, 
         mip = True
     out = _highs.solve_highs(A, order, settings=s, deadline=deadline, lower_bound=lb, mip=mip,
                              target_gap=target)
+    ran.append(out)
     solver = "highs" if not _same_tour(out.order, order) else engine
     notes.append(f"highs: {out.status}")
     return _result(A, out.order, out.lower_bound, out.optimal, solver, "; ".join(notes), t0,
-                   clock or out.stopped_by_clock)
+                   clock or out.stopped_by_clock, _work(kicks, *ran))

@@ -15,6 +15,7 @@ from dicpp.io import (
     ROW_COLUMNS,
     ROW_SCHEMA,
     WAYPOINT_COLUMNS,
+    WORK_COLUMNS,
     read_rows,
     read_waypoints,
     tour_from_waypoints,
@@ -40,6 +41,8 @@ def test_rows_round_trip_keeps_schema_and_nan(tmp_path, make_row):
         if dt == "str":
             assert pd.api.types.is_string_dtype(df[col].dtype), col
             assert df[col].dtype != object, col
+        elif dt == "Int64":
+            assert df[col].dtype == pd.Int64Dtype(), col
         else:
             assert df[col].dtype == np.dtype(dt), col
     assert df.to_dict("records")[0] == rows[0]
@@ -49,6 +52,36 @@ def test_rows_round_trip_keeps_schema_and_nan(tmp_path, make_row):
     assert bad["message"] == rows[1]["message"]
     write_rows(df, tmp_path / "again.parquet")  # a DataFrame is checked and written the same
     pd.testing.assert_frame_equal(read_rows(tmp_path / "again.parquet"), df)
+
+
+def test_rows_written_before_the_work_columns_read_with_na(tmp_path, make_row):
+    # the schema's work columns sit after the seconds, each a nullable integer
+    cols = list(ROW_COLUMNS)
+    assert cols[cols.index("sec_total") + 1 : cols.index("sec_total") + 1 + len(WORK_COLUMNS)] \
+        == list(WORK_COLUMNS)  # fmt: skip
+    assert WORK_COLUMNS == (
+        "work_sensing_rays", "work_art_gallery_gain_updates", "work_art_gallery_nodes",
+        "work_theta_star_expansions", "work_theta_star_los_tests", "work_tsp_moves",
+        "work_tsp_lp_iterations", "work_tsp_mip_nodes", "work_merge_evaluations",
+    )  # fmt: skip
+    rows = [make_row("A|60|merge1|1|2|0"), make_row("A|60|merge1|2|1|0", ok=False)]
+    rows[1]["work_tsp_moves"] = None  # a count not known
+    write_rows(rows, tmp_path / "new.parquet")
+    assert read_rows(tmp_path / "new.parquet")["work_tsp_moves"].isna().tolist() == [False, True]
+    # an old file: written by pyarrow without the work columns
+    old = pd.DataFrame(rows).drop(columns=list(WORK_COLUMNS))
+    old.to_parquet(tmp_path / "old.parquet", index=False)
+    df = read_rows(tmp_path / "old.parquet")
+    assert tuple(df.columns) == ROW_COLUMNS
+    assert all(df[c].isna().all() and df[c].dtype == pd.Int64Dtype() for c in WORK_COLUMNS)
+    assert df["cost"].iloc[0] == rows[0]["cost"]
+    # any other mismatch is still an error: one work column missing, or another column
+    old.join(pd.DataFrame(rows)[["work_tsp_moves"]]).to_parquet(tmp_path / "part.parquet")
+    with pytest.raises(ResultsFileError, match="not a result rows table"):
+        read_rows(tmp_path / "part.parquet")
+    old.drop(columns=["sec_tsp"]).to_parquet(tmp_path / "less.parquet", index=False)
+    with pytest.raises(ResultsFileError, match="missing column 'sec_tsp'"):
+        read_rows(tmp_path / "less.parquet")
 
 
 def test_integral_floats_are_accepted_for_int_columns(tmp_path, make_row):
