@@ -49,6 +49,8 @@ same answers as `segment_free`), where a blocked cell usually is; and each voxel
 remembers the last parent that could not see it, whose test would fail again. Neither
 changes an answer, only how fast it comes. Heap ties are broken by the flat index, so
 the expansion order, and the result, is fully determined by the grid and the source.
+(The module passes 500 lines: the search, its helpers and its work counters are compiled
+together, and numba inlines the helpers only from this module.)
 
 Work counts
 -----------

@@ -50,6 +50,9 @@ Examples
 True
 >>> res.path_to((1, 2, 4)).tolist()
 [[1, 2, 0], [1, 1, 2], [1, 2, 4]]
+
+(The module passes 500 lines: the three public searches, one source, a table, a pair,
+share their checks and chain extraction here, so their answers agree bit for bit.)
 """
 
 from __future__ import annotations

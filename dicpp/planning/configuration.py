@@ -354,20 +354,11 @@ def _merge_all(zt: ZoneTours, merge: Method, options: PlanOptions):
         t0 = time.perf_counter()
         merged = merge_tours([p.tour for p in parts], table, merge, options)
         merge_s += time.perf_counter() - t0
-        merge_work.append(merged_work(merged, parts))
+        merge_work.append(_merge.merged_work(merged, parts))
         tours[key] = merged
         costs[idx] = merged.cost
     return costs, tours, merge_s, add_work(*merge_work)
 
-
-def merged_work(merged: Tour, parts) -> dict[str, int]:
-    """What the merge of ``parts`` (zone plans) itself did: its evaluations and, for the
-    TSP over the union, that solve's ``tsp_*`` work (the merged tour's less the parts')."""
-    out = {"merge_evaluations": int(merged.work.get("merge_evaluations", 0))}
-    for k, v in merged.work.items():
-        if k.startswith("tsp_"):
-            out[k] = int(v) - sum(int(p.work.get(k, 0)) for p in parts)
-    return out
 
 
 def _best(costs: np.ndarray, lvls: Sequence[int]) -> tuple[tuple[int, ...], float] | None:

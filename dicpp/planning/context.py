@@ -22,6 +22,9 @@ the points SingleHeight chooses at ``h``); its completion at ``K`` uses
 covering points and, when the TSPs are proven optimal, the same tours; an unproven
 TSP (a heuristic stopped by its clock) may differ between runs.
 
+(The module passes 500 lines: the rules charging seconds and work counts to a tour sit
+beside the caches they read, so one file shows what every plan is charged.)
+
 Examples
 --------
 >>> import numpy as np

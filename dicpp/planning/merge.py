@@ -56,7 +56,7 @@ from dicpp.planning.reopt import reoptimise
 from dicpp.planning.tour import PointTable, Tour, tour_from_sequence
 from dicpp.tsp import solve_tsp
 
-__all__ = ["merge1", "merge2", "merge_zones", "tsp_union"]
+__all__ = ["merge1", "merge2", "merge_zones", "merged_work", "tsp_union"]
 
 
 # -- what the three merges share --------------------------------------------------------
@@ -451,3 +451,12 @@ def merge_zones(
         out = merge(out, t, table, **kw)
     return out
 
+
+def merged_work(merged: Tour, parts: Sequence) -> dict[str, int]:
+    """What the merge of ``parts`` (zone plans) itself did: its evaluations and, for the
+    TSP over the union, that solve's ``tsp_*`` work (the merged tour's less the parts')."""
+    out = {"merge_evaluations": int(merged.work.get("merge_evaluations", 0))}
+    for k, v in merged.work.items():
+        if k.startswith("tsp_"):
+            out[k] = int(v) - sum(int(p.work.get(k, 0)) for p in parts)
+    return out

@@ -82,8 +82,9 @@ from enum import StrEnum
 import numpy as np
 
 from dicpp.errors import PlanInputError
-from dicpp.planning.configuration import merge_tours, merged_work
+from dicpp.planning.configuration import merge_tours
 from dicpp.planning.context import CoveringSet, PlanningContext
+from dicpp.planning.merge import merged_work
 from dicpp.planning.options import (
     DEFAULT_OPTIONS,
     WORK,

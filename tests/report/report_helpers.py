@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from dicpp.io.results import WORK_COLUMNS
+
 ALPHAS = (60.0, 85.0)
 METHODS = ("whole_map", "merge1", "merge2", "tsp_union")
 DPI, TOUR_DPI = 40, 30  # small PNGs keep the test fast; sizes are checked exactly
@@ -30,6 +32,7 @@ def base_row(**kw) -> dict:
         dicpp_version="0", git_rev="g", machine_cores=2, machine_cpu="cpu", status="ok",
         message="",
     )
+    r.update({c: 0 for c in WORK_COLUMNS})  # the work counts (their own tests check them)
     r.update(kw)
     if not r["zone_levels"]:  # a baseline row has one zone at its one level
         whole = r["method"] in ("whole_map", "lawnmower")
