@@ -341,3 +341,17 @@ def test_same_inputs_same_tours(walled):
     for f in (merge1, merge2, tsp_union):
         x, y = f(a, b, table), f(a, b, table)
         assert (x.polyline == y.polyline).all() and x.cost == y.cost
+
+
+def test_merge_evaluations_by_hand():
+    # Merge 1 weighs its 2 orders; Merge 2 every (external edge, polygon edge, strategy):
+    # tours of 2 and 3 points, both roles: (2 + 1) x 3 x 2 + (3 + 1) x 2 x 2 = 34
+    env = Environment(np.zeros((2, 3, 7), bool), [0, 2], cell_m=2.0)
+    pts = [[1, 0, 6], [1, 2, 6], [1, 0, 2], [1, 2, 2], [1, 1, 4]]
+    table = PointTable.build(env, pts)
+    a = tour_from_sequence(table, table.rows(pts[:2]), work={"tsp_moves": 5})
+    b = tour_from_sequence(table, table.rows(pts[2:]), work={"tsp_moves": 7})
+    assert merge1(a, b, table).work == {"tsp_moves": 12, "merge_evaluations": 2}
+    assert merge2(a, b, table).work["merge_evaluations"] == 34
+    assert merge2(a, b, table, both_roles=False).work["merge_evaluations"] == 18
+    assert tsp_union(a, b, table).work["merge_evaluations"] == 0
