@@ -135,8 +135,7 @@ class JobOutcome:
     stage_work : dict of str to dict of str to int
         Work counts per stage, parallel to ``stage_seconds`` (each computation once;
         `dicpp.planning.options.WORK`): the same on every machine and for cached
-        stages. Empty for the steps that do not count (survey sweep, division search,
-        scalable regime).
+        stages. Empty for the steps that do not count (survey sweep, scalable regime).
     K : int
         TwoHeights' fixed level of the job (for the pair labels).
     """

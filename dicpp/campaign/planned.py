@@ -43,7 +43,7 @@ from dicpp.planning.configuration import ConfigurationResult, plan_configuration
 from dicpp.planning.context import PlanningContext
 from dicpp.planning.division import DivisionSearch, HeightSearch, search_division
 from dicpp.planning.lawnmower import plan_sweep
-from dicpp.planning.options import Method, PlanOptions, Regime, Stage
+from dicpp.planning.options import WORK, Method, PlanOptions, Regime, Stage
 from dicpp.planning.pruning import (
     BOUND_KEY,
     PairStatus,
@@ -131,7 +131,7 @@ class Planned:
     # the step's own files, written into the job folder with the rows (None: none)
     write_files: Callable[[Path], None] | None = None
     # work counts per stage, each computation once (`PlanningContext.stage_work`); empty
-    # for the steps that do not count them (survey sweep, division search, scalable)
+    # for the steps that do not count them (survey sweep, scalable regime)
     stage_work: dict[str, dict[str, int]] = field(default_factory=dict)
 
 
@@ -319,7 +319,25 @@ def _auto(job: JobSpec, stages: StageCache) -> Planned:
         seconds[BOUND_KEY] = seconds.get(BOUND_KEY, 0.0) + float(p.seconds.get(BOUND_KEY, 0.0))
     seconds[SCORE_KEY] = float(found.seconds["score"])
     env = found.env.replace(name=job.env.name)
-    return Planned(env, _search_cells(found), seconds, lambda out: write_division(found, out))
+    return Planned(env, _search_cells(found), seconds, lambda out: write_division(found, out),
+                   stage_work=_search_work(found, ctx))  # fmt: skip
+
+
+def _search_work(found: DivisionSearch, ctx: PlanningContext) -> dict[str, dict[str, int]]:
+    """A division search's work per stage, as its seconds: the coverage sets' rays once (of
+    every level the search computed), every full plan's other stages (the scoring of the
+    candidates is not counted)."""
+    if not all(p.result is not None and p.result.work for p in found.planned):
+        return {}
+    out = {s.value: {w: 0 for w in WORK[s]} for s in Stage}
+    for p in found.planned:
+        for s, counts in p.result.work.items():
+            if s != Stage.sensing.value:
+                for w, v in counts.items():
+                    out[s][w] += int(v)
+    levels = [k for k in range(1, ctx.env.n_levels) if ctx.has_coverage(k)]
+    out[Stage.sensing.value]["rays"] = sum(ctx.sensing_rays(None, k) for k in levels)
+    return out
 
 
 #: The scalable plan's record beside the rows: its zones, their levels, seconds and counts.

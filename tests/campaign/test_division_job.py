@@ -16,7 +16,13 @@ from dicpp.campaign.config import EnvConfig, FovConfig, JobConfig, MergeConfig, 
 from dicpp.campaign.job import load_env, run_job
 from dicpp.campaign.rows import grid_table
 from dicpp.errors import ConfigError
-from dicpp.io.results import ROW_COLUMNS, read_rows, read_waypoints, tour_from_waypoints
+from dicpp.io.results import (
+    ROW_COLUMNS,
+    WORK_COLUMNS,
+    read_rows,
+    read_waypoints,
+    tour_from_waypoints,
+)
 from dicpp.planning.division import search_division
 from dicpp.planning.options import Method
 from dicpp.planning.tour import validate
@@ -248,3 +254,8 @@ def test_a_search_after_another_merges_reuses_its_stages_and_finds_the_same(
     assert a[1] == b[1] and a[2] == b[2] and np.array_equal(a[3], b[3])
     pruned = {p["search"] for p in a[1]["planned"]}
     assert pruned == ({"pruned"} if exhaustive_cells == 0 else {"exhaustive"})
+    # the work counts too: restored from Merge 2's entries as computed alone
+    assert after.stage_work == alone.stage_work and after.stage_work["theta_star"]["expansions"]
+    wa, wb = (o.rows.sort_values("row_key")[["row_key", *WORK_COLUMNS]].reset_index(drop=True)
+              for o in (after, alone))  # fmt: skip
+    assert wa.equals(wb) and wa[list(WORK_COLUMNS)].notna().all().all()
