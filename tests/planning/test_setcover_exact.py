@@ -203,3 +203,19 @@ def test_planners_thread_the_cover_method_into_the_cache_keys():
     assert two.feasible
     with pytest.raises(PlanInputError, match="agp"):
         ctx.covering_set(zone, 1, agp="best")
+
+
+def test_work_counts_of_the_covers():
+    # The greedy's gain updates are the matrix entries of the targets it covers (each
+    # covered target lowers every row that sees it once), whichever sets it picks: the
+    # exact cover's second greedy pass over its chosen sets covers the same targets, so
+    # it counts twice the greedy's; only the exact cover runs branch and bound.
+    rng = np.random.default_rng(1)
+    dense = rng.random((120, 150)) < 0.08
+    greedy = set_cover(dense, seed=0)
+    exact, again = (set_cover(dense, method="exact", seed=0) for _ in range(2))
+    covered = np.zeros(150, bool)
+    covered[dense.any(axis=0)] = True
+    assert greedy.gain_updates == int(dense[:, covered].sum())
+    assert exact.gain_updates == 2 * greedy.gain_updates
+    assert greedy.nodes == 0 and exact.nodes >= 1 and again.nodes == exact.nodes
