@@ -28,7 +28,7 @@ import json
 import logging
 import math
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import joblib
@@ -45,7 +45,7 @@ from dicpp.planning.context import PlanningContext
 from dicpp.planning.division import DivisionSearch, HeightSearch, search_division
 from dicpp.planning.hybrid import plan_survey_hybrids
 from dicpp.planning.lawnmower import plan_sweep
-from dicpp.planning.options import Method, PlanOptions, Regime, Stage
+from dicpp.planning.options import WORK, Method, PlanOptions, Regime, Stage
 from dicpp.planning.pruning import (
     BOUND_KEY,
     PairStatus,
@@ -132,6 +132,9 @@ class Planned:
     stage_seconds: dict[str, float]
     # the step's own files, written into the job folder with the rows (None: none)
     write_files: Callable[[Path], None] | None = None
+    # work counts per stage, each computation once (`PlanningContext.stage_work`); empty
+    # for the steps that do not count them (survey sweep, scalable regime)
+    stage_work: dict[str, dict[str, int]] = field(default_factory=dict)
 
 
 def auto_division(cfg: JobConfig) -> bool:
@@ -157,7 +160,7 @@ def _whole_map(job: JobSpec, stages: StageCache) -> Planned:
         p = base.plans[lv]
         cells.append(Cell(WHOLE_MAP, lv, p.tour if p.feasible else None, (p,), merged=False))
     seconds = {s.value: float(base.seconds.get(s.value, 0.0)) for s in Stage if s != Stage.merge}
-    return Planned(job.env, cells, seconds)
+    return Planned(job.env, cells, seconds, stage_work=base.work)
 
 
 def _merges(job: JobSpec, stages: StageCache) -> Planned:
@@ -180,7 +183,8 @@ def _merges(job: JobSpec, stages: StageCache) -> Planned:
         for s in singles
         for t in twos
     ]
-    return Planned(ctx.env, cells, {s.value: float(res.seconds.get(s.value, 0.0)) for s in Stage})
+    seconds = {s.value: float(res.seconds.get(s.value, 0.0)) for s in Stage}
+    return Planned(ctx.env, cells, seconds, stage_work=res.work)
 
 
 def _pruned(job: JobSpec, stages: StageCache, levels, keys) -> Planned:
@@ -198,7 +202,7 @@ def _pruned(job: JobSpec, stages: StageCache, levels, keys) -> Planned:
     seconds = {s.value: float(res.seconds[s.value]) for s in used}
     seconds[BOUND_KEY] = float(res.seconds[BOUND_KEY])
     cells = pruned_cells(res, list(res.pairs) if whole else keys, merged=not whole)
-    return Planned(ctx.env, cells, seconds)
+    return Planned(ctx.env, cells, seconds, stage_work=res.work)
 
 
 def _lawnmower(job: JobSpec, stages: StageCache) -> Planned:
@@ -344,7 +348,25 @@ def _auto(job: JobSpec, stages: StageCache) -> Planned:
         seconds[BOUND_KEY] = seconds.get(BOUND_KEY, 0.0) + float(p.seconds.get(BOUND_KEY, 0.0))
     seconds[SCORE_KEY] = float(found.seconds["score"])
     env = found.env.replace(name=job.env.name)
-    return Planned(env, _search_cells(found), seconds, lambda out: write_division(found, out))
+    return Planned(env, _search_cells(found), seconds, lambda out: write_division(found, out),
+                   stage_work=_search_work(found, ctx))  # fmt: skip
+
+
+def _search_work(found: DivisionSearch, ctx: PlanningContext) -> dict[str, dict[str, int]]:
+    """A division search's work per stage, as its seconds: the coverage sets' rays once (of
+    every level the search computed), every full plan's other stages (the scoring of the
+    candidates is not counted)."""
+    if not all(p.result is not None and p.result.work for p in found.planned):
+        return {}
+    out = {s.value: {w: 0 for w in WORK[s]} for s in Stage}
+    for p in found.planned:
+        for s, counts in p.result.work.items():
+            if s != Stage.sensing.value:
+                for w, v in counts.items():
+                    out[s][w] += int(v)
+    levels = [k for k in range(1, ctx.env.n_levels) if ctx.has_coverage(k)]
+    out[Stage.sensing.value]["rays"] = sum(ctx.sensing_rays(None, k) for k in levels)
+    return out
 
 
 #: The scalable plan's record beside the rows: its zones, their levels, seconds and counts.
