@@ -53,6 +53,7 @@ from dicpp.io.missions import check_formats
 from dicpp.planning.flight import FlightOptions
 from dicpp.planning.options import SCALABLE_METHODS, AgpMethod, Method, PlanOptions, Regime
 from dicpp.tsp import TspMethod
+from dicpp.world.builtin import NAMED_MAPS
 from dicpp.world.georef import GeoOrigin, override_origin
 
 __all__ = [
@@ -161,7 +162,9 @@ def _has_type1_zone(values: Mapping[str, Any]) -> bool:
     return Method(_plain(values["merge.method"])).merges
 
 
-BUILTIN_ENVS = ("A", "B", "C")
+#: The maps a job names without ``env.path``: A, B, C and the evidence family F00..F29
+#: (`dicpp.world.builtin.NAMED_MAPS`, the one list).
+BUILTIN_ENVS = NAMED_MAPS
 
 #: The values of ``env.division``: the map's own division, or one searched for.
 DIVISIONS = ("manual", "auto")
@@ -331,6 +334,10 @@ class JobConfig:
     estimate's speeds (`FlightConfig`); ``export`` the mission formats the best tour
     of the job is written in (`dicpp.io.missions.FORMATS`; not hashed: a finished job
     asked for other formats writes its stored tour in them, planning nothing).
+    ``repeats`` (>= 1) plans the grid that many times cold, each time in fresh planning
+    contexts without reading the stage cache, checks that every repeat gives the same
+    rows, and reports the median seconds of each stage (`dicpp.campaign.job.run_job`);
+    above 1 it names the job (``-rep3``) and enters the hash.
     """
 
     env: EnvConfig = field(default_factory=EnvConfig)
@@ -355,6 +362,11 @@ class JobConfig:
     regime: Regime = option(Regime.auto, hash_omit_default=True,
                             name=NamePart(13, "regime", lambda v: f"-{_plain(v)}"))
     scalable: ScalableConfig = option(factory=ScalableConfig, hash_omit_default=True)
+    # issue 25: plan the grid this many times cold and report the median stage seconds
+    # (`dicpp.campaign.job`); it changes no result, so at 1 it is in neither the hash nor
+    # the name, and a row's key leaves it out (`SELECTING`)
+    repeats: int = option(1, hash_omit_default=True,
+                          name=NamePart(16, "repeats", lambda v: f"-rep{int(v)}"))  # fmt: skip
 
     @property
     def job_name(self) -> str:
@@ -412,8 +424,8 @@ class JobConfig:
         check_name(self.campaign.name, "campaign.name", ConfigError, path_safe=True)
         if e.path is None and e.name not in BUILTIN_ENVS:
             raise ConfigError(
-                f"env.name: {e.name!r} is not a built-in map {BUILTIN_ENVS}; "
-                "use env=custom env.path=DIR for a map folder"
+                f"env.name: {e.name!r} is not a built-in map (A, B, C or the family "
+                f"F00..{BUILTIN_ENVS[-1]}); use env=custom env.path=DIR for a map folder"
             )
         if e.path is not None and not os.path.exists(e.path):
             raise ConfigError(f"env.path: {e.path!r} does not exist")
@@ -438,6 +450,7 @@ class JobConfig:
         if self.tsp.time_limit is not None:
             check_finite(self.tsp.time_limit, "tsp.time_limit", ConfigError, above=0)
         check_int(self.seed, 0, "seed", ConfigError)
+        check_int(self.repeats, 1, "repeats", ConfigError)
         check_finite(self.perception, "perception", ConfigError, at_least=0)
         check_int(self.agp.node_limit, 1, "agp.node_limit", ConfigError)
         if self.scalable.zone_cells is not None:
@@ -499,9 +512,10 @@ def job_name_from(values: Mapping[str, Any]) -> str:
     return "".join(text)
 
 
-#: The named options that only select which height pairs run or seed the run: they
-#: name a job's folder but not what one of its rows computes (`computing_suffix`).
-SELECTING = ("heights.single", "heights.two", "seed")
+#: The named options that only select which height pairs run, seed the run or repeat it
+#: for its timings: they name a job's folder but not what one of its rows computes
+#: (`computing_suffix`).
+SELECTING = ("heights.single", "heights.two", "seed", "repeats")
 
 
 def computing_suffix(cfg: JobConfig) -> str:
@@ -529,7 +543,7 @@ def job_name(env: str, alpha_deg: float, method, single=None, two=None, **option
     which have no type-1 zone), ``-t{two}``,
     ``-K{K}``, ``-P{perception}``, ``-tsp_{tsp_method}``, ``-tl{time_limit}``,
     ``-agp_{agp}``, ``-nl{agp_node_limit}`` (``exact`` only), ``-pruned``,
-    ``-{division}`` (``-auto``), ``-seed{seed}``; a value equal to its default in
+    ``-{division}`` (``-auto``), ``-seed{seed}``, ``-rep{repeats}``; a value equal to its default in
     `NAME_DEFAULTS` adds nothing. So two jobs of one map name, campaign and field of
     view that compute different things do not share a folder. The keywords are the
     `NamePart` ``arg`` of each option (`NAME_PARTS`); `JobConfig.job_name` is the same

@@ -70,7 +70,7 @@ from dicpp.io.results import (
 from dicpp.planning.lawnmower import survey_environment
 from dicpp.planning.options import Method
 from dicpp.tsp import TspMethod
-from dicpp.world import BUILTIN_NAMES, load, load_builtin
+from dicpp.world import NAMED_MAPS, load, load_builtin
 from dicpp.world.environment import Environment
 from dicpp.world.georef import GeoOrigin, override_origin
 
@@ -422,6 +422,6 @@ def read_map(job_dir: Path | None, name: str) -> tuple[Environment | None, str]:
             return load(path), ""
         except (DicppError, OSError) as e:
             return None, f"map of {name!r} at {path} could not be read ({e})"
-    if name in BUILTIN_NAMES:
+    if name in NAMED_MAPS:
         return load_builtin(name), ""
     return None, f"map of {name!r} not found (not built in, no env.path in the job's config)"

@@ -52,6 +52,7 @@ from dicpp.cli._lines import (
 )
 from dicpp.cli._logs import apply_level
 from dicpp.errors import DicppError, FileFormatError, InputError, refuse
+from dicpp.world.generate import family_names
 
 if TYPE_CHECKING:  # for the annotations only: the module imports without OmegaConf
     from omegaconf import DictConfig
@@ -93,7 +94,12 @@ def register_configs() -> None:
     # env.name and env.path have no default in the schema: the env group sets both
     # (a custom map's path is mandatory, a "???" in a group file would not override one).
     schema = JobConfig(env=EnvConfig(name=MISSING, path=MISSING))
-    ConfigStore.instance().store(name="dicpp_schema", node=schema)
+    store = ConfigStore.instance()
+    store.store(name="dicpp_schema", node=schema)
+    # the evidence family's members as choices of the env group (env=F07), beside the
+    # files conf/env/A.yaml ...: generated maps, so their names come from the generator
+    for name in family_names():
+        store.store(group="env", name=name, node={"name": name, "path": None})
     if not OmegaConf.has_resolver("dicpp_job"):
         OmegaConf.register_new_resolver("dicpp_job", _job_name)
     if not OmegaConf.has_resolver("dicpp_basename"):

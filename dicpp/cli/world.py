@@ -7,6 +7,7 @@ of this module). Usage::
     python -m dicpp.world show path/to/map_folder             # any map folder or .npz
     python -m dicpp.world show A --division auto [--alpha 60] [--merge merge2]
     python -m dicpp.world build [--check] [A B C]             # data/X/ from data/X.yaml
+    python -m dicpp.world family [--out docs/generated/family.md] [--check]  # F00..F29
     python -m dicpp.world import geotiff|footprints|ros ... --out DIR   # a real map in
 
 ``show`` prints the path of the figure it wrote (PNG, PDF or SVG by the suffix of
@@ -17,6 +18,9 @@ prints its runner-up table, logs its progress on stderr, and draws the division 
 found; ``--division none`` draws the map undivided. ``build --check`` writes
 nothing and exits 1 if a shipped folder differs from its description. Bad input
 (an unknown map, a damaged folder) is one line on stderr and exit status 2.
+``family`` prints the parameters table of the evidence family
+(`dicpp.world.generate.family_markdown`), or writes it to ``--out``; with ``--check`` it
+writes nothing and exits 1 if ``--out`` differs from it.
 ``import`` (`dicpp.cli.importing`) writes a map folder from a GeoTIFF surface
 model, GeoJSON building footprints or ROS occupancy maps, and prints its origin.
 """
@@ -61,20 +65,24 @@ def _add_show_build(sub) -> None:
     b = sub.add_parser("build", help="regenerate the built-in map folders from their descriptions")
     b.add_argument("names", nargs="*", help="maps to build (default: all built-in maps)")
     b.add_argument("--check", action="store_true", help="only compare; exit 1 if out of date")
+    f = sub.add_parser("family", help="the parameters table of the evidence family F00..F29")
+    f.add_argument("--out", type=Path, help="write the table (Markdown) here, not to stdout")
+    f.add_argument("--check", action="store_true",
+                   help="with --out: only compare; exit 1 if the file is out of date")
 
 
 def _load(spec: str):
     from dicpp.world import mapfolder
-    from dicpp.world.builtin import BUILTIN_NAMES, load_builtin
+    from dicpp.world.builtin import BUILTIN_NAMES, NAMED_MAPS, load_builtin
 
-    if spec in BUILTIN_NAMES:
+    if spec in NAMED_MAPS:
         return load_builtin(spec)
     p = Path(spec)
     if p.exists():
         return mapfolder.load(p)
     raise DicppError(
-        f"{spec}: not a built-in map ({', '.join(BUILTIN_NAMES)}) nor an existing map "
-        "folder or .npz file"
+        f"{spec}: not a built-in map ({', '.join(BUILTIN_NAMES)}, F00..{NAMED_MAPS[-1]}) "
+        "nor an existing map folder or .npz file"
     )
 
 
@@ -123,9 +131,9 @@ def _show(args) -> int:
 
 
 def _builtin_names() -> tuple[str, ...]:
-    from dicpp.world.builtin import BUILTIN_NAMES
+    from dicpp.world.builtin import NAMED_MAPS
 
-    return tuple(BUILTIN_NAMES)
+    return tuple(NAMED_MAPS)
 
 
 def _build(args) -> int:
@@ -147,7 +155,29 @@ def _build(args) -> int:
     return 1 if stale else 0
 
 
-_COMMANDS = {"show": _show, "build": _build, "import": run_import}
+def _family(args) -> int:
+    from dicpp._atomic import write_text_atomic
+    from dicpp.world.generate import family_markdown
+
+    text = family_markdown()
+    if args.out is None:
+        if args.check:
+            raise DicppError("family --check: name the file to compare with --out")
+        print(text, end="")
+        return 0
+    if args.check:
+        try:
+            same = args.out.read_text(encoding="utf-8") == text
+        except OSError:
+            same = False
+        print(f"{args.out}: {'up to date' if same else 'out of date'}")
+        return 0 if same else 1
+    write_text_atomic(args.out, text)
+    print(args.out)
+    return 0
+
+
+_COMMANDS = {"show": _show, "build": _build, "family": _family, "import": run_import}
 
 
 @refusing

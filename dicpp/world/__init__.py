@@ -20,7 +20,7 @@ Examples
 (3, 3)
 """
 
-from dicpp.world.builtin import BUILTIN_NAMES, load_builtin
+from dicpp.world.builtin import BUILTIN_NAMES, NAMED_MAPS, load_builtin
 from dicpp.world.compare import environment_equal
 from dicpp.world.downsampling import downsample, downsample_labels
 from dicpp.world.environment import Division, Environment, Zone, overhang_columns, slab_bounds
@@ -31,6 +31,7 @@ from dicpp.world.validate import roofed_ground_cells, unreachable_voxels, valida
 
 __all__ = [
     "BUILTIN_NAMES",
+    "NAMED_MAPS",
     "Division",
     "Environment",
     "Zone",

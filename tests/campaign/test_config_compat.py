@@ -183,10 +183,11 @@ def _at_old_default(record: dict) -> bool:
     return record["config"]["tsp"]["method"] == "auto"
 
 
-#: Options added after the records were made (issue 24), at their defaults: a recorded
-#: configuration composes with them today, its name and hash unchanged.
+#: Options added after the records were made (issues 24, 25), at their defaults: a
+#: recorded configuration composes with them today, its name and hash unchanged.
 ADDED_OPTIONS = {"regime": "auto",
-                 "scalable": {"zone_cells": None, "n_jobs": -1, "scheduler": None}}
+                 "scalable": {"zone_cells": None, "n_jobs": -1, "scheduler": None},
+                 "repeats": 1}
 
 
 def _with_added(record: dict) -> dict:
@@ -260,10 +261,19 @@ def test_every_composed_job_keeps_its_name_hash_and_config(conf_dir, stored):
     _check_composed(stored["composed"])
 
 
+#: The campaigns added with issue 25 (the evidence: a generated map family, seeds,
+#: repeated timings). None of their jobs has results stored under a recorded name, so
+#: there is no name or hash of theirs to keep; what they must keep -- the seeds
+#: campaign's seed-0 jobs named and planned as the thesis campaign's, so they share its
+#: stage cache -- is tests/campaign/test_evidence_campaigns.py's.
+ISSUE25_CAMPAIGNS = ("family", "seeds", "timing")
+
+
 def test_every_campaign_job_of_conf_is_in_the_fixture(conf_dir, stored):
     # a campaign changed or added after 1f92ce5 would have no recorded name: say so
     known = {tuple(c) for c, _ in stored["composed"]}
-    missing = [j for j in campaign_jobs(conf_dir) if tuple(j) not in known]
+    new = tuple(f"campaign={c}" for c in ISSUE25_CAMPAIGNS)
+    missing = [j for j in campaign_jobs(conf_dir) if tuple(j) not in known and j[0] not in new]
     assert not missing, missing[:5]
 
 
