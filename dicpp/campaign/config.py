@@ -53,7 +53,7 @@ from dicpp.io.missions import check_formats
 from dicpp.planning.flight import FlightOptions
 from dicpp.planning.options import SCALABLE_METHODS, AgpMethod, Method, PlanOptions, Regime
 from dicpp.tsp import TspMethod
-from dicpp.world.builtin import NAMED_MAPS
+from dicpp.world.family import NAMED_MAPS
 from dicpp.world.georef import GeoOrigin, override_origin
 
 __all__ = [
@@ -163,7 +163,7 @@ def _has_type1_zone(values: Mapping[str, Any]) -> bool:
 
 
 #: The maps a job names without ``env.path``: A, B, C and the evidence family F00..F29
-#: (`dicpp.world.builtin.NAMED_MAPS`, the one list).
+#: (`dicpp.world.family.NAMED_MAPS`, the one list).
 BUILTIN_ENVS = NAMED_MAPS
 
 #: The values of ``env.division``: the map's own division, or one searched for.

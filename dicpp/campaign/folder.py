@@ -70,7 +70,7 @@ from dicpp.io.results import (
 from dicpp.planning.lawnmower import survey_environment
 from dicpp.planning.options import Method
 from dicpp.tsp import TspMethod
-from dicpp.world import NAMED_MAPS, load, load_builtin
+from dicpp.world import NAMED_MAPS, load, load_named
 from dicpp.world.environment import Environment
 from dicpp.world.georef import GeoOrigin, override_origin
 
@@ -319,12 +319,13 @@ def stored_config(job_dir: str | os.PathLike) -> JobConfig:
 
 
 def load_map(cfg: JobConfig) -> Environment:
-    """The map of a checked configuration: a built-in map, or the map folder ``env.path``.
+    """The map of a checked configuration: a named map (`dicpp.world.family.load_named`:
+    A, B, C or a family member), or the map folder ``env.path``.
 
     The map is named ``cfg.env.name`` (the results' ``env`` column). ``cfg`` is taken
     as checked (`JobConfig.check`): a name that is no built-in map fails in the loader.
     """
-    env = load_builtin(cfg.env.name) if cfg.env.path is None else load(cfg.env.path)
+    env = load_named(cfg.env.name) if cfg.env.path is None else load(cfg.env.path)
     if env.name != cfg.env.name:
         env = env.replace(name=cfg.env.name)
     return env
@@ -423,5 +424,5 @@ def read_map(job_dir: Path | None, name: str) -> tuple[Environment | None, str]:
         except (DicppError, OSError) as e:
             return None, f"map of {name!r} at {path} could not be read ({e})"
     if name in NAMED_MAPS:
-        return load_builtin(name), ""
+        return load_named(name), ""
     return None, f"map of {name!r} not found (not built in, no env.path in the job's config)"

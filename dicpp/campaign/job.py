@@ -34,15 +34,10 @@ Reported seconds are those of the computation that produced each stage, also whe
 it came from the cache; the ``cold_stages`` column names the stages this run
 computed.
 
-Repeated timings (``repeats`` > 1, issue 25): the grid is planned that many times, each
-time cold -- a fresh, empty stage cache in a temporary folder, so nothing is read from
-the job's cache or from an earlier repeat, and every planning context is made anew --
-and every repeat must give the same rows but for their seconds (costs, points, tours'
-solvers: every column but ``sec_*``), else the job fails with a `PlanningError` naming
-it. The rows' ``sec_*`` and ``done.json``'s ``stage_seconds`` are the median over the
-repeats, stage by stage (``sec_total`` the sum of the medians); ``done.json`` keeps every
-repeat's seconds in ``stage_seconds_repeats`` (stage -> one value per repeat). The
-tours stored are the first repeat's (the same as every other's, by the check).
+Repeated timings (``repeats`` > 1, issue 25; `dicpp.campaign.repeats`): the grid is
+planned that many times cold, the rows checked equal, and the rows' ``sec_*`` and
+``done.json``'s ``stage_seconds`` are the medians; ``done.json`` keeps every repeat's
+seconds in ``stage_seconds_repeats``.
 
 Progress: `run_job` never prints. It logs on this module's logger and the planners
 on theirs (one line per zone plan computed and per merged grid); the logging
@@ -75,7 +70,6 @@ from __future__ import annotations
 import datetime as _dt
 import logging
 import os
-import tempfile
 import time
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -93,16 +87,16 @@ from dicpp.campaign.config import JobConfig, config_dict, config_hash
 from dicpp.campaign.export import export_stored, export_tours
 from dicpp.campaign.folder import JobFolder, job_geo, load_map, planned_map
 from dicpp.campaign.joblog import recording, silenced
-from dicpp.campaign.planned import JobSpec, Planned, auto_division, plan_job, validate_cells
+from dicpp.campaign.planned import JobSpec, Planned, auto_division
 from dicpp.campaign.provenance import code_version
+from dicpp.campaign.repeats import plan_once, plan_repeated
 from dicpp.campaign.rows import RowMaker, cell_label, grid_table
-from dicpp.errors import ConfigError, PlanInputError, PlanningError
+from dicpp.errors import ConfigError, PlanInputError
 from dicpp.io.mcap_log import McapLog
 from dicpp.io.missions import NO_GEO_HINT
 from dicpp.io.results import (
     JobStatus,
     RowStatus,
-    rows_frame,
     tour_waypoints_frame,
     write_rows,
     write_waypoints,
@@ -451,74 +445,6 @@ def run_job(
         return _run_locked(job, t_wall, cache_dir, force)
 
 
-def _plan_once(job: JobSpec, stages: StageCache):
-    """One planning of the job's grid through ``stages``: (planned, row maker, rows)."""
-    planned = plan_job(job, stages)
-    errors = validate_cells(job, planned)
-    maker = RowMaker(job.cfg, planned.env, stages.cold, job.chash)
-    for cell, error in zip(planned.cells, errors, strict=True):
-        maker.add(cell, error)
-    return planned, maker, rows_frame(maker.rows)  # checked against the schema
-
-
-def _timed_columns(rows) -> list[str]:
-    return [c for c in rows.columns if c.startswith("sec_")]
-
-
-def _check_same(job: JobSpec, first, other, n: int) -> None:
-    """Repeat ``n`` gave the rows of the first repeat but for their seconds, else fail."""
-    a = first.drop(columns=_timed_columns(first))
-    b = other.drop(columns=_timed_columns(other))
-    if a.shape == b.shape and list(a.columns) == list(b.columns) and a.equals(b):
-        return
-    where = "the number of rows"
-    if a.shape == b.shape and list(a.columns) == list(b.columns):
-        for col in a.columns:
-            diff = ~((a[col] == b[col]) | (a[col].isna() & b[col].isna()))
-            if diff.any():
-                i = int(np.flatnonzero(diff.to_numpy())[0])
-                where = (f"column {col!r} of row {a['row_key'].iloc[i]!r}: "
-                         f"{a[col].iloc[i]!r} then {b[col].iloc[i]!r}")
-                break
-    raise PlanningError(f"{job.name}: repeat {n + 1} of {job.cfg.repeats} gave other rows "
-                        f"than repeat 1 ({where}); its results are not reproducible")
-
-
-def _median_seconds(maker: RowMaker, frames: list, stage_runs: list[dict]):
-    """The first repeat's rows with every ``sec_*`` the median over the repeats."""
-    stages = [s.value for s in Stage]
-    for n, row in enumerate(maker.rows):
-        for st in stages:
-            row[f"sec_{st}"] = float(np.median([f[f"sec_{st}"].iloc[n] for f in frames]))
-        row["sec_total"] = float(sum(row[f"sec_{st}"] for st in stages))
-    keys = list(stage_runs[0])
-    repeats = {k: [float(r.get(k, 0.0)) for r in stage_runs] for k in keys}
-    median = {k: float(np.median(v)) for k, v in repeats.items()}
-    return rows_frame(maker.rows), median, repeats
-
-
-def _plan_repeated(job: JobSpec):
-    """``repeats`` cold plannings (module docstring): planned, maker, rows, cold, repeats."""
-    n = int(job.cfg.repeats)
-    frames, stage_runs, first = [], [], None
-    cold: set[str] = set()
-    for r in range(n):
-        with tempfile.TemporaryDirectory(prefix="dicpp-repeat-") as tmp:
-            stages = StageCache(tmp)  # empty: nothing is read that this repeat did not make
-            logger.info("repeat %d of %d, cold", r + 1, n)
-            planned, maker, rows = _plan_once(job, stages)
-        if first is None:
-            first, cold = (planned, maker), stages.cold
-        else:
-            _check_same(job, frames[0], rows, r)
-        frames.append(rows)
-        stage_runs.append(dict(planned.stage_seconds))
-    planned, maker = first
-    rows, median, repeats = _median_seconds(maker, frames, stage_runs)
-    planned = Planned(planned.env, planned.cells, median, planned.write_files)
-    return planned, maker, rows, cold, repeats
-
-
 def _run_locked(job: JobSpec, t_wall: float, cache_dir, force) -> JobOutcome:
     """`run_job` once the job folder's lock is held."""
     cfg = job.cfg
@@ -532,10 +458,10 @@ def _run_locked(job: JobSpec, t_wall: float, cache_dir, force) -> JobOutcome:
     with recording() as records:
         _note_replaced(job)
         if cfg.repeats > 1:
-            planned, maker, rows, cold_set, repeats = _plan_repeated(job)
+            planned, maker, rows, cold_set, repeats = plan_repeated(job)
         else:
             stages = StageCache(cache_dir if cache_dir is not None else cfg.cache_dir)
-            planned, maker, rows = _plan_once(job, stages)
+            planned, maker, rows = plan_once(job, stages)
             cold_set = stages.cold
     table = grid_table(rows, job.title, job.options.K)
     _write(job, planned, maker, rows, records.lines, table)

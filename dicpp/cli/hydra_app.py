@@ -52,7 +52,7 @@ from dicpp.cli._lines import (
 )
 from dicpp.cli._logs import apply_level
 from dicpp.errors import DicppError, FileFormatError, InputError, refuse
-from dicpp.world.generate import family_names
+from dicpp.world.family import family_names
 
 if TYPE_CHECKING:  # for the annotations only: the module imports without OmegaConf
     from omegaconf import DictConfig

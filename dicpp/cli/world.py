@@ -19,7 +19,7 @@ found; ``--division none`` draws the map undivided. ``build --check`` writes
 nothing and exits 1 if a shipped folder differs from its description. Bad input
 (an unknown map, a damaged folder) is one line on stderr and exit status 2.
 ``family`` prints the parameters table of the evidence family
-(`dicpp.world.generate.family_markdown`), or writes it to ``--out``; with ``--check`` it
+(`dicpp.world.family.family_markdown`), or writes it to ``--out``; with ``--check`` it
 writes nothing and exits 1 if ``--out`` differs from it.
 ``import`` (`dicpp.cli.importing`) writes a map folder from a GeoTIFF surface
 model, GeoJSON building footprints or ROS occupancy maps, and prints its origin.
@@ -73,10 +73,11 @@ def _add_show_build(sub) -> None:
 
 def _load(spec: str):
     from dicpp.world import mapfolder
-    from dicpp.world.builtin import BUILTIN_NAMES, NAMED_MAPS, load_builtin
+    from dicpp.world.builtin import BUILTIN_NAMES
+    from dicpp.world.family import NAMED_MAPS, load_named
 
     if spec in NAMED_MAPS:
-        return load_builtin(spec)
+        return load_named(spec)
     p = Path(spec)
     if p.exists():
         return mapfolder.load(p)
@@ -131,7 +132,7 @@ def _show(args) -> int:
 
 
 def _builtin_names() -> tuple[str, ...]:
-    from dicpp.world.builtin import NAMED_MAPS
+    from dicpp.world.family import NAMED_MAPS
 
     return tuple(NAMED_MAPS)
 
@@ -157,7 +158,7 @@ def _build(args) -> int:
 
 def _family(args) -> int:
     from dicpp._atomic import write_text_atomic
-    from dicpp.world.generate import family_markdown
+    from dicpp.world.family import family_markdown
 
     text = family_markdown()
     if args.out is None:

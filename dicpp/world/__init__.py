@@ -10,7 +10,9 @@ Modules, from the model up:
   with the ``map.yaml`` fields checked in the private `_fields` and the last steps
   both loaders share in the private `_loading`;
 * `description` and `buildings` - readable building descriptions and their voxel
-  rule; `builtin` - the thesis's maps A, B and C; `figure` - drawing the levels.
+  rule; `builtin` - the thesis's maps A, B and C; `family` - the generated evidence
+  family F00..F29 and `load_named`, the loader of every map a job names;
+  `generate` - generated cities and tiled maps; `figure` - drawing the levels.
 
 Examples
 --------
@@ -20,10 +22,11 @@ Examples
 (3, 3)
 """
 
-from dicpp.world.builtin import BUILTIN_NAMES, NAMED_MAPS, load_builtin
+from dicpp.world.builtin import BUILTIN_NAMES, load_builtin
 from dicpp.world.compare import environment_equal
 from dicpp.world.downsampling import downsample, downsample_labels
 from dicpp.world.environment import Division, Environment, Zone, overhang_columns, slab_bounds
+from dicpp.world.family import NAMED_MAPS, load_named
 from dicpp.world.images import read_label_image, read_level_image
 from dicpp.world.mapfolder import load, save
 from dicpp.world.npz import save_npz
@@ -40,6 +43,7 @@ __all__ = [
     "environment_equal",
     "load",
     "load_builtin",
+    "load_named",
     "overhang_columns",
     "read_label_image",
     "read_level_image",

@@ -14,10 +14,6 @@ differ, which is how the tests prove the shipped folders are reproducible.
 * C: 63 x 71, a campus split by the diagonal from the depot corner, so both zones
   touch the depot (thesis section 5.3.3).
 
-`load_builtin` also loads the generated evidence family by name, ``F00`` .. ``F29``
-(`dicpp.world.generate.family_member`, generated on the call, not shipped): `NAMED_MAPS`
-are the names a job selects a map by without a folder.
-
 All three carry the same illustrative geodetic origin (``geo`` in their
 descriptions): the top-left corner in the meadows of Parco Lambro, Milan, near the
 Leonardo campus of Politecnico di Milano where the thesis was written, so their
@@ -47,11 +43,9 @@ from dicpp.world import mapfolder
 from dicpp.world.buildings import build_environment, description_geo, read_description
 from dicpp.world.compare import environment_differences
 from dicpp.world.environment import Environment
-from dicpp.world.generate import family_index, family_member, family_names
 
 __all__ = [
     "BUILTIN_NAMES",
-    "NAMED_MAPS",
     "data_dir",
     "description_path",
     "map_folder",
@@ -63,8 +57,6 @@ __all__ = [
 ]
 
 BUILTIN_NAMES: tuple[str, ...] = ("A", "B", "C")
-#: Every map a job can name without a folder: the shipped ones and the generated family.
-NAMED_MAPS: tuple[str, ...] = BUILTIN_NAMES + family_names()
 
 
 def data_dir() -> Path:
@@ -92,29 +84,15 @@ def map_folder(name: str) -> Path:
 
 @cache
 def load_builtin(name: str) -> Environment:
-    """Load a built-in environment from its shipped map folder (validated), or a family member.
+    """Load a built-in environment from its shipped map folder (validated).
 
-    A name of the evidence family (``F00`` .. ``F29``) is generated
-    (`dicpp.world.generate.family_member`). The result is cached; an `Environment` is
-    immutable, so sharing it is safe.
+    The result is cached; an `Environment` is immutable, so sharing it is safe.
 
     Raises
     ------
     MapFormatError
-        ``name`` is not one of `NAMED_MAPS`, or the shipped folder is damaged.
-
-    Examples
-    --------
-    >>> load_builtin("F00").shape
-    (60, 70)
+        ``name`` is not one of `BUILTIN_NAMES`, or the shipped folder is damaged.
     """
-    i = family_index(name)
-    if i is not None:
-        return family_member(i)
-    if name not in BUILTIN_NAMES:
-        raise MapFormatError(f"unknown built-in map {name!r}; the built-in maps are "
-                             f"{', '.join(BUILTIN_NAMES)} and the family F00..F"
-                             f"{len(NAMED_MAPS) - len(BUILTIN_NAMES) - 1:02d}")  # fmt: skip
     return mapfolder.load(map_folder(name))
 
 

@@ -174,13 +174,13 @@ def test_hash_omits_the_marked_options_only_at_their_defaults():
              JobConfig(env=EnvConfig(geo=GeoConfig(lat=1.0))),
              JobConfig(heights=HeightsConfig(prune=True)),
              JobConfig(env=EnvConfig(division="auto")), JobConfig(regime="scalable"),
-             JobConfig(scalable=ScalableConfig(zone_cells=1024))]
+             JobConfig(scalable=ScalableConfig(zone_cells=1024)), JobConfig(repeats=3)]
     # an unhashed field of a hashed section leaves the section at its default
     assert config_hash(JobConfig(scalable=ScalableConfig(n_jobs=2))) == base
     assert len({base, *(config_hash(c) for c in moved)}) == len(moved) + 1
     # ... and at its default it is absent from the hashed text, by hand:
     d = config_dict(JobConfig())
-    for key in UNHASHED + ("agp", "flight", "regime", "scalable"):
+    for key in UNHASHED + ("agp", "flight", "regime", "scalable", "repeats"):
         d.pop(key)
     d["env"].pop("geo"), d["env"].pop("division"), d["heights"].pop("prune")
     text = json.dumps(d, sort_keys=True, separators=(",", ":"))

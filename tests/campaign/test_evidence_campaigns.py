@@ -9,7 +9,7 @@ from hydra.core.global_hydra import GlobalHydra
 
 from dicpp.campaign.config import JobConfig
 from dicpp.io.results import read_rows
-from dicpp.world.generate import family_names
+from dicpp.world.family import family_names
 from tests.campaign.test_conf_compose import CONF, job, sweep_jobs, with_hydra
 
 THESIS = set(itertools.product(["merge1", "merge2", "tsp_union", "whole_map"], ["A", "B", "C"],

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-import dicpp.campaign.job as campaign
+import dicpp.campaign.repeats as repeats
 from dicpp.campaign.config import (
     EnvConfig,
     FovConfig,
@@ -78,7 +78,7 @@ def test_two_repeats_write_two_timings_and_the_same_rows(map_dir, tmp_path, meth
 
 def test_median_of_three_rows_seconds(map_dir, tmp_path, monkeypatch):
     # every repeat's seconds made known (1, 2, 3 x the real ones): the rows hold the middle
-    real, calls = campaign._plan_once, []
+    real, calls = repeats.plan_once, []
 
     def scaled(job, stages):
         planned, maker, rows = real(job, stages)
@@ -88,7 +88,7 @@ def test_median_of_three_rows_seconds(map_dir, tmp_path, monkeypatch):
                 rows[c] = float(calls[-1])
         return planned, maker, rows
 
-    monkeypatch.setattr(campaign, "_plan_once", scaled)
+    monkeypatch.setattr(repeats, "plan_once", scaled)
     out = run_job(cfg(map_dir, repeats=3), tmp_path / "j", cache_dir=tmp_path / "c")
     assert calls == [1, 2, 3]
     for s in Stage:
@@ -97,7 +97,7 @@ def test_median_of_three_rows_seconds(map_dir, tmp_path, monkeypatch):
 
 
 def test_a_repeat_that_differs_is_an_error_naming_the_job(map_dir, tmp_path, monkeypatch):
-    real, n = campaign._plan_once, []
+    real, n = repeats.plan_once, []
 
     def drifting(job, stages):
         planned, maker, rows = real(job, stages)
@@ -106,7 +106,7 @@ def test_a_repeat_that_differs_is_an_error_naming_the_job(map_dir, tmp_path, mon
             rows.loc[rows.index[0], "cost"] += 1.0
         return planned, maker, rows
 
-    monkeypatch.setattr(campaign, "_plan_once", drifting)
+    monkeypatch.setattr(repeats, "plan_once", drifting)
     with pytest.raises(PlanningError, match=r"small-fov70-merge2-rep2: repeat 2 of 2 .*'cost'"):
         run_job(cfg(map_dir, repeats=2), tmp_path / "j", cache_dir=tmp_path / "c")
     assert not (tmp_path / "j" / "done.json").exists()

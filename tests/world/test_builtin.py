@@ -326,7 +326,7 @@ def test_show_folder_default_out_and_pdf(tmp_path, monkeypatch, capsys):
 @pytest.mark.parametrize(
     "args, message",
     [
-        (["show", "Z"], "Z: not a built-in map (A, B, C) nor an existing map folder"),
+        (["show", "Z"], "Z: not a built-in map (A, B, C, F00..F29) nor an existing map folder"),
         (["show", "A", "--out", "a.jpg"], "--out a.jpg: unsupported format"),
         (["show", "."], "map.yaml not found"),
         (["build", "--check", "Q"], "build: unknown built-in map 'Q'"),

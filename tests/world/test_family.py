@@ -13,8 +13,8 @@ import pytest
 from scipy import ndimage
 
 from dicpp.errors import InputError, MapFormatError
-from dicpp.world import NAMED_MAPS, load_builtin, roofed_ground_cells, validate_map
-from dicpp.world.generate import (
+from dicpp.world import NAMED_MAPS, load_named, roofed_ground_cells, validate_map
+from dicpp.world.family import (
     DEPOTS,
     FAMILY_SIZE,
     ROOF_KINDS,
@@ -84,7 +84,7 @@ def test_same_index_same_map_and_distinct_indices_differ(family):
     assert again == [digest(env) for env in family]
     assert len(set(again)) == FAMILY_SIZE
     # the loader's cached copy is the same map
-    assert digest(load_builtin("F07")) == again[7]
+    assert digest(load_named("F07")) == again[7]
 
 
 def test_parameters_vary_across_the_family_as_documented(family):
@@ -124,7 +124,7 @@ def test_index_out_of_range_is_refused():
         with pytest.raises(InputError, match="index must be an integer"):
             family_params(bad)
     with pytest.raises(MapFormatError, match="unknown built-in map 'F99'"):
-        load_builtin("F99")
+        load_named("F99")
 
 
 def test_the_docs_table_is_the_generators():
