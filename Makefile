@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.dicpp-installed
 
 .PHONY: all setup test test-no-gurobi lint docs bench bench-tsp bench-line bench-scale maps reproduce reproduce-beyond \
-	reproduce-certified reproduce-exact report \
+	reproduce-certified reproduce-exact reproduce-evidence report \
 	clean clean-cache
 
 all: test
@@ -116,6 +116,18 @@ reproduce-exact: $(STAMP)
 	$(PY) run.py -m campaign=beyond_agp_exact fov=85 merge=2
 	$(PY) run.py -m campaign=beyond_agp_exact fov=85 merge=whole_map env=B
 	$(PUBLISH) thesis_exact beyond
+	$(REPORT)
+
+# The evidence of issue 25 (docs/evidence.md): the 30 generated maps F00..F29 x 60, 85 deg
+# x Merge 2 and the whole map (campaign=family, 120 jobs), the thesis campaign over seeds
+# 0..9 (campaign=seeds, 240 jobs; its seed-0 jobs read the stage cache make reproduce
+# left) and the thesis jobs planned three times cold (campaign=timing, 24 jobs), then
+# their rows published into results/raw/ and the report.
+reproduce-evidence: $(STAMP)
+	$(PY) run.py -m campaign=family
+	$(PY) run.py -m campaign=seeds
+	$(PY) run.py -m campaign=timing
+	$(PUBLISH) family seeds timing
 	$(REPORT)
 
 # results/report/ again from the raw rows in the repository (results/raw/), in seconds:

@@ -32,6 +32,7 @@ hooks:
   - docs/hooks/results.py
 exclude_docs: |
   /hooks/
+  /generated/
 watch:
   - dicpp
   - results
@@ -79,6 +80,7 @@ nav:
   - Planners: planners.md
   - Planning at scale: scale.md
   - Campaigns and conf/: campaigns.md
+  - "Evidence: family, seeds, timings": evidence.md
   - Beyond the thesis: beyond.md
   - From grid to flight: grid-to-flight.md
   - Troubleshooting: troubleshooting.md

@@ -1,11 +1,14 @@
 # @package _global_
 # The evidence family (issue 25, docs/evidence.md): python run.py -m campaign=family
-# Every member F00..F29 of the generated family (dicpp.world.generate.family_member) x
+# Every member F00..F29 of the generated family (dicpp.world.family.family_member) x
 # FOV 60, 85 deg x Merge 2 and the whole map: 120 jobs. Merge 2 and the whole map are
 # the two sides of the thesis's question (does dividing the map pay against planning
-# it whole?): Merge 1 is never cheaper than Merge 2 (Merge 2 tries Merge 1's two
-# junctions among its own) and the TSP over the union of the zones' points is a
-# whole-map tour of other points, so neither can change which side wins a member.
+# it whole?). Merge 1 adds nothing to the verdict: Merge 2 tries every reconnection of
+# the two zone tours, depot edges included, so Merge 1's concatenations are among its
+# candidates and it is never cheaper (dicpp.planning.merge; the report's claim 1). The
+# TSP over the union merges no zone tours: it is one TSP over every covering point the
+# zones chose, as the whole map is one TSP over its own, so it tests the zones' points,
+# not the merge, and it is the costliest method (a TSP over every point).
 # regime: faithful (jobs named ...-faithful): under the default auto, F29's Merge 2 at
 # 60 deg would be forecast over the faithful budget and planned by the scalable regime,
 # while its whole map stays faithful; the verdict compares one pipeline on both sides.
