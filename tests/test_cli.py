@@ -58,7 +58,8 @@ def test_plan_help_lists_every_group_and_key(tmp_path):
     out = _run(["plan", "--help"], tmp_path)
     assert out.returncode == 0, out.stderr
     merges = "merge: 1, 1+opt, 2, 2+opt, lawnmower, tsp_union, whole_map"
-    for line in ("env: A, B, C, custom", "fov: 60, 85", merges,
+    family = ", ".join(f"F{i:02d}" for i in range(30))  # the generated family's members
+    for line in (f"env: A, B, C, {family}, custom", "fov: 60, 85", merges,
                  "agp: exact, greedy, reduced",
                  "alpha_deg: 85.0", "results_dir: results", "seed: 0"):
         assert line in out.stdout, out.stdout
@@ -106,7 +107,8 @@ def test_a_module_command_refuses_in_one_line(tmp_path):
     out = _run(["show", "nowhere"], tmp_path, exe=(sys.executable, "-m", "dicpp.world"))
     assert out.returncode == 2 and out.stdout == ""
     assert out.stderr.splitlines() == [
-        "error: nowhere: not a built-in map (A, B, C) nor an existing map folder or .npz file"]
+        "error: nowhere: not a built-in map (A, B, C, F00..F29) nor an existing map folder or "
+        ".npz file"]
 
 
 def test_the_module_aliases_are_only_aliases():
