@@ -101,3 +101,28 @@ def test_run_py_plans_a_family_member_by_name(run_py, tmp_path):
                      / "rows.parquet")  # fmt: skip
     assert set(rows["env"]) == {"F00"} and (rows["status"] == "ok").all()
     assert JobConfig().repeats == 1
+
+
+def test_a_seed_0_job_of_another_campaign_reads_the_thesis_jobs_stage_cache(tmp_path):
+    # the cache keys hold the map, the angle, the options and the code, not the campaign
+    from dicpp.campaign.config import CampaignConfig, EnvConfig, FovConfig, MergeConfig
+    from dicpp.campaign.job import run_job
+    from dicpp.planning.options import Method
+    from dicpp.world import save
+    from tests.campaign.test_job import small_env
+
+    save(small_env(), tmp_path / "small")
+
+    def cfg(campaign: str) -> JobConfig:
+        return JobConfig(env=EnvConfig(name="small", path=str(tmp_path / "small")),
+                         fov=FovConfig(alpha_deg=70.0), merge=MergeConfig(Method.merge2),
+                         campaign=CampaignConfig(campaign))  # fmt: skip
+
+    cache = tmp_path / "cache"
+    thesis = run_job(cfg("thesis"), tmp_path / "thesis", cache_dir=cache)
+    seeds = run_job(cfg("seeds"), tmp_path / "seeds", cache_dir=cache)
+    assert "tsp" in thesis.cold_stages and seeds.cold_stages == ("merge",)
+    # the same rows, the cached stages' seconds too (the merge ran again: its seconds differ)
+    moved = ("campaign", "config_hash", "cold_stages", "sec_merge", "sec_total")
+    keep = [c for c in thesis.rows.columns if c not in moved]
+    assert thesis.rows[keep].equals(seeds.rows[keep])
