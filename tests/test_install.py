@@ -195,7 +195,8 @@ def _new_users_path(tmp_path: Path, py: Path, run, geo: bool) -> None:
     assert step("--version").stdout == version
     assert step("plan", "--version").stdout == version   # dicpp's, not Hydra's
     helped = step("plan", "--help")
-    assert "env: A, B, C, custom" in helped.stdout, helped.stdout
+    family = ", ".join(f"F{i:02d}" for i in range(30))  # the generated family's members
+    assert f"env: A, B, C, {family}, custom" in helped.stdout, helped.stdout
 
     # one small job with every export format
     planned = step("plan", "env=A", "fov=85", "merge=2", "heights.single=1", "heights.two=1",

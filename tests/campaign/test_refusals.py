@@ -23,8 +23,14 @@ import dicpp.cli.hydra_app as APP  # noqa: E402
 
 
 def choices(group: str) -> str:
-    """The options of a config group, read from conf/ (independently of Hydra)."""
-    return ", ".join(sorted(p.stem for p in (ROOT / "conf" / group).glob("*.yaml")))
+    """The options of a config group, read from conf/ (independently of Hydra).
+
+    The env group has the generated family's members too (F00..F29, registered from
+    dicpp.world.family, not files)."""
+    names = [p.stem for p in (ROOT / "conf" / group).glob("*.yaml")]
+    if group == "env":
+        names += [f"F{i:02d}" for i in range(30)]
+    return ", ".join(sorted(names))
 
 
 def lines(res) -> list[str]:
