@@ -73,7 +73,7 @@ DEPOTS = ("nw", "ne", "sw", "se", "n", "w")
 #: 60..75 rows x 70..85 cols (the thesis maps' sizes), and member 0 is the smallest,
 #: 60 x 70 (the thesis's A). Kept few: the faithful plan's time grows with the covering
 #: points to the power 1.7 (`dicpp.planning.regime.forecast_faithful`), so the 150 x 150
-#: member alone costs as much as about 15 small ones (docs/evidence.md).
+#: member alone costs as much as about a dozen small ones (docs/evidence.md).
 LARGE_SIZES = {14: (100, 100), 29: (150, 150)}
 #: Free cells along the map's edges and between lots (streets): no yard is closed.
 _MARGIN, _GAPS = 2, (2, 3)
@@ -131,7 +131,7 @@ def family_names() -> tuple[str, ...]:
 
 
 #: Every map a job names without a folder: the shipped A, B, C and the family.
-NAMED_MAPS: tuple[str, ...] = BUILTIN_NAMES + tuple(f"F{i:02d}" for i in range(FAMILY_SIZE))
+NAMED_MAPS: tuple[str, ...] = BUILTIN_NAMES + family_names()
 
 
 def load_named(name: str) -> Environment:

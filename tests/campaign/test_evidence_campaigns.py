@@ -9,6 +9,7 @@ from hydra.core.global_hydra import GlobalHydra
 
 from dicpp.campaign.config import JobConfig
 from dicpp.io.results import read_rows
+from dicpp.planning.options import PlanOptions
 from dicpp.world.family import family_names
 from tests.campaign.test_conf_compose import CONF, job, sweep_jobs, with_hydra
 
@@ -64,15 +65,16 @@ def test_family_campaign(hydra_conf):
 def test_seeds_campaign_seed_0_is_the_thesis_campaign(hydra_conf):
     keys, jobs = sweep_jobs("seeds")
     assert keys == ["seed", "merge", "env", "fov"] and len(jobs) == 24 * 10
+    assert job(["campaign=thesis"]).plan_options() == PlanOptions()  # the thesis jobs' options
     seen = set()
     for overrides in jobs[:24]:  # seed 0 comes first
         j = job(["campaign=seeds", *overrides])
-        thesis = job(["campaign=thesis", *overrides[1:]])
-        assert j.seed == 0 and j.campaign.name == "seeds"
+        m, e, a = j.merge.method.value, j.env.name, j.fov.alpha_deg
+        assert j.seed == 0 and j.campaign.name == "seeds" and j.repeats == 1
         # the thesis job's name and planning options: the same stage-cache entries
-        assert j.job_name == thesis.job_name
-        assert j.plan_options() == thesis.plan_options() and j.repeats == thesis.repeats == 1
-        seen.add((j.merge.method.value, j.env.name, j.fov.alpha_deg))
+        assert j.job_name == f"{e}-fov{a:g}-{m}"
+        assert j.plan_options() == PlanOptions()
+        seen.add((m, e, a))
     assert seen == THESIS
     assert {dict(o.split("=", 1) for o in ov)["seed"] for ov in jobs} == {str(s) for s in range(10)}
     last = job(["campaign=seeds", *jobs[-1]])
@@ -85,11 +87,11 @@ def test_timing_campaign(hydra_conf):
     got = set()
     for overrides in jobs:
         j = job(["campaign=timing", *overrides])
-        thesis = job(["campaign=thesis", *overrides])
+        m, e, a = j.merge.method.value, j.env.name, j.fov.alpha_deg
         assert j.repeats == 3 and j.seed == 0 and j.campaign.name == "timing"
-        assert j.job_name == thesis.job_name + "-rep3"
-        assert j.plan_options() == thesis.plan_options()
-        got.add((j.merge.method.value, j.env.name, j.fov.alpha_deg))
+        assert j.job_name == f"{e}-fov{a:g}-{m}-rep3"
+        assert j.plan_options() == PlanOptions()  # the thesis jobs' (the schema's defaults)
+        got.add((m, e, a))
     assert got == THESIS
 
 
