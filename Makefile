@@ -124,8 +124,8 @@ reproduce-exact: $(STAMP)
 # left) and the thesis jobs planned three times cold (campaign=timing, 24 jobs), then
 # their rows published into results/raw/ and the report. On 2 idle cores, estimated from
 # samples measured while the cores were shared (docs/evidence.md, "How long"): family
-# 23-29 min, seeds about 17 min, timing about 8 min (measured whole: 12 min with a load
-# average of 2-4), so 50 min to an hour in all.
+# about 30 min, seeds about 17 min, timing about 8 min (measured whole: 12 min with a
+# load average of 2-4), so about an hour in all.
 reproduce-evidence: $(STAMP)
 	$(PY) run.py -m campaign=family
 	$(PY) run.py -m campaign=seeds
