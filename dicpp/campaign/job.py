@@ -34,6 +34,11 @@ Reported seconds are those of the computation that produced each stage, also whe
 it came from the cache; the ``cold_stages`` column names the stages this run
 computed.
 
+Repeated timings (``repeats`` > 1, issue 25; `dicpp.campaign.repeats`): the grid is
+planned that many times cold, the rows checked equal, and the rows' ``sec_*`` and
+``done.json``'s ``stage_seconds`` are the medians; ``done.json`` keeps every repeat's
+seconds in ``stage_seconds_repeats``.
+
 Progress: `run_job` never prints. It logs on this module's logger and the planners
 on theirs (one line per zone plan computed and per merged grid); the logging
 configuration decides what a console or file shows (``run.py``: Hydra's job
@@ -82,8 +87,9 @@ from dicpp.campaign.config import JobConfig, config_dict, config_hash
 from dicpp.campaign.export import export_stored, export_tours
 from dicpp.campaign.folder import JobFolder, job_geo, load_map, planned_map
 from dicpp.campaign.joblog import recording, silenced
-from dicpp.campaign.planned import JobSpec, Planned, auto_division, plan_job, validate_cells
+from dicpp.campaign.planned import JobSpec, Planned, auto_division
 from dicpp.campaign.provenance import code_version
+from dicpp.campaign.repeats import plan_once, plan_repeated
 from dicpp.campaign.rows import RowMaker, cell_label, grid_table
 from dicpp.errors import ConfigError, PlanInputError
 from dicpp.io.mcap_log import McapLog
@@ -91,7 +97,6 @@ from dicpp.io.missions import NO_GEO_HINT
 from dicpp.io.results import (
     JobStatus,
     RowStatus,
-    rows_frame,
     tour_waypoints_frame,
     write_rows,
     write_waypoints,
@@ -131,13 +136,15 @@ class JobOutcome:
         Stages computed in this call (empty when skipped).
     stage_seconds : dict of str to float
         Seconds per stage of the configuration (each computation once), as recorded
-        when it was computed.
+        when it was computed; with ``repeats`` > 1 the median over the repeats.
     stage_work : dict of str to dict of str to int
         Work counts per stage, parallel to ``stage_seconds`` (each computation once;
         `dicpp.planning.options.WORK`): the same on every machine and for cached
         stages. Empty for the steps that do not count (survey sweep, scalable regime).
     K : int
         TwoHeights' fixed level of the job (for the pair labels).
+    stage_seconds_repeats : dict of str to list of float
+        With ``repeats`` > 1: every repeat's seconds per stage (else empty).
     """
 
     job: str
@@ -152,6 +159,7 @@ class JobOutcome:
     stage_seconds: dict[str, float] = field(default_factory=dict)
     K: int = 1
     stage_work: dict[str, dict[str, int]] = field(default_factory=dict)
+    stage_seconds_repeats: dict[str, list[float]] = field(default_factory=dict)
 
     @property
     def best(self) -> tuple[str, float] | None:
@@ -390,6 +398,8 @@ def _mark_done(job: JobSpec, outcome: JobOutcome) -> None:
         "cold_stages": list(outcome.cold_stages),
         "stage_seconds": outcome.stage_seconds,
         "stage_work": outcome.stage_work,
+        **({"stage_seconds_repeats": outcome.stage_seconds_repeats}
+           if outcome.stage_seconds_repeats else {}),
         "wall_seconds": outcome.seconds,
         "finished": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
     }
@@ -453,24 +463,25 @@ def _run_locked(job: JobSpec, t_wall: float, cache_dir, force) -> JobOutcome:
         return _skipped(job, done, t_wall)
     remove_temps(job.out_dir)  # no live writer: the lock is held
     warm_up_kernels()
+    repeats: dict[str, list[float]] = {}
     with recording() as records:
         _note_replaced(job)
-        stages = StageCache(cache_dir if cache_dir is not None else cfg.cache_dir)
-        planned = plan_job(job, stages)
-        errors = validate_cells(job, planned)
-    maker = RowMaker(cfg, planned.env, stages.cold, job.chash)
-    for cell, error in zip(planned.cells, errors, strict=True):
-        maker.add(cell, error)
-    rows = rows_frame(maker.rows)  # checked against the schema before any file changes
+        if cfg.repeats > 1:
+            planned, maker, rows, cold_set, repeats = plan_repeated(job)
+        else:
+            stages = StageCache(cache_dir if cache_dir is not None else cfg.cache_dir)
+            planned, maker, rows = plan_once(job, stages)
+            cold_set = stages.cold
     table = grid_table(rows, job.title, job.options.K)
     _write(job, planned, maker, rows, records.lines, table)
     merged = job.method.merges
-    cold = tuple(s.value for s in Stage if s.value in stages.cold or (s is Stage.merge and merged))
+    cold = tuple(s.value for s in Stage if s.value in cold_set or (s is Stage.merge and merged))
     outcome = JobOutcome(
         job=job.name, status=JobStatus.done, out_dir=job.out_dir, rows=rows,
         tours=dict(maker.tours), table=table, paths=job.paths,
         seconds=time.perf_counter() - t_wall, cold_stages=cold,
         stage_seconds=planned.stage_seconds, K=job.options.K, stage_work=planned.stage_work,
+        stage_seconds_repeats=repeats,
     )  # fmt: skip
     _mark_done(job, outcome)
     return outcome

@@ -29,6 +29,9 @@ voxels, byte for byte):
 
 The levels are the thesis maps' (``heights_m`` 0, 2, 4, ... m, 2 m apart, cells of 2 m).
 
+The evidence family of issue 25 (``F00`` .. ``F29``, two zones of thesis-sized maps
+drawn from building descriptions) is `dicpp.world.family`.
+
 Examples
 --------
 >>> env = city(40, 50, seed=3)
@@ -217,3 +220,4 @@ def scaled_map(n: int) -> Environment:
     div = Division((Zone("west", 1, mask_w), Zone("east", 2, ~mask_w)))
     return Environment(occ, a.heights_m, cell_m=a.cell_m, depot=a.depot, name=f"A{n}",
                        division=div)
+
