@@ -64,12 +64,12 @@ from dicpp.report.bootstrap import (
 from dicpp.report.data import alpha_label, fmt_seconds, job_best
 from dicpp.report.division import STRIP_RULE
 from dicpp.report.links import ANOMALIES_ANCHOR, EVIDENCE_PAGE
+from dicpp.report.spans import how_long_lines
 from dicpp.report.stored import Stored, TableTime, job_work, table_time
 from dicpp.report.thesis import ThesisData
 
 __all__ = ["ANOMALIES_ANCHOR", "EVIDENCE_CAMPAIGNS", "PAGE", "REPRODUCE", "Comparison",
-           "EvidenceInputs", "Job", "best_of_k", "campaign_span", "compare", "evidence_markdown",
-           "how_long_lines",
+           "EvidenceInputs", "Job", "best_of_k", "compare", "evidence_markdown",
            "fmt_ratio", "frame", "jobs_of", "summary_lines"]
 
 #: The page's file name in the report folder (`dicpp.report.links`).
@@ -452,58 +452,6 @@ def strip_lines() -> list[str]:
             "and its goal count is given with and without them.", ""]
 
 
-def campaign_span(stored: Stored) -> tuple[int, float, float] | None:
-    """(jobs, summed job wall seconds, span in seconds) of a stored campaign.
-
-    The span runs from the earliest job start (its ``finished`` time less its
-    ``wall_seconds``, both in ``done.json``) to the latest finish: the campaign's wall
-    time when its jobs ran in one sweep. None without a job that records both.
-
-    >>> from pathlib import Path
-    >>> jobs = {("c", "a"): {"finished": "2026-01-01T10:00:10+00:00", "wall_seconds": 10.0},
-    ...         ("c", "b"): {"finished": "2026-01-01T10:01:00+00:00", "wall_seconds": 30.0}}
-    >>> campaign_span(Stored(Path("."), pd.DataFrame(), {}, jobs))
-    (2, 40.0, 60.0)
-    """
-    starts, ends, walls = [], [], []
-    for rec in stored.jobs.values():
-        try:
-            end = pd.Timestamp(rec["finished"]).timestamp()
-            wall = float(rec["wall_seconds"])
-        except (KeyError, TypeError, ValueError):
-            continue
-        starts.append(end - wall)
-        ends.append(end)
-        walls.append(wall)
-    if not walls:
-        return None
-    return len(walls), float(sum(walls)), float(max(ends) - min(starts))
-
-
-def how_long_lines(inp: EvidenceInputs) -> list[str]:
-    """The "How long the campaigns took" section: `campaign_span` of each stored one."""
-    out = ["## How long the campaigns took", "",
-           "From the stored `done.json` files: a campaign's span runs from its first job's "
-           "start to its last job's finish (its wall time when it ran as one sweep); the "
-           "machine is the rows' `machine_cpu` with `machine_cores` cores. The work counts "
-           "do not depend on the machine or its load; these seconds do.", "",
-           "| Campaign | Jobs | Job seconds (sum) | Span | Machine |", "|---|---:|---:|---:|---|"]
-    named = [("thesis", inp.thesis), ("timing", inp.timing), ("seeds", inp.seeds),
-             ("family", inp.family)]
-    for name, stored in named:
-        span = None if stored is None else campaign_span(stored)
-        if span is None:
-            out.append(f"| `{name}` | not stored |  |  |  |")
-            continue
-        rows = stored.rows
-        mach = ""
-        if len(rows) and {"machine_cpu", "machine_cores"} <= set(rows.columns):
-            mach = f"{rows['machine_cpu'].iloc[0]}, {int(rows['machine_cores'].iloc[0])} cores"
-        n, total, wall = span
-        out.append(f"| `{name}` | {n} | {fmt_seconds(total)} s | {fmt_seconds(wall)} s | {mach} |")
-    return out + [""]
-
-
 def evidence_markdown(inp: EvidenceInputs, thesis: ThesisData) -> str:
     """The whole evidence page (module docstring)."""
     out = ["# Research-grade evidence: does dividing pay?", "",
@@ -511,7 +459,8 @@ def evidence_markdown(inp: EvidenceInputs, thesis: ThesisData) -> str:
     out += _verdict_section(inp)
     out += strip_lines()
     out += _same_compute_section(inp)
-    out += how_long_lines(inp)
+    out += how_long_lines([("thesis", inp.thesis), ("timing", inp.timing),
+                           ("seeds", inp.seeds), ("family", inp.family)])
     out += anomalies(AnomalyInputs(inp.thesis, inp.exact, [
         s for s in (inp.beyond, inp.seeds, inp.family, inp.timing) if s is not None]), thesis)
     return "\n".join(out) + "\n"
