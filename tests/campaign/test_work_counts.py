@@ -22,6 +22,10 @@ from dicpp.campaign.job import run_job
 from dicpp.geometry.sensing import coverage, ray_counts
 from dicpp.io.results import WORK_COLUMNS
 from dicpp.planning.options import Method
+from dicpp.report.evidence import compare, jobs_of
+from dicpp.report.findings import check_findings
+from dicpp.report.stored import job_times, read_stored
+from dicpp.report.tables import summary_frame
 from dicpp.world import save
 from tests.campaign.test_job import cfg_for, small_env
 
@@ -77,12 +81,29 @@ def _a85(method: str) -> JobConfig:
 
 
 def _jobs(base: Path, n_jobs: int) -> list[tuple[pd.DataFrame, dict]]:
-    """The smoke campaign's two jobs (A, 85 deg, Merge 1 and 2, h1 x h1), a cold cache."""
+    """A, 85 deg, h1 x h1: Merge 1, Merge 2 and the whole map, on a cold cache.
+
+    Each job's folder is ``base/<campaign>/<job name>``, as a campaign stores it, so that
+    the report's reader finds it (`read_stored`).
+    """
     run = delayed(run_job)
+    cfgs = [_a85(m) for m in ("merge1", "merge2", "whole_map")]
     outs = Parallel(n_jobs=n_jobs)(
-        run(_a85(m), base / m, cache_dir=base / "cache") for m in ("merge1", "merge2")
+        run(c, base / c.campaign.name / c.job_name, cache_dir=base / "cache") for c in cfgs
     )
     return [_work(o) for o in outs]
+
+
+def _work_findings(base: Path) -> tuple:
+    """What the evidence page and finding 3 conclude from the work counts of ``base``."""
+    stored = read_stored(base)
+    jobs = {j.method: j for j in jobs_of(stored)}
+    c = compare([(jobs["merge2"], jobs["whole_map"])], "A", 85.0)
+    assert c is not None and c.time_axis == "work"  # judged on the counts, not the clock
+    summary = summary_frame(stored.rows)
+    f3 = check_findings(summary.assign(**job_times(summary, stored)), levels=5)[2]
+    assert f3.evidence and all(t.endswith("judged on work counts") for t in f3.evidence)
+    return c.cost, c.work, c.time_interval, c.verdict, f3.verdict, f3.evidence
 
 
 @pytest.mark.slow
@@ -105,3 +126,8 @@ def test_work_counts_are_the_same_alone_and_beside_cpu_load(tmp_path):
         pd.testing.assert_frame_equal(rows_q, rows_l)
         assert work_q == work_l
     assert quiet[0][1]["theta_star"]["expansions"] > 0 and quiet[1][1]["merge"]["evaluations"] > 0
+    # the findings the report computes from the counts: the evidence page's verdict and
+    # its intervals, and finding 3 (whose text quotes the seconds: compared without them)
+    fq, fl = _work_findings(tmp_path / "quiet"), _work_findings(tmp_path / "loaded")
+    assert fq[:5] == fl[:5]
+    assert [t[0] for t in fq[5]] == [t[0] for t in fl[5]]  # each comparison's mark
