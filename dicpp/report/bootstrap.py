@@ -45,9 +45,9 @@ import numpy as np
 
 from dicpp.errors import InputError
 
-__all__ = ["EXHAUSTIVE_LIMIT", "LEVEL", "N_RESAMPLES", "SEED", "TIE_TOLERANCE", "cost_side",
-           "envelope", "exponent_interval", "ratio_interval", "resample_indices", "time_side",
-           "verdict"]
+__all__ = ["EXHAUSTIVE_LIMIT", "LEVEL", "NOT_JUDGED", "N_RESAMPLES", "SEED", "TIE_TOLERANCE",
+           "cost_side", "envelope", "exponent_interval", "ratio_interval", "resample_indices",
+           "time_side", "verdict", "work_ratios", "work_side"]
 
 #: Relative cost difference within which two tours cost the same (1 %).
 TIE_TOLERANCE = 0.01
@@ -55,6 +55,10 @@ TIE_TOLERANCE = 0.01
 LEVEL = 0.95
 #: Resamples drawn when they are too many to enumerate, and the seed of their generator.
 N_RESAMPLES, SEED = 10_000, 0
+#: Work counters the time axis does not judge: the merge is the division's own step, a
+#: few milliseconds (finding 2) that the whole map never does, so its ratio is always
+#: infinite and would say "slower" whatever the other stages did.
+NOT_JUDGED = ("work_merge_evaluations",)
 #: Largest number of possible resamples (``n ** n``) that is enumerated exactly.
 EXHAUSTIVE_LIMIT = 5 ** 5
 
@@ -194,16 +198,66 @@ def time_side(ci: tuple[float, float]) -> str:
     return "same time"
 
 
+def work_ratios(divided: Sequence[dict[str, int]], whole: Sequence[dict[str, int]],
+                **kw) -> dict[str, tuple[float, tuple[float, float]]]:
+    """Ratio and interval (`ratio_interval`) of every judged work counter over paired units.
+
+    A counter neither side does is left out, and so are `NOT_JUDGED`. A counter only
+    the division does (the whole map's sum 0, the division's positive: e.g. exact
+    solves of zone TSPs small enough for them) is infinitely more work: ``(inf, (inf,
+    inf))``, never dropped.
+
+    >>> work_ratios([{"work_a": 2, "work_b": 3, "work_merge_evaluations": 9}],
+    ...             [{"work_a": 4, "work_b": 0, "work_merge_evaluations": 0}])
+    {'work_a': (0.5, (0.5, 0.5)), 'work_b': (inf, (inf, inf))}
+    """
+    out: dict[str, tuple[float, tuple[float, float]]] = {}
+    names = sorted(set().union(*divided, *whole) - set(NOT_JUDGED))
+    inf = float("inf")
+    for c in names:
+        d = [float(u.get(c, 0)) for u in divided]
+        w = [float(u.get(c, 0)) for u in whole]
+        if sum(w) > 0:
+            out[c] = (sum(d) / sum(w), ratio_interval(d, w, **kw))
+        elif sum(d) > 0:
+            out[c] = (inf, (inf, inf))
+    return out
+
+
+def work_side(intervals: Sequence[tuple[float, float]]) -> str:
+    """"faster", "slower" or "same time" of the work counters' ratio intervals.
+
+    A counter whose interval is exactly 1 (both sides did the same work in every unit,
+    as the sensing of the same levels) says nothing and is left out; of the others,
+    the division is faster when none is above 1 and at least one is below, slower when
+    none is below 1 and at least one above, and neither when they disagree.
+
+    >>> work_side([(1.0, 1.0), (0.5, 0.8)]), work_side([(1.0, 1.0), (1.2, 2.0)])
+    ('faster', 'slower')
+    >>> work_side([(0.5, 0.8), (1.2, 2.0)]), work_side([(1.0, 1.0)])
+    ('same time', 'same time')
+    """
+    ok = [(lo, hi) for lo, hi in intervals if not (np.isnan(lo) or np.isnan(hi))]
+    judged = [(lo, hi) for lo, hi in ok if not (lo == 1.0 and hi == 1.0)]
+    if judged and all(hi <= 1.0 for _, hi in judged) and any(hi < 1.0 for _, hi in judged):
+        return "faster"
+    if judged and all(lo >= 1.0 for lo, _ in judged) and any(lo > 1.0 for lo, _ in judged):
+        return "slower"
+    return "same time"
+
+
 def verdict(cost: tuple[float, float], time: tuple[float, float],
-            tol: float = TIE_TOLERANCE) -> str:
+            tol: float = TIE_TOLERANCE, *, side: str | None = None) -> str:
     """"pays", "does not pay" or "tie" of a cost and a time interval (module docstring).
 
-    A nan interval is unknown: it cannot say "pays", nor "does not pay" alone.
+    ``side``: the time axis's side when it is already judged (`work_side`); else
+    `time_side` of ``time``. A nan interval is unknown: it cannot say "pays", nor
+    "does not pay" alone.
     """
     c_lo, c_hi = cost
-    t_lo, t_hi = time
-    if c_lo > 1.0 + tol or t_lo > 1.0:
+    side = time_side(time) if side is None else side
+    if c_lo > 1.0 + tol or side == "slower":
         return "does not pay"
-    if c_hi <= 1.0 + tol and t_hi < 1.0:
+    if c_hi <= 1.0 + tol and side == "faster":
         return "pays"
     return "tie"

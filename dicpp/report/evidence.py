@@ -17,12 +17,13 @@ once per environment x FOV and regime, from the stored rows only:
   (``thesis``, ``thesis_exact``, the pruned jobs of ``beyond``: n = 1, no interval).
 * The **ratios** are divided over whole map (ratio of sums over the units) with a 95 %
   paired percentile bootstrap interval (`dicpp.report.bootstrap.ratio_interval`).
-  The time axis of the verdict is the work when every unit has work counts (the
-  envelope of the counters' intervals, `dicpp.report.bootstrap.envelope`; a counter
-  the whole map never does, such as the merge's evaluations, is not judged), else
-  the seconds. Campaign ``timing`` (the thesis's jobs timed 3 times) judges the
-  seconds, as the range of the ratio over the repeats' spread: a difference inside
-  the spread is a tie.
+  The time axis of the verdict is the work when every unit has work counts
+  (`dicpp.report.bootstrap.work_ratios` and `work_side`: a counter equal on both
+  sides in every unit says nothing, one only the division does is more work, the
+  merge's evaluations are not judged; faster when no counter's interval lies above 1
+  and one below, slower the other way round), else the seconds. Campaign ``timing``
+  (the thesis's jobs timed 3 times) judges the seconds, as the range of the ratio
+  over the repeats' spread: a difference inside the spread is a tie.
 * The **verdict** is `dicpp.report.bootstrap.verdict`: "pays", "does not pay", "tie".
 
 Then the fair baselines (a division that only shaves off a strip, and the division
@@ -60,6 +61,8 @@ from dicpp.report.bootstrap import (
     ratio_interval,
     time_side,
     verdict,
+    work_ratios,
+    work_side,
 )
 from dicpp.report.data import alpha_label, fmt_seconds, job_best
 from dicpp.report.division import STRIP_RULE
@@ -128,7 +131,7 @@ class Comparison:
     cost, time : (float, (float, float))
         Ratio (divided / whole map) and its interval.
     work : dict of str to (float, (float, float))
-        Ratio and interval of every work counter the whole map does ({}: no work counts).
+        Ratio and interval of every judged work counter (`work_ratios`; {}: no work counts).
     time_axis : str
         "work", "seconds" or "repeats" (what the verdict's time axis is).
     verdict : str
@@ -142,6 +145,13 @@ class Comparison:
     work: dict[str, tuple[float, tuple[float, float]]]
     time_axis: str
     verdict: str
+
+    @property
+    def time_side(self) -> str:
+        """"faster", "slower" or "same time" on the verdict's time axis (`work_side`)."""
+        if self.time_axis == "work":
+            return work_side([ci for _, ci in self.work.values()])
+        return time_side(self.time_interval)
 
     @property
     def time_interval(self) -> tuple[float, float]:
@@ -181,10 +191,7 @@ def compare(pairs: Sequence[tuple[Job, Job]], env: str, alpha: float, *,
     time = _ratio([d.time.seconds for d, _ in ok], [w.time.seconds for _, w in ok])
     work: dict[str, tuple[float, tuple[float, float]]] = {}
     if all(d.work and w.work for d, w in ok):
-        for c in sorted(set().union(*(w.work for _, w in ok))):
-            whole = [w.work.get(c, 0) for _, w in ok]
-            if sum(whole) > 0:
-                work[c] = _ratio([d.work.get(c, 0) for d, _ in ok], whole)
+        work = work_ratios([d.work for d, _ in ok], [w.work for _, w in ok])
     axis = "work" if work else "seconds"
     if repeats and len(ok) == 1:
         # the timing campaign is there for its spread: it judges the seconds even when
@@ -195,7 +202,7 @@ def compare(pairs: Sequence[tuple[Job, Job]], env: str, alpha: float, *,
             axis = "repeats"
     c = Comparison(env, alpha, len(ok), cost, time, work, axis, "")
     return Comparison(env, alpha, len(ok), cost, time, work, axis,
-                      verdict(cost[1], c.time_interval))
+                      verdict(cost[1], c.time_interval, side=c.time_side))
 
 
 def fmt_ratio(r: float, ci: tuple[float, float], n: int) -> str:
@@ -247,7 +254,8 @@ def _pruned_jobs(beyond: Stored | None) -> list[Job]:
 
 def _cell(c: Comparison) -> list[str]:
     work = ("no work counts" if not c.work else
-            f"{fmt_ratio(*envelope_point(c), c.n)} over {len(c.work)} counters")
+            f"{fmt_ratio(*envelope_point(c), c.n)} over {len(c.work)} counters: "
+            f"{c.time_side}")
     # the repeats' range is an interval of one pair (n = 1)
     time = (fmt_ratio(*c.time, 2) + " over the repeats" if c.time_axis == "repeats"
             else fmt_ratio(*c.time, c.n))
@@ -275,8 +283,8 @@ def _sentence(what: str, cs: list[Comparison]) -> str:
              for v, names in counts.items() if names]
     cheaper = sum(cost_side(c.cost[1]) == "cheaper" for c in cs)
     dearer = sum(cost_side(c.cost[1]) == "dearer" for c in cs)
-    faster = sum(time_side(c.time_interval) == "faster" for c in cs)
-    slower = sum(time_side(c.time_interval) == "slower" for c in cs)
+    faster = sum(c.time_side == "faster" for c in cs)
+    slower = sum(c.time_side == "slower" for c in cs)
     return (f"{what}: dividing {'; '.join(parts)}. The divided tour is cheaper beyond the "
             f"{_TOL} tolerance on {cheaper} and dearer on {dearer}; it is "
             f"faster on {faster} and slower on {slower} (time axis as in the table).")
@@ -329,9 +337,14 @@ def _rules() -> list[str]:
         f"{1 + TIE_TOLERANCE:g} or the time interval above 1; **tie** otherwise. A cost "
         f"within {_TOL} is a tie, not a win: that much is a different "
         "tie-break of the greedy cover. The time axis is the work when every unit has "
-        "work counts (every counter the whole map does must be below 1; the merge's "
-        "evaluations, which the whole map never does, are in the seconds), else the "
-        "seconds; the timing campaign judges the seconds by the ratio's range over the "
+        "work counts, else the seconds. On the work, each counter's ratio has its "
+        "interval; a counter exactly 1 in every unit (the same work both ways, as the "
+        "sensing of the same levels) says nothing; the division is faster when no other "
+        "counter's interval lies above 1 and one lies below, slower the other way round, "
+        "and neither (a tie) when they disagree. A counter only the division does (the "
+        "whole map's count 0) is infinitely more work; the merge's evaluations, the "
+        "division's own step of a few milliseconds, are not judged (they are in the "
+        "seconds); the timing campaign judges the seconds by the ratio's range over the "
         "repeats, so that a difference inside the spread is a tie. n = 1: one run, no "
         "interval; its verdict is of that run only.",
         "",

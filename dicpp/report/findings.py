@@ -20,9 +20,10 @@ The comparisons:
    every stage but the few milliseconds of merging (claim 2), so comparing both with
    the whole map would count one comparison twice. With work counts in both jobs
    (``table_work``, `dicpp.report.stored.job_work`) they decide, and times are only
-   printed: the division is faster when it does less of every kind of work the whole
-   map does (each counter's ratio below 1; a counter the whole map never does, the
-   merge's evaluations, is not judged), slower when more of every kind, else a tie.
+   printed: the evidence page's rule on one unit (`work_comparison`): a counter equal
+   on both sides says nothing, one only the division does is more work, the merge's
+   evaluations are not judged; faster when no counter is above 1 and one below,
+   slower the other way round, else a tie.
    Without them the table times decide, and when the jobs' repeated timings
    (``table_seconds_lo`` / ``_hi``, campaign ``timing``) overlap the difference is
    inside the spread: a tie;
@@ -74,7 +75,7 @@ import pandas as pd
 
 from dicpp.planning.grid import fmt_cost, pair_label, single_label
 from dicpp.planning.options import Method
-from dicpp.report.bootstrap import envelope, time_side
+from dicpp.report.bootstrap import work_ratios, work_side
 from dicpp.report.data import METHOD_LABELS, METHOD_ORDER, alpha_label, fmt_seconds
 
 __all__ = ["CLAIMS", "Finding", "check_findings", "verdict", "work_comparison"]
@@ -210,17 +211,20 @@ def _f2(idx) -> Finding:
 def work_comparison(divided: dict[str, int], whole: dict[str, int]) -> bool | None:
     """Does the division do less work (True), more (False) or neither (None)? (claim 3)
 
-    Every counter the whole map does (a positive count) is judged by its ratio; the
-    division is faster when every ratio is below 1, slower when every one is above.
+    The evidence page's rule on one unit (`dicpp.report.bootstrap.work_ratios` and
+    `work_side`): a counter equal on both sides says nothing, one only the division
+    does is more work, the merge's evaluations are not judged; faster when no judged
+    ratio is above 1 and one is below, slower the other way round.
 
     >>> work_comparison({"work_tsp_moves": 5, "work_merge_evaluations": 9},
     ...                 {"work_tsp_moves": 8, "work_merge_evaluations": 0})
     True
     >>> work_comparison({"work_a": 5, "work_b": 9}, {"work_a": 8, "work_b": 3}) is None
     True
+    >>> work_comparison({"work_a": 5, "work_b": 9}, {"work_a": 5, "work_b": 0})
+    False
     """
-    ratios = [(divided.get(c, 0) / v,) * 2 for c, v in whole.items() if v > 0]
-    side = time_side(envelope(ratios))
+    side = work_side([ci for _, ci in work_ratios([divided], [whole]).values()])
     return {"faster": True, "slower": False}.get(side)
 
 

@@ -20,6 +20,7 @@ from dicpp.report.evidence import (
     compare,
     evidence_markdown,
 )
+from dicpp.report.findings import work_comparison
 from dicpp.report.stored import Stored, TableTime, job_work, read_stored, table_time
 from dicpp.report.thesis import load_thesis
 
@@ -108,6 +109,39 @@ def test_compare_judges_time_on_work_counts_when_every_unit_has_them():
     work = [*work[:3], ({}, {})]
     c = compare(_pairs([(9.0, 10.0)] * 4, [(3.0, 2.0)] * 4, work=work), "A", 60.0)
     assert c.time_axis == "seconds" and c.work == {} and c.verdict == "does not pay"
+
+
+def test_a_counter_equal_on_both_sides_does_not_block_the_work_verdict():
+    # Both plans sense every level (the same rays): that ratio is exactly 1 and says
+    # nothing; the division's Theta* work is twice the whole map's, so it is slower (a
+    # rule needing every counter above 1 read this as a tie whatever Theta* did)
+    work = [({"work_sensing_rays": 100, "work_theta_star_expansions": 20 + i},
+             {"work_sensing_rays": 100, "work_theta_star_expansions": 10}) for i in range(4)]
+    c = compare(_pairs([(9.0, 10.0)] * 4, [(1.0, 2.0)] * 4, work=work), "A", 60.0)
+    assert c.work["work_sensing_rays"] == (1.0, (1.0, 1.0))
+    assert (c.time_side, c.verdict) == ("slower", "does not pay")
+    fewer = [({"work_sensing_rays": 100, "work_theta_star_expansions": 5},
+              {"work_sensing_rays": 100, "work_theta_star_expansions": 10})] * 4
+    c = compare(_pairs([(9.0, 10.0)] * 4, [(1.0, 2.0)] * 4, work=fewer), "A", 60.0)
+    assert (c.time_side, c.verdict) == ("faster", "pays")
+    # one counter less, another more: neither
+    both = [({"work_a": 5, "work_b": 20}, {"work_a": 10, "work_b": 10})] * 4
+    assert compare(_pairs([(9.0, 10.0)] * 4, [(1.0, 2.0)] * 4, work=both),
+                   "A", 60.0).verdict == "tie"
+
+
+def test_work_only_the_division_does_counts_as_more_work():
+    # exact solves of zone TSPs small enough for them, none on the whole map: not left out
+    # for the whole map's 0 (it was, and this pair read "pays")
+    work = [({"work_tsp_moves": 5, "work_tsp_lp_iterations": 10 ** 6},
+             {"work_tsp_moves": 10, "work_tsp_lp_iterations": 0})] * 4
+    c = compare(_pairs([(9.0, 10.0)] * 4, [(2.5, 2.0)] * 4, work=work), "A", 60.0)
+    assert c.work["work_tsp_lp_iterations"][0] == math.inf
+    assert c.verdict == "tie" and c.time_side == "same time"
+    assert work_comparison(work[0][0], work[0][1]) is None
+    only = [({"work_tsp_lp_iterations": 7}, {"work_tsp_lp_iterations": 0})] * 4
+    assert compare(_pairs([(9.0, 10.0)] * 4, [(2.5, 2.0)] * 4, work=only),
+                   "A", 60.0).verdict == "does not pay"
 
 
 def test_repeated_timings_inside_their_spread_are_a_tie():
