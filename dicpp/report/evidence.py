@@ -31,6 +31,9 @@ search against a whole map given the same compute: best of k seeds) and the thes
 anomalies, each handled once (`dicpp.report.anomalies`); the other pages link here.
 A campaign that is not stored is named with the command that writes it.
 
+(The module passes 500 lines: the comparisons, the tables and the sentences that
+print them read the same `Comparison`, so one file shows how each verdict is reached.)
+
 Examples
 --------
 >>> print(fmt_ratio(0.9123, (0.9, 0.93), 10))
@@ -135,6 +138,9 @@ class Comparison:
     time_axis : str
         "work", "seconds" or "repeats" (what the verdict's time axis is).
     verdict : str
+    dropped : tuple of str
+        The units left out because one side is missing (a job stopped or failed before
+        it stored rows) or has no finite cost or time: named, never silently dropped.
     """
 
     env: str
@@ -145,6 +151,7 @@ class Comparison:
     work: dict[str, tuple[float, tuple[float, float]]]
     time_axis: str
     verdict: str
+    dropped: tuple[str, ...] = ()
 
     @property
     def time_side(self) -> str:
@@ -168,9 +175,10 @@ def _ratio(d: Sequence[float], w: Sequence[float]) -> tuple[float, tuple[float, 
 
 
 def compare(pairs: Sequence[tuple[Job, Job]], env: str, alpha: float, *,
-            repeats: bool = False) -> Comparison | None:  # fmt: skip
+            repeats: bool = False, dropped: Sequence[str] = ()) -> Comparison | None:  # fmt: skip
     """The `Comparison` of paired (divided, whole-map) jobs; None without a usable pair.
 
+    ``dropped``: units already known to be missing on one side (`Comparison.dropped`).
     ``repeats``: the time axis is the ratio over the repeats' spread (campaign
     ``timing``, one pair, both jobs timed more than once), work counts or not: from the
     fastest divided over the slowest whole map to the slowest over the fastest.
@@ -185,6 +193,7 @@ def compare(pairs: Sequence[tuple[Job, Job]], env: str, alpha: float, *,
     """
     ok = [(d, w) for d, w in pairs if all(math.isfinite(x) for x in
                                           (d.cost, w.cost, d.time.seconds, w.time.seconds))]
+    dropped = tuple(sorted({*dropped, *(_unit_name(d) for d, w in pairs if (d, w) not in ok)}))
     if not ok:
         return None
     cost = _ratio([d.cost for d, _ in ok], [w.cost for _, w in ok])
@@ -202,7 +211,7 @@ def compare(pairs: Sequence[tuple[Job, Job]], env: str, alpha: float, *,
             axis = "repeats"
     c = Comparison(env, alpha, len(ok), cost, time, work, axis, "")
     return Comparison(env, alpha, len(ok), cost, time, work, axis,
-                      verdict(cost[1], c.time_interval, side=c.time_side))
+                      verdict(cost[1], c.time_interval, side=c.time_side), dropped)
 
 
 def fmt_ratio(r: float, ci: tuple[float, float], n: int) -> str:
@@ -217,14 +226,23 @@ def fmt_ratio(r: float, ci: tuple[float, float], n: int) -> str:
 # -- the regimes ----------------------------------------------------------------------
 
 
-def _pairs_by(jobs: list[Job], key) -> dict[tuple, list[tuple[Job, Job]]]:
-    """(divided, whole) pairs grouped by ``key(job)`` -> (config, unit)."""
+def _unit_name(j: Job) -> str:
+    return j.env if j.campaign == "family" else f"seed {j.seed}"
+
+
+def _pairs_by(jobs: list[Job], key) -> dict[tuple, tuple[list[tuple[Job, Job]], list[str]]]:
+    """(divided, whole) pairs grouped by ``key(job)`` -> (config, unit), with the units
+    of each config that only one side has (named by `_unit_name`)."""
     div = {key(j): j for j in jobs if j.method == _DIV}
     whole = {key(j): j for j in jobs if j.method == _WHOLE}
-    out: dict[tuple, list[tuple[Job, Job]]] = {}
-    for k in sorted(set(div) & set(whole)):
+    out: dict[tuple, tuple[list[tuple[Job, Job]], list[str]]] = {}
+    for k in sorted(set(div) | set(whole)):
         cfg, _unit = k
-        out.setdefault(cfg, []).append((div[k], whole[k]))
+        pairs, missing = out.setdefault(cfg, ([], []))
+        if k in div and k in whole:
+            pairs.append((div[k], whole[k]))
+        else:
+            missing.append(_unit_name(div.get(k) or whole[k]))
     return out
 
 
@@ -238,8 +256,8 @@ def _by_map(j: Job):
 
 def _comparisons(jobs: list[Job], key, *, repeats: bool = False) -> list[Comparison]:
     out = []
-    for (env, alpha), pairs in _pairs_by(jobs, key).items():
-        c = compare(pairs, env, alpha, repeats=repeats)
+    for (env, alpha), (pairs, missing) in _pairs_by(jobs, key).items():
+        c = compare(pairs, env, alpha, repeats=repeats, dropped=missing)
         if c is not None:
             out.append(c)
     return out
@@ -259,7 +277,9 @@ def _cell(c: Comparison) -> list[str]:
     # the repeats' range is an interval of one pair (n = 1)
     time = (fmt_ratio(*c.time, 2) + " over the repeats" if c.time_axis == "repeats"
             else fmt_ratio(*c.time, c.n))
-    return [c.env, alpha_label(c.alpha_deg), str(c.n), fmt_ratio(*c.cost, c.n), time, work,
+    n = str(c.n) + (f" ({len(c.dropped)} not measured: {', '.join(c.dropped)})"
+                    if c.dropped else "")
+    return [c.env, alpha_label(c.alpha_deg), n, fmt_ratio(*c.cost, c.n), time, work,
             c.time_axis, f"**{c.verdict}**"]
 
 

@@ -16,6 +16,9 @@ from dicpp.report.division import is_strip
 from dicpp.report.evidence import (
     EvidenceInputs,
     Job,
+    _by_seed,
+    _cell,
+    _comparisons,
     best_of_k,
     compare,
     evidence_markdown,
@@ -142,6 +145,19 @@ def test_work_only_the_division_does_counts_as_more_work():
     only = [({"work_tsp_lp_iterations": 7}, {"work_tsp_lp_iterations": 0})] * 4
     assert compare(_pairs([(9.0, 10.0)] * 4, [(2.5, 2.0)] * 4, work=only),
                    "A", 60.0).verdict == "does not pay"
+
+
+def test_a_unit_one_side_lacks_is_named_not_dropped():
+    # a stopped job (no rows) leaves its unit with one side: the verdict is on the others
+    # and says which unit it could not measure
+    jobs = [j for pair in _pairs([(9.0, 10.0)] * 3, [(1.0, 2.0)] * 3) for j in pair]
+    jobs = [j for j in jobs if not (j.seed == 2 and j.method == "whole_map")]
+    (c,) = _comparisons(jobs, _by_seed)
+    assert (c.n, c.dropped) == (2, ("seed 2",))
+    assert "1 not measured: seed 2" in _cell(c)[2]
+    # a unit whose divided job has no feasible tour: named too
+    pairs = _pairs([(math.nan, 10.0), (9.0, 10.0)], [(1.0, 2.0)] * 2)
+    assert compare(pairs, "A", 60.0).dropped == ("seed 0",)
 
 
 def test_repeated_timings_inside_their_spread_are_a_tie():
