@@ -18,8 +18,10 @@ A cost is the job's best ``ok`` row (`dicpp.report.data.job_best`); a time is th
 job's whole computation, every stage once (the sum of its ``done.json`` stage
 seconds): for an automatic job the whole search (scoring every candidate, planning
 the best in full), for the baseline its every level. The goal, per map x FOV: the
-automatic Merge 2 costs less than the whole map, in less time than the baseline's
-job. A sentence says whether it holds and, where not, which number misses.
+automatic Merge 2 costs less than the whole map by more than the 1 % tie tolerance
+(`dicpp.report.bootstrap.TIE_TOLERANCE`: within it the costs are the same, not a
+win), in less time than the baseline's job. A sentence says whether it holds and,
+where not, which number misses.
 
 Examples
 --------
@@ -29,6 +31,8 @@ A at 85°: the goal holds: the automatic Merge 2 costs 320.00,
 in 40.0 s against 60.0 s.
 >>> verdict("B", 60.0, auto=(560.0, 90.0), whole=(559.1, 20.0)).split("; ")[1]
 'it took 90.0 s against 20.0 s.'
+>>> verdict("C", 60.0, auto=(557.0, 10.0), whole=(559.1, 20.0)).split(": ")[1]
+'the goal does not hold'
 """
 
 from __future__ import annotations
@@ -45,6 +49,7 @@ from scipy import ndimage
 from dicpp.campaign.config import job_name
 from dicpp.campaign.folder import JobFolder
 from dicpp.planning.options import Method
+from dicpp.report.bootstrap import TIE_TOLERANCE, cost_side
 from dicpp.report.charts import save_figure
 from dicpp.report.data import alpha_label, config_tag, fmt_seconds, job_best
 from dicpp.report.stored import Stored
@@ -167,10 +172,13 @@ def verdict(env: str, alpha: float, *, auto: tuple[float, float],
     if not (math.isfinite(ca) and math.isfinite(cw)):
         missing = "automatic Merge 2" if not math.isfinite(ca) else "whole-map"
         return f"{where}: not measured (no {missing} job with a tour is stored)."
-    cheaper = ca < cw
+    # a cost within the evidence page's tolerance is the same cost, not a win
+    cheaper = cost_side((ca / cw,) * 2) == "cheaper"
     faster = math.isfinite(ta) and math.isfinite(tw) and ta < tw
+    side = "below" if ca < cw else "above"
+    same = "" if cheaper or ca >= cw else f", the same cost within {TIE_TOLERANCE * 100:g} %"
     cost = (f"the automatic Merge 2 costs {ca:.2f}, {_pct(ca, cw)} "
-            f"{'below' if cheaper else 'above'} the whole map ({cw:.2f})")  # fmt: skip
+            f"{side} the whole map ({cw:.2f}){same}")  # fmt: skip
     time = f"{fmt_seconds(ta)} s against {fmt_seconds(tw)} s"
     if cheaper and faster:
         return f"{where}: the goal holds: {cost}, in {time}."
@@ -270,7 +278,8 @@ def division_section(thesis: Stored, beyond: Stored | None, out_dir: str | Path,
              "Best tour cost (cells) and the job's computation (seconds, every stage once; "
              "for an automatic division the whole search) with the hand-drawn division, the "
              "division found by `search_division` (`env.division=auto`) and none (the whole "
-             "map). Goal: the automatic Merge 2 below the whole map, in less time than the "
+             "map). Goal: the automatic Merge 2 below the whole map by more than the 1 % "
+             "tie tolerance, in less time than the "
              "whole map's job.", "", *_table(cells, configs), ""]  # fmt: skip
     for env, alpha in configs:
         c = cells[env, alpha]
@@ -279,7 +288,8 @@ def division_section(thesis: Stored, beyond: Stored | None, out_dir: str | Path,
         lines.append(f"- {line}")
     def holds(k) -> bool:
         a, w = cells[k]["auto", Method.merge2], cells[k]["none"]
-        return bool(a.found and w.found and a.cost < w.cost and a.seconds < w.seconds)
+        return bool(a.found and w.found and cost_side((a.cost / w.cost,) * 2) == "cheaper"
+                    and a.seconds < w.seconds)
 
     strips = [k for k in configs if cells[k]["auto", Method.merge2].strip]
     rest = [k for k in configs if k not in strips]
