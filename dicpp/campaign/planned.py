@@ -231,8 +231,10 @@ def _survey_hybrid(job: JobSpec, stages: StageCache) -> Planned:
     ctx = stages.context(job.env, job.alpha)
     plans = plan_survey_hybrids(job.env, job.alpha, levels=levels, options=job.options, ctx=ctx)
     stages.cold.update(s.value for s in Stage if s is not Stage.sensing)  # never cached
+    # its survey photos' sensing and its own Theta* table are not counted: no partial
+    # work counts in its rows (<NA>, as the survey sweep's)
     cells = [Cell(WHOLE_MAP, h, p.tour, (p.survey, p.agp), True, zone_levels=(h,),
-                  division="none") for h, p in plans.items()]  # fmt: skip
+                  division="none", counts_work=False) for h, p in plans.items()]  # fmt: skip
     seconds = {s.value: 0.0 for s in Stage}
     used = sorted({k for p in plans.values() if p.tour is not None for k in p.tour.levels}
                   | set(plans))

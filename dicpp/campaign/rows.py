@@ -96,6 +96,9 @@ class Cell:
     roles : (int, int)
         Where ``pruned.n_points`` holds the zones of ``single`` and ``two`` (``plans``
         is ordered so that they come first).
+    counts_work : bool
+        False for a planner whose stages are not all counted (the survey + Art Gallery
+        hybrid): its row's ``work_*`` are <NA> rather than a partial count.
     """
 
     single: int
@@ -108,6 +111,7 @@ class Cell:
     zone_levels: tuple[int, ...] | None = None
     division: str = ""
     roles: tuple[int, int] = (0, 1)
+    counts_work: bool = True
 
 
 def pruned_cells(res: PrunedResult, keys, *, merged: bool) -> list[Cell]:
@@ -308,7 +312,7 @@ class RowMaker:
         st = _stage_dict(seconds)
         row.update({f"sec_{s}": v for s, v in st.items()})
         row["sec_total"] = float(sum(st.values()))
-        row.update(work_columns(work))
+        row.update(work_columns(work if cell.counts_work else {}))
         self.rows.append(row)
 
     @staticmethod

@@ -25,7 +25,7 @@ import pytest
 from dicpp.campaign.config import EnvConfig, FovConfig, HeightsConfig, JobConfig, MergeConfig
 from dicpp.campaign.job import run_job
 from dicpp.errors import ConfigError
-from dicpp.io.results import read_rows
+from dicpp.io.results import WORK_COLUMNS, read_rows
 from dicpp.planning.options import Method
 from dicpp.planning.tour import validate
 from dicpp.world import Environment, load, save
@@ -56,6 +56,9 @@ def test_one_full_coverage_row_per_level_of_the_map(tmp_path):
     assert (rows["n_points"] == rows["n_points_zone1"] + rows["n_points_zone2"]).all()
     assert rows["n_zones"].tolist() == [1, 1, 1] and set(rows["division"]) == {"none"}
     assert "merge" in rows["cold_stages"].iloc[0]
+    # its stages are not all counted: no partial work counts (a level the survey sees
+    # whole had rays 0 and Theta* 0 beside its merge's evaluations)
+    assert rows[list(WORK_COLUMNS)].isna().all().all()
     # the stored tours see every cell: recounted by the validator from the map on disk
     env = load(tmp_path / "roofed")
     for key in rows["row_key"]:
