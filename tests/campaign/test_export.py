@@ -57,7 +57,7 @@ def test_run_job_exports_the_best_tour(tmp_path):
 def test_another_export_of_a_finished_job_plans_nothing(tmp_path, monkeypatch):
     # the formats are no part of the configuration hash: the job is skipped and its
     # stored best tour written in the new formats (it used to be planned again)
-    import dicpp.campaign.job as job_module
+    import dicpp.campaign.repeats as repeats_module  # where a job plans (plan_once)
 
     tiny_map(tmp_path / "tiny", GeoOrigin(45.5, 9.25, 120.0))
     first = run_job(job(tmp_path, ["plan"]), tmp_path / "job", cache_dir=tmp_path / "cache")
@@ -66,7 +66,7 @@ def test_another_export_of_a_finished_job_plans_nothing(tmp_path, monkeypatch):
     def no_planning(*args, **kwargs):
         raise AssertionError("a finished job was planned again for another export")
 
-    monkeypatch.setattr(job_module, "plan_job", no_planning)
+    monkeypatch.setattr(repeats_module, "plan_job", no_planning)
     again = run_job(job(tmp_path, ["kml", "geojson"]), tmp_path / "job",
                     cache_dir=tmp_path / "cache")  # fmt: skip
     assert str(again.status) == "skipped" and again.cold_stages == ()
