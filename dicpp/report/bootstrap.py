@@ -224,21 +224,22 @@ def work_ratios(divided: Sequence[dict[str, int]], whole: Sequence[dict[str, int
     return out
 
 
-def work_side(intervals: Sequence[tuple[float, float]]) -> str:
+def work_side(intervals: Sequence[tuple[float, float]], tol: float = TIE_TOLERANCE) -> str:
     """"faster", "slower" or "same time" of the work counters' ratio intervals.
 
-    A counter whose interval is exactly 1 (both sides did the same work in every unit,
-    as the sensing of the same levels) says nothing and is left out; of the others,
-    the division is faster when none is above 1 and at least one is below, slower when
-    none is below 1 and at least one above, and neither when they disagree.
+    A counter whose interval lies within ``tol`` of 1 (both sides did the same work, as
+    the sensing of the same levels, or a greedy cover a few gain updates apart) says
+    nothing and is left out, as a cost within the tolerance is the same cost; of the
+    others, the division is faster when none is above 1 and at least one is below,
+    slower when none is below 1 and at least one above, and neither when they disagree.
 
-    >>> work_side([(1.0, 1.0), (0.5, 0.8)]), work_side([(1.0, 1.0), (1.2, 2.0)])
+    >>> work_side([(1.0, 1.0), (0.5, 0.8)]), work_side([(0.9999, 1.0), (1.2, 2.0)])
     ('faster', 'slower')
     >>> work_side([(0.5, 0.8), (1.2, 2.0)]), work_side([(1.0, 1.0)])
     ('same time', 'same time')
     """
     ok = [(lo, hi) for lo, hi in intervals if not (np.isnan(lo) or np.isnan(hi))]
-    judged = [(lo, hi) for lo, hi in ok if not (lo == 1.0 and hi == 1.0)]
+    judged = [(lo, hi) for lo, hi in ok if not (lo >= 1.0 - tol and hi <= 1.0 + tol)]
     if judged and all(hi <= 1.0 for _, hi in judged) and any(hi < 1.0 for _, hi in judged):
         return "faster"
     if judged and all(lo >= 1.0 for lo, _ in judged) and any(lo > 1.0 for lo, _ in judged):

@@ -76,6 +76,7 @@ from dicpp.report.thesis import ThesisData
 
 __all__ = ["ANOMALIES_ANCHOR", "EVIDENCE_CAMPAIGNS", "PAGE", "REPRODUCE", "Comparison",
            "EvidenceInputs", "Job", "best_of_k", "compare", "evidence_markdown",
+           "work_table",
            "fmt_ratio", "frame", "jobs_of", "summary_lines"]
 
 #: The page's file name in the report folder (`dicpp.report.links`).
@@ -358,9 +359,10 @@ def _rules() -> list[str]:
         f"within {_TOL} is a tie, not a win: that much is a different "
         "tie-break of the greedy cover. The time axis is the work when every unit has "
         "work counts, else the seconds. On the work, each counter's ratio has its "
-        "interval; a counter exactly 1 in every unit (the same work both ways, as the "
-        "sensing of the same levels) says nothing; the division is faster when no other "
-        "counter's interval lies above 1 and one lies below, slower the other way round, "
+        f"interval; a counter whose interval lies within {_TOL} of 1 (the same work "
+        "both ways, as the sensing of the same levels) says nothing; the division is "
+        "faster when no other counter's interval lies above 1 and one lies below, slower "
+        "the other way round, "
         "and neither (a tie) when they disagree. A counter only the division does (the "
         "whole map's count 0) is infinitely more work; the merge's evaluations, the "
         "division's own step of a few milliseconds, are not judged (they are in the "
@@ -401,6 +403,46 @@ def summary_lines(regimes: list[tuple[str, str, list[Comparison] | None]]) -> li
     return ["### What the evidence shows", "", lead, "", *out, ""]
 
 
+def work_table(cs: list[Comparison]) -> list[str]:
+    """Every judged work counter's ratio (divided / whole map) and interval, by column.
+
+    What the work axis of the verdicts weighed: "only divided" is a counter the whole
+    map does not do (an infinite ratio), "=" one equal on both sides in every unit
+    (`work_side` also leaves out one within the tie tolerance of 1).
+    No table when no comparison has work counts.
+
+    >>> c = Comparison("A", 60.0, 2, (1.0, (1.0, 1.0)), (1.0, (1.0, 1.0)),
+    ...                {"work_a": (0.5, (0.4, 0.6)), "work_b": (math.inf, (math.inf,) * 2)},
+    ...                "work", "tie")
+    >>> for line in work_table([c])[2:5]:
+    ...     print(line)
+    | Env | FOV | a | b |
+    |---|---|---:|---:|
+    | A | 60° | 0.500 [0.400, 0.600] | only divided |
+    """
+    names = sorted({k for c in cs for k in c.work})
+    if not names:
+        return []
+
+    def cell(v) -> str:
+        if v is None:
+            return ""
+        r, ci = v
+        if math.isinf(r):
+            return "only divided"
+        return "=" if ci == (1.0, 1.0) and r == 1.0 else fmt_ratio(r, ci, c.n)
+
+    out = ["Work ratio by counter (divided / whole map, `work_<stage>_<what>` without its "
+           "prefix; the merge's evaluations are not judged):", "",
+           "| Env | FOV | " + " | ".join(n.removeprefix("work_") for n in names) + " |",
+           "|---|---|" + "---:|" * len(names)]
+    for c in cs:
+        if c.work:
+            out.append(f"| {c.env} | {alpha_label(c.alpha_deg)} | "
+                       + " | ".join(cell(c.work.get(n)) for n in names) + " |")
+    return [*out, ""]
+
+
 def _verdict_section(inp: EvidenceInputs) -> list[str]:
     regimes = _regimes(inp)
     out = ["## Does dividing pay? One verdict per environment x FOV", "", *_rules(),
@@ -416,7 +458,7 @@ def _verdict_section(inp: EvidenceInputs) -> list[str]:
         if not cs:
             out += ["No environment x FOV has both a Merge 2 and a whole-map job.", ""]
             continue
-        out += [*_verdict_table(cs), _sentence(title, cs), ""]
+        out += [*_verdict_table(cs), _sentence(title, cs), "", *work_table(cs)]
     if any(m in EVIDENCE_CAMPAIGNS for m in missing):
         todo = [m for m in missing if m in EVIDENCE_CAMPAIGNS]
         out += [f"Missing campaigns: {', '.join(todo)}; `{REPRODUCE}` runs and publishes "

@@ -212,7 +212,7 @@ def work_comparison(divided: dict[str, int], whole: dict[str, int]) -> bool | No
     """Does the division do less work (True), more (False) or neither (None)? (claim 3)
 
     The evidence page's rule on one unit (`dicpp.report.bootstrap.work_ratios` and
-    `work_side`): a counter equal on both sides says nothing, one only the division
+    `work_side`): a counter within 1 % on both sides says nothing, one only the division
     does is more work, the merge's evaluations are not judged; faster when no judged
     ratio is above 1 and one is below, slower the other way round.
 
