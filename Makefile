@@ -130,10 +130,9 @@ reproduce-exact: $(STAMP)
 # x Merge 2 and the whole map (campaign=family, 120 jobs), the thesis campaign over seeds
 # 0..9 (campaign=seeds, 240 jobs; its seed-0 jobs read the stage cache make reproduce
 # left) and the thesis jobs planned three times cold (campaign=timing, 24 jobs), then
-# their rows published into results/raw/ and the report. On 2 idle cores, estimated from
-# samples measured while the cores were shared (docs/evidence.md, "How long"): family
-# about 30 min, seeds about 17 min, timing about 8 min (measured whole: 12 min with a
-# load average of 2-4), so about an hour in all.
+# their rows published into results/raw/ and the report. About an hour on 2 cores: the
+# spans of the run behind the committed rows are on results/report/evidence.md ("How long
+# the campaigns took"); family is the longest, its F29 at 60 deg the longest jobs.
 reproduce-evidence: $(STAMP)
 	$(PY) run.py -m campaign=family
 	$(PY) run.py -m campaign=seeds

@@ -38,3 +38,9 @@ flight:
   descent_m_s: 1.5
   hold_s: 1.0
 export: []
+regime: auto
+scalable:
+  zone_cells: null
+  n_jobs: -1
+  scheduler: null
+repeats: 1
