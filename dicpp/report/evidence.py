@@ -274,7 +274,7 @@ def _pruned_jobs(beyond: Stored | None) -> list[Job]:
 def _cell(c: Comparison) -> list[str]:
     work = ("no work counts" if not c.work else
             f"{fmt_ratio(*envelope_point(c), c.n)} over {len(c.work)} counters: "
-            f"{c.time_side}")
+            f"{work_side([ci for _, ci in c.work.values()])}")  # the work's own side
     # the repeats' range is an interval of one pair (n = 1)
     time = (fmt_ratio(*c.time, 2) + " over the repeats" if c.time_axis == "repeats"
             else fmt_ratio(*c.time, c.n))

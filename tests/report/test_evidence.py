@@ -221,8 +221,13 @@ def test_the_page_on_the_committed_rows_names_the_missing_campaigns(committed):
     assert "Missing campaigns: seeds, family, timing; `make reproduce-evidence`" in page
     # the one-run verdicts: one row per environment x FOV of the thesis campaign
     table = page.split("### Default TSP regime, one run")[1].split("###")[0]
-    rows = [ln for ln in table.splitlines() if ln.startswith("| ") and "(n = 1)" in ln]
-    assert len(rows) == 6 and all("no work counts" in r for r in rows)
+    rows = [ln for ln in table.splitlines() if ln.startswith("| ") and ln.endswith("** |")]
+    assert len(rows) == 6 and all("(n = 1)" in r for r in rows)
+    # the committed thesis rows carry work counts (a fresh make reproduce): the time axis
+    # is the work, and every judged counter's ratio is printed below the verdicts
+    stored_work = committed.thesis.rows.filter(like="work_").notna().all().all()
+    assert all(("| work |" in r) == stored_work for r in rows)
+    assert ("Work ratio by counter" in table) == stored_work
     # the anomalies, each once
     for title in ("Table 5.10 against the whole map", "B 60° text against Table 5.4",
                   "The linear-time claim", "The misprinted time", "Censored runs"):
@@ -323,6 +328,8 @@ def test_the_timing_campaign_judges_seconds_even_with_work_counts():
     c = compare([(d, w)], "A", 60.0, repeats=True)
     assert c.time_axis == "repeats" and c.verdict == "tie"   # inside the spread
     assert compare([(d, w)], "A", 60.0).time_axis == "work"  # elsewhere work decides
+    # the work column says what the counts say (faster), not the seconds' tie
+    assert c.time_side == "same time" and _cell(c)[5].endswith("counters: faster")
 
 
 def test_the_timing_table_prints_the_spread():
