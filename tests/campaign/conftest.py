@@ -7,6 +7,8 @@
 * ``run_py(*args, env=..., umask=...)``: ``python run.py ARGS`` in a subprocess
   (in tmp_path, without ``$DICPP_CACHE`` or a debug switch unless given);
   ``popen_run_py`` starts one without waiting, in its own session.
+* ``hydra_conf``: Hydra initialised on the project's conf/ for ``compose`` calls
+  (cleared before and after).
 """
 
 from __future__ import annotations
@@ -23,6 +25,17 @@ from tests.maps import hand_env
 
 ROOT = Path(__file__).resolve().parents[2]
 RUN_PY = ROOT / "run.py"
+
+
+@pytest.fixture
+def hydra_conf():
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        yield
+    GlobalHydra.instance().clear()
 
 
 @pytest.fixture(scope="session")

@@ -9,8 +9,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from hydra import compose, initialize_config_dir
-from hydra.core.global_hydra import GlobalHydra
+from hydra import compose
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.core.utils import configure_log
 from hydra.errors import ConfigCompositionException, MissingConfigException
@@ -40,14 +39,6 @@ register_configs()
 #: Every option of every job group, read from conf/ (a new file is tested without edits here).
 GROUPS = ("env", "fov", "merge", "heights", "tsp", "campaign", "paths")
 OPTIONS = [(g, p.stem) for g in GROUPS for p in sorted((CONF / g).glob("*.yaml"))]
-
-
-@pytest.fixture
-def hydra_conf():
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        yield
-    GlobalHydra.instance().clear()
 
 
 def job(overrides=()) -> JobConfig:

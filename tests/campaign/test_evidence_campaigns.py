@@ -5,26 +5,15 @@ from __future__ import annotations
 import itertools
 
 import pytest
-from hydra.core.global_hydra import GlobalHydra
 
 from dicpp.campaign.config import JobConfig
 from dicpp.io.results import read_rows
 from dicpp.planning.options import PlanOptions
 from dicpp.world.family import family_names
-from tests.campaign.test_conf_compose import CONF, job, sweep_jobs, with_hydra
+from tests.campaign.test_conf_compose import job, sweep_jobs, with_hydra
 
 THESIS = set(itertools.product(["merge1", "merge2", "tsp_union", "whole_map"], ["A", "B", "C"],
                                [60.0, 85.0]))  # fmt: skip
-
-
-@pytest.fixture
-def hydra_conf():
-    from hydra import initialize_config_dir
-
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        yield
-    GlobalHydra.instance().clear()
 
 
 @pytest.mark.parametrize("overrides", [["env=F00"], ["env=F29"], ["env.name=F07"]])
